@@ -10,7 +10,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PmfModule)
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
 find_package(absl REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
@@ -27,9 +27,10 @@ find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 
 option(PMF_BUILD_TESTS "Build the test suite" ON)
 
-add_subdirectory(modules/core)
-add_subdirectory(modules/pose)
-add_subdirectory(modules/pipeline)
+# In dependency order: pipeline composes the stage modules, all need core.
+foreach(module core pose geometry color pipeline)
+  add_subdirectory(modules/${module})
+endforeach()
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)

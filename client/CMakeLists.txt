@@ -1,4 +1,4 @@
-# pmf: the command-line client (analyze, health).
+# pmf: the command-line client (analyze, health, calibrate).
 # The drawing is a small library of its own so tests can call it without gRPC.
 add_library(pmf_client_annotate STATIC annotate.cc)
 add_library(pmf::client_annotate ALIAS pmf_client_annotate)
@@ -8,6 +8,15 @@ target_link_libraries(pmf_client_annotate
   PUBLIC pmf::core opencv_core
   PRIVATE opencv_imgproc pmf_warnings)
 
+# `pmf calibrate`'s side without gRPC (main.cc makes the Analyze call).
+add_library(pmf_client_calibrate STATIC calibrate_command.cc)
+add_library(pmf::client_calibrate ALIAS pmf_client_calibrate)
+target_include_directories(pmf_client_calibrate PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(pmf_client_calibrate PUBLIC cxx_std_20)
+target_link_libraries(pmf_client_calibrate
+  PUBLIC pmf::core pmf::geometry
+  PRIVATE pmf_warnings)
+
 add_executable(pmf main.cc)
 target_link_libraries(pmf PRIVATE
-  pmf::client_annotate pmf::proto pmf::core opencv_core opencv_imgcodecs pmf_warnings)
+  pmf::client_annotate pmf::client_calibrate pmf::proto pmf::core opencv_core opencv_imgcodecs pmf_warnings)

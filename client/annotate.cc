@@ -82,26 +82,103 @@ void DrawSkeleton(cv::Mat& canvas, const core::Person& person, const cv::Scalar&
   }
 }
 
-// "#i 0.87" on a filled tag above the box's top-left corner (inside the box
-// when the box touches the top of the image).
-void DrawLabel(cv::Mat& canvas, int index, const core::Person& person, const cv::Scalar& color,
+// "#i 0.87 sitting 2.4 m" on a filled tag above the box's top-left corner
+// (inside the box when the box touches the top of the image).
+void DrawLabel(cv::Mat& canvas, int index, const AnnotatedPerson& person, const cv::Scalar& color,
                const Style& style) {
-  char text[32];
-  std::snprintf(text, sizeof(text), "#%d %.2f", index, person.score);
+  char text[96];
+  int length = std::snprintf(text, sizeof(text), "#%d %.2f", index, person.body.score);
+  const PersonFacts& facts = person.facts;
+  if (!facts.posture.empty() && facts.posture != "undefined" && length < 60) {
+    length += std::snprintf(text + length, sizeof(text) - length, " %s", facts.posture.c_str());
+  }
+  if (facts.distance_m && length < 80) {
+    std::snprintf(text + length, sizeof(text) - length, " %.1f m", *facts.distance_m);
+  }
+  const core::Box& box = person.body.bbox;
   int baseline = 0;
   const cv::Size text_size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, style.font_scale,
                                              style.font_thickness, &baseline);
   const int pad = style.line + 1;
   const int tag_height = text_size.height + baseline + 2 * pad;
-  const int left = std::clamp(static_cast<int>(std::lround(person.bbox.x)), 0,
+  const int left = std::clamp(static_cast<int>(std::lround(box.x)), 0,
                               std::max(0, canvas.cols - text_size.width - 2 * pad));
-  int top = static_cast<int>(std::lround(person.bbox.y)) - tag_height;
-  if (top < 0) top = std::max(0, static_cast<int>(std::lround(person.bbox.y)));
+  int top = static_cast<int>(std::lround(box.y)) - tag_height;
+  if (top < 0) top = std::max(0, static_cast<int>(std::lround(box.y)));
   const cv::Rect tag(left, top, text_size.width + 2 * pad, tag_height);
   cv::rectangle(canvas, tag, color, cv::FILLED);
   cv::putText(canvas, text, cv::Point(left + pad, top + pad + text_size.height),
               cv::FONT_HERSHEY_SIMPLEX, style.font_scale, cv::Scalar(0, 0, 0), style.font_thickness,
               cv::LINE_AA);
+}
+
+cv::Rect ToRect(const core::Box& box) {
+  return {static_cast<int>(std::lround(box.x)), static_cast<int>(std::lround(box.y)),
+          static_cast<int>(std::lround(box.width)), static_cast<int>(std::lround(box.height))};
+}
+
+// The region in a thin outline and a column of colour squares at its right
+// edge, dominant on top, each outlined in white so black and dark swatches show.
+void DrawClothing(cv::Mat& canvas, const ClothingOverlay& clothing, const cv::Scalar& color,
+                  const Style& style) {
+  const cv::Rect roi = ToRect(clothing.roi);
+  cv::rectangle(canvas, roi, color, std::max(1, style.line / 2), cv::LINE_8);
+  const int side = std::max(8, 4 * style.dot);
+  int y = roi.y;
+  for (const cv::Scalar& swatch : clothing.swatches) {
+    const cv::Rect square(roi.x + roi.width + style.line, y, side, side);
+    cv::rectangle(canvas, square, swatch, cv::FILLED);
+    cv::rectangle(canvas, square, cv::Scalar(255, 255, 255), 1, cv::LINE_8);
+    y += side + 2;
+  }
+}
+
+// Pointing: an arrow from the wrist toward the image side pointed at, as long
+// as the forearm. Call: a ring around the raised hand. Crossed: an X on the chest.
+void DrawArm(cv::Mat& canvas, const core::Person& body, std::string_view gesture,
+             KeypointId elbow_id, KeypointId wrist_id, const cv::Scalar& color,
+             const Style& style) {
+  const core::Keypoint& wrist = body.at(wrist_id);
+  const core::Keypoint& elbow = body.at(elbow_id);
+  const double forearm =
+      std::max(20.0, static_cast<double>(std::hypot(wrist.x - elbow.x, wrist.y - elbow.y)));
+  const cv::Point hand = ToPixel(wrist);
+  if (gesture == "pointing_left" || gesture == "pointing_right") {
+    const int direction = gesture == "pointing_left" ? -1 : 1;
+    const cv::Point tip(hand.x + direction * static_cast<int>(forearm), hand.y);
+    cv::arrowedLine(canvas, hand, tip, color, style.line + 1, cv::LINE_AA, 0, 0.3);
+  } else if (gesture == "call") {
+    cv::circle(canvas, hand, static_cast<int>(forearm / 2), color, style.line + 1, cv::LINE_AA);
+  }
+}
+
+void DrawCrossed(cv::Mat& canvas, const core::Person& body, const cv::Scalar& color,
+                 const Style& style) {
+  const core::Keypoint& l = body.at(KeypointId::kLeftWrist);
+  const core::Keypoint& r = body.at(KeypointId::kRightWrist);
+  const cv::Point a = ToPixel(l);
+  const cv::Point b = ToPixel(r);
+  const int half = std::max(6, std::abs(a.x - b.x) / 2);
+  const cv::Point centre((a.x + b.x) / 2, (a.y + b.y) / 2);
+  cv::line(canvas, centre + cv::Point(-half, -half), centre + cv::Point(half, half), color,
+           style.line + 1, cv::LINE_AA);
+  cv::line(canvas, centre + cv::Point(-half, half), centre + cv::Point(half, -half), color,
+           style.line + 1, cv::LINE_AA);
+}
+
+void DrawFacts(cv::Mat& canvas, const AnnotatedPerson& person, const cv::Scalar& color,
+               const Style& style) {
+  const PersonFacts& facts = person.facts;
+  if (facts.shirt) DrawClothing(canvas, *facts.shirt, color, style);
+  if (facts.trousers) DrawClothing(canvas, *facts.trousers, color, style);
+  if (facts.left_arm == "crossed") {
+    DrawCrossed(canvas, person.body, color, style);
+    return;
+  }
+  DrawArm(canvas, person.body, facts.left_arm, KeypointId::kLeftElbow, KeypointId::kLeftWrist,
+          color, style);
+  DrawArm(canvas, person.body, facts.right_arm, KeypointId::kRightElbow, KeypointId::kRightWrist,
+          color, style);
 }
 
 void DrawBox(cv::Mat& canvas, const core::Box& box, const cv::Scalar& color, const Style& style) {
@@ -122,7 +199,7 @@ cv::Scalar PersonColor(int index) {
   return {bgr[0], bgr[1], bgr[2]};
 }
 
-cv::Mat Annotate(const cv::Mat& image, const std::vector<core::Person>& people,
+cv::Mat Annotate(const cv::Mat& image, const std::vector<AnnotatedPerson>& people,
                  const AnnotateOptions& options) {
   cv::Mat canvas;
   if (image.channels() == 1) {
@@ -133,14 +210,23 @@ cv::Mat Annotate(const cv::Mat& image, const std::vector<core::Person>& people,
   const Style style = StyleFor(canvas.size());
   for (std::size_t i = 0; i < people.size(); ++i) {
     const cv::Scalar color = PersonColor(static_cast<int>(i));
-    DrawBox(canvas, people[i].bbox, color, style);
-    DrawSkeleton(canvas, people[i], color, style, options.min_keypoint_score);
+    DrawBox(canvas, people[i].body.bbox, color, style);
+    DrawSkeleton(canvas, people[i].body, color, style, options.min_keypoint_score);
+    DrawFacts(canvas, people[i], color, style);
   }
   // Labels last so no skeleton of a neighbour covers them.
   for (std::size_t i = 0; i < people.size(); ++i) {
     DrawLabel(canvas, static_cast<int>(i), people[i], PersonColor(static_cast<int>(i)), style);
   }
   return canvas;
+}
+
+cv::Mat Annotate(const cv::Mat& image, const std::vector<core::Person>& people,
+                 const AnnotateOptions& options) {
+  std::vector<AnnotatedPerson> annotated;
+  annotated.reserve(people.size());
+  for (const core::Person& person : people) annotated.push_back({person, {}});
+  return Annotate(image, annotated, options);
 }
 
 }  // namespace pmf::client

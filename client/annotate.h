@@ -1,9 +1,12 @@
 // Draws what pmf found on an image: a skeleton, a box, keypoint dots and a
-// "#i score" label per person. Plain OpenCV on domain types; no gRPC here, so
-// anything that holds core::Person values can use it.
+// "#i score posture distance" label per person, arrows for pointing arms,
+// marks for calling and crossed arms, and the clothing regions with swatches
+// of their colours. Plain OpenCV on plain values; no gRPC here.
 #pragma once
 
+#include <optional>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -27,9 +30,34 @@ std::span<const SkeletonEdge> SkeletonEdges();
 // BGR colour of person `index`; neighbours in the list get distinct colours.
 cv::Scalar PersonColor(int index);
 
+// A clothing region and its colours, dominant first.
+struct ClothingOverlay {
+  core::Box roi;                    // [px]
+  std::vector<cv::Scalar> swatches;  // BGR
+};
+
+// What Analyze said about a person beyond the skeleton. Empty = not computed.
+struct PersonFacts {
+  std::string posture;               // "standing", "sitting", "lying", "undefined"
+  std::optional<double> distance_m;  // [m]
+  // "pointing_left", "pointing_right", "call", "crossed", "undefined".
+  std::string left_arm;
+  std::string right_arm;
+  std::optional<ClothingOverlay> shirt;
+  std::optional<ClothingOverlay> trousers;
+};
+
+struct AnnotatedPerson {
+  core::Person body;
+  PersonFacts facts;
+};
+
 // Returns a copy of `image` (8-bit, 1 or 3 channels; a grey image is turned
 // into BGR) with every person drawn on it. Coordinates are image pixels,
 // origin top-left. Line widths and text grow with the image size.
+cv::Mat Annotate(const cv::Mat& image, const std::vector<AnnotatedPerson>& people,
+                 const AnnotateOptions& options = {});
+// Skeletons and boxes only.
 cv::Mat Annotate(const cv::Mat& image, const std::vector<core::Person>& people,
                  const AnnotateOptions& options = {});
 

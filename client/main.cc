@@ -1,9 +1,11 @@
 // pmf: the command-line client of pmf-server.
 //   pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]
 //   pmf health [--server ADDR] [--timeout SECONDS]
+//   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M... (calibrate_command.h)
 // Errors print one line on stderr and exit non-zero.
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -23,6 +25,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "annotate.h"
+#include "calibrate_command.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/person.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -35,6 +38,8 @@ namespace fs = std::filesystem;
 constexpr std::string_view kUsage =
     "usage: pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]\n"
     "       pmf health [--server ADDR] [--timeout SECONDS]\n"
+    "       pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...\n"
+    "         (pmf calibrate --help)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --json             one AnalyzeResponse per image as JSON (proto field names)\n"
     "  --annotate DIR     write DIR/<stem>.annotated.jpg with skeletons, boxes and labels\n"
@@ -168,21 +173,76 @@ std::optional<std::string> ReadFile(const std::string& path, std::string& error)
 
 // The wire's keypoint names back to the domain's fixed order; a name this
 // client does not know is left out of the drawing.
-std::vector<core::Person> ToDomain(const pmf::v1::AnalyzeResponse& response) {
-  std::vector<core::Person> people;
+core::Person BodyFromWire(const pmf::v1::Person& wire) {
+  core::Person person;
+  person.score = wire.score();
+  person.bbox = {wire.bbox().x(), wire.bbox().y(), wire.bbox().width(), wire.bbox().height()};
+  for (const pmf::v1::Keypoint& keypoint : wire.keypoints()) {
+    core::KeypointId id;
+    if (!core::KeypointFromName(keypoint.name(), &id)) continue;
+    person.at(id) = {keypoint.x(), keypoint.y(), keypoint.score()};
+  }
+  return person;
+}
+
+std::string PostureWord(pmf::v1::Posture posture) {
+  switch (posture) {
+    case pmf::v1::POSTURE_STANDING: return "standing";
+    case pmf::v1::POSTURE_SITTING: return "sitting";
+    case pmf::v1::POSTURE_LYING: return "lying";
+    case pmf::v1::POSTURE_UNDEFINED: return "undefined";
+    default: return "";
+  }
+}
+
+std::string GestureWord(pmf::v1::Gesture gesture) {
+  switch (gesture) {
+    case pmf::v1::GESTURE_POINTING_LEFT: return "pointing_left";
+    case pmf::v1::GESTURE_POINTING_RIGHT: return "pointing_right";
+    case pmf::v1::GESTURE_CALL: return "call";
+    case pmf::v1::GESTURE_CROSSED: return "crossed";
+    case pmf::v1::GESTURE_UNDEFINED: return "undefined";
+    default: return "";
+  }
+}
+
+std::optional<ClothingOverlay> ClothingFromWire(const pmf::v1::Person& wire, bool shirt) {
+  if (shirt ? !wire.has_shirt() : !wire.has_trousers()) return std::nullopt;
+  const pmf::v1::Clothing& clothing = shirt ? wire.shirt() : wire.trousers();
+  ClothingOverlay overlay;
+  overlay.roi = {clothing.roi().x(), clothing.roi().y(), clothing.roi().width(),
+                 clothing.roi().height()};
+  for (const pmf::v1::ClothingColor& color : clothing.colors()) {
+    overlay.swatches.emplace_back(color.rgb().b(), color.rgb().g(), color.rgb().r());
+  }
+  return overlay;
+}
+
+std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response) {
+  std::vector<AnnotatedPerson> people;
   people.reserve(static_cast<std::size_t>(response.people_size()));
   for (const pmf::v1::Person& wire : response.people()) {
-    core::Person person;
-    person.score = wire.score();
-    person.bbox = {wire.bbox().x(), wire.bbox().y(), wire.bbox().width(), wire.bbox().height()};
-    for (const pmf::v1::Keypoint& keypoint : wire.keypoints()) {
-      core::KeypointId id;
-      if (!core::KeypointFromName(keypoint.name(), &id)) continue;
-      person.at(id) = {keypoint.x(), keypoint.y(), keypoint.score()};
-    }
-    people.push_back(person);
+    AnnotatedPerson person;
+    person.body = BodyFromWire(wire);
+    person.facts.posture = PostureWord(wire.posture());
+    if (wire.has_position()) person.facts.distance_m = wire.position().distance();
+    person.facts.left_arm = GestureWord(wire.left_arm());
+    person.facts.right_arm = GestureWord(wire.right_arm());
+    person.facts.shirt = ClothingFromWire(wire, /*shirt=*/true);
+    person.facts.trousers = ClothingFromWire(wire, /*shirt=*/false);
+    people.push_back(std::move(person));
   }
   return people;
+}
+
+// "shirt black 62%, dark slate gray 30%" from the dominant colours of a region.
+std::string DescribeClothing(const pmf::v1::Clothing& clothing) {
+  std::string text;
+  for (const pmf::v1::ClothingColor& color : clothing.colors()) {
+    if (!text.empty()) text += ", ";
+    text += color.name() + " " + std::to_string(static_cast<int>(std::lround(100 * color.fraction()))) + "%";
+  }
+  return text;
 }
 
 std::string FormatNumber(double value, const char* format) {
@@ -208,7 +268,28 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
               << " box x=" << FormatNumber(box.x(), "%.0f")
               << " y=" << FormatNumber(box.y(), "%.0f")
               << " w=" << FormatNumber(box.width(), "%.0f")
-              << " h=" << FormatNumber(box.height(), "%.0f") << " px\n";
+              << " h=" << FormatNumber(box.height(), "%.0f") << " px";
+    if (const std::string posture = PostureWord(person.posture()); !posture.empty()) {
+      std::cout << " | " << posture;
+    }
+    if (person.has_position()) {
+      const pmf::v1::Position& p = person.position();
+      std::cout << " | " << FormatNumber(p.distance(), "%.2f") << " m at "
+                << FormatNumber(p.bearing() * 180.0 / 3.14159265358979, "%+.0f") << " deg (x "
+                << FormatNumber(p.x(), "%.2f") << ", y " << FormatNumber(p.y(), "%+.2f")
+                << ", theta " << FormatNumber(p.theta(), "%+.2f") << " rad, by "
+                << p.reference_limb() << ")";
+    }
+    const std::string left = GestureWord(person.left_arm());
+    const std::string right = GestureWord(person.right_arm());
+    if ((!left.empty() && left != "undefined") || (!right.empty() && right != "undefined")) {
+      std::cout << " | left arm " << left << ", right arm " << right;
+    }
+    std::cout << "\n";
+    if (person.has_shirt()) std::cout << "      shirt: " << DescribeClothing(person.shirt()) << "\n";
+    if (person.has_trousers()) {
+      std::cout << "      trousers: " << DescribeClothing(person.trousers()) << "\n";
+    }
   }
 }
 
@@ -319,6 +400,35 @@ int RunHealth(const CliOptions& options) {
   return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : kExitFailure;
 }
 
+// `pmf calibrate`'s Analyze: the same channel, deadline, errors and wire
+// conversion as `pmf analyze`; keypoints only.
+AnalyzeImageFn MakeCalibrationAnalyzer(const std::string& server, double timeout_s) {
+  std::shared_ptr<pmf::v1::PeopleManagement::Stub> stub =
+      pmf::v1::PeopleManagement::NewStub(MakeChannel(server));
+  return [stub, server, timeout_s](const std::string& image) -> core::StatusOr<AnalyzedImage> {
+    std::string error;
+    const std::optional<std::string> bytes = ReadFile(image, error);
+    if (!bytes) return absl::NotFoundError(error);
+    pmf::v1::AnalyzeRequest request;
+    request.set_image(*bytes);
+    request.add_features(pmf::v1::FEATURE_KEYPOINTS);
+    pmf::v1::AnalyzeResponse response;
+    grpc::ClientContext context;
+    SetDeadline(context, timeout_s);
+    const grpc::Status status = stub->Analyze(&context, request, &response);
+    if (IsUnreachable(status)) return absl::UnavailableError(Unreachable(server, status));
+    if (!status.ok()) {
+      return absl::UnknownError(image + ": " + CodeName(status.error_code()) + ": " +
+                                status.error_message());
+    }
+    AnalyzedImage analyzed{response.image_width(), response.image_height(), {}};
+    for (const pmf::v1::Person& wire : response.people()) {
+      analyzed.people.push_back(BodyFromWire(wire));
+    }
+    return analyzed;
+  };
+}
+
 }  // namespace
 }  // namespace pmf::client
 
@@ -328,6 +438,9 @@ int main(int argc, char** argv) {
                     std::string_view(argv[1]) == "help")) {
     std::cout << client::kUsage;
     return 0;
+  }
+  if (argc >= 2 && std::string_view(argv[1]) == "calibrate") {
+    return client::RunCalibrateCommand(argc, argv, client::MakeCalibrationAnalyzer);
   }
   client::CliOptions options;
   if (const std::string error = client::ParseArgs(argc, argv, options); !error.empty()) {

@@ -86,8 +86,8 @@ grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
 grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
                                       const pmf::v1::AnalyzeRequest& request,
                                       pmf::v1::AnalyzeResponse* response) {
-  // Features other than keypoints are accepted and validated, but their
-  // stages do not exist yet: the response leaves those fields unset.
+  // Features whose stages do not exist yet (face, tracking, social) are
+  // accepted and validated; the response leaves those fields unset.
   if (const core::Status valid = ValidateRequest(request); !valid.ok()) {
     return ToGrpcStatus(valid);
   }
@@ -113,7 +113,9 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   if (context.IsCancelled()) {
     return grpc::Status(grpc::StatusCode::CANCELLED, "the client cancelled the call");
   }
-  auto analysis = (*pipeline_)->Analyze(*image);
+  auto options = OptionsFromRequest(request);
+  if (!options.ok()) return ToGrpcStatus(options.status());
+  auto analysis = (*pipeline_)->Analyze(*image, *options);
   if (!analysis.ok()) return ToGrpcStatus(analysis.status());
 
   pmf::v1::StageTiming* decode_timing = response->add_timings();

@@ -9,6 +9,8 @@
 namespace pmf::server {
 namespace {
 
+using server::ToProto;  // the enum converters below, declared in the header
+
 std::span<const std::uint8_t> AsBytes(const std::string& data) {
   return {reinterpret_cast<const std::uint8_t*>(data.data()), data.size()};
 }
@@ -18,6 +20,39 @@ void ToProto(const core::Box& box, pmf::v1::BoundingBox* out) {
   out->set_y(box.y);
   out->set_width(box.width);
   out->set_height(box.height);
+}
+
+void ToProto(const geometry::Position& position, pmf::v1::Position* out) {
+  out->set_x(position.x);
+  out->set_y(position.y);
+  out->set_theta(position.theta);
+  out->set_distance(position.distance);
+  out->set_bearing(position.bearing);
+  out->set_reference_limb(std::string(geometry::LimbName(position.reference_limb)));
+}
+
+void ToProto(const geometry::PostureResult& posture, pmf::v1::Person* out) {
+  out->set_posture(ToProto(posture.posture));
+  pmf::v1::PostureScores* scores = out->mutable_posture_scores();
+  scores->set_standing(posture.scores.standing);
+  scores->set_sitting(posture.scores.sitting);
+  scores->set_lying(posture.scores.lying);
+}
+
+void ToProto(const color::ClothingColors& clothing, pmf::v1::Clothing* out) {
+  ToProto(clothing.roi, out->mutable_roi());
+  for (const color::NamedColor& named : clothing.colors) {
+    pmf::v1::ClothingColor* c = out->add_colors();
+    c->set_name(named.name);
+    c->set_family(ToProto(named.family));
+    c->mutable_rgb()->set_r(named.rgb[0]);
+    c->mutable_rgb()->set_g(named.rgb[1]);
+    c->mutable_rgb()->set_b(named.rgb[2]);
+    c->mutable_hsv()->set_h(named.hue_deg);
+    c->mutable_hsv()->set_s(named.saturation);
+    c->mutable_hsv()->set_v(named.value);
+    c->set_fraction(named.fraction);
+  }
 }
 
 }  // namespace
@@ -88,8 +123,84 @@ void ToProto(const core::Person& person, pmf::v1::Person* out) {
   out->set_score(person.score);
 }
 
+pmf::v1::Posture ToProto(geometry::Posture posture) {
+  switch (posture) {
+    case geometry::Posture::kStanding: return pmf::v1::POSTURE_STANDING;
+    case geometry::Posture::kSitting: return pmf::v1::POSTURE_SITTING;
+    case geometry::Posture::kLying: return pmf::v1::POSTURE_LYING;
+    case geometry::Posture::kUndefined: break;
+  }
+  return pmf::v1::POSTURE_UNDEFINED;
+}
+
+pmf::v1::Gesture ToProto(geometry::Gesture gesture) {
+  switch (gesture) {
+    case geometry::Gesture::kPointingLeft: return pmf::v1::GESTURE_POINTING_LEFT;
+    case geometry::Gesture::kPointingRight: return pmf::v1::GESTURE_POINTING_RIGHT;
+    case geometry::Gesture::kCall: return pmf::v1::GESTURE_CALL;
+    case geometry::Gesture::kCrossed: return pmf::v1::GESTURE_CROSSED;
+    case geometry::Gesture::kUndefined: break;
+  }
+  return pmf::v1::GESTURE_UNDEFINED;
+}
+
+pmf::v1::ColorFamily ToProto(color::ColorFamily family) {
+  switch (family) {
+    case color::ColorFamily::kPink: return pmf::v1::COLOR_FAMILY_PINK;
+    case color::ColorFamily::kRed: return pmf::v1::COLOR_FAMILY_RED;
+    case color::ColorFamily::kOrange: return pmf::v1::COLOR_FAMILY_ORANGE;
+    case color::ColorFamily::kYellow: return pmf::v1::COLOR_FAMILY_YELLOW;
+    case color::ColorFamily::kBrown: return pmf::v1::COLOR_FAMILY_BROWN;
+    case color::ColorFamily::kGreen: return pmf::v1::COLOR_FAMILY_GREEN;
+    case color::ColorFamily::kCyan: return pmf::v1::COLOR_FAMILY_CYAN;
+    case color::ColorFamily::kBlue: return pmf::v1::COLOR_FAMILY_BLUE;
+    case color::ColorFamily::kPurple: return pmf::v1::COLOR_FAMILY_PURPLE;
+    case color::ColorFamily::kWhite: return pmf::v1::COLOR_FAMILY_WHITE;
+    case color::ColorFamily::kGray: return pmf::v1::COLOR_FAMILY_GRAY;
+    case color::ColorFamily::kBlack: return pmf::v1::COLOR_FAMILY_BLACK;
+  }
+  return pmf::v1::COLOR_FAMILY_UNSPECIFIED;
+}
+
+void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
+  ToProto(person.body, out);
+  if (person.position) ToProto(*person.position, out->mutable_position());
+  if (person.posture) ToProto(*person.posture, out);
+  if (person.arms) {
+    out->set_left_arm(ToProto(person.arms->left_arm));
+    out->set_right_arm(ToProto(person.arms->right_arm));
+  }
+  if (person.shirt) ToProto(*person.shirt, out->mutable_shirt());
+  if (person.trousers) ToProto(*person.trousers, out->mutable_trousers());
+}
+
+core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
+    const pmf::v1::AnalyzeRequest& request) {
+  pipeline::AnalyzeOptions options;
+  if (!request.features().empty()) {
+    options.features = {.position = false, .posture = false, .gestures = false, .clothing = false};
+    for (const int feature : request.features()) {
+      switch (feature) {
+        case pmf::v1::FEATURE_POSITION: options.features.position = true; break;
+        case pmf::v1::FEATURE_POSTURE: options.features.posture = true; break;
+        case pmf::v1::FEATURE_GESTURES: options.features.gestures = true; break;
+        case pmf::v1::FEATURE_CLOTHING: options.features.clothing = true; break;
+        // Keypoints always come; the other stages are later issues' work.
+        default: break;
+      }
+    }
+  }
+  if (request.has_camera()) {
+    options.horizontal_fov_deg = request.camera().horizontal_fov_deg();
+    options.calibration_profile = request.camera().calibration_profile();
+  }
+  return options;
+}
+
 void ToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* out) {
-  for (const core::Person& person : analysis.people) ToProto(person, out->add_people());
+  for (const pipeline::PersonAnalysis& person : analysis.people) {
+    ToProto(person, out->add_people());
+  }
   out->set_image_width(analysis.image_width);
   out->set_image_height(analysis.image_height);
   for (const pipeline::StageTiming& timing : analysis.timings) {

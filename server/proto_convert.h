@@ -34,6 +34,17 @@ core::StatusOr<cv::Mat> ImageFromImageData(const pmf::v1::ImageData& image,
 // of later stages are left unset.
 void ToProto(const core::Person& person, pmf::v1::Person* out);
 
+pmf::v1::Posture ToProto(geometry::Posture posture);
+pmf::v1::Gesture ToProto(geometry::Gesture gesture);
+pmf::v1::ColorFamily ToProto(color::ColorFamily family);
+
+// The body plus every stage's result the pipeline produced; unset otherwise.
+void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out);
+
+// `features` (empty = all) and `camera` -> what the pipeline runs. Call after
+// the request's fields were validated.
+core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(const pmf::v1::AnalyzeRequest& request);
+
 // People, image size, timings and model versions; appends to what `out` holds.
 void ToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* out);
 

@@ -58,6 +58,30 @@ core::Status ApplyPose(const pmf::server::Pose& file, pose::MoveNetConfig* confi
   return absl::OkStatus();
 }
 
+core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem::path& base_dir,
+                         pipeline::PipelineConfig* config) {
+  if (file.has_horizontal_fov_deg()) config->horizontal_fov_deg = file.horizontal_fov_deg();
+  for (const auto& [name, path] : file.calibration_profiles()) {
+    if (name.empty()) return absl::InvalidArgumentError("camera.calibration_profiles: empty name");
+    const std::filesystem::path resolved =
+        std::filesystem::path(path).is_absolute() ? std::filesystem::path(path) : base_dir / path;
+    auto profile = geometry::LoadProfile(resolved.string());
+    if (!profile.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("camera.calibration_profiles[\"", name,
+                                                     "\"]: ", profile.status().message()));
+    }
+    config->profiles.emplace(name, *std::move(profile));
+  }
+  if (file.has_default_profile()) config->default_profile = file.default_profile();
+  return absl::OkStatus();
+}
+
+void ApplyPosture(const pmf::server::Posture& file, geometry::PostureConfig* config) {
+  if (file.has_min_keypoint_score()) config->min_keypoint_score = file.min_keypoint_score();
+  if (file.has_min_score()) config->min_score = file.min_score();
+  if (file.has_min_margin()) config->min_margin = file.min_margin();
+}
+
 }  // namespace
 
 core::Status ServerConfig::Validate() const {
@@ -74,12 +98,13 @@ core::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
   }
   if (const core::Status status = pipeline.Validate(); !status.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("pose settings: ", status.message()));
+    return absl::InvalidArgumentError(absl::StrCat("pipeline settings: ", status.message()));
   }
   return absl::OkStatus();
 }
 
-core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json) {
+core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
+                                               const std::filesystem::path& base_dir) {
   pmf::server::ServerConfigFile file;
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;  // a typo must not silently fall back to a default
@@ -93,6 +118,9 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json) {
   ServerConfig config;
   ApplyLimits(file.limits(), &config);
   PMF_RETURN_IF_ERROR(ApplyPose(file.pose(), &config.pipeline.pose));
+  PMF_RETURN_IF_ERROR(ApplyCamera(file.camera(), base_dir, &config.pipeline));
+  ApplyPosture(file.posture(), &config.pipeline.posture);
+  if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;
 }
@@ -104,7 +132,7 @@ core::StatusOr<ServerConfig> LoadServerConfig(const std::filesystem::path& path)
   }
   std::ostringstream text;
   text << in.rdbuf();
-  auto config = ParseServerConfig(text.str());
+  auto config = ParseServerConfig(text.str(), path.parent_path());
   if (!config.ok()) {
     return absl::Status(config.status().code(), absl::StrCat("config file ", path.string(), ": ",
                                                              config.status().message()));

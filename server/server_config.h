@@ -29,7 +29,9 @@ struct ServerConfig {
 
 // Parses the JSON text of a config file (see server/config.proto) over the
 // defaults. INVALID_ARGUMENT on syntax errors, unknown keys or bad values.
-core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json);
+// Relative calibration profile paths are resolved against `base_dir`.
+core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
+                                               const std::filesystem::path& base_dir = ".");
 
 // Reads and parses a config file; NOT_FOUND when it cannot be read. Messages
 // name the file.

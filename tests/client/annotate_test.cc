@@ -82,10 +82,47 @@ TEST(AnnotateTest, NeighboursGetDifferentColors) {
 
 TEST(AnnotateTest, TurnsAGrayImageIntoBgr) {
   const cv::Mat gray(50, 60, CV_8UC1, cv::Scalar::all(128));
-  const cv::Mat drawn = Annotate(gray, {});
+  const cv::Mat drawn = Annotate(gray, std::vector<core::Person>{});
   EXPECT_EQ(drawn.type(), CV_8UC3);
   EXPECT_EQ(drawn.size(), gray.size());
   EXPECT_EQ(drawn.at<cv::Vec3b>(10, 10), cv::Vec3b(128, 128, 128));
+}
+
+// A person whose right forearm is horizontal at row 100, wrist at x = 150.
+AnnotatedPerson PointingPerson(const std::string& gesture) {
+  AnnotatedPerson person;
+  person.body.score = 0.9f;
+  person.body.bbox = {/*x=*/100, /*y=*/20, /*width=*/80, /*height=*/160};
+  person.body.at(KeypointId::kRightElbow) = {/*x=*/110, /*y=*/100, /*score=*/0.9f};
+  person.body.at(KeypointId::kRightWrist) = {/*x=*/150, /*y=*/100, /*score=*/0.9f};
+  person.facts.right_arm = gesture;
+  return person;
+}
+
+TEST(AnnotateTest, PointingRightDrawsAnArrowPastTheWrist) {
+  const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
+  const cv::Mat drawn = Annotate(black, {PointingPerson("pointing_right")});
+  // 30 px right of the wrist, on the forearm's row: the arrow's shaft.
+  EXPECT_TRUE(NearColor(drawn.at<cv::Vec3b>(/*row=*/100, /*col=*/180), 0));
+  // Nothing drawn as far to the left of the elbow.
+  EXPECT_EQ(drawn.at<cv::Vec3b>(/*row=*/100, /*col=*/60), cv::Vec3b(0, 0, 0));
+}
+
+TEST(AnnotateTest, PointingLeftDrawsTheArrowTheOtherWay) {
+  const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
+  const cv::Mat drawn = Annotate(black, {PointingPerson("pointing_left")});
+  EXPECT_TRUE(NearColor(drawn.at<cv::Vec3b>(/*row=*/100, /*col=*/125), 0));
+  EXPECT_EQ(drawn.at<cv::Vec3b>(/*row=*/100, /*col=*/195), cv::Vec3b(0, 0, 0));
+}
+
+TEST(AnnotateTest, ClothingSwatchesShowTheColoursNextToTheRegion) {
+  const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
+  AnnotatedPerson person = PointingPerson("undefined");
+  const cv::Scalar red(0, 0, 255);  // BGR
+  person.facts.shirt = ClothingOverlay{{/*x=*/110, /*y=*/60, /*width=*/50, /*height=*/40}, {red}};
+  const cv::Mat drawn = Annotate(black, {person});
+  // First swatch: a square just right of the region's top-right corner.
+  EXPECT_EQ(drawn.at<cv::Vec3b>(/*row=*/64, /*col=*/167), cv::Vec3b(0, 0, 255));
 }
 
 }  // namespace

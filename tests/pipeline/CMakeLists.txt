@@ -6,3 +6,11 @@ pmf_add_test(NAME pipeline_model_test
   SRCS pipeline_test.cc
   DEPS pmf::pipeline opencv_imgcodecs
   LABELS model)
+
+# Posture and shirt colours of people in real photos (labels/people.txt).
+pmf_add_test(NAME pipeline_people_test
+  SRCS people_photos_test.cc people_labels.cc
+  DEPS pmf::pipeline opencv_imgcodecs opencv_videoio
+  LABELS model)
+target_compile_definitions(pipeline_people_test PRIVATE
+  PMF_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/people.txt")

@@ -27,7 +27,7 @@ TEST(PipelineTest, AnalyzeReportsPeopleSizeTimingsAndModels) {
   EXPECT_EQ(analysis->people.size(), 2u);
   EXPECT_EQ(analysis->image_width, 640);
   EXPECT_EQ(analysis->image_height, 480);
-  ASSERT_EQ(analysis->timings.size(), 1u);
+  ASSERT_EQ(analysis->timings.size(), 5u);  // pose, position, posture, gestures, clothing
   EXPECT_EQ(analysis->timings[0].stage, "pose");
   EXPECT_GT(analysis->timings[0].milliseconds, 0.0);
   ASSERT_EQ(analysis->model_versions.size(), 1u);

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <thread>
@@ -102,18 +103,85 @@ TEST_F(RealModelServerTest, HostileInputsThenARealPhoto) {
   EXPECT_EQ(response.model_versions(0).name(), "pose");
 }
 
-TEST_F(RealModelServerTest, FeaturesOtherThanKeypointsAreAcceptedButNotComputed) {
+TEST_F(RealModelServerTest, FeaturesPickTheStagesThatRun) {
   pmf::v1::AnalyzeRequest request;
   request.set_image(photo_);
   request.add_features(pmf::v1::FEATURE_KEYPOINTS);
   request.add_features(pmf::v1::FEATURE_POSTURE);
-  request.add_features(pmf::v1::FEATURE_FACE);
+  request.add_features(pmf::v1::FEATURE_FACE);  // accepted; its stage is a later issue's
   pmf::v1::AnalyzeResponse response;
   const grpc::Status status = Analyze(running_, request, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   ExpectPeopleInPhoto(response);
-  EXPECT_EQ(response.people(0).posture(), pmf::v1::POSTURE_UNSPECIFIED);
-  EXPECT_FALSE(response.people(0).has_face());
+  for (const pmf::v1::Person& person : response.people()) {
+    EXPECT_NE(person.posture(), pmf::v1::POSTURE_UNSPECIFIED);
+    EXPECT_FALSE(person.has_position());
+    EXPECT_FALSE(person.has_shirt());
+    EXPECT_EQ(person.left_arm(), pmf::v1::GESTURE_UNSPECIFIED);
+    EXPECT_FALSE(person.has_face());
+  }
+}
+
+// sample1.jpg, labels in tests/pipeline/labels/people.txt: three women at a
+// bar, the left one sitting (legs hidden) in a black top, the right one in a
+// black uniform shirt.
+TEST_F(RealModelServerTest, AllFeaturesByDefaultDescribeThePeople) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image(photo_);
+  pmf::v1::AnalyzeResponse response;
+  const grpc::Status status = Analyze(running_, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ExpectPeopleInPhoto(response);
+  std::vector<pmf::v1::Person> people(response.people().begin(), response.people().end());
+  std::sort(people.begin(), people.end(), [](const auto& a, const auto& b) {
+    return a.bbox().x() < b.bbox().x();
+  });
+  for (const pmf::v1::Person& person : people) {
+    ASSERT_TRUE(person.has_position());
+    // A group shot at arm's length: between half a metre and a few metres.
+    EXPECT_GT(person.position().distance(), 0.3);
+    EXPECT_LT(person.position().distance(), 4.0);
+    EXPECT_FALSE(person.position().reference_limb().empty());
+    EXPECT_NE(person.left_arm(), pmf::v1::GESTURE_UNSPECIFIED);
+    ASSERT_TRUE(person.has_shirt());
+    ASSERT_GT(person.shirt().colors_size(), 0);
+  }
+  // Left of the photo: positive bearing (the robot's left), y > 0.
+  EXPECT_GT(people.front().position().bearing(), 0.0);
+  EXPECT_GT(people.front().position().y(), 0.0);
+  EXPECT_LT(people.back().position().y(), 0.0);
+  EXPECT_THAT(people.front().posture(),
+              ::testing::AnyOf(pmf::v1::POSTURE_SITTING, pmf::v1::POSTURE_UNDEFINED));
+  EXPECT_EQ(people.front().shirt().colors(0).family(), pmf::v1::COLOR_FAMILY_BLACK);
+  EXPECT_EQ(people.back().shirt().colors(0).family(), pmf::v1::COLOR_FAMILY_BLACK);
+  std::vector<std::string> stages;
+  for (const auto& timing : response.timings()) stages.push_back(timing.stage());
+  EXPECT_THAT(stages, ::testing::IsSupersetOf({"decode", "pose", "position", "posture",
+                                                "gestures", "clothing"}));
+}
+
+TEST_F(RealModelServerTest, UnknownCalibrationProfileIsNotFoundAndTheServerGoesOn) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image(photo_);
+  request.mutable_camera()->set_calibration_profile("no-such-robot");
+  pmf::v1::AnalyzeResponse response;
+  const grpc::Status status = Analyze(running_, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(status.error_message(), ::testing::HasSubstr("no-such-robot"));
+  request.mutable_camera()->clear_calibration_profile();
+  request.mutable_camera()->set_horizontal_fov_deg(90.0);
+  pmf::v1::AnalyzeResponse wide;
+  ASSERT_TRUE(Analyze(running_, request, &wide).ok());
+  ExpectPeopleInPhoto(wide);
+  // The same limbs seen through a wider lens (shorter focal length) are nearer.
+  pmf::v1::AnalyzeRequest pepper;
+  pepper.set_image(photo_);
+  pmf::v1::AnalyzeResponse narrow;
+  ASSERT_TRUE(Analyze(running_, pepper, &narrow).ok());
+  double wide_sum = 0, narrow_sum = 0;
+  for (const auto& p : wide.people()) wide_sum += p.position().x();
+  for (const auto& p : narrow.people()) narrow_sum += p.position().x();
+  EXPECT_LT(wide_sum, narrow_sum);
 }
 
 TEST_F(RealModelServerTest, RawPixelsGiveTheSamePeopleAsALosslessPng) {

@@ -1,33 +1,144 @@
 #include "pmf/pipeline/pipeline.h"
 
 #include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 
 namespace pmf::pipeline {
+namespace {
 
-core::Status PipelineConfig::Validate() const { return pose.Validate(); }
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+core::Status ValidateFov(double fov_deg, std::string_view field) {
+  if (!std::isfinite(fov_deg) || fov_deg <= 0.0 || fov_deg >= 180.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(std::string(field), " = ", fov_deg, " must be in (0, 180) degrees"));
+  }
+  return absl::OkStatus();
+}
+
+// Runs `stage` on every person and records its total time under `name`.
+template <typename Stage>
+core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& people,
+                       std::vector<StageTiming>& timings, Stage&& stage) {
+  const auto start = Clock::now();
+  for (PersonAnalysis& person : people) PMF_RETURN_IF_ERROR(stage(person));
+  timings.push_back({std::string(name), MillisecondsSince(start)});
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+core::Status PipelineConfig::Validate() const {
+  PMF_RETURN_IF_ERROR(pose.Validate());
+  PMF_RETURN_IF_ERROR(position.Validate());
+  PMF_RETURN_IF_ERROR(posture.Validate());
+  PMF_RETURN_IF_ERROR(gestures.Validate());
+  PMF_RETURN_IF_ERROR(color.Validate());
+  PMF_RETURN_IF_ERROR(ValidateFov(horizontal_fov_deg, "horizontal_fov_deg"));
+  if (!default_profile.empty() && !profiles.contains(default_profile)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("default calibration profile \"", default_profile, "\" is not loaded"));
+  }
+  return absl::OkStatus();
+}
 
 core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(const PipelineConfig& config) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_ASSIGN_OR_RETURN(auto pose, pose::MoveNetDetector::Create(config.pose));
-  return std::unique_ptr<Pipeline>(new Pipeline(std::move(pose)));
+  return std::unique_ptr<Pipeline>(new Pipeline(config, std::move(pose)));
 }
 
-Pipeline::Pipeline(std::unique_ptr<pose::MoveNetDetector> pose) : pose_(std::move(pose)) {}
+Pipeline::Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose)
+    : config_(std::move(config)), pose_(std::move(pose)) {}
 
-core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr) {
+std::vector<std::string> Pipeline::ProfileNames() const {
+  std::vector<std::string> names;
+  for (const auto& [name, profile] : config_.profiles) names.push_back(name);
+  return names;
+}
+
+core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> Pipeline::CameraFor(
+    const cv::Mat& bgr, const AnalyzeOptions& options) const {
+  geometry::CameraModel camera;
+  camera.image_width = bgr.cols;
+  camera.image_height = bgr.rows;
+  const double fov_deg =
+      options.horizontal_fov_deg == 0.0 ? config_.horizontal_fov_deg : options.horizontal_fov_deg;
+  PMF_RETURN_IF_ERROR(ValidateFov(fov_deg, "camera.horizontal_fov_deg"));
+  camera.horizontal_fov_rad = geometry::DegToRad(fov_deg);
+
+  const std::string& name =
+      options.calibration_profile.empty() ? config_.default_profile : options.calibration_profile;
+  if (name.empty()) return std::pair{camera, geometry::DefaultProfile(camera)};
+  const auto found = config_.profiles.find(name);
+  if (found == config_.profiles.end()) {
+    const std::vector<std::string> known = ProfileNames();
+    return absl::NotFoundError(absl::StrCat(
+        "calibration profile \"", name, "\" is not loaded; known: ",
+        known.empty() ? "none (leave it empty for the default)" : absl::StrJoin(known, ", ")));
+  }
+  return std::pair{camera, geometry::ScaleProfile(found->second, camera)};
+}
+
+core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const AnalyzeOptions& options) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     return absl::InvalidArgumentError("Analyze needs a non-empty 8-bit 3-channel BGR image");
   }
   FrameAnalysis analysis;
   analysis.image_width = bgr.cols;
   analysis.image_height = bgr.rows;
+  // Checked before the network runs, so a bad request costs nothing.
+  std::optional<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> camera;
+  if (options.features.position) {
+    PMF_ASSIGN_OR_RETURN(camera, CameraFor(bgr, options));
+  }
 
-  const auto pose_start = std::chrono::steady_clock::now();
-  PMF_ASSIGN_OR_RETURN(analysis.people, pose_->Detect(bgr));
-  const std::chrono::duration<double, std::milli> pose_time =
-      std::chrono::steady_clock::now() - pose_start;
-  analysis.timings.push_back({"pose", pose_time.count()});
+  const auto pose_start = Clock::now();
+  PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
+  analysis.timings.push_back({"pose", MillisecondsSince(pose_start)});
   analysis.model_versions.emplace_back("pose", pose_->ModelVersion());
+  analysis.people.reserve(bodies.size());
+  for (core::Person& body : bodies) {
+    PersonAnalysis person;
+    person.body = std::move(body);
+    analysis.people.push_back(std::move(person));
+  }
+
+  auto& people = analysis.people;
+  auto& timings = analysis.timings;
+  if (camera) {
+    PMF_RETURN_IF_ERROR(TimeStage("position", people, timings, [&](PersonAnalysis& p) {
+      p.position = geometry::EstimatePosition(p.body, camera->second, camera->first,
+                                              config_.position);
+      return absl::OkStatus();
+    }));
+  }
+  if (options.features.posture) {
+    PMF_RETURN_IF_ERROR(TimeStage("posture", people, timings, [&](PersonAnalysis& p) {
+      p.posture = geometry::ClassifyPosture(p.body, bgr.rows, config_.posture);
+      return absl::OkStatus();
+    }));
+  }
+  if (options.features.gestures) {
+    PMF_RETURN_IF_ERROR(TimeStage("gestures", people, timings, [&](PersonAnalysis& p) {
+      p.arms = geometry::ClassifyGestures(p.body, config_.gestures);
+      return absl::OkStatus();
+    }));
+  }
+  if (options.features.clothing) {
+    PMF_RETURN_IF_ERROR(TimeStage("clothing", people, timings, [&](PersonAnalysis& p) -> core::Status {
+      PMF_ASSIGN_OR_RETURN(p.shirt, color::AnalyzeShirt(bgr, p.body, config_.color));
+      PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
+      return absl::OkStatus();
+    }));
+  }
   return analysis;
 }
 

@@ -1,32 +1,82 @@
-// Composes the stages that run on one frame. Knows nothing of gRPC: the
-// server converts requests into a BGR image and this result into a response.
+// Composes the stages that run on one frame: pose, then per person position,
+// posture, arm gestures and clothing colours. Knows nothing of gRPC: the
+// server converts requests into a BGR image plus AnalyzeOptions and this
+// result into a response.
 #pragma once
 
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "pmf/color/clothing.h"
+#include "pmf/color/dominant_colors.h"
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
+#include "pmf/geometry/calibration_profile.h"
+#include "pmf/geometry/camera.h"
+#include "pmf/geometry/default_profile.h"
+#include "pmf/geometry/gesture.h"
+#include "pmf/geometry/position.h"
+#include "pmf/geometry/posture.h"
 #include "pmf/pose/movenet.h"
 
 namespace pmf::pipeline {
 
 struct PipelineConfig {
   pose::MoveNetConfig pose;
+  geometry::PositionConfig position;
+  geometry::PostureConfig posture;
+  geometry::GestureConfig gestures;
+  color::ColorConfig color;
+  // [deg] horizontal field of view of the camera when a request names none
+  // (Pepper's head camera, reference.md 3.2).
+  double horizontal_fov_deg = geometry::kPepperHorizontalFovDeg;
+  // Calibration profiles a request may name (AnalyzeOptions::calibration_profile).
+  std::map<std::string, geometry::CalibrationProfile> profiles;
+  // Name in `profiles` used when a request names none; empty = the
+  // anthropometric average-adult profile (geometry::DefaultProfile) for the
+  // request's camera.
+  std::string default_profile;
   core::Status Validate() const;
 };
 
+// Which per-person stages to run; pose always runs.
+struct Features {
+  bool position = true;
+  bool posture = true;
+  bool gestures = true;
+  bool clothing = true;
+};
+
+struct AnalyzeOptions {
+  Features features;
+  double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
+  std::string calibration_profile;  // empty = PipelineConfig::default_profile
+};
+
 struct StageTiming {
-  std::string stage;        // "pose", ...
-  double milliseconds = 0;  // [ms] wall time of that stage for this frame
+  std::string stage;        // "pose", "position", "posture", "gestures", "clothing"
+  double milliseconds = 0;  // [ms] wall time of that stage for this frame, all people
+};
+
+// Everything pmf says about one person. A stage that did not run, or had too
+// little of the body to work with, leaves its field empty.
+struct PersonAnalysis {
+  core::Person body;  // keypoints, box, detection score
+  std::optional<geometry::Position> position;
+  std::optional<geometry::PostureResult> posture;
+  std::optional<geometry::ArmGestures> arms;
+  std::optional<color::ClothingColors> shirt;
+  std::optional<color::ClothingColors> trousers;
 };
 
 struct FrameAnalysis {
-  std::vector<core::Person> people;
+  std::vector<PersonAnalysis> people;
   int image_width = 0;   // [px]
   int image_height = 0;  // [px]
   std::vector<StageTiming> timings;
@@ -38,11 +88,22 @@ class Pipeline {
  public:
   static core::StatusOr<std::unique_ptr<Pipeline>> Create(const PipelineConfig& config);
 
-  // Thread-safe. `bgr` is 8-bit, 3 channels, non-empty.
-  core::StatusOr<FrameAnalysis> Analyze(const cv::Mat& bgr);
+  // Thread-safe. `bgr` is 8-bit, 3 channels, non-empty. NOT_FOUND when
+  // `options` names a calibration profile the pipeline does not have,
+  // INVALID_ARGUMENT for a field of view outside (0, 180) degrees.
+  core::StatusOr<FrameAnalysis> Analyze(const cv::Mat& bgr, const AnalyzeOptions& options = {});
+
+  // Names of the calibration profiles requests may use.
+  std::vector<std::string> ProfileNames() const;
 
  private:
-  explicit Pipeline(std::unique_ptr<pose::MoveNetDetector> pose);
+  Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose);
+
+  // The camera of this frame and the profile scaled to it.
+  core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> CameraFor(
+      const cv::Mat& bgr, const AnalyzeOptions& options) const;
+
+  PipelineConfig config_;
   std::unique_ptr<pose::MoveNetDetector> pose_;
 };
 

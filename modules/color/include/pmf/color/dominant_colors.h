@@ -1,0 +1,56 @@
+// The colour stage's clustering: the dominant colours of one image region
+// (reference.md 3.5), named and ordered by their share of the region.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pmf/color/color_names.h"
+#include "pmf/core/status.h"
+
+namespace pmf::color {
+
+struct ColorConfig {
+  // k of the k-means; original k = 3 (reference.md 3.5): a garment's colour, a
+  // second colour (print, stripes, shadow) and whatever leaks in at the edges.
+  int clusters = 3;
+  // [px] pixels of one region clustered at most; larger regions are sampled
+  // on a regular grid. 1024 = a 32 x 32 grid: the fraction of a colour is
+  // then known to about 1.5 % (binomial standard error at 50 %), and one
+  // region costs about 0.25 ms (timing printed by dominant_colors_test).
+  int max_samples = 1024;
+  // Lloyd iterations per k-means attempt; 3 well-seeded clusters converge in
+  // under 10 on clothing, 20 is a cap for pathological regions.
+  int max_iterations = 20;
+  // k-means++ seedings per region, the one with the lowest sum of squares kept.
+  int attempts = 3;
+  // [CIEDE2000] clusters whose mean colours are closer than this (or that get
+  // the same name) are merged into one colour: k = 3 on a plain garment
+  // otherwise splits its pixel noise into three near-identical colours. 5 is
+  // the median distance between a CSS colour and its nearest CSS neighbour,
+  // i.e. closer than two colours the name table tells apart.
+  float merge_delta_e = 5.0f;
+  // [0, 1] a keypoint counts when its score is above this; original: > 0.1
+  // (reference.md 3.1). Used by the region functions of clothing.h.
+  float min_keypoint_score = 0.1f;
+  // Leave skin-coloured pixels (skin.h) out of the clustering when at least
+  // `min_garment_share` of the region is something else; fractions are then
+  // shares of the remaining pixels. A quarter: a low-cut top or a short
+  // sleeve bares at most about half the shirt region on the labelled photos,
+  // and below a quarter the "rest" is mostly edges and shadow.
+  bool exclude_skin = true;
+  float min_garment_share = 0.25f;
+
+  core::Status Validate() const;
+};
+
+// The k-means colours of the pixels of `roi` in the 8-bit BGR image `bgr`,
+// dominant (largest fraction) first; fractions sum to 1. Skin is left out
+// (ColorConfig::exclude_skin). Deterministic.
+// InvalidArgument for an empty or non-CV_8UC3 image, an empty roi, a roi not
+// inside the image, or an invalid config; never throws.
+core::StatusOr<std::vector<NamedColor>> DominantColors(const cv::Mat& bgr, const cv::Rect& roi,
+                                                       const ColorConfig& config);
+
+}  // namespace pmf::color

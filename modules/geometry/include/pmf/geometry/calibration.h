@@ -1,0 +1,39 @@
+// Building a calibration profile from people seen at known distances: the
+// pure half of `pmf calibrate` (client/calibrate_command.h), which feeds it
+// the largest person of each image the server analysed.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/geometry/calibration_profile.h"
+#include "pmf/geometry/limbs.h"
+
+namespace pmf::geometry {
+
+// One person standing straight and facing the camera at a known distance,
+// on the optical axis (the calibration pose of paper 001 section 3.1).
+struct CalibrationSample {
+  double distance_m = 0.0;  // [m] from the camera, along the optical axis
+  core::Person person;      // keypoints in pixels of an image `image_width` wide
+};
+
+// A profile with one distance per distinct sample distance (increasing), each
+// limb's value the mean of its lengths over the samples at that distance in
+// which both ends are visible (score > min_keypoint_score); a limb no sample
+// at a distance shows is left unmeasured there. InvalidArgument for no
+// samples, a distance that is not positive, a bad width or field of view, or
+// when no sample shows any limb.
+core::StatusOr<CalibrationProfile> BuildProfile(
+    const std::vector<CalibrationSample>& samples, int image_width, double horizontal_fov_rad,
+    float min_keypoint_score = kDefaultMinKeypointScore);
+
+// Index of the person with the largest box area (the one standing in front
+// of the camera); nullopt for no people.
+std::optional<std::size_t> LargestPersonIndex(std::span<const core::Person> people);
+
+}  // namespace pmf::geometry

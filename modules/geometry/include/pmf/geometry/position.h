@@ -1,0 +1,107 @@
+// Monocular position of one person on the top-view map, from limb lengths and
+// a calibration profile (reference.md 3.2, paper 001 section 3.1, eq. 1-2).
+//
+// Map frame = robot frame: origin on the ground below the camera, x forward
+// along the optical axis, y to the left, z up; theta counter-clockwise seen
+// from above, 0 = facing the same way as the robot, pi = facing the robot.
+//
+// Steps:
+// 1. Bearing phi = atan((cx - u) / f) of the neck's image x u (else the hips'
+//    midpoint, else the mean of the visible keypoints).
+// 2. Measure every limb whose two keypoints are visible, in the view of the
+//    camera turned by phi toward the person (keypoint rays re-projected), where
+//    the calibration pose - on the axis, facing the camera - holds exactly.
+//    Pinhole: a segment of length L across the line of sight at distance D is
+//    f*L/D px long there; in the raw image an off-axis segment across the line
+//    of sight is magnified by 1/cos(phi).
+// 3. Reference limb: the least foreshortened, i.e. the largest measured /
+//    calibrated length ratio at the reference distance; face limbs only when
+//    no body limb is measured, and by default neck_to_nose only when no other
+//    body limb is (PositionConfig::neck_to_nose_with_body_limbs).
+// 4. D from the profile by interpolation (on 1/length by default), for the
+//    reference limb and the limbs whose ratio is nearly as large (median;
+//    PositionConfig::agreement_band). Then
+//    x = Z = D cos(phi) (the depth along the optical axis), y = Z (cx - u) / f
+//    = D sin(phi) (paper eq. 1 with the exact bearing), distance = D =
+//    hypot(x, y), bearing = phi = atan2(y, x).
+// 5. theta from the balance of right and left face/shoulder confidences (eq. 2).
+#pragma once
+
+#include <optional>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/geometry/calibration_profile.h"
+#include "pmf/geometry/camera.h"
+#include "pmf/geometry/limbs.h"
+
+namespace pmf::geometry {
+
+struct PositionConfig {
+  // A keypoint counts when its score is above this (original: 0.1).
+  float min_keypoint_score = kDefaultMinKeypointScore;
+  // [m] Limbs are normalised by their calibrated length at this distance to
+  // pick the reference limb (original code: 3 m). A limb without a value there
+  // uses ExpectedLengthPx (interpolated, or the nearest value scaled).
+  double reference_distance_m = 3.0;
+  DistanceInterpolation interpolation = DistanceInterpolation::kInverseLength;
+  // The original code lets neck_to_nose compete with the other body limbs.
+  // The ratio rule assumes a limb is longest in the calibration pose, which
+  // holds for limbs in the body's frontal plane but not for neck_to_nose: the
+  // nose is ~11 cm in front of the neck, so a turned head or body lengthens it
+  // (+16% at 60 deg), it wins, and the distance reads that much short
+  // (tests/geometry/position_test.cc). false = neck_to_nose is used only when
+  // no other body limb is measured (before the face limbs).
+  bool neck_to_nose_with_body_limbs = false;
+  // Limbs of the reference limb's tier whose ratio is at least (1 - band)
+  // times the largest count as equally unforeshortened, and the distance is
+  // the median of their distances; 0 = the reference limb alone (paper).
+  // Taking the largest of ~12 noisy ratios picks the limb that noise made
+  // longest, so the paper's rule reads short under keypoint noise: -10% median
+  // at 5 m with 2 px noise on a 640 px image, -2% with 0.15
+  // (tests/geometry/position_noise_test.cc). Limbs within 15% are at most
+  // ~32 deg out of the image plane; the median keeps a few of them harmless.
+  double agreement_band = 0.15;
+  // [px] Shorter limbs are ignored: below a pixel (e.g. a shoulder seen edge
+  // on) the length says nothing about depth and 1/length blows up.
+  double min_limb_length_px = 1.0;
+  core::Status Validate() const;
+};
+
+struct Position {
+  double x = 0.0;         // [m] forward: depth along the optical axis
+  double y = 0.0;         // [m] left; > 0 = the robot's left = image left
+  double theta = 0.0;     // [rad] (-pi, pi], CCW; 0 = facing away from the robot, pi = facing it
+  double distance = 0.0;  // [m] from below the camera, along the ground: hypot(x, y)
+  double bearing = 0.0;   // [rad] atan2(y, x), CCW from the optical axis; > 0 = robot's left
+  Limb reference_limb = Limb::kRightFlank;  // the limb whose length gave x
+};
+
+// The person's position, or nullopt when no limb is both visible (at least
+// min_limb_length_px long) and calibrated, or the camera or config is invalid.
+// `profile` should already be scaled to `camera` (ScaleProfile); when its
+// image width or field of view differ from the camera's it is scaled here.
+std::optional<Position> EstimatePosition(const core::Person& person,
+                                         const CalibrationProfile& profile,
+                                         const CameraModel& camera, const PositionConfig& config);
+
+// Paper 001 eq. 2: psi = (sum conf_right - sum conf_left) / (sum conf_right +
+// sum conf_left) over the visible right/left eye, ear and shoulder; in
+// [-1, 1], 0 when none is visible. > 0 = the person's right side shows more.
+double SideBalance(const core::Person& person, float min_score);
+
+// True when the person faces the camera: with both shoulders visible, when
+// the person's right shoulder is on the image left of their left shoulder;
+// otherwise when the nose is visible.
+bool FacesCamera(const core::Person& person, float min_score);
+
+// [rad] (-pi, pi] The person's orientation in the map frame, for a person seen
+// at `bearing_rad`: theta = alpha * psi + beta + bearing (eq. 2), with
+// (facing the camera) alpha = +pi/2, beta = pi and (back to it) alpha = -pi/2,
+// beta = 0. Derivation in position.cc.
+double OrientationRad(const core::Person& person, double bearing_rad, float min_score);
+
+// Angle in (-pi, pi].
+double NormalizeAngle(double angle_rad);
+
+}  // namespace pmf::geometry

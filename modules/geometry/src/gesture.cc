@@ -1,0 +1,125 @@
+#include "pmf/geometry/gesture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace pmf::geometry {
+namespace {
+
+using core::KeypointId;
+
+struct ArmIds {
+  KeypointId shoulder, elbow, wrist, ear;
+};
+constexpr ArmIds kLeftArm = {KeypointId::kLeftShoulder, KeypointId::kLeftElbow,
+                             KeypointId::kLeftWrist, KeypointId::kLeftEar};
+constexpr ArmIds kRightArm = {KeypointId::kRightShoulder, KeypointId::kRightElbow,
+                              KeypointId::kRightWrist, KeypointId::kRightEar};
+
+struct Arm {
+  core::Keypoint shoulder, elbow, wrist;
+};
+
+std::optional<Arm> VisibleArm(const core::Person& person, const ArmIds& ids, float min_score) {
+  if (!Visible(person, ids.shoulder, min_score) || !Visible(person, ids.elbow, min_score) ||
+      !Visible(person, ids.wrist, min_score)) {
+    return std::nullopt;
+  }
+  return Arm{person.at(ids.shoulder), person.at(ids.elbow), person.at(ids.wrist)};
+}
+
+double Distance(const core::Keypoint& a, const core::Keypoint& b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
+
+// Original: forearm mostly horizontal (|dx| > |dy|), upper arm |dx| > 0.5 |dy|,
+// elbow and wrist both beyond the shoulder on one image side. pmf adds that the
+// arm is stretched (GestureConfig::min_pointing_extension).
+Gesture Pointing(const Arm& arm, const GestureConfig& config) {
+  const double forearm_dx = arm.wrist.x - arm.elbow.x;
+  const double forearm_dy = arm.wrist.y - arm.elbow.y;
+  const double upper_dx = arm.elbow.x - arm.shoulder.x;
+  const double upper_dy = arm.elbow.y - arm.shoulder.y;
+  if (std::abs(forearm_dx) <= std::abs(forearm_dy)) return Gesture::kUndefined;
+  if (std::abs(upper_dx) <= 0.5 * std::abs(upper_dy)) return Gesture::kUndefined;
+  const double reach = Distance(arm.shoulder, arm.wrist);
+  const double length = Distance(arm.shoulder, arm.elbow) + Distance(arm.elbow, arm.wrist);
+  if (length <= 0.0 || reach < config.min_pointing_extension * length) return Gesture::kUndefined;
+  if (arm.elbow.x > arm.shoulder.x && arm.wrist.x > arm.elbow.x) return Gesture::kPointingRight;
+  if (arm.elbow.x < arm.shoulder.x && arm.wrist.x < arm.elbow.x) return Gesture::kPointingLeft;
+  return Gesture::kUndefined;
+}
+
+// Original: forearm mostly vertical and the wrist above the shoulder, or the
+// elbow above the nose (else the arm's ear). pmf also needs the hand above the
+// elbow: a hanging forearm is vertical too.
+bool Calling(const Arm& arm, const core::Person& person, const ArmIds& ids, float min_score) {
+  const double forearm_dx = arm.wrist.x - arm.elbow.x;
+  const double forearm_dy = arm.wrist.y - arm.elbow.y;
+  if (std::abs(forearm_dy) <= std::abs(forearm_dx) || forearm_dy >= 0.0) return false;
+  if (arm.wrist.y < arm.shoulder.y) return true;
+  if (Visible(person, KeypointId::kNose, min_score)) {
+    return arm.elbow.y < person.at(KeypointId::kNose).y;
+  }
+  return Visible(person, ids.ear, min_score) && arm.elbow.y < person.at(ids.ear).y;
+}
+
+// Original: both wrists past their own shoulders toward the body midline. A
+// relaxed arm in front of the belly does that too, so pmf needs each wrist past
+// the midline itself (the neck), i.e. on the other arm's side, and between
+// shoulder and hip height (folded in front of the chest or belly).
+bool Crossed(const core::Person& person, float min_score) {
+  const auto left = VisibleArm(person, kLeftArm, min_score);
+  const auto right = VisibleArm(person, kRightArm, min_score);
+  if (!left || !right || !Visible(person, KeypointId::kNeck, min_score)) return false;
+  const double mid_x = person.at(KeypointId::kNeck).x;
+  // +1 when the left shoulder is on image right (facing the camera), else -1.
+  const double left_side = left->shoulder.x > right->shoulder.x ? 1.0 : -1.0;
+  const double shoulder_width = std::abs(left->shoulder.x - right->shoulder.x);
+  // Past the midline by a tenth of the shoulder width, so noise on a wrist held
+  // at the midline does not flip the answer.
+  const double margin = 0.1 * shoulder_width;
+  const bool left_crossed = (left->wrist.x - mid_x) * left_side < -margin;
+  const bool right_crossed = (right->wrist.x - mid_x) * left_side > margin;
+  const double shoulder_y = std::max(left->shoulder.y, right->shoulder.y);
+  const bool below_shoulders = left->wrist.y > shoulder_y && right->wrist.y > shoulder_y;
+  return left_crossed && right_crossed && below_shoulders;
+}
+
+Gesture OneArm(const core::Person& person, const ArmIds& ids, const GestureConfig& config) {
+  const auto arm = VisibleArm(person, ids, config.min_keypoint_score);
+  if (!arm) return Gesture::kUndefined;
+  if (Calling(*arm, person, ids, config.min_keypoint_score)) return Gesture::kCall;
+  return Pointing(*arm, config);
+}
+
+}  // namespace
+
+std::string_view GestureName(Gesture gesture) {
+  switch (gesture) {
+    case Gesture::kPointingLeft: return "pointing_left";
+    case Gesture::kPointingRight: return "pointing_right";
+    case Gesture::kCall: return "call";
+    case Gesture::kCrossed: return "crossed";
+    case Gesture::kUndefined: break;
+  }
+  return "undefined";
+}
+
+core::Status GestureConfig::Validate() const {
+  if (!(min_keypoint_score >= 0.0f && min_keypoint_score < 1.0f)) {
+    return absl::InvalidArgumentError("gestures.min_keypoint_score must be in [0, 1)");
+  }
+  if (!(min_pointing_extension >= 0.0 && min_pointing_extension <= 1.0)) {
+    return absl::InvalidArgumentError("gestures.min_pointing_extension must be in [0, 1]");
+  }
+  return absl::OkStatus();
+}
+
+ArmGestures ClassifyGestures(const core::Person& person, const GestureConfig& config) {
+  if (Crossed(person, config.min_keypoint_score)) return {Gesture::kCrossed, Gesture::kCrossed};
+  return {OneArm(person, kLeftArm, config), OneArm(person, kRightArm, config)};
+}
+
+}  // namespace pmf::geometry

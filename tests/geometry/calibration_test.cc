@@ -1,0 +1,122 @@
+#include "pmf/geometry/calibration.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "pmf/geometry/position.h"
+#include "projected_skeleton.h"
+
+namespace pmf::geometry {
+namespace {
+
+using core::KeypointId;
+using testing::FacingCameraAt;
+using testing::PepperCamera;
+using testing::Project;
+
+// The calibration person in full view at every metre (docs/calibration.md:
+// at 1 m a 640x480 Pepper image shows neither the nose nor the knees; the
+// profile then extrapolates those limbs below 2 m).
+std::vector<CalibrationSample> SkeletonsAtEachMetre() {
+  std::vector<CalibrationSample> samples;
+  for (int d = 1; d <= 8; ++d) {
+    samples.push_back({static_cast<double>(d),
+                       Project(PepperCamera(), FacingCameraAt(d, 0.0), {.clip_to_image = false})});
+  }
+  return samples;
+}
+
+TEST(BuildProfileTest, ProfileFromProjectedSkeletonsRecoversDistances) {
+  const core::StatusOr<CalibrationProfile> profile =
+      BuildProfile(SkeletonsAtEachMetre(), 640, DegToRad(57.2));
+  ASSERT_TRUE(profile.ok()) << profile.status();
+  EXPECT_EQ(profile->image_width(), 640);
+  EXPECT_EQ(profile->distances_m().size(), 8u);
+  EXPECT_TRUE(profile->length_px(Limb::kLeftThigh, 0).has_value());
+  for (double d : {1.0, 1.4, 2.5, 3.0, 4.75, 6.2, 7.5, 8.0}) {
+    for (double bearing_deg : {-20.0, 0.0, 15.0}) {
+      const auto position = EstimatePosition(
+          Project(PepperCamera(), FacingCameraAt(d, DegToRad(bearing_deg))), *profile,
+          PepperCamera(), PositionConfig());
+      ASSERT_TRUE(position.has_value()) << d;
+      EXPECT_NEAR(position->distance, d, 0.03 * d) << d << " m " << bearing_deg << " deg";
+      // The neck is the 2D midpoint of shoulders at different depths: 0.75
+      // deg off at 1 m and 15 deg.
+      EXPECT_NEAR(position->bearing, DegToRad(bearing_deg), 0.015) << d << " m " << bearing_deg;
+    }
+  }
+}
+
+TEST(BuildProfileTest, CloseCalibrationImagesCutOffTheFace) {
+  // Realistic Pepper images: at 1 m the nose and knees are out of view.
+  std::vector<CalibrationSample> samples;
+  for (int d = 1; d <= 8; ++d) {
+    samples.push_back({static_cast<double>(d), Project(PepperCamera(), FacingCameraAt(d, 0.0))});
+  }
+  const core::StatusOr<CalibrationProfile> profile = BuildProfile(samples, 640, DegToRad(57.2));
+  ASSERT_TRUE(profile.ok()) << profile.status();
+  EXPECT_FALSE(profile->length_px(Limb::kLeftThigh, 0).has_value());
+  EXPECT_FALSE(profile->length_px(Limb::kNeckToNose, 0).has_value());
+  EXPECT_TRUE(profile->length_px(Limb::kNeckToNose, 1).has_value());
+  // From 2 m on every limb is interpolated: within 3%.
+  for (double d : {2.0, 2.5, 4.75, 7.5}) {
+    const auto position = EstimatePosition(Project(PepperCamera(), FacingCameraAt(d, 0.0)),
+                                           *profile, PepperCamera(), PositionConfig());
+    ASSERT_TRUE(position.has_value());
+    EXPECT_NEAR(position->distance, d, 0.03 * d) << d;
+  }
+  // Below 2 m neck_to_nose is extrapolated by the pinhole law, but the nose,
+  // in front of the body and above the camera, grows faster than 1/d: the
+  // distance reads short (-6% at 1.4 m).
+  const auto close = EstimatePosition(Project(PepperCamera(), FacingCameraAt(1.4, 0.0)), *profile,
+                                      PepperCamera(), PositionConfig());
+  ASSERT_TRUE(close.has_value());
+  EXPECT_NEAR(close->distance, 1.4, 0.08 * 1.4);
+}
+
+TEST(BuildProfileTest, AveragesSamplesAtTheSameDistance) {
+  core::Person near;
+  near.at(KeypointId::kRightHip) = {0.0f, 0.0f, 0.9f};
+  near.at(KeypointId::kRightKnee) = {0.0f, 100.0f, 0.9f};
+  core::Person far = near;
+  far.at(KeypointId::kRightKnee).y = 110.0f;
+  core::Person unseen = near;
+  unseen.at(KeypointId::kRightKnee).score = 0.0f;  // does not count toward the mean
+  const core::StatusOr<CalibrationProfile> profile = BuildProfile(
+      {{/*distance_m=*/2.0, near}, {2.0, far}, {2.0, unseen}, {/*distance_m=*/4.0, unseen}}, 1280,
+      DegToRad(57.2));
+  ASSERT_TRUE(profile.ok()) << profile.status();
+  EXPECT_EQ(profile->distances_m(), (std::vector<double>{2.0, 4.0}));
+  EXPECT_NEAR(*profile->length_px(Limb::kRightThigh, 0), 105.0, 1e-4);
+  EXPECT_FALSE(profile->length_px(Limb::kRightThigh, 1).has_value());
+  EXPECT_FALSE(profile->length_px(Limb::kLeftThigh, 0).has_value());
+}
+
+TEST(BuildProfileTest, RejectsBadInput) {
+  const core::Person person = Project(PepperCamera(), FacingCameraAt(3.0, 0.0));
+  EXPECT_EQ(BuildProfile({}, 640, 1.0).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildProfile({{-1.0, person}}, 640, 1.0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildProfile({{std::nan(""), person}}, 640, 1.0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildProfile({{3.0, person}}, 0, 1.0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildProfile({{3.0, person}}, 640, 0.0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(BuildProfile({{3.0, core::Person()}}, 640, 1.0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LargestPersonIndexTest, PicksTheLargestBox) {
+  std::vector<core::Person> people(3);
+  people[0].bbox = {0, 0, 10, 50};
+  people[1].bbox = {0, 0, 30, 40};
+  people[2].bbox = {0, 0, 40, 20};
+  EXPECT_EQ(LargestPersonIndex(people), 1u);
+  EXPECT_FALSE(LargestPersonIndex({}).has_value());
+}
+
+}  // namespace
+}  // namespace pmf::geometry
