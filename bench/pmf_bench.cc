@@ -3,10 +3,13 @@
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
-// 640x480 frames made from the real test photos and on the full-size photos,
-// then a whole Analyze through a real pmf server on loopback (JPEG encode on
-// the client side excluded; decode, pipeline, proto conversion and gRPC
-// included). Needs scripts/setup (model and photos).
+// 640x480 frames made from the real test photos and on the full-size photos;
+// the per-person stages (position, posture, gestures, clothing colours) per
+// person found in those frames, against the 2 ms per person target; the
+// second look at small people per frame, on opencv's vtest.avi (walkers
+// 60-120 px tall); then a whole Analyze through a real pmf server on loopback
+// (JPEG encode on the client side excluded; decode, pipeline, proto
+// conversion and gRPC included). Needs scripts/setup (model and photos).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,8 +22,10 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "bench_stats.h"
+#include "person_stages.h"
 #include "pmf/core/paths.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -99,6 +104,17 @@ std::vector<Photo> CameraFrames(const std::vector<Photo>& photos) {
   return frames;
 }
 
+// Every 50th frame of opencv's vtest.avi (768x576, people walking far away).
+std::vector<cv::Mat> WalkerFrames() {
+  std::vector<cv::Mat> frames;
+  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
+  cv::Mat frame;
+  for (int i = 0; video.read(frame); ++i) {
+    if (i % 50 == 0) frames.push_back(frame.clone());
+  }
+  return frames;
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -172,6 +188,13 @@ int Run(const Options& options) {
   TimePose(**detector, frames, 2);  // warm caches and the allocator
   const Summary pose_frames = TimePose(**detector, frames, options.runs);
   const Summary pose_photos = TimePose(**detector, photos, options.runs);
+  std::vector<cv::Mat> frame_images;
+  for (const Photo& frame : frames) frame_images.push_back(frame.image);
+  const PersonStageCosts person = TimePersonStages(**detector, frame_images, options.runs);
+  const std::vector<cv::Mat> walkers = WalkerFrames();
+  int frames_with_small = 0;
+  const Summary small_look =
+      TimeSmallPeopleLook(**detector, walkers, std::max(1, options.runs / 4), &frames_with_small);
   detector->reset();
 
   server::ServerOptions server_options;
@@ -195,6 +218,19 @@ int Run(const Options& options) {
   std::printf("%s\n", FormatRow("pose stage, 640x480 frames", pose_frames).c_str());
   std::printf("%s\n", FormatRow("pose stage, full-size photos (1920 px)", pose_photos).c_str());
   std::printf("%s\n", FormatRow("Analyze over loopback gRPC, 640x480 JPEG", analyze).c_str());
+  std::printf("%s\n", FormatRow("second look at small people, per vtest frame", small_look).c_str());
+  std::printf("per-person stages, %d people per run          median_us   p10_us   p90_us\n",
+              person.people);
+  for (const auto& [name, summary] :
+       {std::pair{"position", person.position}, std::pair{"posture", person.posture},
+        std::pair{"gestures", person.gestures},
+        std::pair{"clothing (shirt + trousers)", person.clothing},
+        std::pair{"all four", person.all}}) {
+    std::printf("  %-44s %9.1f %8.1f %8.1f\n", name, 1000 * summary.median, 1000 * summary.p10,
+                1000 * summary.p90);
+  }
+  std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
+  std::printf("ratio per-person stages / 2 ms target (median): %.2f\n", person.all.median / 2.0);
   std::printf("ratio Analyze / pose stage (640x480 medians): %.2f\n",
               analyze.median / pose_frames.median);
   std::printf("frames per second at the Analyze median: %.1f\n", 1000.0 / analyze.median);

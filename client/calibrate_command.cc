@@ -143,11 +143,11 @@ core::StatusOr<geometry::CalibrationProfile> Calibrate(const CalibrateOptions& o
   for (const CalibrationImage& image : options.images) {
     PMF_ASSIGN_OR_RETURN(AnalyzedImage analyzed, analyze(image.path));
     if (width && analyzed.width != *width) {
-      return absl::InvalidArgumentError(
-          "all images must have the same width: " + width_source + " is " +
-          std::to_string(*width) + " px wide, " + image.path + " " +
-          std::to_string(analyzed.width) + " px (calibrate each width separately; the server "
-          "scales a profile to other widths)");
+      return absl::InvalidArgumentError("all images must have the same width: " + width_source +
+                                        " is " + std::to_string(*width) + " px wide, " +
+                                        image.path + " " + std::to_string(analyzed.width) +
+                                        " px (calibrate each width separately; the server "
+                                        "scales a profile to other widths)");
     }
     width = analyzed.width;
     width_source = image.path;
@@ -157,10 +157,9 @@ core::StatusOr<geometry::CalibrationProfile> Calibrate(const CalibrateOptions& o
           image.path + ": no person detected; calibration needs one person in full view");
     }
     const core::Person& person = analyzed.people[*largest];
-    log << image.path << " (" << Format("%g", image.distance_m) << " m): "
-        << analyzed.people.size() << (analyzed.people.size() == 1 ? " person" : " people")
-        << ", measured #" << *largest << ": " << CountLimbs(person) << " of "
-        << geometry::kNumLimbs << " limbs\n";
+    log << image.path << " (" << Format("%g", image.distance_m) << " m): " << analyzed.people.size()
+        << (analyzed.people.size() == 1 ? " person" : " people") << ", measured #" << *largest
+        << ": " << CountLimbs(person) << " of " << geometry::kNumLimbs << " limbs\n";
     const float centre_x = person.bbox.x + 0.5f * person.bbox.width;
     if (analyzed.width > 0 &&
         std::abs(centre_x - 0.5 * analyzed.width) > kOffCentreWarning * analyzed.width) {

@@ -1,7 +1,7 @@
 // pmf: the command-line client of pmf-server.
 //   pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]
 //   pmf health [--server ADDR] [--timeout SECONDS]
-//   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M... (calibrate_command.h)
+//   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...
 // Errors print one line on stderr and exit non-zero.
 #include <cerrno>
 #include <chrono>

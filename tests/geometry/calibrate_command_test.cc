@@ -17,10 +17,10 @@
 namespace pmf::client {
 namespace {
 
-using ::testing::HasSubstr;
 using geometry::testing::FacingCameraAt;
 using geometry::testing::PepperCamera;
 using geometry::testing::Project;
+using ::testing::HasSubstr;
 
 // "at2.5.jpg" shows the average adult 2.5 m away, plus a small bystander.
 core::StatusOr<AnalyzedImage> FakeAnalyze(const std::string& path) {
@@ -38,8 +38,8 @@ std::vector<std::string> Args(std::initializer_list<const char*> args) {
 }
 
 TEST(CalibrateCommandTest, ParsesImagesDistancesAndOptions) {
-  const auto options = ParseCalibrateArgs(Args(
-      {"--out", "p.txt", "--hfov=60", "--server", "robot:50051", "a=b.jpg=2.5", "c.jpg=3m"}));
+  const auto options = ParseCalibrateArgs(
+      Args({"--out", "p.txt", "--hfov=60", "--server", "robot:50051", "a=b.jpg=2.5", "c.jpg=3m"}));
   ASSERT_TRUE(options.ok()) << options.status();
   EXPECT_EQ(options->out_path, "p.txt");
   EXPECT_EQ(options->server, "robot:50051");
@@ -107,17 +107,17 @@ TEST(CalibrateCommandTest, AnImageWithoutAPersonOrUnreadableIsAnError) {
 TEST(CalibrateCommandTest, CommandWritesAProfileThatLoadsBack) {
   const std::string out = ::testing::TempDir() + "/calibrated_profile.txt";
   std::remove(out.c_str());
-  std::vector<std::string> args = {"pmf", "calibrate", "--out", out, "--hfov", "57.2",
-                                   "at2.jpg=2", "at4.jpg=4", "at6.jpg=6"};
+  std::vector<std::string> args = {"pmf",  "calibrate", "--out",     out,        "--hfov",
+                                   "57.2", "at2.jpg=2", "at4.jpg=4", "at6.jpg=6"};
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   std::string server_seen;
-  const int code = RunCalibrateCommand(
-      static_cast<int>(argv.size()), argv.data(),
-      [&server_seen](const std::string& server, double) -> AnalyzeImageFn {
-        server_seen = server;
-        return FakeAnalyze;
-      });
+  const int code =
+      RunCalibrateCommand(static_cast<int>(argv.size()), argv.data(),
+                          [&server_seen](const std::string& server, double) -> AnalyzeImageFn {
+                            server_seen = server;
+                            return FakeAnalyze;
+                          });
   EXPECT_EQ(code, 0);
   EXPECT_EQ(server_seen, "127.0.0.1:50051");
   const auto profile = geometry::LoadProfile(out);
@@ -131,9 +131,10 @@ TEST(CalibrateCommandTest, CommandWritesAProfileThatLoadsBack) {
   std::vector<std::string> bad = {"pmf", "calibrate", "at2.jpg=2"};
   std::vector<char*> bad_argv;
   for (std::string& arg : bad) bad_argv.push_back(arg.data());
-  EXPECT_EQ(RunCalibrateCommand(static_cast<int>(bad_argv.size()), bad_argv.data(),
-                                [](const std::string&, double) { return AnalyzeImageFn(FakeAnalyze); }),
-            2);
+  EXPECT_EQ(
+      RunCalibrateCommand(static_cast<int>(bad_argv.size()), bad_argv.data(),
+                          [](const std::string&, double) { return AnalyzeImageFn(FakeAnalyze); }),
+      2);
 }
 
 }  // namespace

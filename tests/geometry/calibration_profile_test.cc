@@ -59,7 +59,7 @@ TEST(CalibrationProfileTest, ParsesTheDocumentedFormat) {
   EXPECT_NEAR(*profile.length_px(Limb::kLeftShoulder, 0), 151.80, 1e-9);  // blanks trimmed
   EXPECT_FALSE(profile.length_px(Limb::kLeftShoulder, 1).has_value());    // '-'
   EXPECT_NEAR(*profile.length_px(Limb::kRightThigh, 0), 300.0, 1e-9);     // original name
-  EXPECT_FALSE(profile.HasLimb(Limb::kLeftCalf));                          // no row
+  EXPECT_FALSE(profile.HasLimb(Limb::kLeftCalf));                         // no row
   EXPECT_FALSE(profile.length_px(Limb::kRightFlank, 3).has_value());      // out of range
 }
 
@@ -77,7 +77,8 @@ TEST(CalibrationProfileTest, ErrorsNameTheLine) {
   EXPECT_THAT(ErrorOf(head + "right_flank,1,-3\n"), HasSubstr("line 4:"));
   EXPECT_THAT(ErrorOf(head + "right_flank,1,0\n"), HasSubstr("line 4:"));
   EXPECT_THAT(ErrorOf(head + "right_flank,1,inf\n"), HasSubstr("line 4:"));
-  EXPECT_THAT(ErrorOf(head + "right_flank,1\n"), HasSubstr("line 4: limb 'right_flank' has 1 values"));
+  EXPECT_THAT(ErrorOf(head + "right_flank,1\n"),
+              HasSubstr("line 4: limb 'right_flank' has 1 values"));
   EXPECT_THAT(ErrorOf(head + "right_flank,1,2,3\n"), HasSubstr("line 4:"));
   EXPECT_THAT(ErrorOf(head + "right_flank,1,2\n#\nright_flank,3,4\n"),
               HasSubstr("line 6: limb 'right_flank' given twice"));
@@ -91,11 +92,14 @@ TEST(CalibrationProfileTest, ErrorsNameTheLine) {
   EXPECT_THAT(ErrorOf("# c\nright_flank,1\n"), HasSubstr("line 2: limb row before"));
   EXPECT_THAT(ErrorOf("image_width,-640\n"), HasSubstr("line 1: expected 'image_width,<pixels>'"));
   EXPECT_THAT(ErrorOf("image_width,640.5\n"), HasSubstr("line 1:"));
-  EXPECT_THAT(ErrorOf("image_width,640\nimage_width,640\n"), HasSubstr("line 2: image_width given"));
-  EXPECT_THAT(ErrorOf("horizontal_fov_deg,180\n"), HasSubstr("line 1: expected 'horizontal_fov_deg"));
+  EXPECT_THAT(ErrorOf("image_width,640\nimage_width,640\n"),
+              HasSubstr("line 2: image_width given"));
+  EXPECT_THAT(ErrorOf("horizontal_fov_deg,180\n"),
+              HasSubstr("line 1: expected 'horizontal_fov_deg"));
   EXPECT_THAT(ErrorOf("horizontal_fov_deg,57.2\nlimb,1m\n"), HasSubstr("missing the 'image_width"));
   EXPECT_THAT(ErrorOf("image_width,640\nlimb,1m\n"), HasSubstr("missing the 'horizontal_fov_deg"));
-  EXPECT_THAT(ErrorOf("image_width,640\nhorizontal_fov_deg,57.2\n"), HasSubstr("missing the 'limb"));
+  EXPECT_THAT(ErrorOf("image_width,640\nhorizontal_fov_deg,57.2\n"),
+              HasSubstr("missing the 'limb"));
   EXPECT_THAT(ErrorOf(""), HasSubstr("missing"));
 }
 
@@ -150,8 +154,7 @@ TEST(CalibrationProfileTest, CreateRejectsBadDistances) {
   EXPECT_FALSE(CalibrationProfile::Create(640, 4.0, {1.0}).ok());
   CalibrationProfile profile = *CalibrationProfile::Create(640, 1.0, {1.0});
   EXPECT_EQ(profile.SetLength(Limb::kRightArm, 1, 10.0).code(), absl::StatusCode::kOutOfRange);
-  EXPECT_EQ(profile.SetLength(Limb::kRightArm, 0, -1.0).code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(profile.SetLength(Limb::kRightArm, 0, -1.0).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(profile.empty());
   EXPECT_TRUE(profile.SetLength(Limb::kRightArm, 0, 10.0).ok());
   EXPECT_FALSE(profile.empty());
@@ -195,8 +198,8 @@ TEST(CalibrationProfileTest, ExpectedLengthInterpolatesOnInverseLengthAndExtrapo
 TEST(CalibrationProfileTest, DistanceForLengthIsExactForAPinholeAndExtrapolates) {
   const CalibrationProfile profile = PinholeProfile(/*length_at_1m_px=*/400.0);
   for (double d : {1.0, 1.5, 2.0, 3.3, 5.75, 8.0, 0.6, 12.0}) {
-    const auto estimated =
-        profile.DistanceForLength(Limb::kRightThigh, 400.0 / d, DistanceInterpolation::kInverseLength);
+    const auto estimated = profile.DistanceForLength(Limb::kRightThigh, 400.0 / d,
+                                                     DistanceInterpolation::kInverseLength);
     ASSERT_TRUE(estimated.has_value());
     EXPECT_NEAR(*estimated, d, 1e-9 * d) << d;
   }
@@ -209,20 +212,21 @@ TEST(CalibrationProfileTest, DistanceForLengthUsesTheNearestBracketOfNoisyData) 
   // The original table's R_Shoulder from 5 m: 47, 32, 37, 31 px (not monotonic).
   CalibrationProfile profile = *CalibrationProfile::Create(1280, DegToRad(57.2), {5, 6, 7, 8});
   const double lengths[] = {47.0, 32.0, 37.0, 31.0};
-  for (std::size_t i = 0; i < 4; ++i) ASSERT_TRUE(profile.SetLength(Limb::kRightShoulder, i, lengths[i]).ok());
+  for (std::size_t i = 0; i < 4; ++i)
+    ASSERT_TRUE(profile.SetLength(Limb::kRightShoulder, i, lengths[i]).ok());
   // 34 px lies in 5-6, 6-7 and 7-8 m; the nearest pair (5-6 m) wins.
   const double d =
       *profile.DistanceForLength(Limb::kRightShoulder, 34.0, DistanceInterpolation::kInverseLength);
   EXPECT_GT(d, 5.0);
   EXPECT_LT(d, 6.0);
   // 30 px is shorter than every value: pinhole from the shortest (31 px at 8 m).
-  EXPECT_NEAR(*profile.DistanceForLength(Limb::kRightShoulder, 30.0,
-                                         DistanceInterpolation::kInverseLength),
-              8.0 * 31.0 / 30.0, 1e-9);
+  EXPECT_NEAR(
+      *profile.DistanceForLength(Limb::kRightShoulder, 30.0, DistanceInterpolation::kInverseLength),
+      8.0 * 31.0 / 30.0, 1e-9);
   // 94 px is longer than every value: pinhole from the longest (47 px at 5 m).
-  EXPECT_NEAR(*profile.DistanceForLength(Limb::kRightShoulder, 94.0,
-                                         DistanceInterpolation::kInverseLength),
-              2.5, 1e-9);
+  EXPECT_NEAR(
+      *profile.DistanceForLength(Limb::kRightShoulder, 94.0, DistanceInterpolation::kInverseLength),
+      2.5, 1e-9);
 }
 
 // reference.md 3.2 asks to choose between interpolating on length (the paper)
@@ -248,8 +252,9 @@ TEST(CalibrationProfileTest, InverseLengthInterpolationBeatsLengthInterpolation)
   }
   EXPECT_LT(worst_inverse, 1e-9);
   EXPECT_GT(worst_length, 0.10);
-  EXPECT_NEAR(*profile.DistanceForLength(Limb::kLeftFlank, 250.0 / 1.5, DistanceInterpolation::kLength),
-              1.0 + 2.0 / 3.0, 1e-9);
+  EXPECT_NEAR(
+      *profile.DistanceForLength(Limb::kLeftFlank, 250.0 / 1.5, DistanceInterpolation::kLength),
+      1.0 + 2.0 / 3.0, 1e-9);
 }
 
 }  // namespace

@@ -16,14 +16,12 @@ using testing::FacingCameraAt;
 using testing::PepperCamera;
 using testing::Project;
 
-// The calibration person in full view at every metre (docs/calibration.md:
-// at 1 m a 640x480 Pepper image shows neither the nose nor the knees; the
-// profile then extrapolates those limbs below 2 m).
+// The calibration person at every metre as Pepper's 640x480 camera sees them:
+// at 1 m neither the nose nor the knees are in the image.
 std::vector<CalibrationSample> SkeletonsAtEachMetre() {
   std::vector<CalibrationSample> samples;
   for (int d = 1; d <= 8; ++d) {
-    samples.push_back({static_cast<double>(d),
-                       Project(PepperCamera(), FacingCameraAt(d, 0.0), {.clip_to_image = false})});
+    samples.push_back({static_cast<double>(d), Project(PepperCamera(), FacingCameraAt(d, 0.0))});
   }
   return samples;
 }
@@ -34,46 +32,19 @@ TEST(BuildProfileTest, ProfileFromProjectedSkeletonsRecoversDistances) {
   ASSERT_TRUE(profile.ok()) << profile.status();
   EXPECT_EQ(profile->image_width(), 640);
   EXPECT_EQ(profile->distances_m().size(), 8u);
-  EXPECT_TRUE(profile->length_px(Limb::kLeftThigh, 0).has_value());
-  for (double d : {1.0, 1.4, 2.5, 3.0, 4.75, 6.2, 7.5, 8.0}) {
-    for (double bearing_deg : {-20.0, 0.0, 15.0}) {
-      const auto position = EstimatePosition(
-          Project(PepperCamera(), FacingCameraAt(d, DegToRad(bearing_deg))), *profile,
-          PepperCamera(), PositionConfig());
-      ASSERT_TRUE(position.has_value()) << d;
-      EXPECT_NEAR(position->distance, d, 0.03 * d) << d << " m " << bearing_deg << " deg";
-      // The neck is the 2D midpoint of shoulders at different depths: 0.75
-      // deg off at 1 m and 15 deg.
-      EXPECT_NEAR(position->bearing, DegToRad(bearing_deg), 0.015) << d << " m " << bearing_deg;
-    }
-  }
-}
-
-TEST(BuildProfileTest, CloseCalibrationImagesCutOffTheFace) {
-  // Realistic Pepper images: at 1 m the nose and knees are out of view.
-  std::vector<CalibrationSample> samples;
-  for (int d = 1; d <= 8; ++d) {
-    samples.push_back({static_cast<double>(d), Project(PepperCamera(), FacingCameraAt(d, 0.0))});
-  }
-  const core::StatusOr<CalibrationProfile> profile = BuildProfile(samples, 640, DegToRad(57.2));
-  ASSERT_TRUE(profile.ok()) << profile.status();
   EXPECT_FALSE(profile->length_px(Limb::kLeftThigh, 0).has_value());
   EXPECT_FALSE(profile->length_px(Limb::kNeckToNose, 0).has_value());
   EXPECT_TRUE(profile->length_px(Limb::kNeckToNose, 1).has_value());
-  // From 2 m on every limb is interpolated: within 3%.
-  for (double d : {2.0, 2.5, 4.75, 7.5}) {
-    const auto position = EstimatePosition(Project(PepperCamera(), FacingCameraAt(d, 0.0)),
-                                           *profile, PepperCamera(), PositionConfig());
-    ASSERT_TRUE(position.has_value());
-    EXPECT_NEAR(position->distance, d, 0.03 * d) << d;
+  for (double d : {1.0, 1.2, 1.4, 1.7, 2.5, 3.0, 4.75, 6.2, 7.5, 8.0}) {
+    for (double bearing_deg : {-20.0, 0.0, 15.0}) {
+      const auto position =
+          EstimatePosition(Project(PepperCamera(), FacingCameraAt(d, DegToRad(bearing_deg))),
+                           *profile, PepperCamera(), PositionConfig());
+      ASSERT_TRUE(position.has_value()) << d;
+      EXPECT_NEAR(position->distance, d, 0.03 * d) << d << " m " << bearing_deg << " deg";
+      EXPECT_NEAR(position->bearing, DegToRad(bearing_deg), 0.005) << d << " m " << bearing_deg;
+    }
   }
-  // Below 2 m neck_to_nose is extrapolated by the pinhole law, but the nose,
-  // in front of the body and above the camera, grows faster than 1/d: the
-  // distance reads short (-6% at 1.4 m).
-  const auto close = EstimatePosition(Project(PepperCamera(), FacingCameraAt(1.4, 0.0)), *profile,
-                                      PepperCamera(), PositionConfig());
-  ASSERT_TRUE(close.has_value());
-  EXPECT_NEAR(close->distance, 1.4, 0.08 * 1.4);
 }
 
 TEST(BuildProfileTest, AveragesSamplesAtTheSameDistance) {

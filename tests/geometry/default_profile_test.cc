@@ -67,15 +67,17 @@ TEST(DefaultProfileTest, ScalesLikeTheCamera) {
 // measured, and the median. Body limbs must agree within [0.75, 1.25]: one
 // measured person against an average, and two pose networks placing joints
 // differently. neck_to_nose is the exception, checked in [0.5, 0.8]: the
-// original's nose sits 0.27 m above its shoulder line (at f = 1174 px), while
-// an adult's nose tip is ~0.16 m above the shoulder joints (0.912 H vs
-// 0.818 H); MoveNet's neck is its shoulders' midpoint, so pmf keeps the
-// anatomical value. Face limbs are printed only: a few pixels, noisy beyond 3 m.
+// original's nose sits 0.27 m above its neck (107 px at 3 m, f = 1174 px),
+// an adult's nose tip ~0.16 m above the shoulder-joint line (0.912 H vs
+// 0.818 H; 0.17 m with Pepper's perspective at 3 m); MoveNet's neck is its
+// shoulders' midpoint, so pmf keeps the anatomical value. Face limbs are
+// printed only: a few pixels, noisy beyond 3 m.
 TEST(DefaultProfileTest, AgreesWithTheOriginalTable) {
   const core::StatusOr<CalibrationProfile> original =
       LoadProfile(PMF_GEOMETRY_TEST_DATA "/calibration-original.csv");
   ASSERT_TRUE(original.ok()) << original.status();
-  const CalibrationProfile profile = DefaultProfile({original->image_width(), 960, original->horizontal_fov_rad()});
+  const CalibrationProfile profile =
+      DefaultProfile({original->image_width(), 960, original->horizontal_fov_rad()});
   std::printf("%-18s", "limb");
   for (double d : original->distances_m()) std::printf(" %5.0fm", d);
   std::printf("  median\n");

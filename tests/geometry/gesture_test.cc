@@ -113,6 +113,16 @@ TEST(GestureTest, ElbowAboveTheNoseCallsWithTheWristBelowTheShoulderLine) {
   EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
 }
 
+TEST(GestureTest, HandsHeldAtShoulderHeightDoNotCall) {
+  // Holding a ball in front of the chest: the wrist just reaches the shoulder
+  // line (opencv basketball1.png: 2 px above it).
+  core::Person p = Facing();
+  const double shoulder_y = p.at(KeypointId::kRightShoulder).y;
+  Set(p, KeypointId::kRightElbow, kCx - 0.10 * kH, kTop + 0.33 * kH);
+  Set(p, KeypointId::kRightWrist, kCx - 0.02 * kH, shoulder_y - 2);
+  EXPECT_EQ(Classify(p).right_arm, Gesture::kUndefined);
+}
+
 TEST(GestureTest, HangingForearmDoesNotCall) {
   // Vertical forearm hanging below the elbow, elbow raised to the side.
   core::Person p = Facing();

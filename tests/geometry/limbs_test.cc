@@ -46,7 +46,7 @@ TEST(LimbsTest, LengthNeedsBothEndsAboveTheThreshold) {
   person.at(KeypointId::kRightKnee) = {/*x=*/130.0f, /*y=*/240.0f, /*score=*/0.9f};
   const auto length = LimbLength(person, Limb::kRightThigh, kDefaultMinKeypointScore);
   ASSERT_TRUE(length.has_value());
-  EXPECT_NEAR(*length, 50.0f, 1e-4);  // 30-40-50
+  EXPECT_NEAR(*length, 50.0f, 1e-4);               // 30-40-50
   person.at(KeypointId::kRightKnee).score = 0.1f;  // "> 0.1" counts, 0.1 does not
   EXPECT_FALSE(LimbLength(person, Limb::kRightThigh, kDefaultMinKeypointScore).has_value());
 }

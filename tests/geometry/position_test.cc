@@ -3,9 +3,9 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
-#include <utility>
 #include <numbers>
 #include <optional>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -30,9 +30,9 @@ std::optional<Position> Estimate(const core::Person& person,
 }
 
 bool AllFaceAndShouldersVisible(const core::Person& person) {
-  for (KeypointId id : {KeypointId::kLeftEye, KeypointId::kRightEye, KeypointId::kLeftEar,
-                        KeypointId::kRightEar, KeypointId::kLeftShoulder,
-                        KeypointId::kRightShoulder}) {
+  for (KeypointId id :
+       {KeypointId::kLeftEye, KeypointId::kRightEye, KeypointId::kLeftEar, KeypointId::kRightEar,
+        KeypointId::kLeftShoulder, KeypointId::kRightShoulder}) {
     if (person.at(id).score <= 0.0f) return false;
   }
   return true;
@@ -91,7 +91,8 @@ TEST(PositionTest, OffAxisSkeletonGivesDistanceBearingAndLeftPositiveY) {
 
 TEST(PositionTest, ImageLeftIsTheRobotsLeft) {
   // A person whose neck is left of the image centre stands on the robot's left.
-  const auto position = Estimate(Project(PepperCamera(), {/*x_m=*/3.0, /*y_m=*/1.0, /*theta_rad=*/kPi}));
+  const auto position =
+      Estimate(Project(PepperCamera(), {/*x_m=*/3.0, /*y_m=*/1.0, /*theta_rad=*/kPi}));
   ASSERT_TRUE(position.has_value());
   const core::Person person = Project(PepperCamera(), {3.0, 1.0, kPi});
   EXPECT_LT(person.at(KeypointId::kNeck).x, 320.0f);
@@ -102,8 +103,7 @@ TEST(PositionTest, ImageLeftIsTheRobotsLeft) {
 // Turned 60 degrees: shoulders shrink to half, the legs and arms do not.
 TEST(PositionTest, TurnedPersonUsesALimbThatIsNotForeshortened) {
   for (double d : {2.0, 4.0, 6.0}) {
-    const auto position =
-        Estimate(Project(PepperCamera(), FacingCameraAt(d, 0.0, DegToRad(60.0))));
+    const auto position = Estimate(Project(PepperCamera(), FacingCameraAt(d, 0.0, DegToRad(60.0))));
     ASSERT_TRUE(position.has_value());
     EXPECT_NEAR(position->distance, d, kDistanceTolerance * d) << d;
     EXPECT_NE(position->reference_limb, Limb::kRightShoulder);
@@ -251,9 +251,8 @@ TEST(PositionTest, ReferenceLimbWithoutAValueAtTheReferenceDistanceIsStillUsed) 
   // The original table lacks calves at 2 m; here nothing is measured at 3 m.
   CalibrationProfile profile = DefaultProfile(PepperCamera());
   for (Limb limb : AllLimbs()) profile.ClearLength(limb, 2);
-  const auto position =
-      EstimatePosition(Project(PepperCamera(), FacingCameraAt(3.0, 0.0)), profile,
-                       PepperCamera(), {});
+  const auto position = EstimatePosition(Project(PepperCamera(), FacingCameraAt(3.0, 0.0)), profile,
+                                         PepperCamera(), {});
   ASSERT_TRUE(position.has_value());
   EXPECT_NEAR(position->distance, 3.0, kDistanceTolerance * 3.0);
 }
@@ -363,8 +362,8 @@ TEST(OrientationTest, BackTurnedCounterClockwiseShowsMoreOfTheLeftSide) {
 }
 
 TEST(OrientationTest, OneShoulderFallsBackToTheNose) {
-  const core::Person front = HandBuilt({{KeypointId::kNose, {320, 100, 0.9f}},
-                                        {KeypointId::kRightShoulder, {300, 140, 0.9f}}});
+  const core::Person front = HandBuilt(
+      {{KeypointId::kNose, {320, 100, 0.9f}}, {KeypointId::kRightShoulder, {300, 140, 0.9f}}});
   EXPECT_TRUE(FacesCamera(front, kMin));
   const core::Person nothing;
   EXPECT_FALSE(FacesCamera(nothing, kMin));

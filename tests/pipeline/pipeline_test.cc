@@ -1,6 +1,10 @@
 // The frame pipeline with the real pose model on a real photo.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <cmath>
+
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "pmf/core/paths.h"
 #include "pmf/pipeline/pipeline.h"
@@ -27,9 +31,21 @@ TEST(PipelineTest, AnalyzeReportsPeopleSizeTimingsAndModels) {
   EXPECT_EQ(analysis->people.size(), 2u);
   EXPECT_EQ(analysis->image_width, 640);
   EXPECT_EQ(analysis->image_height, 480);
-  ASSERT_EQ(analysis->timings.size(), 5u);  // pose, position, posture, gestures, clothing
-  EXPECT_EQ(analysis->timings[0].stage, "pose");
+  std::vector<std::string> stages;
+  for (const StageTiming& timing : analysis->timings) {
+    stages.push_back(timing.stage);
+    EXPECT_GE(timing.milliseconds, 0.0) << timing.stage;
+  }
+  EXPECT_THAT(stages, ::testing::ElementsAre("pose", "pose_small_people", "position", "posture",
+                                             "gestures", "clothing"));
   EXPECT_GT(analysis->timings[0].milliseconds, 0.0);
+  // Both men are large in the frame: each has a position, a posture, arms and a shirt.
+  for (const PersonAnalysis& person : analysis->people) {
+    EXPECT_TRUE(person.position.has_value());
+    EXPECT_TRUE(person.posture.has_value());
+    EXPECT_TRUE(person.arms.has_value());
+    EXPECT_TRUE(person.shirt.has_value());
+  }
   ASSERT_EQ(analysis->model_versions.size(), 1u);
   EXPECT_EQ(analysis->model_versions[0].first, "pose");
   EXPECT_NE(analysis->model_versions[0].second.find("movenet-multipose-lightning"),
@@ -52,6 +68,95 @@ TEST(PipelineTest, TinyImageIsServedNotCrashed) {
   const auto analysis = pipeline->Analyze(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(90)));
   ASSERT_TRUE(analysis.ok()) << analysis.status();
   EXPECT_TRUE(analysis->people.empty());
+}
+
+cv::Mat Basketball() {
+  return cv::imread((core::DataDir() / "opencv/basketball1.png").string());
+}
+
+TEST(PipelineTest, FeaturesTurnStagesOff) {
+  auto pipeline = MakePipeline();
+  ASSERT_NE(pipeline, nullptr);
+  AnalyzeOptions options;
+  options.features = {.position = false, .posture = true, .gestures = false, .clothing = false};
+  const auto analysis = pipeline->Analyze(Basketball(), options);
+  ASSERT_TRUE(analysis.ok()) << analysis.status();
+  ASSERT_FALSE(analysis->people.empty());
+  for (const PersonAnalysis& person : analysis->people) {
+    EXPECT_FALSE(person.position.has_value());
+    EXPECT_TRUE(person.posture.has_value());
+    EXPECT_FALSE(person.arms.has_value());
+    EXPECT_FALSE(person.shirt.has_value());
+    EXPECT_FALSE(person.trousers.has_value());
+  }
+}
+
+TEST(PipelineTest, CameraOptionsAreCheckedBeforeTheNetworkRuns) {
+  auto pipeline = MakePipeline();
+  ASSERT_NE(pipeline, nullptr);
+  AnalyzeOptions unknown;
+  unknown.calibration_profile = "no-such-robot";
+  EXPECT_EQ(pipeline->Analyze(Basketball(), unknown).status().code(), absl::StatusCode::kNotFound);
+  AnalyzeOptions fisheye;
+  fisheye.horizontal_fov_deg = 200.0;
+  EXPECT_EQ(pipeline->Analyze(Basketball(), fisheye).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PipelineTest, ANamedProfileSetsTheDistanceScale) {
+  // A profile whose limbs are all twice as long in pixels as the average
+  // adult's (a person twice as tall) puts the same people twice as far away.
+  PipelineConfig config;
+  geometry::CameraModel camera;
+  camera.image_width = 640;
+  camera.image_height = 480;
+  geometry::CalibrationProfile giant = geometry::DefaultProfile(camera);
+  for (const geometry::Limb limb : geometry::AllLimbs()) {
+    for (std::size_t i = 0; i < giant.distances_m().size(); ++i) {
+      if (const auto length = giant.length_px(limb, i)) {
+        ASSERT_TRUE(giant.SetLength(limb, i, 2 * *length).ok());
+      }
+    }
+  }
+  config.profiles.emplace("giant", giant);
+  auto pipeline = Pipeline::Create(config);
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status();
+  AnalyzeOptions options;
+  options.calibration_profile = "giant";
+  const auto named = (*pipeline)->Analyze(Basketball(), options);
+  const auto by_default = (*pipeline)->Analyze(Basketball());
+  ASSERT_TRUE(named.ok() && by_default.ok());
+  ASSERT_EQ(named->people.size(), by_default->people.size());
+  for (std::size_t i = 0; i < named->people.size(); ++i) {
+    ASSERT_TRUE(named->people[i].position && by_default->people[i].position);
+    // [m] 2% slack: the reference limb is chosen the same way in both.
+    EXPECT_NEAR(named->people[i].position->x, 2 * by_default->people[i].position->x,
+                0.02 * 2 * by_default->people[i].position->x);
+  }
+}
+
+// opencv's vtest.avi, frame 0: a woman walking on the right at about (665, 285),
+// 80 px tall in the 768x576 frame (tests/pipeline/labels/people.txt).
+TEST(PipelineTest, ASecondLookAtASmallWalkerSeesHerStanding) {
+  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
+  cv::Mat frame;
+  ASSERT_TRUE(video.read(frame)) << "run scripts/setup";
+  auto posture_of_walker = [&](int max_people) {
+    PipelineConfig config;
+    config.small_people.max_people = max_people;
+    auto pipeline = Pipeline::Create(config);
+    EXPECT_TRUE(pipeline.ok()) << pipeline.status();
+    const auto analysis = (*pipeline)->Analyze(frame);
+    EXPECT_TRUE(analysis.ok()) << analysis.status();
+    for (const PersonAnalysis& person : analysis->people) {
+      const core::Keypoint& nose = person.body.at(core::KeypointId::kNose);
+      if (std::hypot(nose.x - 657, nose.y - 254) < 30) return person.posture->posture;
+    }
+    ADD_FAILURE() << "the walker at (657, 254) was not found";
+    return geometry::Posture::kUndefined;
+  };
+  EXPECT_NE(posture_of_walker(/*max_people=*/0), geometry::Posture::kStanding);
+  EXPECT_EQ(posture_of_walker(/*max_people=*/3), geometry::Posture::kStanding);
 }
 
 }  // namespace

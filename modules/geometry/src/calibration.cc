@@ -65,12 +65,14 @@ core::StatusOr<CalibrationProfile> BuildProfile(const std::vector<CalibrationSam
   for (std::size_t d = 0; d < distances.size(); ++d) {
     for (Limb limb : AllLimbs()) {
       const auto l = static_cast<std::size_t>(limb);
-      if (counts[d][l] > 0) PMF_RETURN_IF_ERROR(profile.SetLength(limb, d, sums[d][l] / counts[d][l]));
+      if (counts[d][l] > 0)
+        PMF_RETURN_IF_ERROR(profile.SetLength(limb, d, sums[d][l] / counts[d][l]));
     }
   }
   if (profile.empty()) {
     return absl::InvalidArgumentError(
-        "no limb was visible in any calibration sample (both keypoints of a limb must score above " +
+        "no limb was visible in any calibration sample (both keypoints of a limb must score "
+        "above " +
         std::to_string(min_keypoint_score) + ")");
   }
   return profile;

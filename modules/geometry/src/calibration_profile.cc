@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,7 +11,6 @@
 #include <numbers>
 #include <sstream>
 #include <utility>
-
 
 namespace pmf::geometry {
 namespace {
@@ -144,19 +143,18 @@ core::Status ParseImageWidth(const std::vector<std::string_view>& fields, int li
 core::Status ParseFov(const std::vector<std::string_view>& fields, int line, ParseState& state) {
   double fov = 0.0;
   if (state.fov_deg) return LineError(line, "horizontal_fov_deg given twice");
-  if (fields.size() != 2 || !ParseDouble(fields[1], &fov) || !std::isfinite(fov) ||
-      fov <= 0.0 || fov >= 180.0) {
+  if (fields.size() != 2 || !ParseDouble(fields[1], &fov) || !std::isfinite(fov) || fov <= 0.0 ||
+      fov >= 180.0) {
     return LineError(line, "expected 'horizontal_fov_deg,<degrees>' in (0, 180)");
   }
   state.fov_deg = fov;
   return absl::OkStatus();
 }
 
-core::Status ParseHeader(const std::vector<std::string_view>& fields, int line,
-                         ParseState& state) {
+core::Status ParseHeader(const std::vector<std::string_view>& fields, int line, ParseState& state) {
   if (state.distances_m) {
-    return LineError(line,
-                     "second 'limb' header (first on line " + std::to_string(state.header_line) + ")");
+    return LineError(
+        line, "second 'limb' header (first on line " + std::to_string(state.header_line) + ")");
   }
   if (fields.size() < 2) return LineError(line, "the 'limb' header lists no distance");
   std::vector<double> distances;
@@ -327,9 +325,8 @@ std::optional<double> CalibrationProfile::ExpectedLengthPx(Limb limb, double dis
   const std::vector<Sample> samples = Measured(limb);
   if (samples.empty()) return std::nullopt;
   // First sample at or beyond the distance.
-  const auto after = std::lower_bound(
-      samples.begin(), samples.end(), distance_m,
-      [](const Sample& s, double d) { return s.distance_m < d; });
+  const auto after = std::lower_bound(samples.begin(), samples.end(), distance_m,
+                                      [](const Sample& s, double d) { return s.distance_m < d; });
   if (after != samples.end() && after->distance_m == distance_m) return after->length_px;
   if (after == samples.begin()) return after->length_px * after->distance_m / distance_m;
   const Sample& before = *(after - 1);
@@ -389,8 +386,8 @@ std::string SerializeProfile(const CalibrationProfile& profile, std::string_view
     }
   }
   out += std::string(kImageWidthKey) + "," + std::to_string(profile.image_width()) + "\n";
-  out += std::string(kFovKey) + "," + FormatNumber("%.10g", RadToDeg(profile.horizontal_fov_rad())) +
-         "\n";
+  out += std::string(kFovKey) + "," +
+         FormatNumber("%.10g", RadToDeg(profile.horizontal_fov_rad())) + "\n";
   out += kHeaderKey;
   for (double d : profile.distances_m()) out += "," + FormatNumber("%g", d) + "m";
   out += "\n";

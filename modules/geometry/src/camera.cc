@@ -25,8 +25,9 @@ core::Status CameraModel::Validate() const {
   }
   if (!std::isfinite(horizontal_fov_rad) || horizontal_fov_rad <= 0.0 ||
       horizontal_fov_rad >= std::numbers::pi) {
-    return absl::InvalidArgumentError("camera horizontal field of view must be in (0, 180) deg, got " +
-                                      std::to_string(RadToDeg(horizontal_fov_rad)) + " deg");
+    return absl::InvalidArgumentError(
+        "camera horizontal field of view must be in (0, 180) deg, got " +
+        std::to_string(RadToDeg(horizontal_fov_rad)) + " deg");
   }
   if (!std::isfinite(height_m) || height_m < 0.0) {
     return absl::InvalidArgumentError("camera height above the floor must be >= 0 m, got " +

@@ -18,12 +18,12 @@ constexpr double kH = kAverageAdultStatureM;
 // Heights as fractions of stature (Winter fig. 4.1, after Drillis & Contini).
 // MoveNet's shoulder, elbow, wrist, hip, knee and ankle points are the joint
 // centres, which is what these segment ends are.
-constexpr double kShoulderHeight = 0.818 * kH;              // glenohumeral joint
+constexpr double kShoulderHeight = 0.818 * kH;                 // glenohumeral joint
 constexpr double kElbowHeight = kShoulderHeight - 0.186 * kH;  // upper arm 0.186 H
 constexpr double kWristHeight = kElbowHeight - 0.146 * kH;     // forearm 0.146 H
-constexpr double kHipHeight = 0.530 * kH;                   // hip joint (greater trochanter level)
-constexpr double kKneeHeight = 0.285 * kH;                  // thigh 0.245 H
-constexpr double kAnkleHeight = 0.039 * kH;                 // leg 0.246 H
+constexpr double kHipHeight = 0.530 * kH;    // hip joint (greater trochanter level)
+constexpr double kKneeHeight = 0.285 * kH;   // thigh 0.245 H
+constexpr double kAnkleHeight = 0.039 * kH;  // leg 0.246 H
 // Eye level midway between the vertex (1.0 H) and the chin (1.0 H minus the
 // 0.130 H head height), the classical canon.
 constexpr double kEyeHeight = (1.0 + (1.0 - 0.130)) / 2.0 * kH;

@@ -53,12 +53,15 @@ Gesture Pointing(const Arm& arm, const GestureConfig& config) {
 
 // Original: forearm mostly vertical and the wrist above the shoulder, or the
 // elbow above the nose (else the arm's ear). pmf also needs the hand above the
-// elbow: a hanging forearm is vertical too.
+// elbow (a hanging forearm is vertical too) and clearly above the shoulder, by
+// a fifth of the upper arm: hands holding a ball or a phone at chest height
+// reach the shoulder line within keypoint noise (opencv basketball1.png).
 bool Calling(const Arm& arm, const core::Person& person, const ArmIds& ids, float min_score) {
   const double forearm_dx = arm.wrist.x - arm.elbow.x;
   const double forearm_dy = arm.wrist.y - arm.elbow.y;
   if (std::abs(forearm_dy) <= std::abs(forearm_dx) || forearm_dy >= 0.0) return false;
-  if (arm.wrist.y < arm.shoulder.y) return true;
+  const double margin = 0.2 * Distance(arm.shoulder, arm.elbow);
+  if (arm.wrist.y < arm.shoulder.y - margin) return true;
   if (Visible(person, KeypointId::kNose, min_score)) {
     return arm.elbow.y < person.at(KeypointId::kNose).y;
   }

@@ -63,9 +63,9 @@ core::Person TurnedTowards(const core::Person& person, const CameraModel& camera
   const double s = std::sin(bearing_rad);
   core::Person turned = person;
   for (core::Keypoint& keypoint : turned.keypoints) {
-    const double left = (cx - keypoint.x) / f;  // ray: 1 forward, `left`, up
-    const double forward = c + s * left;        // rotated by -bearing about the vertical
-    const double new_left = c * left - s;
+    const double ray_left = (cx - keypoint.x) / f;  // ray: 1 forward, ray_left, up
+    const double forward = c + s * ray_left;        // rotated by -bearing about the vertical
+    const double new_left = c * ray_left - s;
     if (!(forward > 0.0)) {
       keypoint.score = 0.0f;
       continue;
@@ -156,9 +156,9 @@ std::optional<Reference> ChooseReference(const LimbLengths& lengths,
   for (Tier tier : {Tier::kBody, Tier::kNeckToNose, Tier::kFace}) {
     const std::vector<Candidate> candidates = Candidates(lengths, profile, config, tier);
     if (candidates.empty()) continue;
-    const Candidate best = *std::max_element(
-        candidates.begin(), candidates.end(),
-        [](const Candidate& a, const Candidate& b) { return a.ratio < b.ratio; });
+    const Candidate best =
+        *std::max_element(candidates.begin(), candidates.end(),
+                          [](const Candidate& a, const Candidate& b) { return a.ratio < b.ratio; });
     Reference reference{best.limb, {}};
     for (const Candidate& candidate : candidates) {
       if (candidate.ratio >= best.ratio * (1.0 - config.agreement_band)) {
@@ -198,8 +198,8 @@ core::Status PositionConfig::Validate() const {
         absl::StrCat("position min_keypoint_score must be in [0, 1), got ", min_keypoint_score));
   }
   if (!std::isfinite(reference_distance_m) || reference_distance_m <= 0.0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "position reference_distance_m must be positive, got ", reference_distance_m));
+    return absl::InvalidArgumentError(
+        absl::StrCat("position reference_distance_m must be positive, got ", reference_distance_m));
   }
   if (interpolation != DistanceInterpolation::kInverseLength &&
       interpolation != DistanceInterpolation::kLength) {
@@ -210,8 +210,8 @@ core::Status PositionConfig::Validate() const {
         absl::StrCat("position agreement_band must be in [0, 1), got ", agreement_band));
   }
   if (!std::isfinite(min_limb_length_px) || min_limb_length_px < 0.0) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "position min_limb_length_px must be >= 0, got ", min_limb_length_px));
+    return absl::InvalidArgumentError(
+        absl::StrCat("position min_limb_length_px must be >= 0, got ", min_limb_length_px));
   }
   return absl::OkStatus();
 }
@@ -267,9 +267,11 @@ std::optional<Position> EstimatePosition(const core::Person& person,
                                          const CalibrationProfile& profile,
                                          const CameraModel& camera, const PositionConfig& config) {
   if (!camera.Validate().ok() || !config.Validate().ok()) return std::nullopt;
-  const bool same_camera = profile.image_width() == camera.image_width &&
-                           std::abs(profile.horizontal_fov_rad() - camera.horizontal_fov_rad) < 1e-9;
-  const CalibrationProfile scaled = same_camera ? CalibrationProfile() : ScaleProfile(profile, camera);
+  const bool same_camera =
+      profile.image_width() == camera.image_width &&
+      std::abs(profile.horizontal_fov_rad() - camera.horizontal_fov_rad) < 1e-9;
+  const CalibrationProfile scaled =
+      same_camera ? CalibrationProfile() : ScaleProfile(profile, camera);
   const CalibrationProfile& calibration = same_camera ? profile : scaled;
 
   const std::optional<double> bearing_or = PersonBearing(person, camera, config.min_keypoint_score);

@@ -37,6 +37,7 @@ core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& peopl
 
 core::Status PipelineConfig::Validate() const {
   PMF_RETURN_IF_ERROR(pose.Validate());
+  PMF_RETURN_IF_ERROR(small_people.Validate());
   PMF_RETURN_IF_ERROR(position.Validate());
   PMF_RETURN_IF_ERROR(posture.Validate());
   PMF_RETURN_IF_ERROR(gestures.Validate());
@@ -104,6 +105,11 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
   analysis.timings.push_back({"pose", MillisecondsSince(pose_start)});
   analysis.model_versions.emplace_back("pose", pose_->ModelVersion());
+  if (config_.small_people.max_people > 0 && !bodies.empty()) {
+    const auto second_look = Clock::now();
+    PMF_RETURN_IF_ERROR(pose::LookAgainAtSmallPeople(*pose_, bgr, config_.small_people, bodies));
+    analysis.timings.push_back({"pose_small_people", MillisecondsSince(second_look)});
+  }
   analysis.people.reserve(bodies.size());
   for (core::Person& body : bodies) {
     PersonAnalysis person;

@@ -57,7 +57,7 @@ class CalibrationProfile {
   static core::StatusOr<CalibrationProfile> Create(int image_width, double horizontal_fov_rad,
                                                    std::vector<double> distances_m);
 
-  int image_width() const { return image_width_; }                  // [px]
+  int image_width() const { return image_width_; }                   // [px]
   double horizontal_fov_rad() const { return horizontal_fov_rad_; }  // [rad]
   // [px] f = (w/2) / tan(hfov/2) of the camera the profile was measured with.
   double FocalLengthPx() const;

@@ -71,10 +71,12 @@ struct PositionConfig {
 struct Position {
   double x = 0.0;         // [m] forward: depth along the optical axis
   double y = 0.0;         // [m] left; > 0 = the robot's left = image left
-  double theta = 0.0;     // [rad] (-pi, pi], CCW; 0 = facing away from the robot, pi = facing it
+  double theta = 0.0;     // [rad] (-pi, pi], CCW; 0 = facing the robot's way, pi = facing it
   double distance = 0.0;  // [m] from below the camera, along the ground: hypot(x, y)
   double bearing = 0.0;   // [rad] atan2(y, x), CCW from the optical axis; > 0 = robot's left
-  Limb reference_limb = Limb::kRightFlank;  // the limb whose length gave x
+  // The least foreshortened limb (largest measured / calibrated ratio); the
+  // distance is the median over it and the limbs within agreement_band of it.
+  Limb reference_limb = Limb::kRightFlank;
 };
 
 // The person's position, or nullopt when no limb is both visible (at least

@@ -24,11 +24,13 @@
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
 #include "pmf/pose/movenet.h"
+#include "pmf/pose/small_people.h"
 
 namespace pmf::pipeline {
 
 struct PipelineConfig {
   pose::MoveNetConfig pose;
+  pose::SmallPeopleConfig small_people;  // second look at people seen small
   geometry::PositionConfig position;
   geometry::PostureConfig posture;
   geometry::GestureConfig gestures;
@@ -60,7 +62,8 @@ struct AnalyzeOptions {
 };
 
 struct StageTiming {
-  std::string stage;        // "pose", "position", "posture", "gestures", "clothing"
+  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing"
+  std::string stage;
   double milliseconds = 0;  // [ms] wall time of that stage for this frame, all people
 };
 

@@ -1,0 +1,41 @@
+// A second look at people the network saw small. MoveNet Lightning reads a
+// whole frame at 256x192: a walker 100 px tall in a 768x576 frame is 33 px in
+// the network's input, and his legs come back folded (tests/pipeline: walkers
+// in opencv's vtest.avi called "sitting"). Running the network again on a crop
+// around such a person makes him several times larger in its input. Running
+// the whole frame at a larger input instead found duplicate people and lost
+// the legs of the near ones on the labelled photos.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/pose/movenet.h"
+
+namespace pmf::pose {
+
+struct SmallPeopleConfig {
+  // People looked at again per frame, smallest first; each costs one forward
+  // pass (bench: ~8 ms at 256x192). 0 disables the second look.
+  int max_people = 3;
+  // [px] a person whose box is shorter than this in the network's input is
+  // small. 64 px = 16 heatmap cells: below that a thigh spans about 2 cells.
+  float max_input_height_px = 64.0f;
+  // The crop is this many box heights tall (and as wide as the network's
+  // input aspect needs): context for the network's person centre.
+  float context = 1.6f;
+  core::Status Validate() const;
+};
+
+// Replaces the keypoints and box of each small person with those found in a
+// crop around it: the crop's detection whose box best overlaps the person's
+// (intersection over union >= 0.3), else the person is left as it was.
+// `people` are the detector's results on `bgr`.
+core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bgr,
+                                    const SmallPeopleConfig& config,
+                                    std::vector<core::Person>& people);
+
+}  // namespace pmf::pose
