@@ -54,9 +54,8 @@ PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
         const auto profile = geometry::DefaultProfile(camera);
         (void)geometry::EstimatePosition(s.person, profile, camera, position_config);
       });
-      const double q = Time([&] {
-        (void)geometry::ClassifyPosture(s.person, s.image->rows, posture_config);
-      });
+      const double q =
+          Time([&] { (void)geometry::ClassifyPosture(s.person, s.image->rows, posture_config); });
       const double g = Time([&] { (void)geometry::ClassifyGestures(s.person, gesture_config); });
       const double c = Time([&] {
         (void)color::AnalyzeShirt(*s.image, s.person, color_config);
@@ -81,9 +80,8 @@ Summary TimeSmallPeopleLook(pose::MoveNetDetector& detector, const std::vector<c
   for (const cv::Mat& frame : frames) {
     auto people = detector.Detect(frame);
     if (!people.ok()) continue;
-    const double scale =
-        std::min(static_cast<double>(detector.config().input_width) / frame.cols,
-                 static_cast<double>(detector.config().input_height) / frame.rows);
+    const double scale = std::min(static_cast<double>(detector.config().input_width) / frame.cols,
+                                  static_cast<double>(detector.config().input_height) / frame.rows);
     bool has_small = false;
     for (const core::Person& p : *people) has_small |= p.bbox.height * scale < scale_limit;
     if (has_small) work.emplace_back(&frame, *std::move(people));

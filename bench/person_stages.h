@@ -13,7 +13,7 @@
 namespace pmf::bench {
 
 struct PersonStageCosts {
-  int people = 0;  // people timed per run
+  int people = 0;                                      // people timed per run
   Summary position, posture, gestures, clothing, all;  // [ms] per person
 };
 

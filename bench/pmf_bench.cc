@@ -218,7 +218,8 @@ int Run(const Options& options) {
   std::printf("%s\n", FormatRow("pose stage, 640x480 frames", pose_frames).c_str());
   std::printf("%s\n", FormatRow("pose stage, full-size photos (1920 px)", pose_photos).c_str());
   std::printf("%s\n", FormatRow("Analyze over loopback gRPC, 640x480 JPEG", analyze).c_str());
-  std::printf("%s\n", FormatRow("second look at small people, per vtest frame", small_look).c_str());
+  std::printf("%s\n",
+              FormatRow("second look at small people, per vtest frame", small_look).c_str());
   std::printf("per-person stages, %d people per run          median_us   p10_us   p90_us\n",
               person.people);
   for (const auto& [name, summary] :

@@ -32,7 +32,7 @@ cv::Scalar PersonColor(int index);
 
 // A clothing region and its colours, dominant first.
 struct ClothingOverlay {
-  core::Box roi;                    // [px]
+  core::Box roi;                     // [px]
   std::vector<cv::Scalar> swatches;  // BGR
 };
 

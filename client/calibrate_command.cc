@@ -8,6 +8,7 @@
 #include <optional>
 #include <string_view>
 
+#include "cli_args.h"
 #include "pmf/geometry/calibration.h"
 #include "pmf/geometry/limbs.h"
 
@@ -89,12 +90,7 @@ const char kCalibrateUsage[] =
 core::StatusOr<CalibrateOptions> ParseCalibrateArgs(std::span<const std::string> args) {
   CalibrateOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string arg = args[i];
-    std::optional<std::string> inline_value;
-    if (arg.rfind("--", 0) == 0 && arg.find('=') != std::string::npos) {
-      inline_value = arg.substr(arg.find('=') + 1);
-      arg = arg.substr(0, arg.find('='));
-    }
+    const auto [arg, inline_value] = SplitArg(args[i]);
     auto value = [&](std::string& out) -> bool {
       if (inline_value) {
         out = *inline_value;

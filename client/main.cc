@@ -26,6 +26,7 @@
 
 #include "annotate.h"
 #include "calibrate_command.h"
+#include "cli_args.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/person.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -71,12 +72,7 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
     return "unknown command '" + options.command + "'";
   }
   for (int i = 2; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::optional<std::string> inline_value;
-    if (arg.rfind("--", 0) == 0 && arg.find('=') != std::string::npos) {
-      inline_value = arg.substr(arg.find('=') + 1);
-      arg = arg.substr(0, arg.find('='));
-    }
+    const auto [arg, inline_value] = SplitArg(argv[i]);
     auto value = [&](std::string& out) -> bool {
       if (inline_value) {
         out = *inline_value;
@@ -187,22 +183,33 @@ core::Person BodyFromWire(const pmf::v1::Person& wire) {
 
 std::string PostureWord(pmf::v1::Posture posture) {
   switch (posture) {
-    case pmf::v1::POSTURE_STANDING: return "standing";
-    case pmf::v1::POSTURE_SITTING: return "sitting";
-    case pmf::v1::POSTURE_LYING: return "lying";
-    case pmf::v1::POSTURE_UNDEFINED: return "undefined";
-    default: return "";
+    case pmf::v1::POSTURE_STANDING:
+      return "standing";
+    case pmf::v1::POSTURE_SITTING:
+      return "sitting";
+    case pmf::v1::POSTURE_LYING:
+      return "lying";
+    case pmf::v1::POSTURE_UNDEFINED:
+      return "undefined";
+    default:
+      return "";
   }
 }
 
 std::string GestureWord(pmf::v1::Gesture gesture) {
   switch (gesture) {
-    case pmf::v1::GESTURE_POINTING_LEFT: return "pointing_left";
-    case pmf::v1::GESTURE_POINTING_RIGHT: return "pointing_right";
-    case pmf::v1::GESTURE_CALL: return "call";
-    case pmf::v1::GESTURE_CROSSED: return "crossed";
-    case pmf::v1::GESTURE_UNDEFINED: return "undefined";
-    default: return "";
+    case pmf::v1::GESTURE_POINTING_LEFT:
+      return "pointing_left";
+    case pmf::v1::GESTURE_POINTING_RIGHT:
+      return "pointing_right";
+    case pmf::v1::GESTURE_CALL:
+      return "call";
+    case pmf::v1::GESTURE_CROSSED:
+      return "crossed";
+    case pmf::v1::GESTURE_UNDEFINED:
+      return "undefined";
+    default:
+      return "";
   }
 }
 
@@ -240,7 +247,8 @@ std::string DescribeClothing(const pmf::v1::Clothing& clothing) {
   std::string text;
   for (const pmf::v1::ClothingColor& color : clothing.colors()) {
     if (!text.empty()) text += ", ";
-    text += color.name() + " " + std::to_string(static_cast<int>(std::lround(100 * color.fraction()))) + "%";
+    text += color.name() + " " +
+            std::to_string(static_cast<int>(std::lround(100 * color.fraction()))) + "%";
   }
   return text;
 }
@@ -286,7 +294,8 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
       std::cout << " | left arm " << left << ", right arm " << right;
     }
     std::cout << "\n";
-    if (person.has_shirt()) std::cout << "      shirt: " << DescribeClothing(person.shirt()) << "\n";
+    if (person.has_shirt())
+      std::cout << "      shirt: " << DescribeClothing(person.shirt()) << "\n";
     if (person.has_trousers()) {
       std::cout << "      trousers: " << DescribeClothing(person.trousers()) << "\n";
     }

@@ -125,39 +125,60 @@ void ToProto(const core::Person& person, pmf::v1::Person* out) {
 
 pmf::v1::Posture ToProto(geometry::Posture posture) {
   switch (posture) {
-    case geometry::Posture::kStanding: return pmf::v1::POSTURE_STANDING;
-    case geometry::Posture::kSitting: return pmf::v1::POSTURE_SITTING;
-    case geometry::Posture::kLying: return pmf::v1::POSTURE_LYING;
-    case geometry::Posture::kUndefined: break;
+    case geometry::Posture::kStanding:
+      return pmf::v1::POSTURE_STANDING;
+    case geometry::Posture::kSitting:
+      return pmf::v1::POSTURE_SITTING;
+    case geometry::Posture::kLying:
+      return pmf::v1::POSTURE_LYING;
+    case geometry::Posture::kUndefined:
+      break;
   }
   return pmf::v1::POSTURE_UNDEFINED;
 }
 
 pmf::v1::Gesture ToProto(geometry::Gesture gesture) {
   switch (gesture) {
-    case geometry::Gesture::kPointingLeft: return pmf::v1::GESTURE_POINTING_LEFT;
-    case geometry::Gesture::kPointingRight: return pmf::v1::GESTURE_POINTING_RIGHT;
-    case geometry::Gesture::kCall: return pmf::v1::GESTURE_CALL;
-    case geometry::Gesture::kCrossed: return pmf::v1::GESTURE_CROSSED;
-    case geometry::Gesture::kUndefined: break;
+    case geometry::Gesture::kPointingLeft:
+      return pmf::v1::GESTURE_POINTING_LEFT;
+    case geometry::Gesture::kPointingRight:
+      return pmf::v1::GESTURE_POINTING_RIGHT;
+    case geometry::Gesture::kCall:
+      return pmf::v1::GESTURE_CALL;
+    case geometry::Gesture::kCrossed:
+      return pmf::v1::GESTURE_CROSSED;
+    case geometry::Gesture::kUndefined:
+      break;
   }
   return pmf::v1::GESTURE_UNDEFINED;
 }
 
 pmf::v1::ColorFamily ToProto(color::ColorFamily family) {
   switch (family) {
-    case color::ColorFamily::kPink: return pmf::v1::COLOR_FAMILY_PINK;
-    case color::ColorFamily::kRed: return pmf::v1::COLOR_FAMILY_RED;
-    case color::ColorFamily::kOrange: return pmf::v1::COLOR_FAMILY_ORANGE;
-    case color::ColorFamily::kYellow: return pmf::v1::COLOR_FAMILY_YELLOW;
-    case color::ColorFamily::kBrown: return pmf::v1::COLOR_FAMILY_BROWN;
-    case color::ColorFamily::kGreen: return pmf::v1::COLOR_FAMILY_GREEN;
-    case color::ColorFamily::kCyan: return pmf::v1::COLOR_FAMILY_CYAN;
-    case color::ColorFamily::kBlue: return pmf::v1::COLOR_FAMILY_BLUE;
-    case color::ColorFamily::kPurple: return pmf::v1::COLOR_FAMILY_PURPLE;
-    case color::ColorFamily::kWhite: return pmf::v1::COLOR_FAMILY_WHITE;
-    case color::ColorFamily::kGray: return pmf::v1::COLOR_FAMILY_GRAY;
-    case color::ColorFamily::kBlack: return pmf::v1::COLOR_FAMILY_BLACK;
+    case color::ColorFamily::kPink:
+      return pmf::v1::COLOR_FAMILY_PINK;
+    case color::ColorFamily::kRed:
+      return pmf::v1::COLOR_FAMILY_RED;
+    case color::ColorFamily::kOrange:
+      return pmf::v1::COLOR_FAMILY_ORANGE;
+    case color::ColorFamily::kYellow:
+      return pmf::v1::COLOR_FAMILY_YELLOW;
+    case color::ColorFamily::kBrown:
+      return pmf::v1::COLOR_FAMILY_BROWN;
+    case color::ColorFamily::kGreen:
+      return pmf::v1::COLOR_FAMILY_GREEN;
+    case color::ColorFamily::kCyan:
+      return pmf::v1::COLOR_FAMILY_CYAN;
+    case color::ColorFamily::kBlue:
+      return pmf::v1::COLOR_FAMILY_BLUE;
+    case color::ColorFamily::kPurple:
+      return pmf::v1::COLOR_FAMILY_PURPLE;
+    case color::ColorFamily::kWhite:
+      return pmf::v1::COLOR_FAMILY_WHITE;
+    case color::ColorFamily::kGray:
+      return pmf::v1::COLOR_FAMILY_GRAY;
+    case color::ColorFamily::kBlack:
+      return pmf::v1::COLOR_FAMILY_BLACK;
   }
   return pmf::v1::COLOR_FAMILY_UNSPECIFIED;
 }
@@ -181,12 +202,21 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
     options.features = {.position = false, .posture = false, .gestures = false, .clothing = false};
     for (const int feature : request.features()) {
       switch (feature) {
-        case pmf::v1::FEATURE_POSITION: options.features.position = true; break;
-        case pmf::v1::FEATURE_POSTURE: options.features.posture = true; break;
-        case pmf::v1::FEATURE_GESTURES: options.features.gestures = true; break;
-        case pmf::v1::FEATURE_CLOTHING: options.features.clothing = true; break;
+        case pmf::v1::FEATURE_POSITION:
+          options.features.position = true;
+          break;
+        case pmf::v1::FEATURE_POSTURE:
+          options.features.posture = true;
+          break;
+        case pmf::v1::FEATURE_GESTURES:
+          options.features.gestures = true;
+          break;
+        case pmf::v1::FEATURE_CLOTHING:
+          options.features.clothing = true;
+          break;
         // Keypoints always come; the other stages are later issues' work.
-        default: break;
+        default:
+          break;
       }
     }
   }

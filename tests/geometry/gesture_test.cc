@@ -11,14 +11,14 @@ using core::KeypointId;
 using testing::Hide;
 using testing::Set;
 
-constexpr double kCx = 320;   // [px] body centre column
-constexpr double kTop = 40;   // [px] top of the head
-constexpr double kH = 400;    // [px] stature
+constexpr double kCx = 320;  // [px] body centre column
+constexpr double kTop = 40;  // [px] top of the head
+constexpr double kH = 400;   // [px] stature
 
 // Puts an arm's elbow and wrist at offsets from the body centre in statures
 // (x right, y down from the top of the head).
-void PlaceArm(core::Person& p, KeypointId elbow, KeypointId wrist, double elbow_dx,
-              double elbow_fy, double wrist_dx, double wrist_fy) {
+void PlaceArm(core::Person& p, KeypointId elbow, KeypointId wrist, double elbow_dx, double elbow_fy,
+              double wrist_dx, double wrist_fy) {
   Set(p, elbow, kCx + elbow_dx * kH, kTop + elbow_fy * kH);
   Set(p, wrist, kCx + wrist_dx * kH, kTop + wrist_fy * kH);
 }

@@ -97,7 +97,8 @@ TEST(PostureTest, CrouchingCountsAsSitting) {
   // Side view, facing image right: hips low over the heels, knees sharply bent.
   const double h = 400, cx = 300, ground = 440;
   core::Person p = StandingFacingCamera(cx, ground - 0.70 * h, h);
-  for (auto id : {KeypointId::kLeftAnkle, KeypointId::kRightAnkle}) Set(p, id, cx + 0.05 * h, ground);
+  for (auto id : {KeypointId::kLeftAnkle, KeypointId::kRightAnkle})
+    Set(p, id, cx + 0.05 * h, ground);
   for (auto id : {KeypointId::kLeftKnee, KeypointId::kRightKnee}) {
     Set(p, id, cx + 0.22 * h, ground - 0.22 * h);
   }

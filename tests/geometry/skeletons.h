@@ -55,9 +55,7 @@ inline core::Person StandingFacingCamera(double cx = 320, double top = 40, doubl
 // Seen from behind: the person's left side is on image left.
 inline core::Person StandingBackToCamera(double cx = 320, double top = 40, double h = 400) {
   core::Person p = StandingFacingCamera(cx, top, h);
-  auto mirror = [&](KeypointId a, KeypointId b) {
-    std::swap(p.at(a).x, p.at(b).x);
-  };
+  auto mirror = [&](KeypointId a, KeypointId b) { std::swap(p.at(a).x, p.at(b).x); };
   mirror(KeypointId::kLeftShoulder, KeypointId::kRightShoulder);
   mirror(KeypointId::kLeftElbow, KeypointId::kRightElbow);
   mirror(KeypointId::kLeftWrist, KeypointId::kRightWrist);

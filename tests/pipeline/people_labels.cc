@@ -21,8 +21,8 @@ bool ParsePosture(const std::string& word, std::optional<geometry::Posture>* pos
     posture->reset();
     return true;
   }
-  for (auto p : {geometry::Posture::kStanding, geometry::Posture::kSitting,
-                 geometry::Posture::kLying}) {
+  for (auto p :
+       {geometry::Posture::kStanding, geometry::Posture::kSitting, geometry::Posture::kLying}) {
     if (word == geometry::PostureName(p)) {
       *posture = p;
       return true;
@@ -121,8 +121,8 @@ core::StatusOr<std::vector<ImageLabel>> LoadPeopleLabels(const std::string& path
       if (!(words >> person.where >> nose >> person.nose.x >> person.nose.y) || nose != "nose") {
         return ParseError(path, line, "person needs <where> nose <x> <y>");
       }
-      PMF_RETURN_IF_ERROR(ParseFacts(words, path, line, &person.posture, &person.legs_visible,
-                                     &person.shirt));
+      PMF_RETURN_IF_ERROR(
+          ParseFacts(words, path, line, &person.posture, &person.legs_visible, &person.shirt));
       images.back().people.push_back(person);
     } else if (keyword == "everyone") {
       PMF_RETURN_IF_ERROR(ParseFacts(words, path, line, &images.back().everyone_posture,
@@ -142,7 +142,8 @@ core::StatusOr<cv::Mat> LoadLabelledImage(const ImageLabel& label) {
     if (!video.isOpened()) return absl::NotFoundError("cannot open " + path + " (scripts/setup)");
     // Read forward to the frame: seeking is not frame-exact for every codec.
     for (int i = 0; i <= label.frame; ++i) {
-      if (!video.read(image)) return absl::NotFoundError(path + " has no frame " + std::to_string(label.frame));
+      if (!video.read(image))
+        return absl::NotFoundError(path + " has no frame " + std::to_string(label.frame));
     }
   } else {
     image = cv::imread(path, cv::IMREAD_COLOR);

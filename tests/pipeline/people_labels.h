@@ -15,11 +15,11 @@
 namespace pmf::pipeline::testing {
 
 struct PersonLabel {
-  std::string where;                            // "left", "top-middle", ...
-  cv::Point2f nose;                             // [px] in the unrotated file
-  std::optional<geometry::Posture> posture;     // nullopt = "unknown" (not scored)
+  std::string where;                         // "left", "top-middle", ...
+  cv::Point2f nose;                          // [px] in the unrotated file
+  std::optional<geometry::Posture> posture;  // nullopt = "unknown" (not scored)
   bool legs_visible = false;
-  std::vector<color::ColorFamily> shirt;        // acceptable families; empty = not scored
+  std::vector<color::ColorFamily> shirt;  // acceptable families; empty = not scored
 };
 
 struct ImageLabel {

@@ -3,9 +3,9 @@
 // confusion tables (pmf's posture rules next to the original rules on the same
 // keypoints) and asserts the bars: posture >= 90 % right, shirt colour
 // family >= 85 % right.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
@@ -73,13 +73,13 @@ bool PostureRight(geometry::Posture truth, bool legs_visible, geometry::Posture 
 }
 
 std::string TruthRow(geometry::Posture truth, bool legs_visible) {
-  return std::string(geometry::PostureName(truth)) + (legs_visible ? " (legs seen)" : " (legs hidden)");
+  return std::string(geometry::PostureName(truth)) +
+         (legs_visible ? " (legs seen)" : " (legs hidden)");
 }
 
 // Index of the detected person whose nose is nearest `nose`, within tolerance; -1 if none.
 int NearestByNose(const FrameAnalysis& analysis, cv::Point2f nose, std::vector<bool>& used) {
-  const double tolerance =
-      kMatchTolerance * std::max(analysis.image_width, analysis.image_height);
+  const double tolerance = kMatchTolerance * std::max(analysis.image_width, analysis.image_height);
   int best = -1;
   double best_distance = tolerance;
   for (std::size_t i = 0; i < analysis.people.size(); ++i) {
@@ -108,9 +108,10 @@ void ScorePosture(Results& results, geometry::Posture truth, bool legs_visible,
   results.posture.Add(row, std::string(geometry::PostureName(said)), right);
   const core::Keypoint& nose = found->body.at(core::KeypointId::kNose);
   const geometry::PostureScores& s = found->posture->scores;
-  std::printf("  posture at (%4.0f, %4.0f) %-22s said %-9s (standing %.2f, sitting %.2f, lying %.2f)%s\n",
-              nose.x, nose.y, row.c_str(), std::string(geometry::PostureName(said)).c_str(),
-              s.standing, s.sitting, s.lying, right ? "" : "  <- wrong");
+  std::printf(
+      "  posture at (%4.0f, %4.0f) %-22s said %-9s (standing %.2f, sitting %.2f, lying %.2f)%s\n",
+      nose.x, nose.y, row.c_str(), std::string(geometry::PostureName(said)).c_str(), s.standing,
+      s.sitting, s.lying, right ? "" : "  <- wrong");
   const geometry::Posture original =
       geometry::OriginalPosture(found->body, image_height, geometry::kDefaultMinKeypointScore)
           .posture;
@@ -121,7 +122,10 @@ void ScorePosture(Results& results, geometry::Posture truth, bool legs_visible,
 void ScoreShirt(Results& results, const PersonLabel& label, const PersonAnalysis* found) {
   if (label.shirt.empty()) return;
   std::string truth;
-  for (color::ColorFamily f : label.shirt) truth += (truth.empty() ? "" : "/") + std::string(color::FamilyName(f));
+  for (color::ColorFamily f : label.shirt) {
+    if (!truth.empty()) truth += '/';
+    truth += color::FamilyName(f);
+  }
   if (found == nullptr || !found->shirt || found->shirt->colors.empty()) {
     results.shirt.Add(truth, "missed", false);
     return;
@@ -130,8 +134,8 @@ void ScoreShirt(Results& results, const PersonLabel& label, const PersonAnalysis
   const bool right = std::find(label.shirt.begin(), label.shirt.end(), said) != label.shirt.end();
   results.shirt.Add(truth, std::string(color::FamilyName(said)), right);
   std::printf("  shirt %-28s %-14s said %-22s (%s)%s\n", label.where.c_str(), truth.c_str(),
-              found->shirt->colors.front().name.c_str(), std::string(color::FamilyName(said)).c_str(),
-              right ? "" : "  <- wrong");
+              found->shirt->colors.front().name.c_str(),
+              std::string(color::FamilyName(said)).c_str(), right ? "" : "  <- wrong");
 }
 
 void ScoreImage(Pipeline& pipeline, const ImageLabel& label, Results& results) {
@@ -145,22 +149,27 @@ void ScoreImage(Pipeline& pipeline, const ImageLabel& label, Results& results) {
     results.errors.push_back(label.file + ": " + analysis.status().ToString());
     return;
   }
-  std::printf("%s%s%s: %zu people\n", label.file.c_str(),
-              label.frame >= 0 ? (" frame " + std::to_string(label.frame)).c_str() : "",
-              label.rotate_degrees ? (" turned " + std::to_string(label.rotate_degrees)).c_str() : "",
-              analysis->people.size());
+  std::printf(
+      "%s%s%s: %zu people\n", label.file.c_str(),
+      label.frame >= 0 ? (" frame " + std::to_string(label.frame)).c_str() : "",
+      label.rotate_degrees ? (" turned " + std::to_string(label.rotate_degrees)).c_str() : "",
+      analysis->people.size());
   if (label.everyone_posture) {
     for (const PersonAnalysis& person : analysis->people) {
       ScorePosture(results, *label.everyone_posture, label.everyone_legs_visible, &person,
                    image->rows);
     }
   }
-  const cv::Size unrotated = label.rotate_degrees ? cv::Size(image->rows, image->cols) : image->size();
+  const cv::Size unrotated =
+      label.rotate_degrees ? cv::Size(image->rows, image->cols) : image->size();
   std::vector<bool> used(analysis->people.size(), false);
   for (const PersonLabel& person : label.people) {
-    const int index = NearestByNose(*analysis, testing::RotatePoint(label, person.nose, unrotated), used);
-    const PersonAnalysis* found = index < 0 ? nullptr : &analysis->people[static_cast<std::size_t>(index)];
-    if (person.posture) ScorePosture(results, *person.posture, person.legs_visible, found, image->rows);
+    const int index =
+        NearestByNose(*analysis, testing::RotatePoint(label, person.nose, unrotated), used);
+    const PersonAnalysis* found =
+        index < 0 ? nullptr : &analysis->people[static_cast<std::size_t>(index)];
+    if (person.posture)
+      ScorePosture(results, *person.posture, person.legs_visible, found, image->rows);
     ScoreShirt(results, person, found);
   }
 }
@@ -173,11 +182,7 @@ const Results& AllResults() {
       r->errors.push_back(labels.status().ToString());
       return r;
     }
-    PipelineConfig config;
-    if (const char* in = std::getenv("PMF_TEST_INPUT")) {
-      std::sscanf(in, "%dx%d", &config.pose.input_width, &config.pose.input_height);
-    }
-    auto pipeline = Pipeline::Create(config);
+    auto pipeline = Pipeline::Create(PipelineConfig{});
     if (!pipeline.ok()) {
       r->errors.push_back(pipeline.status().ToString() + " (run scripts/setup)");
       return r;

@@ -70,9 +70,7 @@ TEST(PipelineTest, TinyImageIsServedNotCrashed) {
   EXPECT_TRUE(analysis->people.empty());
 }
 
-cv::Mat Basketball() {
-  return cv::imread((core::DataDir() / "opencv/basketball1.png").string());
-}
+cv::Mat Basketball() { return cv::imread((core::DataDir() / "opencv/basketball1.png").string()); }
 
 TEST(PipelineTest, FeaturesTurnStagesOff) {
   auto pipeline = MakePipeline();

@@ -133,9 +133,8 @@ TEST_F(RealModelServerTest, AllFeaturesByDefaultDescribeThePeople) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   ExpectPeopleInPhoto(response);
   std::vector<pmf::v1::Person> people(response.people().begin(), response.people().end());
-  std::sort(people.begin(), people.end(), [](const auto& a, const auto& b) {
-    return a.bbox().x() < b.bbox().x();
-  });
+  std::sort(people.begin(), people.end(),
+            [](const auto& a, const auto& b) { return a.bbox().x() < b.bbox().x(); });
   for (const pmf::v1::Person& person : people) {
     ASSERT_TRUE(person.has_position());
     // A group shot at arm's length: between half a metre and a few metres.
@@ -156,8 +155,8 @@ TEST_F(RealModelServerTest, AllFeaturesByDefaultDescribeThePeople) {
   EXPECT_EQ(people.back().shirt().colors(0).family(), pmf::v1::COLOR_FAMILY_BLACK);
   std::vector<std::string> stages;
   for (const auto& timing : response.timings()) stages.push_back(timing.stage());
-  EXPECT_THAT(stages, ::testing::IsSupersetOf({"decode", "pose", "position", "posture",
-                                                "gestures", "clothing"}));
+  EXPECT_THAT(stages, ::testing::IsSupersetOf(
+                          {"decode", "pose", "position", "posture", "gestures", "clothing"}));
 }
 
 TEST_F(RealModelServerTest, UnknownCalibrationProfileIsNotFoundAndTheServerGoesOn) {

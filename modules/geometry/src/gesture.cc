@@ -101,11 +101,16 @@ Gesture OneArm(const core::Person& person, const ArmIds& ids, const GestureConfi
 
 std::string_view GestureName(Gesture gesture) {
   switch (gesture) {
-    case Gesture::kPointingLeft: return "pointing_left";
-    case Gesture::kPointingRight: return "pointing_right";
-    case Gesture::kCall: return "call";
-    case Gesture::kCrossed: return "crossed";
-    case Gesture::kUndefined: break;
+    case Gesture::kPointingLeft:
+      return "pointing_left";
+    case Gesture::kPointingRight:
+      return "pointing_right";
+    case Gesture::kCall:
+      return "call";
+    case Gesture::kCrossed:
+      return "crossed";
+    case Gesture::kUndefined:
+      break;
   }
   return "undefined";
 }

@@ -104,10 +104,10 @@ struct LegMeasure {
 // What the rules look at, from trusted keypoints only (Skeleton::Trusted: a
 // guessed knee on the border says nothing either way).
 struct BodyMeasures {
-  double torso_length = 0.0;      // [px] neck to mid-hip
-  double torso_tilt = 0.0;        // [rad] torso axis from the image vertical
-  double torso_over_width = 0.0;  // torso length / shoulder width; 0 = unknown
-  std::vector<LegMeasure> legs;   // visible legs, 0..2
+  double torso_length = 0.0;        // [px] neck to mid-hip
+  double torso_tilt = 0.0;          // [rad] torso axis from the image vertical
+  double torso_over_width = 0.0;    // torso length / shoulder width; 0 = unknown
+  std::vector<LegMeasure> legs;     // visible legs, 0..2
   int horizontal_leg_segments = 0;  // thighs and calves with |dx| > 2|dy|
 };
 
@@ -229,7 +229,8 @@ Posture Decide(const PostureScores& s, double min_score, double min_margin) {
       {s.lying, Posture::kLying},
   }};
   auto ranked = ranked_input;
-  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(ranked.begin(), ranked.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
   if (ranked[0].first < min_score || ranked[0].first - ranked[1].first < min_margin) {
     return Posture::kUndefined;
   }
@@ -240,10 +241,14 @@ Posture Decide(const PostureScores& s, double min_score, double min_margin) {
 
 std::string_view PostureName(Posture posture) {
   switch (posture) {
-    case Posture::kStanding: return "standing";
-    case Posture::kSitting: return "sitting";
-    case Posture::kLying: return "lying";
-    case Posture::kUndefined: break;
+    case Posture::kStanding:
+      return "standing";
+    case Posture::kSitting:
+      return "sitting";
+    case Posture::kLying:
+      return "lying";
+    case Posture::kUndefined:
+      break;
   }
   return "undefined";
 }

@@ -121,8 +121,8 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   auto& timings = analysis.timings;
   if (camera) {
     PMF_RETURN_IF_ERROR(TimeStage("position", people, timings, [&](PersonAnalysis& p) {
-      p.position = geometry::EstimatePosition(p.body, camera->second, camera->first,
-                                              config_.position);
+      p.position =
+          geometry::EstimatePosition(p.body, camera->second, camera->first, config_.position);
       return absl::OkStatus();
     }));
   }
@@ -139,11 +139,12 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
     }));
   }
   if (options.features.clothing) {
-    PMF_RETURN_IF_ERROR(TimeStage("clothing", people, timings, [&](PersonAnalysis& p) -> core::Status {
-      PMF_ASSIGN_OR_RETURN(p.shirt, color::AnalyzeShirt(bgr, p.body, config_.color));
-      PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
-      return absl::OkStatus();
-    }));
+    PMF_RETURN_IF_ERROR(
+        TimeStage("clothing", people, timings, [&](PersonAnalysis& p) -> core::Status {
+          PMF_ASSIGN_OR_RETURN(p.shirt, color::AnalyzeShirt(bgr, p.body, config_.color));
+          PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
+          return absl::OkStatus();
+        }));
   }
   return analysis;
 }

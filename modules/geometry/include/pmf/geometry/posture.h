@@ -64,6 +64,7 @@ PostureResult ClassifyPosture(const core::Person& person, int image_height,
 // The original code's rules, verbatim in meaning (reference.md 3.3), including
 // its two image-position rules that assume Pepper's head camera parallel to
 // the ground. Highest score wins, ties -> kUndefined. For measurement only.
-PostureResult OriginalPosture(const core::Person& person, int image_height, float min_keypoint_score);
+PostureResult OriginalPosture(const core::Person& person, int image_height,
+                              float min_keypoint_score);
 
 }  // namespace pmf::geometry
