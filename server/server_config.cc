@@ -58,6 +58,10 @@ core::Status ApplyPose(const pmf::server::Pose& file, pose::MoveNetConfig* confi
   return absl::OkStatus();
 }
 
+void ApplySecondLook(const pmf::server::Pose& file, pose::SmallPeopleConfig* config) {
+  if (file.has_second_look_max_people()) config->max_people = file.second_look_max_people();
+}
+
 core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem::path& base_dir,
                          pipeline::PipelineConfig* config) {
   if (file.has_horizontal_fov_deg()) config->horizontal_fov_deg = file.horizontal_fov_deg();
@@ -118,6 +122,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   ServerConfig config;
   ApplyLimits(file.limits(), &config);
   PMF_RETURN_IF_ERROR(ApplyPose(file.pose(), &config.pipeline.pose));
+  ApplySecondLook(file.pose(), &config.pipeline.small_people);
   PMF_RETURN_IF_ERROR(ApplyCamera(file.camera(), base_dir, &config.pipeline));
   ApplyPosture(file.posture(), &config.pipeline.posture);
   if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();

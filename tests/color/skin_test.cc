@@ -10,7 +10,7 @@ namespace {
 
 TEST(SkinTest, SkinTonesLookLikeSkin) {
   // Light to dark skin tones (RGB), as sampled from the face-api photos.
-  for (const cv::Vec3b rgb :
+  for (const cv::Vec3b& rgb :
        {cv::Vec3b(233, 190, 170), cv::Vec3b(214, 160, 130), cv::Vec3b(190, 130, 100),
         cv::Vec3b(150, 95, 70), cv::Vec3b(105, 65, 50)}) {
     EXPECT_TRUE(LooksLikeSkin(rgb)) << rgb;
@@ -18,7 +18,7 @@ TEST(SkinTest, SkinTonesLookLikeSkin) {
 }
 
 TEST(SkinTest, GarmentColoursDoNotLookLikeSkin) {
-  for (const cv::Vec3b rgb :
+  for (const cv::Vec3b& rgb :
        {cv::Vec3b(200, 30, 30), cv::Vec3b(230, 90, 60), cv::Vec3b(20, 30, 90),
         cv::Vec3b(30, 30, 30), cv::Vec3b(128, 128, 128), cv::Vec3b(240, 240, 240),
         cv::Vec3b(60, 120, 60), cv::Vec3b(120, 60, 140)}) {

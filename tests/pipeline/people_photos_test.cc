@@ -64,6 +64,8 @@ struct Results {
   Confusion posture;           // pmf's rules
   Confusion original_posture;  // the original rules on the same keypoints
   Confusion shirt;
+  // The original naming (reference.md 3.5: HSV thresholds) of the same dominant cluster.
+  Confusion original_shirt;
   std::vector<std::string> errors;  // set-up failures
 };
 
@@ -128,11 +130,20 @@ void ScoreShirt(Results& results, const PersonLabel& label, const PersonAnalysis
   }
   if (found == nullptr || !found->shirt || found->shirt->colors.empty()) {
     results.shirt.Add(truth, "missed", false);
+    results.original_shirt.Add(truth, "missed", false);
     return;
   }
-  const color::ColorFamily said = found->shirt->colors.front().family;
-  const bool right = std::find(label.shirt.begin(), label.shirt.end(), said) != label.shirt.end();
+  const color::NamedColor& dominant = found->shirt->colors.front();
+  const color::ColorFamily said = dominant.family;
+  auto acceptable = [&](color::ColorFamily family) {
+    return std::find(label.shirt.begin(), label.shirt.end(), family) != label.shirt.end();
+  };
+  const bool right = acceptable(said);
   results.shirt.Add(truth, std::string(color::FamilyName(said)), right);
+  const color::ColorFamily original =
+      color::OriginalFamily(dominant.hue_deg, dominant.saturation, dominant.value);
+  results.original_shirt.Add(truth, std::string(color::FamilyName(original)),
+                             acceptable(original));
   std::printf("  shirt %-28s %-14s said %-22s (%s)%s\n", label.where.c_str(), truth.c_str(),
               found->shirt->colors.front().name.c_str(),
               std::string(color::FamilyName(said)).c_str(), right ? "" : "  <- wrong");
@@ -196,6 +207,8 @@ const Results& AllResults() {
     }
     families.push_back("missed");
     r->shirt.Print("shirt colour family", families);
+    r->original_shirt.Print("shirt colour family, original HSV rule on the same clusters",
+                            families);
     return r;
   }();
   return *results;

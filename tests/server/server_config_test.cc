@@ -3,7 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
+
+#include "pmf/geometry/default_profile.h"
 
 namespace pmf::server {
 namespace {
@@ -138,6 +143,65 @@ TEST(LoadServerConfigTest, MissingFileIsNotFound) {
   const auto config = LoadServerConfig("/nonexistent/pmf.json");
   EXPECT_EQ(config.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(config.status().message(), HasSubstr("/nonexistent/pmf.json"));
+}
+
+TEST(ParseServerConfigTest, AppliesCameraPostureClothingAndSecondLookKeys) {
+  const auto config = ParseServerConfig(R"({
+    "pose": {"second_look_max_people": 0},
+    "camera": {"horizontal_fov_deg": 70},
+    "posture": {"min_keypoint_score": 0.2, "min_score": 2, "min_margin": 1.5},
+    "clothing": {"clusters": 4}
+  })");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->pipeline.small_people.max_people, 0);
+  EXPECT_DOUBLE_EQ(config->pipeline.horizontal_fov_deg, 70.0);
+  EXPECT_FLOAT_EQ(config->pipeline.posture.min_keypoint_score, 0.2f);
+  EXPECT_DOUBLE_EQ(config->pipeline.posture.min_score, 2.0);
+  EXPECT_DOUBLE_EQ(config->pipeline.posture.min_margin, 1.5);
+  EXPECT_EQ(config->pipeline.color.clusters, 4);
+  EXPECT_TRUE(config->pipeline.profiles.empty());
+}
+
+TEST(ParseServerConfigTest, BadCameraAndClothingValuesAreErrors) {
+  EXPECT_FALSE(ParseServerConfig(R"({"camera": {"horizontal_fov_deg": 180}})").ok());
+  EXPECT_FALSE(ParseServerConfig(R"({"clothing": {"clusters": 0}})").ok());
+  const auto unknown = ParseServerConfig(R"({"camera": {"default_profile": "nao"}})");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_THAT(std::string(unknown.status().message()), HasSubstr("nao"));
+}
+
+class ProfileFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("pmf-config-test-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    geometry::CameraModel camera;
+    camera.image_width = 640;
+    camera.image_height = 480;
+    std::ofstream(dir_ / "pepper.txt") << geometry::SerializeProfile(geometry::DefaultProfile(camera));
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  void WriteConfig(const std::string& json) { std::ofstream(dir_ / "pmf.json") << json; }
+  std::filesystem::path dir_;
+};
+
+TEST_F(ProfileFilesTest, ProfilesLoadRelativeToTheConfigFile) {
+  WriteConfig(R"({"camera": {"calibration_profiles": {"pepper": "pepper.txt"},
+                             "default_profile": "pepper"}})");
+  const auto config = LoadServerConfig(dir_ / "pmf.json");
+  ASSERT_TRUE(config.ok()) << config.status();
+  ASSERT_TRUE(config->pipeline.profiles.contains("pepper"));
+  EXPECT_EQ(config->pipeline.profiles.at("pepper").image_width(), 640);
+  EXPECT_EQ(config->pipeline.default_profile, "pepper");
+}
+
+TEST_F(ProfileFilesTest, AMissingProfileFileIsAnErrorNamingIt) {
+  WriteConfig(R"({"camera": {"calibration_profiles": {"nao": "nao.txt"}}})");
+  const auto config = LoadServerConfig(dir_ / "pmf.json");
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("nao"));
 }
 
 }  // namespace
