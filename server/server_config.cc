@@ -67,6 +67,10 @@ core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem:
   if (file.has_horizontal_fov_deg()) config->horizontal_fov_deg = file.horizontal_fov_deg();
   for (const auto& [name, path] : file.calibration_profiles()) {
     if (name.empty()) return absl::InvalidArgumentError("camera.calibration_profiles: empty name");
+    if (path.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("camera.calibration_profiles[\"", name, "\"]: empty file path"));
+    }
     const std::filesystem::path resolved =
         std::filesystem::path(path).is_absolute() ? std::filesystem::path(path) : base_dir / path;
     auto profile = geometry::LoadProfile(resolved.string());

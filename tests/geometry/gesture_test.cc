@@ -157,6 +157,16 @@ TEST(GestureTest, HandsTogetherInFrontAreNotCrossed) {
   EXPECT_EQ(g.right_arm, Gesture::kUndefined);
 }
 
+TEST(GestureTest, HandsClaspedBelowTheHipsAreNotCrossed) {
+  // Wrists past the midline but below the hips (hip line at 0.47 H).
+  core::Person p = Facing();
+  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.12, 0.37, 0.03, 0.52);
+  PlaceArm(p, KeypointId::kLeftElbow, KeypointId::kLeftWrist, 0.12, 0.37, -0.03, 0.53);
+  const ArmGestures g = Classify(p);
+  EXPECT_NE(g.left_arm, Gesture::kCrossed);
+  EXPECT_NE(g.right_arm, Gesture::kCrossed);
+}
+
 TEST(GestureTest, HiddenWristLeavesThatArmUndefined) {
   core::Person p = Facing();
   PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.28, 0.19, -0.43, 0.20);

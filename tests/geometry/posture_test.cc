@@ -1,5 +1,7 @@
 #include "pmf/geometry/posture.h"
 
+#include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -198,6 +200,26 @@ TEST(PostureTest, NoKeypointsIsUndefinedWithZeroScores) {
   const PostureResult r = Classify(core::Person{});
   EXPECT_EQ(r.posture, Posture::kUndefined);
   EXPECT_DOUBLE_EQ(r.scores.standing + r.scores.sitting + r.scores.lying, 0.0);
+}
+
+TEST(PostureTest, NonFiniteKeypointsNeverGiveAClass) {
+  core::Person p = StandingFacingCamera();
+  p.at(KeypointId::kLeftKnee).x = std::numeric_limits<float>::quiet_NaN();
+  p.at(KeypointId::kRightKnee).y = std::numeric_limits<float>::infinity();
+  const PostureResult r = Classify(p);
+  EXPECT_TRUE(std::isfinite(r.scores.standing) && std::isfinite(r.scores.sitting) &&
+              std::isfinite(r.scores.lying));
+  for (auto id : {KeypointId::kNeck, KeypointId::kLeftHip, KeypointId::kRightHip}) {
+    p.at(id).x = std::numeric_limits<float>::quiet_NaN();
+  }
+  EXPECT_EQ(Classify(p).posture, Posture::kUndefined);
+}
+
+TEST(PostureTest, ATieIsUndefinedEvenWithoutAMargin) {
+  PostureConfig config;
+  config.min_margin = 0.0;
+  config.min_score = 0.0;
+  EXPECT_EQ(ClassifyPosture(core::Person{}, kImageHeight, config).posture, Posture::kUndefined);
 }
 
 TEST(PostureTest, ConfigRejectsBadValues) {

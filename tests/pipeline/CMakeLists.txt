@@ -4,7 +4,7 @@ pmf_add_test(NAME pipeline_unit_test
 
 pmf_add_test(NAME pipeline_model_test
   SRCS pipeline_test.cc
-  DEPS pmf::pipeline opencv_imgcodecs opencv_videoio
+  DEPS pmf::pipeline opencv_imgcodecs opencv_imgproc opencv_videoio
   LABELS model)
 
 # Posture and shirt colours of people in real photos (labels/people.txt).

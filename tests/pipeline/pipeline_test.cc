@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <cmath>
 
+#include <cstdio>
+
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "pmf/core/paths.h"
@@ -155,6 +158,50 @@ TEST(PipelineTest, ASecondLookAtASmallWalkerSeesHerStanding) {
   };
   EXPECT_NE(posture_of_walker(/*max_people=*/0), geometry::Posture::kStanding);
   EXPECT_EQ(posture_of_walker(/*max_people=*/3), geometry::Posture::kStanding);
+}
+
+// Real keypoints at known distance ratios: the left man of basketball1.png
+// (standing, whole body in view) shrunk by 1/k into a grey frame of the same
+// size is the same man k times as far from the same camera. His true distance
+// is unknown, so the test checks that the estimate scales with k.
+TEST(PipelineTest, DistanceGrowsWithTheShrinkOfARealPerson) {
+  auto pipeline = MakePipeline();
+  ASSERT_NE(pipeline, nullptr);
+  const cv::Mat photo = Basketball();
+  ASSERT_FALSE(photo.empty()) << "run scripts/setup";
+  // Keep only the left half (the man with the ball), centred, so the other
+  // man does not shrink into the crop's neighbourhood.
+  auto distance_at = [&](double k) -> double {
+    cv::Mat frame(photo.size(), photo.type(), cv::Scalar::all(110));
+    cv::Mat small;
+    cv::resize(photo(cv::Rect(0, 0, 300, photo.rows)), small, {}, 1.0 / k, 1.0 / k, cv::INTER_AREA);
+    small.copyTo(frame(cv::Rect((frame.cols - small.cols) / 2, (frame.rows - small.rows) / 2,
+                                small.cols, small.rows)));
+    const auto analysis = pipeline->Analyze(frame);
+    EXPECT_TRUE(analysis.ok()) << analysis.status();
+    if (!analysis.ok() || analysis->people.empty()) return 0.0;
+    // The largest person is the man.
+    const PersonAnalysis* man = &analysis->people.front();
+    for (const PersonAnalysis& p : analysis->people) {
+      if (p.body.bbox.height > man->body.bbox.height) man = &p;
+    }
+    if (!man->position) return 0.0;
+    std::printf("  k = %.1f: %.2f m by %s\n", k, man->position->distance,
+                std::string(geometry::LimbName(man->position->reference_limb)).c_str());
+    return man->position->distance;
+  };
+  const double base = distance_at(1.0);
+  ASSERT_GT(base, 0.5);
+  std::printf("distance of basketball1's left man shrunk by 1/k: base (k = 1) %.2f m\n", base);
+  for (double k : {1.5, 2.0, 3.0, 4.0}) {
+    const double d = distance_at(k);
+    std::printf("          ratio %.2f (error %+.1f %%)\n", d / base, 100 * (d / base - k) / k);
+    // Measured: -9 % at k = 1.5, -19 % at 2, +2 % at 3, +1 % at 4. The limb
+    // that wins the largest-ratio rule changes from the flank (k = 1) to a
+    // forearm, whose few pixels MoveNet places with more relative noise; the
+    // bound catches scale or sign errors, not that bias.
+    EXPECT_NEAR(d / base, k, 0.25 * k) << "k = " << k;
+  }
 }
 
 }  // namespace

@@ -389,14 +389,19 @@ std::string SerializeProfile(const CalibrationProfile& profile, std::string_view
   out += std::string(kFovKey) + "," +
          FormatNumber("%.10g", RadToDeg(profile.horizontal_fov_rad())) + "\n";
   out += kHeaderKey;
-  for (double d : profile.distances_m()) out += "," + FormatNumber("%g", d) + "m";
+  for (double d : profile.distances_m()) {
+    out += ',';
+    out += FormatNumber("%g", d);
+    out += 'm';
+  }
   out += "\n";
   for (Limb limb : AllLimbs()) {
     out += LimbName(limb);
     for (std::size_t i = 0; i < profile.distances_m().size(); ++i) {
       const std::optional<double> length = profile.length_px(limb, i);
       out += ",";
-      out += length ? FormatNumber("%.2f", *length) : "-";
+      // %.6g: 0.004 px must not print as 0.00, which ParseProfile rejects.
+      out += length ? FormatNumber("%.6g", *length) : "-";
     }
     out += "\n";
   }

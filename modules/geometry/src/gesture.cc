@@ -87,7 +87,16 @@ bool Crossed(const core::Person& person, float min_score) {
   const bool right_crossed = (right->wrist.x - mid_x) * left_side > margin;
   const double shoulder_y = std::max(left->shoulder.y, right->shoulder.y);
   const bool below_shoulders = left->wrist.y > shoulder_y && right->wrist.y > shoulder_y;
-  return left_crossed && right_crossed && below_shoulders;
+  // Hands clasped low in front of the groin also pass the midline: when the
+  // hips are seen, folded arms keep the wrists above them.
+  bool above_hips = true;
+  for (const KeypointId hip : {KeypointId::kLeftHip, KeypointId::kRightHip}) {
+    if (Visible(person, hip, min_score)) {
+      above_hips =
+          above_hips && left->wrist.y < person.at(hip).y && right->wrist.y < person.at(hip).y;
+    }
+  }
+  return left_crossed && right_crossed && below_shoulders && above_hips;
 }
 
 Gesture OneArm(const core::Person& person, const ArmIds& ids, const GestureConfig& config) {

@@ -56,7 +56,12 @@ class Skeleton {
         trusted_edge_score_(config.trusted_edge_score),
         full_evidence_score_(std::max(config.full_evidence_score, 1e-3f)) {}
 
-  bool Has(KeypointId id) const { return Visible(person_, id, min_score_); }
+  // Above the score threshold and at a finite place (a misbehaving network's
+  // NaN must not turn into a confident class).
+  bool Has(KeypointId id) const {
+    return Visible(person_, id, min_score_) && std::isfinite(person_.at(id).x) &&
+           std::isfinite(person_.at(id).y);
+  }
   // Visible, and not a low-score guess on the bottom border (PostureConfig::edge_margin).
   bool Trusted(KeypointId id) const {
     return Has(id) && (person_.at(id).y < edge_y_ || person_.at(id).score >= trusted_edge_score_);
@@ -231,7 +236,9 @@ Posture Decide(const PostureScores& s, double min_score, double min_margin) {
   auto ranked = ranked_input;
   std::sort(ranked.begin(), ranked.end(),
             [](const auto& a, const auto& b) { return a.first > b.first; });
-  if (ranked[0].first < min_score || ranked[0].first - ranked[1].first < min_margin) {
+  // Written so that NaN scores fail, and a tie is undefined even with min_margin = 0.
+  const double gap = ranked[0].first - ranked[1].first;
+  if (!(ranked[0].first >= min_score) || !(gap >= min_margin) || !(gap > 0.0)) {
     return Posture::kUndefined;
   }
   return ranked[0].second;

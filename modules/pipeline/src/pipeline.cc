@@ -96,10 +96,14 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   analysis.image_width = bgr.cols;
   analysis.image_height = bgr.rows;
   // Checked before the network runs, so a bad request costs nothing.
+  // A named profile or field of view is checked even when position is not
+  // requested: a typo gets its NOT_FOUND / INVALID_ARGUMENT either way.
   std::optional<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> camera;
-  if (options.features.position) {
+  if (options.features.position || !options.calibration_profile.empty() ||
+      options.horizontal_fov_deg != 0.0) {
     PMF_ASSIGN_OR_RETURN(camera, CameraFor(bgr, options));
   }
+  if (!options.features.position) camera.reset();
 
   const auto pose_start = Clock::now();
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));

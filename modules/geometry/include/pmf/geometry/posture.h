@@ -44,9 +44,9 @@ struct PostureConfig {
   // Out-of-frame body parts: MoveNet still places them, on the image border
   // with a low score (seen on every cropped group photo in tests/pipeline).
   // A keypoint within this share of the image height from the bottom edge
-  // and scoring below `trusted_edge_score` may show that a leg is at least
-  // that long (standing) but never that it is short (sitting), and cannot
-  // anchor the torso.
+  // and scoring below `trusted_edge_score` is not used at all: its place says
+  // where the frame ends, not where the body part is (a guessed knee on the
+  // border reads as a short thigh, or as a long one when the hip is high).
   double edge_margin = 0.05;
   float trusted_edge_score = 0.3f;
   // A cue counts fully when its keypoints score at least this, in proportion
