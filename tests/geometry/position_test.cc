@@ -111,22 +111,27 @@ TEST(PositionTest, TurnedPersonUsesALimbThatIsNotForeshortened) {
   }
 }
 
-// With the reference limb alone (the paper), the least foreshortened limb of
-// a person turned 60 degrees is the arm nearer the camera, which hangs
-// 0.22 m * sin(60 deg) = 0.19 m in front of the body's centre line: the
-// distance is that arm's. The agreement band's median of the unforeshortened
-// limbs (both arms, legs, flanks) is the body's.
+// With the reference limb alone and the arms competing (the paper), the least
+// foreshortened limb of a person turned 60 degrees is the arm nearer the
+// camera, which hangs 0.22 m * sin(60 deg) = 0.19 m in front of the body's
+// centre line: the distance is that arm's. pmf's default (arms after the trunk
+// and legs, agreement band) gives the body's.
 constexpr double kNearArmOffsetM = 0.19;
 
 TEST(PositionTest, ReferenceLimbAloneGivesTheNearArmsDistance) {
   PositionConfig paper;
   paper.agreement_band = 0.0;
+  paper.arms_with_body_limbs = true;
   for (double d : {2.0, 4.0, 6.0}) {
+    const core::Person turned = Project(PepperCamera(), FacingCameraAt(d, 0.0, DegToRad(60.0)));
     const auto position =
-        EstimatePosition(Project(PepperCamera(), FacingCameraAt(d, 0.0, DegToRad(60.0))),
-                         DefaultProfile(PepperCamera()), PepperCamera(), paper);
+        EstimatePosition(turned, DefaultProfile(PepperCamera()), PepperCamera(), paper);
     ASSERT_TRUE(position.has_value());
     EXPECT_NEAR(position->distance, d - kNearArmOffsetM, kDistanceTolerance * d) << d;
+    const auto body =
+        EstimatePosition(turned, DefaultProfile(PepperCamera()), PepperCamera(), PositionConfig{});
+    ASSERT_TRUE(body.has_value());
+    EXPECT_NEAR(body->distance, d, kDistanceTolerance * d) << d;
   }
 }
 

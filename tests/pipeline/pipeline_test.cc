@@ -196,11 +196,10 @@ TEST(PipelineTest, DistanceGrowsWithTheShrinkOfARealPerson) {
   for (double k : {1.5, 2.0, 3.0, 4.0}) {
     const double d = distance_at(k);
     std::printf("          ratio %.2f (error %+.1f %%)\n", d / base, 100 * (d / base - k) / k);
-    // Measured: -9 % at k = 1.5, -19 % at 2, +2 % at 3, +1 % at 4. The limb
-    // that wins the largest-ratio rule changes from the flank (k = 1) to a
-    // forearm, whose few pixels MoveNet places with more relative noise; the
-    // bound catches scale or sign errors, not that bias.
-    EXPECT_NEAR(d / base, k, 0.25 * k) << "k = " << k;
+    // Measured: -0.5 % at k = 1.5, +7.5 % at 2, -0.6 % at 3, -1.3 % at 4 (with
+    // the arms competing, as in the original, a forearm won: -9 % and -19 %
+    // at 1.5 and 2; PositionConfig::arms_with_body_limbs).
+    EXPECT_NEAR(d / base, k, 0.12 * k) << "k = " << k;
   }
 }
 

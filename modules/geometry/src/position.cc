@@ -116,10 +116,13 @@ LimbLengths MeasureLimbs(const core::Person& person, const PositionConfig& confi
 
 // Reference limb candidates, tried in order: the first tier with a measured,
 // calibrated limb gives the reference.
-enum class Tier { kBody, kNeckToNose, kFace };
+enum class Tier { kBody, kArms, kNeckToNose, kFace };
 
 Tier TierOf(Limb limb, const PositionConfig& config) {
   if (IsFaceLimb(limb)) return Tier::kFace;
+  const bool arm = limb == Limb::kLeftArm || limb == Limb::kRightArm ||
+                   limb == Limb::kLeftForearm || limb == Limb::kRightForearm;
+  if (arm && !config.arms_with_body_limbs) return Tier::kArms;
   if (limb == Limb::kNeckToNose && !config.neck_to_nose_with_body_limbs) return Tier::kNeckToNose;
   return Tier::kBody;
 }
@@ -153,7 +156,7 @@ struct Reference {
 std::optional<Reference> ChooseReference(const LimbLengths& lengths,
                                          const CalibrationProfile& profile,
                                          const PositionConfig& config) {
-  for (Tier tier : {Tier::kBody, Tier::kNeckToNose, Tier::kFace}) {
+  for (Tier tier : {Tier::kBody, Tier::kArms, Tier::kNeckToNose, Tier::kFace}) {
     const std::vector<Candidate> candidates = Candidates(lengths, profile, config, tier);
     if (candidates.empty()) continue;
     const Candidate best =

@@ -16,8 +16,9 @@
 //    of sight is magnified by 1/cos(phi).
 // 3. Reference limb: the least foreshortened, i.e. the largest measured /
 //    calibrated length ratio at the reference distance; face limbs only when
-//    no body limb is measured, and by default neck_to_nose only when no other
-//    body limb is (PositionConfig::neck_to_nose_with_body_limbs).
+//    no body limb is measured, and by default the arms only when no trunk or
+//    leg limb is, then neck_to_nose (PositionConfig::arms_with_body_limbs,
+//    neck_to_nose_with_body_limbs).
 // 4. D from the profile by interpolation (on 1/length by default), for the
 //    reference limb and the limbs whose ratio is nearly as large (median;
 //    PositionConfig::agreement_band). Then
@@ -53,6 +54,14 @@ struct PositionConfig {
   // (tests/geometry/position_test.cc). false = neck_to_nose is used only when
   // no other body limb is measured (before the face limbs).
   bool neck_to_nose_with_body_limbs = false;
+  // The original code also lets the arms (upper arms, forearms) compete with
+  // the trunk and legs. Arms move in depth on their own: a turned person's
+  // near arm hangs ~0.2 m in front of the body and wins the ratio rule, and on
+  // a real person (tests/pipeline: basketball1's man holding a ball, shrunk
+  // 1.5x and 2x) a forearm of a few pixels won with MoveNet's noise and read
+  // 9 % and 19 % short. false = arms are used only when no trunk or leg limb
+  // (flank, thigh, calf, shoulder) is measured.
+  bool arms_with_body_limbs = false;
   // Limbs of the reference limb's tier whose ratio is at least (1 - band)
   // times the largest count as equally unforeshortened, and the distance is
   // the median of their distances; 0 = the reference limb alone (paper).
