@@ -18,6 +18,10 @@ find_package(Threads REQUIRED)
 # file's CRC-32.
 find_package(XNNPACK REQUIRED)
 find_package(ZLIB REQUIRED)
+# Face detection, landmarks and embeddings (modules/face); Debian's libdlib-dev.
+find_package(dlib REQUIRED)
+# The persistent face gallery (modules/identity).
+find_package(SQLite3 REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian 12 ships gRPC's pkg-config files; its CMake config is incomplete.
@@ -28,7 +32,7 @@ find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 option(PMF_BUILD_TESTS "Build the test suite" ON)
 
 # In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core pose geometry color pipeline)
+foreach(module core pose geometry color face identity pipeline)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)

@@ -1,11 +1,15 @@
 // pmf-bench: how fast is people management on this machine?
 //
-//   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv]
+//   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
+//             [--face-workers N]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
 // the per-person stages (position, posture, gestures, clothing colours) per
-// person found in those frames, against the 2 ms per person target; the
+// person found in those frames, against the 2 ms per person target; the face
+// stage per face (dlib ResNet embedding, and the whole keypoints-to-match path
+// against a SQLite gallery of 1000 identities) against its 12 ms / 20 ms
+// targets, and the HOG, CNN and Haar face detectors per 640x480 frame; the
 // second look at small people per frame, on opencv's vtest.avi (walkers
 // 60-120 px tall); then a whole Analyze through a real pmf server on loopback
 // (JPEG encode on the client side excluded; decode, pipeline, proto
@@ -16,6 +20,8 @@
 #include <filesystem>
 #include <string>
 #include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -25,6 +31,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "bench_stats.h"
+#include "face_stages.h"
 #include "person_stages.h"
 #include "pmf/core/paths.h"
 #include "pmf/pose/movenet.h"
@@ -34,12 +41,17 @@
 namespace pmf::bench {
 namespace {
 
+// Gallery size the face stage is matched against (issue 4's target).
+constexpr int kGalleryIdentities = 1000;
+
 struct Options {
   int runs = 20;  // timed passes over the photo set
   int input_width = 256;
   int input_height = 192;
   int threads = 0;  // pose network threads (MoveNetConfig::num_threads); 0 = its default
   pose::MoveNetConfig::Backend backend = pose::MoveNetConfig{}.backend;
+  bool faces_only = false;  // only the face stage rows (no detectors, no server)
+  int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
 };
 
 struct Photo {
@@ -64,6 +76,10 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       }
     } else if (arg == "--threads" && has_value) {
       options->threads = std::atoi(argv[++i]);
+    } else if (arg == "--face-workers" && has_value) {
+      options->face_workers = std::atoi(argv[++i]);
+    } else if (arg == "--faces-only") {
+      options->faces_only = true;
     } else if (arg == "--backend" && has_value) {
       const auto backend = pose::ParseBackend(argv[++i]);
       if (!backend.ok()) return false;
@@ -164,6 +180,28 @@ Summary TimeAnalyze(pmf::v1::PeopleManagement::Stub& stub, const std::vector<Pho
   return Summarise(samples);
 }
 
+// The face stage rows and their ratios to issue 4's targets.
+void PrintFaceCosts(const FaceStageCosts& costs) {
+  std::printf(
+      "face stage, %d faces per run, gallery of %d identities  median_ms   p10_ms   p90_ms\n",
+      costs.faces, costs.gallery_identities);
+  for (const auto& [name, summary] :
+       {std::pair{"embedding, one chip per call", costs.embed_single},
+        std::pair{"embedding, batched, per chip", costs.embed_batched},
+        std::pair{"box from head keypoints", costs.keypoint_box},
+        std::pair{"landmarks + chip + embedding", costs.embed_observed},
+        std::pair{"gallery match (Gallery::Find)", costs.gallery_find},
+        std::pair{"whole face stage, one face at a time", costs.whole_stage},
+        std::pair{"whole face stage, all faces of a frame", costs.whole_stage_per_frame}}) {
+    std::printf("  %-44s %9.3f %8.3f %8.3f\n", name, summary.median, summary.p10, summary.p90);
+  }
+  std::printf("ratio embedding / 12 ms target (median): %.2f\n", costs.embed_single.median / 12.0);
+  std::printf("ratio whole face stage / 20 ms target (median, one face at a time): %.2f\n",
+              costs.whole_stage.median / 20.0);
+  std::printf("ratio whole face stage per face of a frame / 20 ms target (median): %.2f\n",
+              costs.whole_stage_per_frame.median / 20.0);
+}
+
 int Run(const Options& options) {
   const std::vector<Photo> photos = LoadPhotos();
   const std::vector<Photo> frames = CameraFrames(photos);
@@ -186,20 +224,73 @@ int Run(const Options& options) {
       std::thread::hardware_concurrency(), backend.c_str(), threads.c_str(), CV_VERSION,
       cv::getNumThreads(), options.input_width, options.input_height, options.runs, photos.size());
   TimePose(**detector, frames, 2);  // warm caches and the allocator
-  const Summary pose_frames = TimePose(**detector, frames, options.runs);
-  const Summary pose_photos = TimePose(**detector, photos, options.runs);
   std::vector<cv::Mat> frame_images;
   for (const Photo& frame : frames) frame_images.push_back(frame.image);
+  const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "pmf-bench-data";
+  face::FaceEmbedderConfig embedder_config;
+  embedder_config.workers = options.face_workers;
+  auto embedder = face::FaceEmbedder::Create(embedder_config);
+  if (!embedder.ok()) {
+    std::fprintf(stderr, "pmf-bench: %s\n", embedder.status().ToString().c_str());
+    return 1;
+  }
+  const auto face_costs = TimeFaceStages(**detector, **embedder, frame_images, options.runs,
+                                         scratch / "gallery", kGalleryIdentities);
+  if (!face_costs.ok()) {
+    std::fprintf(stderr, "pmf-bench: %s\n", face_costs.status().ToString().c_str());
+    return 1;
+  }
+  if (options.faces_only) {
+    PrintFaceCosts(*face_costs);
+    return 0;
+  }
+  const Summary pose_frames = TimePose(**detector, frames, options.runs);
+  const Summary pose_photos = TimePose(**detector, photos, options.runs);
   const PersonStageCosts person = TimePersonStages(**detector, frame_images, options.runs);
   const std::vector<cv::Mat> walkers = WalkerFrames();
   int frames_with_small = 0;
   const Summary small_look =
       TimeSmallPeopleLook(**detector, walkers, std::max(1, options.runs / 4), &frames_with_small);
+  const std::vector<cv::Mat> detector_frames = FramesAt640x480(frame_images);
+  std::vector<std::pair<std::string, Summary>> detector_rows;
+  struct DetectorRow {
+    const char* name;
+    face::FaceDetectorConfig::Kind kind;
+    int upsample;  // x2 steps before detection (1 = face_recognition's default)
+    std::size_t frames;
+    int runs;
+  };
+  const std::size_t all_frames = detector_frames.size();
+  // The MMOD CNN takes seconds a frame on two cores: two frames, one run.
+  for (const DetectorRow& row :
+       {DetectorRow{"HOG", face::FaceDetectorConfig::Kind::kHog, 0, all_frames, options.runs},
+        DetectorRow{"HOG", face::FaceDetectorConfig::Kind::kHog, 1, all_frames, options.runs},
+        DetectorRow{"CNN (MMOD)", face::FaceDetectorConfig::Kind::kCnn, 0, 2, 1},
+        DetectorRow{"CNN (MMOD)", face::FaceDetectorConfig::Kind::kCnn, 1, 2, 1},
+        DetectorRow{"Haar", face::FaceDetectorConfig::Kind::kHaar, 0, all_frames, options.runs}}) {
+    face::FaceDetectorConfig config;
+    config.kind = row.kind;
+    config.upsample = row.upsample;
+    const std::vector<cv::Mat> frames(
+        detector_frames.begin(),
+        detector_frames.begin() + static_cast<std::ptrdiff_t>(std::min(row.frames, all_frames)));
+    const auto summary = TimeFaceDetector(config, frames, row.runs);
+    if (!summary.ok()) {
+      std::fprintf(stderr, "pmf-bench: %s detector: %s\n", row.name,
+                   summary.status().ToString().c_str());
+      return 1;
+    }
+    std::string name = row.name;
+    if (row.kind != face::FaceDetectorConfig::Kind::kHaar) {
+      name += ", upsample " + std::to_string(row.upsample);
+    }
+    detector_rows.emplace_back(name + " (" + std::to_string(frames.size()) + " frames)", *summary);
+  }
   detector->reset();
 
   server::ServerOptions server_options;
   server_options.listen_address = "127.0.0.1:0";
-  server_options.data_dir = std::filesystem::temp_directory_path() / "pmf-bench-data";
+  server_options.data_dir = scratch / "server";
   server_options.config.pipeline.pose = pose_config;
   auto server = server::Server::Start(server_options);
   if (!server.ok() || !(*server)->pipeline_status().ok()) {
@@ -231,6 +322,12 @@ int Run(const Options& options) {
                 1000 * summary.p90);
   }
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
+  PrintFaceCosts(*face_costs);
+  std::printf("face detectors, per 640x480 frame                  median_ms   p10_ms   p90_ms\n");
+  for (const auto& [name, summary] : detector_rows) {
+    std::printf("  %-44s %9.1f %8.1f %8.1f\n", name.c_str(), summary.median, summary.p10,
+                summary.p90);
+  }
   std::printf("ratio per-person stages / 2 ms target (median): %.2f\n", person.all.median / 2.0);
   std::printf("ratio Analyze / pose stage (640x480 medians): %.2f\n",
               analyze.median / pose_frames.median);
@@ -246,7 +343,7 @@ int main(int argc, char** argv) {
   if (!pmf::bench::ParseOptions(argc, argv, &options)) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
-                 "[--backend xnnpack|opencv]\n");
+                 "[--backend xnnpack|opencv] [--faces-only] [--face-workers N]\n");
     return 2;
   }
   return pmf::bench::Run(options);

@@ -27,6 +27,8 @@
 #include "annotate.h"
 #include "calibrate_command.h"
 #include "cli_args.h"
+#include "client_rpc.h"
+#include "faces_command.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/person.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -41,28 +43,20 @@ constexpr std::string_view kUsage =
     "       pmf health [--server ADDR] [--timeout SECONDS]\n"
     "       pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...\n"
     "         (pmf calibrate --help)\n"
+    "       pmf faces learn NAME IMAGE | list | rename ID NAME | forget ID | auto-learn on|off\n"
+    "         (pmf faces --help)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --json             one AnalyzeResponse per image as JSON (proto field names)\n"
     "  --annotate DIR     write DIR/<stem>.annotated.jpg with skeletons, boxes and labels\n"
     "  --timeout SECONDS  deadline of each call (default 30)\n";
 
-// Exit codes: 0 success, 1 a failed image or call, 2 bad command line.
-constexpr int kExitFailure = 1;
-constexpr int kExitUsage = 2;
-// Responses carry keypoints only, but a crowded image with every feature on
-// can exceed gRPC's 4 MB default.
-constexpr int kMaxReceiveBytes = 64 * 1024 * 1024;
-
 struct CliOptions {
   std::string command;
   std::vector<std::string> images;
-  std::string server = "127.0.0.1:50051";
+  ConnectionOptions connection;
   bool json = false;
   std::optional<fs::path> annotate_dir;
-  double timeout_s = 30.0;  // [s]
 };
-
-void PrintError(const std::string& message) { std::cerr << "pmf: " << message << "\n"; }
 
 // Parses argv into `options`; returns an error message, empty on success.
 std::string ParseArgs(int argc, char** argv, CliOptions& options) {
@@ -72,30 +66,16 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
     return "unknown command '" + options.command + "'";
   }
   for (int i = 2; i < argc; ++i) {
-    const auto [arg, inline_value] = SplitArg(argv[i]);
-    auto value = [&](std::string& out) -> bool {
-      if (inline_value) {
-        out = *inline_value;
-        return true;
-      }
-      if (i + 1 >= argc) return false;
-      out = argv[++i];
-      return true;
-    };
+    const CliArg parsed = SplitArg(argv[i]);
+    const std::string& arg = parsed.name;
+    auto value = [&](std::string& out) { return TakeValue(argv, argc, &i, parsed, out); };
     std::string text;
-    if (arg == "--server") {
-      if (!value(options.server) || options.server.empty()) return "--server needs an address";
+    if (const auto error = ParseConnectionOption(arg, value, options.connection)) {
+      if (!error->empty()) return *error;
     } else if (arg == "--annotate") {
       if (!value(text) || text.empty()) return "--annotate needs a directory";
       options.annotate_dir = text;
-    } else if (arg == "--timeout") {
-      if (!value(text)) return "--timeout needs a number of seconds";
-      char* end = nullptr;
-      options.timeout_s = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0' || !(options.timeout_s > 0)) {
-        return "--timeout needs a positive number of seconds, got '" + text + "'";
-      }
-    } else if (arg == "--json" && !inline_value) {
+    } else if (arg == "--json" && !parsed.inline_value) {
       options.json = true;
     } else if (arg.rfind("--", 0) == 0 || (arg.size() > 1 && arg[0] == '-')) {
       return "unknown option '" + arg + "'";
@@ -111,60 +91,6 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
     return "--json and --annotate only apply to analyze";
   }
   return "";
-}
-
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server) {
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(kMaxReceiveBytes);
-  return grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
-}
-
-void SetDeadline(grpc::ClientContext& context, double timeout_s) {
-  context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                           std::chrono::duration<double>(timeout_s)));
-}
-
-bool IsUnreachable(const grpc::Status& status) {
-  return status.error_code() == grpc::StatusCode::UNAVAILABLE;
-}
-
-std::string Unreachable(const std::string& server, const grpc::Status& status) {
-  return "cannot reach pmf-server at " + server + ": " + status.error_message();
-}
-
-// gRPC's canonical code names, as in the grpc.Status docs.
-std::string CodeName(grpc::StatusCode code) {
-  // clang-format off
-  static constexpr std::string_view kNames[] = {
-      "OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED", "NOT_FOUND",
-      "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-      "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL", "UNAVAILABLE", "DATA_LOSS",
-      "UNAUTHENTICATED"};
-  // clang-format on
-  const auto index = static_cast<std::size_t>(code);
-  return index < std::size(kNames) ? std::string(kNames[index]) : "code " + std::to_string(index);
-}
-
-// Reads a whole file; nullopt and `error` set when it cannot.
-std::optional<std::string> ReadFile(const std::string& path, std::string& error) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) {
-    error = "cannot read " + path + ": is a directory";
-    return std::nullopt;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot read " + path + ": " + std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (in.bad()) {
-    error = "cannot read " + path + ": read error";
-    return std::nullopt;
-  }
-  return std::move(bytes).str();
 }
 
 // The wire's keypoint names back to the domain's fixed order; a name this
@@ -259,6 +185,18 @@ std::string FormatNumber(double value, const char* format) {
   return text;
 }
 
+// "Ada (distance 0.31, confidence 0.48)", "stranger 8d4b4b2e... (new)",
+// "not recognised (face too small or blurred to learn)".
+std::string DescribeFace(const pmf::v1::Face& face) {
+  if (face.identity_id().empty()) {
+    return "not recognised (too small or blurred to learn, or auto-learn is off)";
+  }
+  std::string text = face.name().empty() ? "stranger " + face.identity_id() : face.name();
+  if (face.learned_now()) return text + " (new)";
+  return text + " (distance " + FormatNumber(face.distance(), "%.2f") + ", confidence " +
+         FormatNumber(face.confidence(), "%.2f") + ")";
+}
+
 // "sample1.jpg: 3 people (1920x1280; decode 9.1 ms, pose 21.3 ms)" then one line per person.
 void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& response) {
   const int count = response.people_size();
@@ -299,6 +237,7 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
     if (person.has_trousers()) {
       std::cout << "      trousers: " << DescribeClothing(person.trousers()) << "\n";
     }
+    if (person.has_face()) std::cout << "      face: " << DescribeFace(person.face()) << "\n";
   }
 }
 
@@ -347,7 +286,7 @@ bool WriteAnnotated(const std::string& image, const std::string& bytes,
 }
 
 int RunAnalyze(const CliOptions& options) {
-  auto stub = pmf::v1::PeopleManagement::NewStub(MakeChannel(options.server));
+  auto stub = pmf::v1::PeopleManagement::NewStub(MakeChannel(options.connection.server));
   int exit_code = 0;
   for (const std::string& image : options.images) {
     std::string error;
@@ -361,10 +300,10 @@ int RunAnalyze(const CliOptions& options) {
     request.set_image(*bytes);
     pmf::v1::AnalyzeResponse response;
     grpc::ClientContext context;
-    SetDeadline(context, options.timeout_s);
+    SetDeadline(context, options.connection.timeout_s);
     const grpc::Status status = stub->Analyze(&context, request, &response);
     if (IsUnreachable(status)) {
-      PrintError(Unreachable(options.server, status));
+      PrintError(Unreachable(options.connection.server, status));
       return kExitFailure;
     }
     if (!status.ok()) {
@@ -390,14 +329,14 @@ int RunAnalyze(const CliOptions& options) {
 }
 
 int RunHealth(const CliOptions& options) {
-  auto stub = grpc::health::v1::Health::NewStub(MakeChannel(options.server));
+  auto stub = grpc::health::v1::Health::NewStub(MakeChannel(options.connection.server));
   grpc::health::v1::HealthCheckRequest request;
   grpc::health::v1::HealthCheckResponse response;
   grpc::ClientContext context;
-  SetDeadline(context, options.timeout_s);
+  SetDeadline(context, options.connection.timeout_s);
   const grpc::Status status = stub->Check(&context, request, &response);
   if (IsUnreachable(status) || status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
-    PrintError(Unreachable(options.server, status));
+    PrintError(Unreachable(options.connection.server, status));
     return kExitFailure;
   }
   if (!status.ok()) {
@@ -448,6 +387,7 @@ int main(int argc, char** argv) {
     std::cout << client::kUsage;
     return 0;
   }
+  if (argc >= 2 && std::string_view(argv[1]) == "faces") return client::RunFacesCommand(argc, argv);
   if (argc >= 2 && std::string_view(argv[1]) == "calibrate") {
     return client::RunCalibrateCommand(argc, argv, client::MakeCalibrationAnalyzer);
   }

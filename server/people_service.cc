@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -20,7 +22,6 @@ using google::protobuf::util::TimeUtil;
 // Issue areas named in UNIMPLEMENTED messages, so a client knows what to wait for.
 constexpr std::string_view kTrackingArea = "people tracker";
 constexpr std::string_view kDescriptionArea = "people query and description";
-constexpr std::string_view kFacesArea = "face identification";
 
 std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PeopleManagement/").append(method);
@@ -66,6 +67,12 @@ core::Status ValidateRequest(const pmf::v1::AnalyzeRequest& request) {
   return ValidateTimestamp(request);
 }
 
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -73,9 +80,21 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-PeopleService::PeopleService(core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
+PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
+                             core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                              core::ImageLimits limits, int max_concurrent_analyses)
-    : pipeline_(std::move(pipeline)), limits_(limits), analyses_(max_concurrent_analyses) {}
+    : gallery_(std::move(gallery)),
+      pipeline_(std::move(pipeline)),
+      limits_(limits),
+      analyses_(max_concurrent_analyses) {}
+
+core::StatusOr<identity::Gallery*> PeopleService::Gallery() const {
+  if (!gallery_.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("the face gallery did not open: ", gallery_.status().message()));
+  }
+  return gallery_->get();
+}
 
 grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
                                     const pmf::v1::AnalyzeRequest* request,
@@ -115,6 +134,8 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   }
   auto options = OptionsFromRequest(request);
   if (!options.ok()) return ToGrpcStatus(options.status());
+  options->now_ms =
+      request.has_timestamp() ? TimeUtil::TimestampToMilliseconds(request.timestamp()) : NowMs();
   auto analysis = (*pipeline_)->Analyze(*image, *options);
   if (!analysis.ok()) return ToGrpcStatus(analysis.status());
 
@@ -169,29 +190,113 @@ grpc::Status PeopleService::DescribePerson(grpc::ServerContext*,
   return NotImplementedYet(RpcName("DescribePerson"), kDescriptionArea);
 }
 
-grpc::Status PeopleService::LearnFace(grpc::ServerContext*, const pmf::v1::LearnFaceRequest*,
-                                      pmf::v1::FaceIdentity*) {
-  return NotImplementedYet(RpcName("LearnFace"), kFacesArea);
+grpc::Status PeopleService::LearnFace(grpc::ServerContext*,
+                                      const pmf::v1::LearnFaceRequest* request,
+                                      pmf::v1::FaceIdentity* response) {
+  return GuardRpc(RpcName("LearnFace"), [&] { return DoLearnFace(*request, response); });
+}
+
+grpc::Status PeopleService::DoLearnFace(const pmf::v1::LearnFaceRequest& request,
+                                        pmf::v1::FaceIdentity* response) {
+  if (request.name().empty()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "LearnFace needs a name");
+  }
+  if (const core::Status name = identity::ValidateName(request.name()); !name.ok()) {
+    return ToGrpcStatus(name);
+  }
+  std::optional<core::Box> hint;
+  if (request.has_face_bbox()) {
+    const auto& b = request.face_bbox();
+    if (!(b.width() > 0 && b.height() > 0) || !std::isfinite(b.x()) || !std::isfinite(b.y())) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "face_bbox needs a finite position and a positive width and height");
+    }
+    hint = core::Box{b.x(), b.y(), b.width(), b.height()};
+  }
+  const InflightLimit::Slot slot(analyses_);
+  if (!slot.acquired()) {
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        absl::StrCat("server busy: ", analyses_.max_inflight(),
+                                     " image calls already in progress; retry shortly"));
+  }
+  auto image = ImageFromImageData(request.image(), limits_);
+  if (!image.ok()) return ToGrpcStatus(image.status());
+  if (!pipeline_.ok()) {
+    return grpc::Status(
+        grpc::StatusCode::FAILED_PRECONDITION,
+        absl::StrCat("the pose pipeline did not load: ", pipeline_.status().message()));
+  }
+  auto learned = (*pipeline_)->LearnFace(*image, request.name(), hint, NowMs());
+  if (!learned.ok()) return ToGrpcStatus(learned.status());
+  ToProto(*learned, response);
+  spdlog::info("LearnFace: {} is identity {}", learned->name, learned->id);
+  return grpc::Status::OK;
 }
 
 grpc::Status PeopleService::ListFaces(grpc::ServerContext*, const pmf::v1::ListFacesRequest*,
-                                      pmf::v1::ListFacesResponse*) {
-  return NotImplementedYet(RpcName("ListFaces"), kFacesArea);
+                                      pmf::v1::ListFacesResponse* response) {
+  return GuardRpc(RpcName("ListFaces"), [&]() -> grpc::Status {
+    auto gallery = Gallery();
+    if (!gallery.ok()) return ToGrpcStatus(gallery.status());
+    auto identities = (*gallery)->List();
+    if (!identities.ok()) return ToGrpcStatus(identities.status());
+    for (const identity::Identity& identity : *identities) {
+      ToProto(identity, response->add_faces());
+    }
+    return grpc::Status::OK;
+  });
 }
 
-grpc::Status PeopleService::RenameFace(grpc::ServerContext*, const pmf::v1::RenameFaceRequest*,
-                                       pmf::v1::FaceIdentity*) {
-  return NotImplementedYet(RpcName("RenameFace"), kFacesArea);
+grpc::Status PeopleService::RenameFace(grpc::ServerContext*,
+                                       const pmf::v1::RenameFaceRequest* request,
+                                       pmf::v1::FaceIdentity* response) {
+  return GuardRpc(RpcName("RenameFace"), [&]() -> grpc::Status {
+    if (request->identity_id().empty() || request->name().empty()) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          "RenameFace needs an identity_id and a name");
+    }
+    auto gallery = Gallery();
+    if (!gallery.ok()) return ToGrpcStatus(gallery.status());
+    auto renamed = (*gallery)->Rename(request->identity_id(), request->name());
+    if (!renamed.ok()) return ToGrpcStatus(renamed.status());
+    ToProto(*renamed, response);
+    return grpc::Status::OK;
+  });
 }
 
-grpc::Status PeopleService::ForgetFace(grpc::ServerContext*, const pmf::v1::ForgetFaceRequest*,
-                                       pmf::v1::ForgetFaceResponse*) {
-  return NotImplementedYet(RpcName("ForgetFace"), kFacesArea);
+grpc::Status PeopleService::ForgetFace(grpc::ServerContext*,
+                                       const pmf::v1::ForgetFaceRequest* request,
+                                       pmf::v1::ForgetFaceResponse* response) {
+  return GuardRpc(RpcName("ForgetFace"), [&]() -> grpc::Status {
+    if (request->identity_id().empty()) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "ForgetFace needs an identity_id");
+    }
+    auto gallery = Gallery();
+    if (!gallery.ok()) return ToGrpcStatus(gallery.status());
+    auto known = (*gallery)->Get(request->identity_id());
+    if (!known.ok()) return ToGrpcStatus(known.status());
+    if (const core::Status forgot = (*gallery)->Forget(request->identity_id()); !forgot.ok()) {
+      return ToGrpcStatus(forgot);
+    }
+    // Every stored embedding carries its face crop (a thumbnail) in the same row.
+    response->set_removed_embeddings(known->embeddings);
+    response->set_removed_crops(known->embeddings);
+    spdlog::info("ForgetFace: identity {} and its {} embeddings removed", known->id,
+                 known->embeddings);
+    return grpc::Status::OK;
+  });
 }
 
-grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext*, const pmf::v1::SetAutoLearnRequest*,
-                                         pmf::v1::SetAutoLearnResponse*) {
-  return NotImplementedYet(RpcName("SetAutoLearn"), kFacesArea);
+grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext*,
+                                         const pmf::v1::SetAutoLearnRequest* request,
+                                         pmf::v1::SetAutoLearnResponse* response) {
+  return GuardRpc(RpcName("SetAutoLearn"), [&]() -> grpc::Status {
+    auto gallery = Gallery();
+    if (!gallery.ok()) return ToGrpcStatus(gallery.status());
+    (*gallery)->SetAutoLearn(request->enabled());
+    response->set_enabled((*gallery)->auto_learn());
+    return grpc::Status::OK;
+  });
 }
 
 }  // namespace pmf::server

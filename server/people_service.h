@@ -13,6 +13,7 @@
 
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
+#include "pmf/identity/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/inflight_limit.h"
@@ -25,7 +26,11 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // model): the server still serves health and reflection, and Analyze
   // answers FAILED_PRECONDITION with that error. At most
   // `max_concurrent_analyses` Analyze calls run at once; more are refused.
-  PeopleService(core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
+  // `gallery` is the face gallery the pipeline's face stage uses (it must
+  // outlive the pipeline, so the service owns both); when it did not open,
+  // the face RPCs answer FAILED_PRECONDITION with its error.
+  PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
+                core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                 core::ImageLimits limits, int max_concurrent_analyses);
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
@@ -67,7 +72,13 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
  private:
   grpc::Status DoAnalyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
                          pmf::v1::AnalyzeResponse* response);
+  grpc::Status DoLearnFace(const pmf::v1::LearnFaceRequest& request,
+                           pmf::v1::FaceIdentity* response);
+  // The gallery, or FAILED_PRECONDITION saying why there is none.
+  core::StatusOr<identity::Gallery*> Gallery() const;
 
+  // Declared before pipeline_: the pipeline's face stage points into it.
+  core::StatusOr<std::unique_ptr<identity::Gallery>> gallery_;
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
   core::ImageLimits limits_;
   InflightLimit analyses_;

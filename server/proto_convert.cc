@@ -4,6 +4,8 @@
 #include <span>
 #include <string>
 
+#include <google/protobuf/util/time_util.h>
+
 #include "absl/strings/str_cat.h"
 
 namespace pmf::server {
@@ -193,13 +195,35 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   }
   if (person.shirt) ToProto(*person.shirt, out->mutable_shirt());
   if (person.trousers) ToProto(*person.trousers, out->mutable_trousers());
+  if (person.face) ToProto(*person.face, out->mutable_face());
+}
+
+void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out) {
+  ToProto(face.box, out->mutable_bbox());
+  out->set_identity_id(face.identity_id);
+  out->set_name(face.name);
+  out->set_distance(face.distance);
+  out->set_confidence(face.confidence);
+  out->set_learned_now(face.learned_now);
+}
+
+void ToProto(const identity::Identity& identity, pmf::v1::FaceIdentity* out) {
+  out->set_identity_id(identity.id);
+  out->set_name(identity.name);
+  out->set_num_embeddings(identity.embeddings);
+  out->set_auto_learned(identity.auto_learned);
+  *out->mutable_created() =
+      google::protobuf::util::TimeUtil::MillisecondsToTimestamp(identity.first_seen_ms);
+  *out->mutable_last_seen() =
+      google::protobuf::util::TimeUtil::MillisecondsToTimestamp(identity.last_seen_ms);
 }
 
 core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
     const pmf::v1::AnalyzeRequest& request) {
   pipeline::AnalyzeOptions options;
   if (!request.features().empty()) {
-    options.features = {.position = false, .posture = false, .gestures = false, .clothing = false};
+    options.features = {
+        .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
     for (const int feature : request.features()) {
       switch (feature) {
         case pmf::v1::FEATURE_POSITION:
@@ -210,6 +234,9 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
           break;
         case pmf::v1::FEATURE_GESTURES:
           options.features.gestures = true;
+          break;
+        case pmf::v1::FEATURE_FACE:
+          options.features.face = true;
           break;
         case pmf::v1::FEATURE_CLOTHING:
           options.features.clothing = true;

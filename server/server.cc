@@ -43,14 +43,25 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   PMF_RETURN_IF_ERROR(options.config.Validate());
   PMF_RETURN_IF_ERROR(EnsureDataDir(options.data_dir));
 
-  auto pipeline = pipeline::Pipeline::Create(options.config.pipeline);
+  identity::GalleryConfig gallery_config = options.config.gallery;
+  if (gallery_config.path.empty()) gallery_config.path = options.data_dir / "faces.db";
+  auto gallery = identity::Gallery::Open(gallery_config);
+  if (!gallery.ok()) {
+    spdlog::error("face gallery {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
+                  gallery_config.path.string(), gallery.status().ToString());
+  }
+  auto pipeline =
+      pipeline::Pipeline::Create(options.config.pipeline, gallery.ok() ? gallery->get() : nullptr);
   const core::Status pipeline_status = pipeline.status();
   if (!pipeline_status.ok()) {
     spdlog::error("pose pipeline not loaded, Analyze will answer FAILED_PRECONDITION: {}",
                   pipeline_status.ToString());
+  } else if (const core::Status faces = (*pipeline)->FaceStatus(); !faces.ok()) {
+    spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
   std::unique_ptr<Server> server(
-      new Server(std::make_unique<PeopleService>(std::move(pipeline), options.config.image_limits,
+      new Server(std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
+                                                 options.config.image_limits,
                                                  options.config.max_concurrent_analyses),
                  std::make_unique<FollowingService>(), pipeline_status));
 

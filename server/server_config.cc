@@ -90,6 +90,24 @@ void ApplyPosture(const pmf::server::Posture& file, geometry::PostureConfig* con
   if (file.has_min_margin()) config->min_margin = file.min_margin();
 }
 
+core::Status ApplyFaces(const pmf::server::Faces& file, ServerConfig* config) {
+  if (file.has_match_threshold()) config->gallery.match_threshold = file.match_threshold();
+  if (file.has_auto_learn()) config->gallery.auto_learn = file.auto_learn();
+  if (file.has_max_embeddings_per_identity()) {
+    config->gallery.max_embeddings_per_identity = file.max_embeddings_per_identity();
+  }
+  if (file.has_detector()) {
+    const auto kind = face::ParseKind(file.detector());
+    if (!kind.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("faces.detector: ", kind.status().message()));
+    }
+    config->pipeline.face.detector.kind = *kind;
+  }
+  if (file.has_min_face_px()) config->pipeline.face.quality.min_face_px = file.min_face_px();
+  if (file.has_min_sharpness()) config->pipeline.face.quality.min_sharpness = file.min_sharpness();
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 core::Status ServerConfig::Validate() const {
@@ -104,6 +122,12 @@ core::Status ServerConfig::Validate() const {
   }
   if (const core::Status status = image_limits.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
+  }
+  // The gallery's path is filled from the data dir at start when empty.
+  identity::GalleryConfig faces = gallery;
+  if (faces.path.empty()) faces.path = "faces.db";
+  if (const core::Status status = faces.Validate(); !status.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("faces: ", status.message()));
   }
   if (const core::Status status = pipeline.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("pipeline settings: ", status.message()));
@@ -130,6 +154,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   PMF_RETURN_IF_ERROR(ApplyCamera(file.camera(), base_dir, &config.pipeline));
   ApplyPosture(file.posture(), &config.pipeline.posture);
   if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();
+  PMF_RETURN_IF_ERROR(ApplyFaces(file.faces(), &config));
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;
 }

@@ -23,6 +23,8 @@ struct ServerConfig {
   // time, so a few queued frames keep it busy and more only cost memory.
   int max_concurrent_analyses = 4;
   pipeline::PipelineConfig pipeline;
+  // The face gallery; an empty path = <data-dir>/faces.db.
+  identity::GalleryConfig gallery;
 
   core::Status Validate() const;
 };

@@ -1,4 +1,4 @@
 pmf_add_module(NAME pipeline
-  SRCS src/pipeline.cc
-  DEPS pmf::core pmf::pose pmf::geometry pmf::color
-  PRIVATE_DEPS absl::strings)
+  SRCS src/face_stage.cc src/pipeline.cc
+  DEPS pmf::core pmf::pose pmf::geometry pmf::color pmf::face pmf::identity
+  PRIVATE_DEPS opencv_imgcodecs absl::strings)

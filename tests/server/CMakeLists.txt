@@ -19,3 +19,20 @@ pmf_add_test(NAME server_binary_test
   LABELS unit)
 target_compile_definitions(server_binary_test PRIVATE PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>")
 add_dependencies(server_binary_test pmf-server)
+
+# Faces end to end: real pose + dlib models, the gallery on disk, the real binary under SIGKILL.
+pmf_add_test(NAME server_faces_test
+  SRCS faces_integration_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
+  LABELS integration)
+target_compile_definitions(server_faces_test PRIVATE PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>")
+add_dependencies(server_faces_test pmf-server)
+
+# `pmf faces ...` and `pmf analyze` (the real CLI) against the real pmf-server binary.
+pmf_add_test(NAME server_faces_cli_test
+  SRCS faces_cli_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs
+  LABELS integration)
+target_compile_definitions(server_faces_cli_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_faces_cli_test pmf-server pmf)

@@ -108,7 +108,7 @@ TEST_F(RealModelServerTest, FeaturesPickTheStagesThatRun) {
   request.set_image(photo_);
   request.add_features(pmf::v1::FEATURE_KEYPOINTS);
   request.add_features(pmf::v1::FEATURE_POSTURE);
-  request.add_features(pmf::v1::FEATURE_FACE);  // accepted; its stage is a later issue's
+  request.add_features(pmf::v1::FEATURE_FACE);
   pmf::v1::AnalyzeResponse response;
   const grpc::Status status = Analyze(running_, request, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
@@ -118,8 +118,15 @@ TEST_F(RealModelServerTest, FeaturesPickTheStagesThatRun) {
     EXPECT_FALSE(person.has_position());
     EXPECT_FALSE(person.has_shirt());
     EXPECT_EQ(person.left_arm(), pmf::v1::GESTURE_UNSPECIFIED);
-    EXPECT_FALSE(person.has_face());
+    EXPECT_TRUE(person.has_face());  // three women facing the camera
   }
+  // Without FEATURE_FACE no face is looked at (nor learned).
+  pmf::v1::AnalyzeRequest no_faces;
+  no_faces.set_image(photo_);
+  no_faces.add_features(pmf::v1::FEATURE_POSTURE);
+  pmf::v1::AnalyzeResponse without;
+  ASSERT_TRUE(Analyze(running_, no_faces, &without).ok());
+  for (const pmf::v1::Person& person : without.people()) EXPECT_FALSE(person.has_face());
 }
 
 // sample1.jpg, labels in tests/pipeline/labels/people.txt: three women at a

@@ -5,8 +5,10 @@
 
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <grpcpp/generic/generic_stub.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "pmf/v1/following.grpc.pb.h"
 #include "tests/server/test_server.h"
@@ -82,6 +84,30 @@ TEST_F(ModelLessServerTest, MessagesAreActionable) {
               HasSubstr("needs 16 bytes, got 5"));
 }
 
+TEST_F(ModelLessServerTest, LearnFaceSaysWhatIsMissing) {
+  auto stub = running_.People();
+  {
+    grpc::ClientContext context;
+    pmf::v1::FaceIdentity response;
+    const grpc::Status status = stub->LearnFace(&context, pmf::v1::LearnFaceRequest(), &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(status.error_message(), HasSubstr("name"));
+  }
+  {
+    // A valid request, but this server has no pose model: FAILED_PRECONDITION.
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", cv::Mat(64, 64, CV_8UC3, cv::Scalar(90, 120, 150)), jpeg);
+    pmf::v1::LearnFaceRequest request;
+    request.set_name("Ada");
+    request.mutable_image()->set_encoded(std::string(jpeg.begin(), jpeg.end()));
+    grpc::ClientContext context;
+    pmf::v1::FaceIdentity response;
+    const grpc::Status status = stub->LearnFace(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_THAT(status.error_message(), HasSubstr("pipeline did not load"));
+  }
+}
+
 TEST_F(ModelLessServerTest, OtherPeopleRpcsAreUnimplementedWithTheirName) {
   auto stub = running_.People();
   {
@@ -92,13 +118,6 @@ TEST_F(ModelLessServerTest, OtherPeopleRpcsAreUnimplementedWithTheirName) {
     EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
     EXPECT_THAT(status.error_message(), HasSubstr("ListTrackedPeople"));
     EXPECT_THAT(status.error_message(), HasSubstr("tracker"));
-  }
-  {
-    grpc::ClientContext context;
-    pmf::v1::FaceIdentity response;
-    const grpc::Status status = stub->LearnFace(&context, pmf::v1::LearnFaceRequest(), &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_THAT(status.error_message(), HasSubstr("face"));
   }
   {
     grpc::ClientContext context;

@@ -13,52 +13,13 @@
 #include <thread>
 #include <vector>
 
+#include "tests/server/server_process.h"
 #include "tests/server/test_server.h"
 
 namespace pmf::server::testing {
 namespace {
 
 using namespace std::chrono_literals;
-
-// Starts pmf-server with `args`; returns its pid.
-pid_t Spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  std::string binary = PMF_SERVER_BINARY;
-  argv.push_back(binary.data());
-  std::vector<std::string> copies = args;
-  for (std::string& arg : copies) argv.push_back(arg.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execv(binary.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// Exit status of `pid`, or nullopt if it is still running after `timeout`.
-std::optional<int> WaitForExit(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  return std::nullopt;
-}
-
-std::optional<int> ReadPort(const std::filesystem::path& file, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    std::ifstream in(file);
-    int port = 0;
-    if (in >> port && port > 0) return port;
-    std::this_thread::sleep_for(20ms);
-  }
-  return std::nullopt;
-}
 
 class ServerBinaryTest : public ::testing::Test {
  protected:
@@ -86,7 +47,8 @@ class ServerBinaryTest : public ::testing::Test {
 
   // Starts the server on a free port; returns that port.
   int StartServing() {
-    pid_ = Spawn({"--listen", "127.0.0.1:0", "--data-dir", (dir_ / "data").string(), "--config",
+    pid_ = Spawn(PMF_SERVER_BINARY,
+                 {"--listen", "127.0.0.1:0", "--data-dir", (dir_ / "data").string(), "--config",
                   config_.string(), "--port-file=" + (dir_ / "port").string()});
     const std::optional<int> port = ReadPort(dir_ / "port", 30s);
     EXPECT_TRUE(port.has_value()) << "no port file within 30 s";
@@ -126,12 +88,13 @@ TEST_F(ServerBinaryTest, StopsCleanlyOnSigint) {
 
 TEST_F(ServerBinaryTest, BadConfigFileExitsWithUsageError) {
   std::ofstream(config_) << R"({"limits": {"max_sidee": 1}})";
-  pid_ = Spawn({"--data-dir", (dir_ / "data").string(), "--config", config_.string()});
+  pid_ = Spawn(PMF_SERVER_BINARY,
+               {"--data-dir", (dir_ / "data").string(), "--config", config_.string()});
   EXPECT_EQ(Exit(15s), std::optional<int>(2));
 }
 
 TEST_F(ServerBinaryTest, UnknownFlagExitsWithUsageError) {
-  pid_ = Spawn({"--no-such-flag", "1"});
+  pid_ = Spawn(PMF_SERVER_BINARY, {"--no-such-flag", "1"});
   EXPECT_EQ(Exit(15s), std::optional<int>(2));
 }
 

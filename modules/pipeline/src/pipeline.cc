@@ -33,6 +33,25 @@ core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& peopl
   return absl::OkStatus();
 }
 
+// Face results go to the person whose head gave (or lies in) the face box;
+// faces of nobody the pose stage saw are dropped.
+core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, std::int64_t now_ms,
+                      FrameAnalysis& analysis) {
+  const auto start = Clock::now();
+  std::vector<core::Person> bodies;
+  bodies.reserve(analysis.people.size());
+  for (const PersonAnalysis& p : analysis.people) bodies.push_back(p.body);
+  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, now_ms));
+  for (auto& [person, result] : results) {
+    if (person >= 0 && static_cast<std::size_t>(person) < analysis.people.size()) {
+      analysis.people[static_cast<std::size_t>(person)].face = std::move(result);
+    }
+  }
+  analysis.timings.push_back({"face", MillisecondsSince(start)});
+  analysis.model_versions.emplace_back("face_embedding", faces.ModelVersion());
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 core::Status PipelineConfig::Validate() const {
@@ -42,6 +61,7 @@ core::Status PipelineConfig::Validate() const {
   PMF_RETURN_IF_ERROR(posture.Validate());
   PMF_RETURN_IF_ERROR(gestures.Validate());
   PMF_RETURN_IF_ERROR(color.Validate());
+  PMF_RETURN_IF_ERROR(face.Validate());
   PMF_RETURN_IF_ERROR(ValidateFov(horizontal_fov_deg, "horizontal_fov_deg"));
   if (!default_profile.empty() && !profiles.contains(default_profile)) {
     return absl::InvalidArgumentError(
@@ -50,14 +70,37 @@ core::Status PipelineConfig::Validate() const {
   return absl::OkStatus();
 }
 
-core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(const PipelineConfig& config) {
+core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(const PipelineConfig& config,
+                                                           identity::Gallery* gallery) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_ASSIGN_OR_RETURN(auto pose, pose::MoveNetDetector::Create(config.pose));
-  return std::unique_ptr<Pipeline>(new Pipeline(config, std::move(pose)));
+  core::StatusOr<std::unique_ptr<FaceStage>> face =
+      gallery == nullptr
+          ? core::StatusOr<std::unique_ptr<FaceStage>>(absl::FailedPreconditionError(
+                "the face stage has no gallery (the server opens <data-dir>/faces.db)"))
+          : FaceStage::Create(config.face, gallery);
+  return std::unique_ptr<Pipeline>(new Pipeline(config, std::move(pose), std::move(face)));
 }
 
-Pipeline::Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose)
-    : config_(std::move(config)), pose_(std::move(pose)) {}
+Pipeline::Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose,
+                   core::StatusOr<std::unique_ptr<FaceStage>> face)
+    : config_(std::move(config)), pose_(std::move(pose)), face_(std::move(face)) {}
+
+core::Status Pipeline::FaceStatus() const { return face_.status(); }
+
+core::StatusOr<identity::Identity> Pipeline::LearnFace(const cv::Mat& bgr, std::string_view name,
+                                                       std::optional<core::Box> hint,
+                                                       std::int64_t now_ms) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) {
+    return absl::InvalidArgumentError("LearnFace needs a non-empty 8-bit 3-channel BGR image");
+  }
+  if (!face_.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("face identification is not available: ", face_.status().message()));
+  }
+  PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
+  return (*face_)->Learn(bgr, bodies, name, hint, now_ms);
+}
 
 std::vector<std::string> Pipeline::ProfileNames() const {
   std::vector<std::string> names;
@@ -149,6 +192,11 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
           PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
           return absl::OkStatus();
         }));
+  }
+  // Without its models or gallery (FaceStatus says why, the server logs it at
+  // start) the face stage is skipped and the other stages still answer.
+  if (options.features.face && face_.ok()) {
+    PMF_RETURN_IF_ERROR(RunFaces(**face_, bgr, options.now_ms, analysis));
   }
   return analysis;
 }

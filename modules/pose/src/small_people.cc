@@ -11,15 +11,6 @@ namespace {
 // somebody else (a neighbour inside the crop).
 constexpr double kMinOverlap = 0.3;
 
-double Iou(const core::Box& a, const core::Box& b) {
-  const double x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
-  const double x1 = std::min(a.x + a.width, b.x + b.width);
-  const double y1 = std::min(a.y + a.height, b.y + b.height);
-  const double inter = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
-  const double uni = a.width * a.height + b.width * b.height - inter;
-  return uni <= 0.0 ? 0.0 : inter / uni;
-}
-
 // The crop around `box` with the network input's aspect ratio, clipped to the image.
 cv::Rect CropAround(const core::Box& box, cv::Size image, double aspect, double context) {
   const double height = std::max(1.0, box.height * context);
@@ -81,7 +72,7 @@ core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bg
     core::Person* best = nullptr;
     for (core::Person& candidate : found) {
       Shift(candidate, crop.tl());
-      const double overlap = Iou(candidate.bbox, people[i].bbox);
+      const double overlap = core::IntersectionOverUnion(candidate.bbox, people[i].bbox);
       if (overlap >= best_overlap) {
         best_overlap = overlap;
         best = &candidate;

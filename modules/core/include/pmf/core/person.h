@@ -52,6 +52,10 @@ struct Box {
   float height = 0.0f;  // [px]
 };
 
+// Intersection over union in [0, 1]; 0 when the boxes do not overlap or
+// both are empty.
+double IntersectionOverUnion(const Box& a, const Box& b);
+
 struct Person {
   std::array<Keypoint, kNumKeypoints> keypoints{};
   Box bbox;

@@ -4,10 +4,12 @@
 // result into a response.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,6 +25,8 @@
 #include "pmf/geometry/gesture.h"
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
+#include "pmf/identity/gallery.h"
+#include "pmf/pipeline/face_stage.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/small_people.h"
 
@@ -35,6 +39,7 @@ struct PipelineConfig {
   geometry::PostureConfig posture;
   geometry::GestureConfig gestures;
   color::ColorConfig color;
+  FaceStageConfig face;  // runs only when the pipeline is given a gallery
   // [deg] horizontal field of view of the camera when a request names none
   // (Pepper's head camera, reference.md 3.2).
   double horizontal_fov_deg = geometry::kPepperHorizontalFovDeg;
@@ -53,16 +58,18 @@ struct Features {
   bool posture = true;
   bool gestures = true;
   bool clothing = true;
+  bool face = true;
 };
 
 struct AnalyzeOptions {
   Features features;
   double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
   std::string calibration_profile;  // empty = PipelineConfig::default_profile
+  std::int64_t now_ms = 0;  // [ms] Unix epoch of the frame, for the gallery's first/last seen
 };
 
 struct StageTiming {
-  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing"
+  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing", "face"
   std::string stage;
   double milliseconds = 0;  // [ms] wall time of that stage for this frame, all people
 };
@@ -76,6 +83,7 @@ struct PersonAnalysis {
   std::optional<geometry::ArmGestures> arms;
   std::optional<color::ClothingColors> shirt;
   std::optional<color::ClothingColors> trousers;
+  std::optional<FaceResult> face;
 };
 
 struct FrameAnalysis {
@@ -89,7 +97,10 @@ struct FrameAnalysis {
 
 class Pipeline {
  public:
-  static core::StatusOr<std::unique_ptr<Pipeline>> Create(const PipelineConfig& config);
+  // With a `gallery` (outliving the pipeline) the face stage runs too; when
+  // its models do not load, the rest works and FaceStatus() says why.
+  static core::StatusOr<std::unique_ptr<Pipeline>> Create(const PipelineConfig& config,
+                                                          identity::Gallery* gallery = nullptr);
 
   // Thread-safe. `bgr` is 8-bit, 3 channels, non-empty. NOT_FOUND when
   // `options` names a calibration profile the pipeline does not have,
@@ -99,8 +110,16 @@ class Pipeline {
   // Names of the calibration profiles requests may use.
   std::vector<std::string> ProfileNames() const;
 
+  // LearnFace: the one usable face of `bgr` (or the one in `hint`) gets
+  // `name`. FAILED_PRECONDITION when the face stage is not loaded.
+  core::StatusOr<identity::Identity> LearnFace(const cv::Mat& bgr, std::string_view name,
+                                               std::optional<core::Box> hint, std::int64_t now_ms);
+  // OK when the face stage runs; else why not (no gallery, a missing model).
+  core::Status FaceStatus() const;
+
  private:
-  Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose);
+  Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose,
+           core::StatusOr<std::unique_ptr<FaceStage>> face);
 
   // The camera of this frame and the profile scaled to it.
   core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> CameraFor(
@@ -108,6 +127,7 @@ class Pipeline {
 
   PipelineConfig config_;
   std::unique_ptr<pose::MoveNetDetector> pose_;
+  core::StatusOr<std::unique_ptr<FaceStage>> face_;
 };
 
 }  // namespace pmf::pipeline

@@ -1,0 +1,84 @@
+#include "client_rpc.h"
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string_view>
+
+namespace pmf::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Responses carry keypoints and every stage's results: a crowded image with
+// every feature on can exceed gRPC's 4 MB default.
+constexpr int kMaxReceiveBytes = 64 * 1024 * 1024;
+
+}  // namespace
+
+void PrintError(const std::string& message) { std::cerr << "pmf: " << message << "\n"; }
+
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(kMaxReceiveBytes);
+  return grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
+}
+
+void SetDeadline(grpc::ClientContext& context, double timeout_s) {
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                           std::chrono::duration<double>(timeout_s)));
+}
+
+bool IsUnreachable(const grpc::Status& status) {
+  return status.error_code() == grpc::StatusCode::UNAVAILABLE;
+}
+
+std::string Unreachable(const std::string& server, const grpc::Status& status) {
+  return "cannot reach pmf-server at " + server + ": " + status.error_message();
+}
+
+// gRPC's canonical code names, as in the grpc.Status docs.
+std::string CodeName(grpc::StatusCode code) {
+  // clang-format off
+  static constexpr std::string_view kNames[] = {
+      "OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED", "NOT_FOUND",
+      "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
+      "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL", "UNAVAILABLE", "DATA_LOSS",
+      "UNAUTHENTICATED"};
+  // clang-format on
+  const auto index = static_cast<std::size_t>(code);
+  return index < std::size(kNames) ? std::string(kNames[index]) : "code " + std::to_string(index);
+}
+
+// Reads a whole file; nullopt and `error` set when it cannot.
+std::optional<std::string> ReadFile(const std::string& path, std::string& error) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    error = "cannot read " + path + ": is a directory";
+    return std::nullopt;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = "cannot read " + path + ": " + std::strerror(errno);
+    return std::nullopt;
+  }
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) {
+    error = "cannot read " + path + ": read error";
+    return std::nullopt;
+  }
+  return std::move(bytes).str();
+}
+
+std::string DescribeFailure(const std::string& server, const grpc::Status& status) {
+  if (IsUnreachable(status)) return Unreachable(server, status);
+  return CodeName(status.error_code()) + ": " + status.error_message();
+}
+
+}  // namespace pmf::client

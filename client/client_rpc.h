@@ -1,0 +1,34 @@
+// What every pmf subcommand that talks to pmf-server shares: the channel,
+// deadlines, error wording and file reading.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+namespace pmf::client {
+
+// Exit codes: 0 success, 1 a failed image or call, 2 bad command line.
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+void PrintError(const std::string& message);
+
+// A channel that accepts responses up to 64 MB: a crowded image with every
+// feature on can exceed gRPC's 4 MB default.
+std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server);
+void SetDeadline(grpc::ClientContext& context, double timeout_s);
+bool IsUnreachable(const grpc::Status& status);
+// "cannot reach pmf-server at ADDR: ..."
+std::string Unreachable(const std::string& server, const grpc::Status& status);
+// gRPC's canonical code names, as in the grpc.Status docs.
+std::string CodeName(grpc::StatusCode code);
+// "cannot reach ..." for UNAVAILABLE, else "CODE: message".
+std::string DescribeFailure(const std::string& server, const grpc::Status& status);
+
+// Reads a whole file; nullopt and `error` set when it cannot.
+std::optional<std::string> ReadFile(const std::string& path, std::string& error);
+
+}  // namespace pmf::client

@@ -1,0 +1,97 @@
+// dlib's face recognition, as the face_recognition library runs it: 5-point
+// landmarks on the face box, a 150x150 chip aligned on them
+// (get_face_chip_details(shape, 150, 0.25)), and the ResNet metric network's
+// 128-D embedding. Two faces are the same person when the L2 distance of
+// their embeddings is <= 0.6 (dlib's threshold; reference.md 3.6).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+
+namespace pmf::face {
+
+using Embedding = std::array<float, 128>;
+
+// dlib's same-person threshold: its ResNet was trained so that embeddings of
+// one person lie within 0.6 (99.38% on LFW, dlib's dnn_face_recognition_ex.cpp).
+inline constexpr float kSamePersonDistance = 0.6f;
+
+// L2 distance; 0 = identical, dlib: <= 0.6 same person.
+float Distance(const Embedding& a, const Embedding& b);
+
+// The aligned chip's side: fixed by the network's input layer (input_rgb_image_sized<150>).
+inline constexpr int kChipSize = 150;  // [px]
+
+struct FaceObservation {
+  core::Box box;                         // [px] the face box it was computed from
+  std::array<cv::Point2f, 5> landmarks;  // [px] dlib's 5-point order: one eye's two
+                                         // corners (0, 1), the other's (2, 3), nose base (4)
+  cv::Mat chip;                          // kChipSize x kChipSize BGR, aligned on the landmarks
+  Embedding embedding{};
+};
+
+struct FaceEmbedderConfig {
+  // Empty = core::ModelsDir()/dlib/shape_predictor_5_face_landmarks.dat.
+  std::string landmarks_model_path;
+  // Empty = core::ModelsDir()/dlib/dlib_face_recognition_resnet_model_v1.dat.
+  std::string embedding_model_path;
+  // Border around the landmark-aligned face in the chip, as a fraction of
+  // the face: 0.25 is what dlib's example and face_recognition use, and what
+  // the network was trained with.
+  double chip_padding = 0.25;
+  // Chips per forward pass in EmbedAll (dlib's default mini-batch is 16).
+  int batch_size = 16;
+  // Copies of the network that run at once (several faces of a frame, or
+  // concurrent calls); 0 = one per hardware thread, at most kMaxWorkers.
+  // With more than one, OpenBLAS is set to one thread per call: its thread
+  // pool serialises concurrent callers. Measured on 2 cores (bench/, johns
+  // chips): one network 13.1 ms a chip; two networks in two threads with
+  // one BLAS thread each 7.0 ms a chip; with two BLAS threads each 12.5 ms.
+  // Each copy holds ~25 MB of weights and activations.
+  int workers = 0;
+  core::Status Validate() const;
+};
+
+inline constexpr int kMaxWorkers = 8;
+
+class FaceEmbedder {
+ public:
+  static core::StatusOr<std::unique_ptr<FaceEmbedder>> Create(const FaceEmbedderConfig& config);
+  ~FaceEmbedder();
+
+  // Landmarks, chip and embedding of the face in `face` (a detector box).
+  // INVALID_ARGUMENT for an empty or non-BGR image or a box that does not
+  // overlap the image. Thread-safe: each forward pass takes one of the
+  // network copies (dlib nets keep their activations in the net object).
+  core::StatusOr<FaceObservation> Embed(const cv::Mat& bgr, const core::Box& face);
+  // The same for several faces of one image, split across the network
+  // copies and batched through each.
+  core::StatusOr<std::vector<FaceObservation>> EmbedAll(const cv::Mat& bgr,
+                                                        std::span<const core::Box> faces);
+  // Embeddings of chips that are already aligned kChipSize x kChipSize BGR
+  // images (dlib's examples/johns are), without landmarks: as dlib's own
+  // example feeds its chips.
+  core::StatusOr<std::vector<Embedding>> EmbedChips(std::span<const cv::Mat> chips);
+
+  // "dlib_face_recognition_resnet_model_v1 + shape_predictor_5_face_landmarks (Debian
+  // dlib 19.24+dfsg-1)".
+  std::string ModelVersion() const;
+  const FaceEmbedderConfig& config() const { return config_; }
+
+ private:
+  struct Networks;  // dlib types stay out of this header
+  FaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> networks);
+
+  FaceEmbedderConfig config_;
+  std::unique_ptr<Networks> networks_;
+};
+
+}  // namespace pmf::face

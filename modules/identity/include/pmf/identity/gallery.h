@@ -1,0 +1,164 @@
+// The persistent face gallery (reference.md 3.6): identities with up to
+// max_embeddings_per_identity dlib face descriptors each, matched by L2
+// distance like face_recognition (match when distance <= 0.6), the nearest
+// identity winning (the original took the last match). Unknown faces become
+// new unnamed identities when auto-learn is on; everything persists in one
+// SQLite file (GalleryStore) so auto-learned faces survive a restart.
+//
+// Every mutation is one SQLite transaction, committed (fsynced) before the
+// in-memory index changes and before the call returns OK. The exception is a
+// sighting that only moves last_seen forward: it is written when it is
+// kLastSeenWriteIntervalMs ahead of the stored value (and at close), so a
+// face seen at 30 frames per second costs no fsync per frame. Matching runs
+// over the in-memory copy: all embeddings in one contiguous float array.
+//
+// Thread-safe: Find, List, Get and size take a shared lock, mutations an
+// exclusive one.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <shared_mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pmf/core/status.h"
+#include "pmf/identity/embedding.h"
+#include "pmf/identity/gallery_store.h"
+#include "pmf/identity/identity.h"
+
+namespace pmf::identity {
+
+struct Match {
+  Identity identity;
+  float distance = 0;  // L2 to the identity's nearest stored embedding
+  // [0, 1] = clamp(1 - distance / match_threshold, 0, 1): 1 for an identical
+  // descriptor, 0 at the threshold. Linear because face_recognition's
+  // distances have no calibrated probability behind them; this only orders
+  // matches and says how far inside the threshold one is.
+  float confidence = 0;
+};
+
+// [bytes] A face crop JPEG is a few KB (150x150 px, ~10 KB); the cap keeps a
+// bad client from filling the disk through LearnFace.
+inline constexpr std::size_t kMaxThumbnailBytes = std::size_t{1} << 20;
+
+// [ms] How far an identity's last_seen may run ahead of its stored value
+// before a sighting that adds nothing else is written: last_seen answers
+// "when did we last see them", where 10 s is fine, and a kill loses at most
+// that much of it (never an identity, a name or an embedding).
+inline constexpr std::int64_t kLastSeenWriteIntervalMs = 10'000;
+
+struct GalleryConfig {
+  // SQLite file, e.g. <data-dir>/faces.db; parent directories are created.
+  std::filesystem::path path;
+  // L2 distance at or below which a face matches: face_recognition's default
+  // tolerance, dlib's threshold for its 128-D ResNet descriptor
+  // (reference.md 3.6; dlib reports 99.38% on LFW at 0.6).
+  float match_threshold = 0.6f;
+  // Repeated sightings add embeddings up to this many per identity. Several
+  // views (frontal, turned, other light) make a person recognisable from more
+  // angles; 20 leaves room for those while bounding memory and Find time:
+  // 1000 identities x 20 x 512 B = 10 MB, one Find ~1 ms
+  // (tests/identity/gallery_test.cc prints the timing).
+  int max_embeddings_per_identity = 20;
+  // A sighting closer than this to the identity's nearest stored embedding
+  // is not stored: consecutive frames of a still face give descriptors about
+  // this close, and storing them would fill the cap with copies of one view.
+  // A sixth of the match threshold: far enough from it that a new view still
+  // counts as new.
+  float min_new_embedding_distance = 0.1f;
+  // Unknown faces become new unnamed identities (SetAutoLearn changes it).
+  bool auto_learn = true;
+  core::Status Validate() const;
+};
+
+class Gallery {
+ public:
+  // Opens or creates the file (schema, WAL) and loads every embedding.
+  static core::StatusOr<std::unique_ptr<Gallery>> Open(const GalleryConfig& config);
+  // Writes last_seen values still ahead of the file (best effort).
+  ~Gallery();
+  Gallery(const Gallery&) = delete;
+  Gallery& operator=(const Gallery&) = delete;
+
+  // Nearest identity over all stored embeddings; nullopt when the gallery is
+  // empty, the nearest is beyond match_threshold or `e` is not finite.
+  std::optional<Match> Find(const Embedding& e) const;
+
+  // One observed face. A match adds the embedding (up to the cap, unless it
+  // is a near-duplicate), updates last_seen and is returned. No match:
+  // with auto-learn a new unnamed identity (auto_learned, distance 0,
+  // confidence 1; *learned_now = true), else nullopt. `thumbnail_jpeg` (may
+  // be empty) is stored with the embedding. `learned_now` may be null.
+  // InvalidArgument for a non-finite embedding or an oversized thumbnail.
+  core::StatusOr<std::optional<Match>> Observe(const Embedding& e, std::string_view thumbnail_jpeg,
+                                               std::int64_t now_ms, bool* learned_now);
+
+  // Names the face: a matching identity gets the name and the embedding,
+  // else a new named identity. InvalidArgument as Observe, and for a name
+  // ValidateName rejects.
+  core::StatusOr<Identity> Learn(const Embedding& e, std::string_view name,
+                                 std::string_view thumbnail_jpeg, std::int64_t now_ms);
+
+  // In creation order.
+  core::StatusOr<std::vector<Identity>> List() const;
+  // NotFound for an unknown id.
+  core::StatusOr<Identity> Get(std::string_view id) const;
+  // NotFound; InvalidArgument for a name ValidateName rejects.
+  core::StatusOr<Identity> Rename(std::string_view id, std::string_view name);
+  // Deletes the identity with every embedding and thumbnail row, leaving no
+  // copy in the file or its WAL. NotFound for an unknown id.
+  core::Status Forget(std::string_view id);
+
+  // Not persisted: the server sets it from its config at start.
+  void SetAutoLearn(bool on) { auto_learn_.store(on, std::memory_order_relaxed); }
+  bool auto_learn() const { return auto_learn_.load(std::memory_order_relaxed); }
+
+  // Number of identities.
+  std::size_t size() const;
+
+ private:
+  struct Nearest {
+    std::size_t identity;  // index into identities_
+    float distance;
+  };
+
+  Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store);
+  core::Status LoadLocked();
+  std::optional<Nearest> NearestLocked(const Embedding& e) const;
+  Match MakeMatch(std::size_t identity, float distance) const;
+  core::StatusOr<Identity> UpdateLocked(std::size_t identity, float distance, const Embedding& e,
+                                        std::string_view thumbnail_jpeg, std::int64_t now_ms,
+                                        const std::string_view* new_name);
+  core::StatusOr<Identity> CreateLocked(const Embedding& e, std::string_view name,
+                                        bool auto_learned, std::string_view thumbnail_jpeg,
+                                        std::int64_t now_ms);
+  void AppendEmbeddingLocked(std::size_t identity, const Embedding& e);
+  void EraseLocked(std::size_t identity);
+  std::optional<std::size_t> IndexLocked(std::string_view id) const;
+
+  const GalleryConfig config_;
+  const std::unique_ptr<GalleryStore> store_;
+  std::atomic<bool> auto_learn_;
+
+  mutable std::shared_mutex mutex_;
+  // Guarded by mutex_. identities_[i].embeddings counts the rows owned by i.
+  std::vector<Identity> identities_;
+  // stored_last_seen_ms_[i]: identities_[i].last_seen_ms as the file has it.
+  std::vector<std::int64_t> stored_last_seen_ms_;
+  std::map<std::string, std::size_t, std::less<>> index_by_id_;
+  // Row r of the embedding matrix: vectors_[r * kEmbeddingSize ...], owned by
+  // identities_[owners_[r]].
+  std::vector<float> vectors_;
+  std::vector<std::size_t> owners_;
+};
+
+}  // namespace pmf::identity

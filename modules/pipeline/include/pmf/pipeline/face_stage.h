@@ -1,0 +1,83 @@
+// The face stage of a frame (reference.md 3.6): face boxes (from the pose
+// stage's head keypoints by default), 5-point alignment, 128-D embedding,
+// a quality gate, and the gallery: the nearest identity within the match
+// threshold, or a new identity learned on the spot when auto-learn is on and
+// the face passes the gate. LearnFace names the one usable face of an image.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/face/face_detector.h"
+#include "pmf/face/face_embedder.h"
+#include "pmf/face/face_quality.h"
+#include "pmf/identity/gallery.h"
+
+namespace pmf::pipeline {
+
+struct FaceStageConfig {
+  face::FaceDetectorConfig detector;  // default: head keypoints
+  face::FaceEmbedderConfig embedder;  // default model paths under core::ModelsDir()/dlib
+  face::QualityConfig quality;        // a face is learned only when it passes
+  core::Status Validate() const;
+};
+
+// What the face stage says about one person (Person.face on the wire).
+struct FaceResult {
+  core::Box box;            // [px]
+  std::string identity_id;  // empty: matched nobody and was not learned
+  std::string name;         // empty: unnamed identity, or none
+  float distance = 0.0f;    // L2 to the nearest identity (0 when learned now)
+  float confidence = 0.0f;  // [0, 1] identity::Match::confidence
+  bool learned_now = false;
+  bool usable = false;  // passed the quality gate
+};
+
+class FaceStage {
+ public:
+  // `gallery` outlives the stage; FAILED_PRECONDITION naming scripts/setup
+  // when a model file is missing.
+  static core::StatusOr<std::unique_ptr<FaceStage>> Create(const FaceStageConfig& config,
+                                                           identity::Gallery* gallery);
+
+  // One result per face found, as (person index, result); thread-safe.
+  core::StatusOr<std::vector<std::pair<int, FaceResult>>> Run(const cv::Mat& bgr,
+                                                              std::span<const core::Person> people,
+                                                              std::int64_t now_ms);
+
+  // The face to learn: the one overlapping `hint` most, else the one usable
+  // face. INVALID_ARGUMENT naming what was found when there is no usable face
+  // or several and no hint.
+  core::StatusOr<identity::Identity> Learn(const cv::Mat& bgr, std::span<const core::Person> people,
+                                           std::string_view name, std::optional<core::Box> hint,
+                                           std::int64_t now_ms);
+
+  std::string ModelVersion() const;
+
+ private:
+  FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector> detector,
+            std::unique_ptr<face::FaceEmbedder> embedder, identity::Gallery* gallery);
+
+  struct Seen {
+    face::FaceBox box;
+    face::FaceObservation observation;
+    face::Quality quality;
+  };
+  core::StatusOr<std::vector<Seen>> Look(const cv::Mat& bgr, std::span<const core::Person> people);
+
+  FaceStageConfig config_;
+  std::unique_ptr<face::FaceDetector> detector_;
+  std::unique_ptr<face::FaceEmbedder> embedder_;
+  identity::Gallery* gallery_;
+};
+
+}  // namespace pmf::pipeline

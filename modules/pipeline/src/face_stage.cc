@@ -1,0 +1,150 @@
+#include "pmf/pipeline/face_stage.h"
+
+#include <algorithm>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "absl/strings/str_cat.h"
+
+namespace pmf::pipeline {
+namespace {
+
+// The aligned chip as the identity's thumbnail (a few KB).
+std::string Thumbnail(const cv::Mat& chip) {
+  std::vector<unsigned char> jpeg;
+  if (chip.empty() || !cv::imencode(".jpg", chip, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90})) return {};
+  return std::string(jpeg.begin(), jpeg.end());
+}
+
+FaceResult FromMatch(const face::FaceBox& box, const identity::Match& match, bool usable,
+                     bool learned_now) {
+  FaceResult result;
+  result.box = box.box;
+  result.identity_id = match.identity.id;
+  result.name = match.identity.name;
+  result.distance = match.distance;
+  result.confidence = match.confidence;
+  result.learned_now = learned_now;
+  result.usable = usable;
+  return result;
+}
+
+}  // namespace
+
+core::Status FaceStageConfig::Validate() const {
+  PMF_RETURN_IF_ERROR(detector.Validate());
+  PMF_RETURN_IF_ERROR(embedder.Validate());
+  return quality.Validate();
+}
+
+core::StatusOr<std::unique_ptr<FaceStage>> FaceStage::Create(const FaceStageConfig& config,
+                                                             identity::Gallery* gallery) {
+  PMF_RETURN_IF_ERROR(config.Validate());
+  if (gallery == nullptr) return absl::InvalidArgumentError("the face stage needs a gallery");
+  PMF_ASSIGN_OR_RETURN(auto detector, face::CreateFaceDetector(config.detector));
+  PMF_ASSIGN_OR_RETURN(auto embedder, face::FaceEmbedder::Create(config.embedder));
+  return std::unique_ptr<FaceStage>(
+      new FaceStage(config, std::move(detector), std::move(embedder), gallery));
+}
+
+FaceStage::FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector> detector,
+                     std::unique_ptr<face::FaceEmbedder> embedder, identity::Gallery* gallery)
+    : config_(std::move(config)),
+      detector_(std::move(detector)),
+      embedder_(std::move(embedder)),
+      gallery_(gallery) {}
+
+std::string FaceStage::ModelVersion() const { return embedder_->ModelVersion(); }
+
+core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
+                                                             std::span<const core::Person> people) {
+  PMF_ASSIGN_OR_RETURN(std::vector<face::FaceBox> boxes, detector_->Detect(bgr, people));
+  std::vector<core::Box> faces;
+  faces.reserve(boxes.size());
+  for (const face::FaceBox& box : boxes) faces.push_back(box.box);
+  PMF_ASSIGN_OR_RETURN(std::vector<face::FaceObservation> observations,
+                       embedder_->EmbedAll(bgr, faces));
+  std::vector<Seen> seen;
+  for (std::size_t i = 0; i < boxes.size() && i < observations.size(); ++i) {
+    face::Quality quality =
+        face::AssessQuality(observations[i], boxes[i].confidence, config_.quality);
+    seen.push_back({boxes[i], std::move(observations[i]), std::move(quality)});
+  }
+  return seen;
+}
+
+core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
+    const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms) {
+  PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people));
+  std::vector<std::pair<int, FaceResult>> results;
+  for (const Seen& face : seen) {
+    FaceResult result;
+    result.box = face.box.box;
+    result.usable = face.quality.usable;
+    if (face.quality.usable) {
+      // Only a face that passes the gate may teach the gallery anything.
+      bool learned_now = false;
+      PMF_ASSIGN_OR_RETURN(
+          const std::optional<identity::Match> match,
+          gallery_->Observe(face.observation.embedding, Thumbnail(face.observation.chip), now_ms,
+                            &learned_now));
+      if (match) result = FromMatch(face.box, *match, /*usable=*/true, learned_now);
+    } else if (const auto match = gallery_->Find(face.observation.embedding)) {
+      result = FromMatch(face.box, *match, /*usable=*/false, /*learned_now=*/false);
+    }
+    results.emplace_back(face.box.person_index, std::move(result));
+  }
+  return results;
+}
+
+core::StatusOr<identity::Identity> FaceStage::Learn(const cv::Mat& bgr,
+                                                    std::span<const core::Person> people,
+                                                    std::string_view name,
+                                                    std::optional<core::Box> hint,
+                                                    std::int64_t now_ms) {
+  PMF_RETURN_IF_ERROR(identity::ValidateName(name));
+  PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people));
+  const Seen* chosen = nullptr;
+  if (hint) {
+    double best = 0.0;
+    for (const Seen& face : seen) {
+      const double overlap = core::IntersectionOverUnion(face.box.box, *hint);
+      if (overlap > best) {
+        best = overlap;
+        chosen = &face;
+      }
+    }
+    if (chosen == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("no face overlaps face_bbox; ", seen.size(), " face(s) found in the image"));
+    }
+    if (!chosen->quality.usable) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the face in face_bbox is not usable: ", chosen->quality.reason));
+    }
+  } else {
+    std::vector<const Seen*> usable;
+    std::string reasons;
+    for (const Seen& face : seen) {
+      if (face.quality.usable) {
+        usable.push_back(&face);
+      } else {
+        absl::StrAppend(&reasons, reasons.empty() ? "" : "; ", face.quality.reason);
+      }
+    }
+    if (usable.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("no usable face in the image (", seen.size(), " found",
+                       reasons.empty() ? "" : ": " + reasons, "); LearnFace needs one clear face"));
+    }
+    if (usable.size() > 1) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          usable.size(), " usable faces in the image; send one face or set face_bbox"));
+    }
+    chosen = usable.front();
+  }
+  return gallery_->Learn(chosen->observation.embedding, name, Thumbnail(chosen->observation.chip),
+                         now_ms);
+}
+
+}  // namespace pmf::pipeline
