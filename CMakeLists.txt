@@ -22,6 +22,7 @@ find_package(ZLIB REQUIRED)
 find_package(dlib REQUIRED)
 # The persistent face gallery (modules/identity).
 find_package(SQLite3 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian 12 ships gRPC's pkg-config files; its CMake config is incomplete.
@@ -32,7 +33,7 @@ find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 option(PMF_BUILD_TESTS "Build the test suite" ON)
 
 # In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core pose geometry color face identity pipeline)
+foreach(module core pose geometry color face identity tracking pipeline)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)

@@ -9,7 +9,9 @@
 // person found in those frames, against the 2 ms per person target; the face
 // stage per face (dlib ResNet embedding, and the whole keypoints-to-match path
 // against a SQLite gallery of 1000 identities) against its 12 ms / 20 ms
-// targets, and the HOG, CNN and Haar face detectors per 640x480 frame; the
+// targets, and the HOG, CNN and Haar face detectors per 640x480 frame; one
+// tracker Update with 20 observations against 200 live tracks (1 ms target);
+// the
 // second look at small people per frame, on opencv's vtest.avi (walkers
 // 60-120 px tall); then a whole Analyze through a real pmf server on loopback
 // (JPEG encode on the client side excluded; decode, pipeline, proto
@@ -37,6 +39,7 @@
 #include "pmf/pose/movenet.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/server.h"
+#include "tracker_stage.h"
 
 namespace pmf::bench {
 namespace {
@@ -251,6 +254,9 @@ int Run(const Options& options) {
   int frames_with_small = 0;
   const Summary small_look =
       TimeSmallPeopleLook(**detector, walkers, std::max(1, options.runs / 4), &frames_with_small);
+  // Issue 5's target: one Update with 20 observations against 200 live tracks <= 1 ms.
+  const Summary tracker_update =
+      TimeTrackerUpdate(/*observations=*/20, /*live_tracks=*/200, options.runs * 10);
   const std::vector<cv::Mat> detector_frames = FramesAt640x480(frame_images);
   std::vector<std::pair<std::string, Summary>> detector_rows;
   struct DetectorRow {
@@ -311,6 +317,9 @@ int Run(const Options& options) {
   std::printf("%s\n", FormatRow("Analyze over loopback gRPC, 640x480 JPEG", analyze).c_str());
   std::printf("%s\n",
               FormatRow("second look at small people, per vtest frame", small_look).c_str());
+  std::printf(
+      "%s\n",
+      FormatRow("tracker Update, 20 observations x 200 live tracks", tracker_update).c_str());
   std::printf("per-person stages, %d people per run          median_us   p10_us   p90_us\n",
               person.people);
   for (const auto& [name, summary] :
@@ -329,6 +338,7 @@ int Run(const Options& options) {
                 summary.p90);
   }
   std::printf("ratio per-person stages / 2 ms target (median): %.2f\n", person.all.median / 2.0);
+  std::printf("ratio tracker Update / 1 ms target (median): %.2f\n", tracker_update.median);
   std::printf("ratio Analyze / pose stage (640x480 medians): %.2f\n",
               analyze.median / pose_frames.median);
   std::printf("frames per second at the Analyze median: %.1f\n", 1000.0 / analyze.median);

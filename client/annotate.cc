@@ -87,8 +87,13 @@ void DrawSkeleton(cv::Mat& canvas, const core::Person& person, const cv::Scalar&
 void DrawLabel(cv::Mat& canvas, int index, const AnnotatedPerson& person, const cv::Scalar& color,
                const Style& style) {
   char text[96];
-  int length = std::snprintf(text, sizeof(text), "#%d %.2f", index, person.body.score);
   const PersonFacts& facts = person.facts;
+  // A track is named by the first 4 hex digits of its UUID: short, and
+  // distinct enough among the few people of a scene.
+  int length = facts.track_id.empty()
+                   ? std::snprintf(text, sizeof(text), "#%d %.2f", index, person.body.score)
+                   : std::snprintf(text, sizeof(text), "%.4s %.2f", facts.track_id.c_str(),
+                                   person.body.score);
   if (!facts.posture.empty() && facts.posture != "undefined" && length < 60) {
     length += std::snprintf(text + length, sizeof(text) - length, " %s", facts.posture.c_str());
   }
@@ -199,6 +204,10 @@ cv::Scalar PersonColor(int index) {
   return {bgr[0], bgr[1], bgr[2]};
 }
 
+cv::Scalar TrackColor(const std::string& track_id) {
+  return PersonColor(static_cast<int>(std::hash<std::string>{}(track_id) % 1024));
+}
+
 cv::Mat Annotate(const cv::Mat& image, const std::vector<AnnotatedPerson>& people,
                  const AnnotateOptions& options) {
   cv::Mat canvas;
@@ -208,15 +217,19 @@ cv::Mat Annotate(const cv::Mat& image, const std::vector<AnnotatedPerson>& peopl
     canvas = image.clone();
   }
   const Style style = StyleFor(canvas.size());
+  auto color_of = [&](std::size_t i) {
+    return people[i].facts.track_id.empty() ? PersonColor(static_cast<int>(i))
+                                            : TrackColor(people[i].facts.track_id);
+  };
   for (std::size_t i = 0; i < people.size(); ++i) {
-    const cv::Scalar color = PersonColor(static_cast<int>(i));
+    const cv::Scalar color = color_of(i);
     DrawBox(canvas, people[i].body.bbox, color, style);
     DrawSkeleton(canvas, people[i].body, color, style, options.min_keypoint_score);
     DrawFacts(canvas, people[i], color, style);
   }
   // Labels last so no skeleton of a neighbour covers them.
   for (std::size_t i = 0; i < people.size(); ++i) {
-    DrawLabel(canvas, static_cast<int>(i), people[i], PersonColor(static_cast<int>(i)), style);
+    DrawLabel(canvas, static_cast<int>(i), people[i], color_of(i), style);
   }
   return canvas;
 }

@@ -29,6 +29,8 @@ std::span<const SkeletonEdge> SkeletonEdges();
 
 // BGR colour of person `index`; neighbours in the list get distinct colours.
 cv::Scalar PersonColor(int index);
+// BGR colour of a track: the same id always gets the same colour.
+cv::Scalar TrackColor(const std::string& track_id);
 
 // A clothing region and its colours, dominant first.
 struct ClothingOverlay {
@@ -45,6 +47,9 @@ struct PersonFacts {
   std::string right_arm;
   std::optional<ClothingOverlay> shirt;
   std::optional<ClothingOverlay> trousers;
+  // The stream tracker's id. When set, the person's colour and label follow
+  // the track, so one person keeps one colour through a video.
+  std::string track_id;
 };
 
 struct AnnotatedPerson {

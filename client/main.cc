@@ -2,6 +2,7 @@
 //   pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]
 //   pmf health [--server ADDR] [--timeout SECONDS]
 //   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...
+//   pmf faces ... (faces_command.h), pmf video FILE ... (video_command.h)
 // Errors print one line on stderr and exit non-zero.
 #include <cerrno>
 #include <chrono>
@@ -32,6 +33,8 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/person.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "video_command.h"
+#include "wire_people.h"
 
 namespace pmf::client {
 namespace {
@@ -45,6 +48,7 @@ constexpr std::string_view kUsage =
     "         (pmf calibrate --help)\n"
     "       pmf faces learn NAME IMAGE | list | rename ID NAME | forget ID | auto-learn on|off\n"
     "         (pmf faces --help)\n"
+    "       pmf video FILE [--stream-id ID] [--annotate OUT] [--max-frames N] (pmf video --help)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --json             one AnalyzeResponse per image as JSON (proto field names)\n"
     "  --annotate DIR     write DIR/<stem>.annotated.jpg with skeletons, boxes and labels\n"
@@ -91,81 +95,6 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
     return "--json and --annotate only apply to analyze";
   }
   return "";
-}
-
-// The wire's keypoint names back to the domain's fixed order; a name this
-// client does not know is left out of the drawing.
-core::Person BodyFromWire(const pmf::v1::Person& wire) {
-  core::Person person;
-  person.score = wire.score();
-  person.bbox = {wire.bbox().x(), wire.bbox().y(), wire.bbox().width(), wire.bbox().height()};
-  for (const pmf::v1::Keypoint& keypoint : wire.keypoints()) {
-    core::KeypointId id;
-    if (!core::KeypointFromName(keypoint.name(), &id)) continue;
-    person.at(id) = {keypoint.x(), keypoint.y(), keypoint.score()};
-  }
-  return person;
-}
-
-std::string PostureWord(pmf::v1::Posture posture) {
-  switch (posture) {
-    case pmf::v1::POSTURE_STANDING:
-      return "standing";
-    case pmf::v1::POSTURE_SITTING:
-      return "sitting";
-    case pmf::v1::POSTURE_LYING:
-      return "lying";
-    case pmf::v1::POSTURE_UNDEFINED:
-      return "undefined";
-    default:
-      return "";
-  }
-}
-
-std::string GestureWord(pmf::v1::Gesture gesture) {
-  switch (gesture) {
-    case pmf::v1::GESTURE_POINTING_LEFT:
-      return "pointing_left";
-    case pmf::v1::GESTURE_POINTING_RIGHT:
-      return "pointing_right";
-    case pmf::v1::GESTURE_CALL:
-      return "call";
-    case pmf::v1::GESTURE_CROSSED:
-      return "crossed";
-    case pmf::v1::GESTURE_UNDEFINED:
-      return "undefined";
-    default:
-      return "";
-  }
-}
-
-std::optional<ClothingOverlay> ClothingFromWire(const pmf::v1::Person& wire, bool shirt) {
-  if (shirt ? !wire.has_shirt() : !wire.has_trousers()) return std::nullopt;
-  const pmf::v1::Clothing& clothing = shirt ? wire.shirt() : wire.trousers();
-  ClothingOverlay overlay;
-  overlay.roi = {clothing.roi().x(), clothing.roi().y(), clothing.roi().width(),
-                 clothing.roi().height()};
-  for (const pmf::v1::ClothingColor& color : clothing.colors()) {
-    overlay.swatches.emplace_back(color.rgb().b(), color.rgb().g(), color.rgb().r());
-  }
-  return overlay;
-}
-
-std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response) {
-  std::vector<AnnotatedPerson> people;
-  people.reserve(static_cast<std::size_t>(response.people_size()));
-  for (const pmf::v1::Person& wire : response.people()) {
-    AnnotatedPerson person;
-    person.body = BodyFromWire(wire);
-    person.facts.posture = PostureWord(wire.posture());
-    if (wire.has_position()) person.facts.distance_m = wire.position().distance();
-    person.facts.left_arm = GestureWord(wire.left_arm());
-    person.facts.right_arm = GestureWord(wire.right_arm());
-    person.facts.shirt = ClothingFromWire(wire, /*shirt=*/true);
-    person.facts.trousers = ClothingFromWire(wire, /*shirt=*/false);
-    people.push_back(std::move(person));
-  }
-  return people;
 }
 
 // "shirt black 62%, dark slate gray 30%" from the dominant colours of a region.
@@ -388,6 +317,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc >= 2 && std::string_view(argv[1]) == "faces") return client::RunFacesCommand(argc, argv);
+  if (argc >= 2 && std::string_view(argv[1]) == "video") return client::RunVideoCommand(argc, argv);
   if (argc >= 2 && std::string_view(argv[1]) == "calibrate") {
     return client::RunCalibrateCommand(argc, argv, client::MakeCalibrationAnalyzer);
   }

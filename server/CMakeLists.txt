@@ -15,10 +15,13 @@ protobuf_generate(
 add_library(pmf_server_lib STATIC
   following_service.cc
   people_service.cc
+  person_queries.cc
   proto_convert.cc
   server.cc
   server_config.cc
   status_mapping.cc
+  stream_trackers.cc
+  track_convert.cc
   ${PMF_SERVER_CONFIG_SRCS})
 add_library(pmf::server_lib ALIAS pmf_server_lib)
 # Headers are included as "server/<file>.h" from the project root.
@@ -27,7 +30,7 @@ target_include_directories(pmf_server_lib
   PRIVATE ${PMF_SERVER_GEN_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::pipeline pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

@@ -3,25 +3,26 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/uuid.h"
+#include "server/person_queries.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
+#include "server/track_convert.h"
 
 namespace pmf::server {
 namespace {
 
 using google::protobuf::util::TimeUtil;
-
-// Issue areas named in UNIMPLEMENTED messages, so a client knows what to wait for.
-constexpr std::string_view kTrackingArea = "people tracker";
-constexpr std::string_view kDescriptionArea = "people query and description";
 
 std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PeopleManagement/").append(method);
@@ -61,8 +62,24 @@ core::Status ValidateTimestamp(const pmf::v1::AnalyzeRequest& request) {
   return absl::OkStatus();
 }
 
+bool WantsTracking(const pmf::v1::AnalyzeRequest& request) {
+  if (request.features().empty()) return true;
+  for (const int feature : request.features()) {
+    if (feature == pmf::v1::FEATURE_TRACKING) return true;
+  }
+  return false;
+}
+
 core::Status ValidateRequest(const pmf::v1::AnalyzeRequest& request) {
   PMF_RETURN_IF_ERROR(ValidateFeatures(request.features()));
+  if (request.stream_id().size() > kMaxStreamIdBytes) {
+    return absl::InvalidArgumentError(absl::StrCat("stream_id is ", request.stream_id().size(),
+                                                   " bytes, at most ", kMaxStreamIdBytes));
+  }
+  if (!request.features().empty() && WantsTracking(request) && request.stream_id().empty()) {
+    return absl::InvalidArgumentError(
+        "FEATURE_TRACKING needs a stream_id: tracks belong to one camera stream");
+  }
   PMF_RETURN_IF_ERROR(ValidateCamera(request));
   return ValidateTimestamp(request);
 }
@@ -82,11 +99,13 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 
 PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                             core::ImageLimits limits, int max_concurrent_analyses)
+                             core::ImageLimits limits, int max_concurrent_analyses,
+                             StreamTrackersConfig tracking)
     : gallery_(std::move(gallery)),
       pipeline_(std::move(pipeline)),
       limits_(limits),
-      analyses_(max_concurrent_analyses) {}
+      analyses_(max_concurrent_analyses),
+      trackers_(std::move(tracking)) {}
 
 core::StatusOr<identity::Gallery*> PeopleService::Gallery() const {
   if (!gallery_.ok()) {
@@ -105,8 +124,8 @@ grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
 grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
                                       const pmf::v1::AnalyzeRequest& request,
                                       pmf::v1::AnalyzeResponse* response) {
-  // Features whose stages do not exist yet (face, tracking, social) are
-  // accepted and validated; the response leaves those fields unset.
+  // Features whose stages do not exist yet (social cues) are accepted and
+  // validated; the response leaves those fields unset.
   if (const core::Status valid = ValidateRequest(request); !valid.ok()) {
     return ToGrpcStatus(valid);
   }
@@ -143,6 +162,16 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   decode_timing->set_stage("decode");
   decode_timing->set_milliseconds(decode_ms);
   ToProto(*analysis, response);
+  if (!request.stream_id().empty() && WantsTracking(request)) {
+    const auto track_start = std::chrono::steady_clock::now();
+    if (const core::Status tracked = TrackPeople(request, options->now_ms, response);
+        !tracked.ok()) {
+      return ToGrpcStatus(tracked);
+    }
+    pmf::v1::StageTiming* timing = response->add_timings();
+    timing->set_stage("tracking");
+    timing->set_milliseconds(MillisecondsSince(track_start));
+  }
   response->set_stream_id(request.stream_id());
   *response->mutable_timestamp() =
       request.has_timestamp() ? request.timestamp() : TimeUtil::GetCurrentTime();
@@ -151,43 +180,167 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   return grpc::Status::OK;
 }
 
-grpc::Status PeopleService::StreamAnalyze(
-    grpc::ServerContext*,
-    grpc::ServerReaderWriter<pmf::v1::AnalyzeResponse, pmf::v1::AnalyzeRequest>*) {
-  return NotImplementedYet(RpcName("StreamAnalyze"), kTrackingArea);
+core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms,
+                                        pmf::v1::AnalyzeResponse* response) {
+  std::vector<tracking::Observation> observations;
+  observations.reserve(static_cast<std::size_t>(response->people_size()));
+  for (const pmf::v1::Person& person : response->people()) {
+    observations.push_back(ObservationFromPerson(person));
+  }
+  return trackers_.With(
+      request.stream_id(), /*create=*/true, NowMs(), [&](StreamState& stream) -> core::Status {
+        const std::vector<tracking::Assignment> assignments =
+            stream.tracker.Update(observations, now_ms);
+        for (const tracking::Assignment& assignment : assignments) {
+          pmf::v1::Person* person = response->mutable_people(assignment.observation);
+          person->set_track_id(assignment.track_id);
+          person->set_track_score(static_cast<float>(assignment.scores.general));
+          stream.last_seen_as[assignment.track_id] = *person;
+        }
+        // Forgotten tracks take their last observation with them.
+        for (auto it = stream.last_seen_as.begin(); it != stream.last_seen_as.end();) {
+          it = stream.tracker.Find(it->first) == nullptr ? stream.last_seen_as.erase(it)
+                                                         : std::next(it);
+        }
+        return absl::OkStatus();
+      });
 }
 
+grpc::Status PeopleService::StreamAnalyze(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<pmf::v1::AnalyzeResponse, pmf::v1::AnalyzeRequest>* stream) {
+  return GuardRpc(RpcName("StreamAnalyze"), [&]() -> grpc::Status {
+    // Requests without a stream_id share one generated for this call, so a
+    // stream is tracked without the client naming it.
+    const std::string call_stream = "stream-" + core::NewUuidV4();
+    pmf::v1::AnalyzeRequest request;
+    while (stream->Read(&request)) {
+      if (request.stream_id().empty()) request.set_stream_id(call_stream);
+      pmf::v1::AnalyzeResponse response;
+      const grpc::Status status = DoAnalyze(*context, request, &response);
+      // One bad frame ends the call with its status: the client learns which
+      // frame failed, and frames after it are not silently dropped.
+      if (!status.ok()) return status;
+      if (!stream->Write(response)) {
+        return grpc::Status(grpc::StatusCode::CANCELLED, "the client stopped reading");
+      }
+    }
+    return grpc::Status::OK;
+  });
+}
+
+namespace {
+
+// The track, or NOT_FOUND naming it.
+core::StatusOr<const tracking::Track*> FindTrack(const StreamState& stream, std::string_view id,
+                                                 std::string_view stream_id) {
+  if (id.empty()) return absl::InvalidArgumentError("track_id is required");
+  const tracking::Track* track = stream.tracker.Find(id);
+  if (track == nullptr) {
+    return absl::NotFoundError(absl::StrCat("no track \"", std::string(id), "\" in stream \"",
+                                            std::string(stream_id), "\""));
+  }
+  return track;
+}
+
+void AddTrack(const StreamState& stream, const tracking::Track& track, std::string_view stream_id,
+              pmf::v1::TrackedPerson* out) {
+  const auto last = stream.last_seen_as.find(track.id);
+  TrackToProto(track, stream_id, last == stream.last_seen_as.end() ? nullptr : &last->second,
+               stream.tracker.ForgetScoreOf(track, track.last_seen_ms), out);
+}
+
+}  // namespace
+
 grpc::Status PeopleService::ListTrackedPeople(grpc::ServerContext*,
-                                              const pmf::v1::ListTrackedPeopleRequest*,
-                                              pmf::v1::ListTrackedPeopleResponse*) {
-  return NotImplementedYet(RpcName("ListTrackedPeople"), kTrackingArea);
+                                              const pmf::v1::ListTrackedPeopleRequest* request,
+                                              pmf::v1::ListTrackedPeopleResponse* response) {
+  return GuardRpc(RpcName("ListTrackedPeople"), [&]() -> grpc::Status {
+    return ToGrpcStatus(trackers_.With(
+        request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
+          for (const tracking::Track* track : stream.tracker.Tracks()) {
+            AddTrack(stream, *track, request->stream_id(), response->add_people());
+          }
+          return absl::OkStatus();
+        }));
+  });
 }
 
 grpc::Status PeopleService::GetTrackedPerson(grpc::ServerContext*,
-                                             const pmf::v1::GetTrackedPersonRequest*,
-                                             pmf::v1::TrackedPerson*) {
-  return NotImplementedYet(RpcName("GetTrackedPerson"), kTrackingArea);
+                                             const pmf::v1::GetTrackedPersonRequest* request,
+                                             pmf::v1::TrackedPerson* response) {
+  return GuardRpc(RpcName("GetTrackedPerson"), [&]() -> grpc::Status {
+    return ToGrpcStatus(trackers_.With(
+        request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
+          PMF_ASSIGN_OR_RETURN(const tracking::Track* track,
+                               FindTrack(stream, request->track_id(), request->stream_id()));
+          AddTrack(stream, *track, request->stream_id(), response);
+          return absl::OkStatus();
+        }));
+  });
 }
 
-grpc::Status PeopleService::SetTrackRole(grpc::ServerContext*, const pmf::v1::SetTrackRoleRequest*,
-                                         pmf::v1::TrackedPerson*) {
-  return NotImplementedYet(RpcName("SetTrackRole"), kTrackingArea);
+grpc::Status PeopleService::SetTrackRole(grpc::ServerContext*,
+                                         const pmf::v1::SetTrackRoleRequest* request,
+                                         pmf::v1::TrackedPerson* response) {
+  return GuardRpc(RpcName("SetTrackRole"), [&]() -> grpc::Status {
+    const auto role = RoleFromProto(request->role());
+    if (!role.ok()) return ToGrpcStatus(role.status());
+    return ToGrpcStatus(trackers_.With(
+        request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
+          PMF_ASSIGN_OR_RETURN(const tracking::Track* track,
+                               FindTrack(stream, request->track_id(), request->stream_id()));
+          stream.tracker.SetRole(track->id, *role);
+          AddTrack(stream, *track, request->stream_id(), response);
+          return absl::OkStatus();
+        }));
+  });
 }
 
-grpc::Status PeopleService::ResetTracker(grpc::ServerContext*, const pmf::v1::ResetTrackerRequest*,
-                                         pmf::v1::ResetTrackerResponse*) {
-  return NotImplementedYet(RpcName("ResetTracker"), kTrackingArea);
+grpc::Status PeopleService::ResetTracker(grpc::ServerContext*,
+                                         const pmf::v1::ResetTrackerRequest* request,
+                                         pmf::v1::ResetTrackerResponse* response) {
+  return GuardRpc(RpcName("ResetTracker"), [&]() -> grpc::Status {
+    return ToGrpcStatus(trackers_.With(request->stream_id(), false, NowMs(),
+                                       [&](StreamState& stream) -> core::Status {
+                                         response->set_removed_tracks(stream.tracker.Reset());
+                                         stream.last_seen_as.clear();
+                                         return absl::OkStatus();
+                                       }));
+  });
 }
 
-grpc::Status PeopleService::FindPeople(grpc::ServerContext*, const pmf::v1::FindPeopleRequest*,
-                                       pmf::v1::FindPeopleResponse*) {
-  return NotImplementedYet(RpcName("FindPeople"), kDescriptionArea);
+grpc::Status PeopleService::FindPeople(grpc::ServerContext*,
+                                       const pmf::v1::FindPeopleRequest* request,
+                                       pmf::v1::FindPeopleResponse* response) {
+  return GuardRpc(RpcName("FindPeople"), [&]() -> grpc::Status {
+    return ToGrpcStatus(trackers_.With(
+        request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
+          for (const tracking::Track* track : stream.tracker.Tracks()) {
+            const auto last = stream.last_seen_as.find(track->id);
+            if (last != stream.last_seen_as.end() && MatchesQuery(*request, last->second)) {
+              AddTrack(stream, *track, request->stream_id(), response->add_people());
+            }
+          }
+          return absl::OkStatus();
+        }));
+  });
 }
 
 grpc::Status PeopleService::DescribePerson(grpc::ServerContext*,
-                                           const pmf::v1::DescribePersonRequest*,
-                                           pmf::v1::DescribePersonResponse*) {
-  return NotImplementedYet(RpcName("DescribePerson"), kDescriptionArea);
+                                           const pmf::v1::DescribePersonRequest* request,
+                                           pmf::v1::DescribePersonResponse* response) {
+  return GuardRpc(RpcName("DescribePerson"), [&]() -> grpc::Status {
+    return ToGrpcStatus(trackers_.With(
+        request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
+          PMF_ASSIGN_OR_RETURN(const tracking::Track* track,
+                               FindTrack(stream, request->track_id(), request->stream_id()));
+          const auto last = stream.last_seen_as.find(track->id);
+          response->set_sentence(last == stream.last_seen_as.end() ? "a person"
+                                                                   : DescribeInWords(last->second));
+          return absl::OkStatus();
+        }));
+  });
 }
 
 grpc::Status PeopleService::LearnFace(grpc::ServerContext*,

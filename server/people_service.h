@@ -17,6 +17,7 @@
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/inflight_limit.h"
+#include "server/stream_trackers.h"
 
 namespace pmf::server {
 
@@ -31,7 +32,8 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // the face RPCs answer FAILED_PRECONDITION with its error.
   PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                core::ImageLimits limits, int max_concurrent_analyses);
+                core::ImageLimits limits, int max_concurrent_analyses,
+                StreamTrackersConfig tracking = {});
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
                        pmf::v1::AnalyzeResponse* response) override;
@@ -72,6 +74,9 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
  private:
   grpc::Status DoAnalyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
                          pmf::v1::AnalyzeResponse* response);
+  // Tracks the analysed people of a stream and fills their track ids.
+  core::Status TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms,
+                           pmf::v1::AnalyzeResponse* response);
   grpc::Status DoLearnFace(const pmf::v1::LearnFaceRequest& request,
                            pmf::v1::FaceIdentity* response);
   // The gallery, or FAILED_PRECONDITION saying why there is none.
@@ -82,6 +87,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
   core::ImageLimits limits_;
   InflightLimit analyses_;
+  StreamTrackers trackers_;
 };
 
 }  // namespace pmf::server

@@ -60,9 +60,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
   std::unique_ptr<Server> server(
-      new Server(std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
-                                                 options.config.image_limits,
-                                                 options.config.max_concurrent_analyses),
+      new Server(std::make_unique<PeopleService>(
+                     std::move(gallery), std::move(pipeline), options.config.image_limits,
+                     options.config.max_concurrent_analyses, options.config.tracking),
                  std::make_unique<FollowingService>(), pipeline_status));
 
   // Both are process-wide switches read when a server is built.

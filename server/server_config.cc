@@ -108,6 +108,32 @@ core::Status ApplyFaces(const pmf::server::Faces& file, ServerConfig* config) {
   return absl::OkStatus();
 }
 
+core::Status ApplyTracking(const pmf::server::Tracking& file, StreamTrackersConfig* config) {
+  tracking::TrackerConfig& tracker = config->tracker;
+  if (file.has_face_weight()) tracker.face_weight = file.face_weight();
+  if (file.has_color_weight()) tracker.color_weight = file.color_weight();
+  if (file.has_pose_weight()) tracker.pose_weight = file.pose_weight();
+  if (file.has_match_threshold()) tracker.match_threshold = file.match_threshold();
+  if (file.has_association()) {
+    if (file.association() == "greedy") {
+      tracker.association = tracking::TrackerConfig::Association::kGreedy;
+    } else if (file.association() == "hungarian") {
+      tracker.association = tracking::TrackerConfig::Association::kHungarian;
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "tracking.association is \"", file.association(), "\"; use greedy or hungarian"));
+    }
+  }
+  if (file.has_forget_after_s()) tracker.forget_none.th_t_s = file.forget_after_s();
+  if (file.has_operator_forget_after_s()) {
+    tracker.forget_operator.th_t_s = file.operator_forget_after_s();
+  }
+  if (file.has_vip_forget_after_s()) tracker.forget_vip.th_t_s = file.vip_forget_after_s();
+  if (file.has_idle_stream_expiry_s()) config->idle_expiry_s = file.idle_stream_expiry_s();
+  if (file.has_max_streams()) config->max_streams = file.max_streams();
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 core::Status ServerConfig::Validate() const {
@@ -132,7 +158,7 @@ core::Status ServerConfig::Validate() const {
   if (const core::Status status = pipeline.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("pipeline settings: ", status.message()));
   }
-  return absl::OkStatus();
+  return tracking.Validate();
 }
 
 core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
@@ -155,6 +181,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   ApplyPosture(file.posture(), &config.pipeline.posture);
   if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();
   PMF_RETURN_IF_ERROR(ApplyFaces(file.faces(), &config));
+  PMF_RETURN_IF_ERROR(ApplyTracking(file.tracking(), &config.tracking));
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;
 }

@@ -8,6 +8,7 @@
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
 #include "pmf/pipeline/pipeline.h"
+#include "server/stream_trackers.h"
 
 namespace pmf::server {
 
@@ -25,6 +26,8 @@ struct ServerConfig {
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;
+  // One people tracker per AnalyzeRequest.stream_id.
+  StreamTrackersConfig tracking;
 
   core::Status Validate() const;
 };

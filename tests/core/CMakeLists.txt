@@ -1,4 +1,4 @@
 pmf_add_test(NAME core_test
-  SRCS image_test.cc person_test.cc
+  SRCS image_test.cc person_test.cc uuid_test.cc
   DEPS pmf::core opencv_imgcodecs
   LABELS unit)

@@ -12,7 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 
-#include "pmf/identity/uuid.h"
+#include "pmf/core/uuid.h"
 #include "test_faces.h"
 
 namespace pmf::identity {
@@ -77,7 +77,7 @@ TEST(GalleryTest, UnknownFaceBecomesAnUnnamedIdentity) {
   const auto match = ObserveOk(*gallery, RandomEmbedding(1), /*now_ms=*/5000, &learned_now);
   ASSERT_TRUE(match.has_value());
   EXPECT_TRUE(learned_now);
-  EXPECT_TRUE(IsUuidV4(match->identity.id)) << match->identity.id;
+  EXPECT_TRUE(core::IsUuidV4(match->identity.id)) << match->identity.id;
   EXPECT_EQ(match->identity.name, "");
   EXPECT_TRUE(match->identity.auto_learned);
   EXPECT_EQ(match->identity.embeddings, 1);

@@ -36,3 +36,25 @@ pmf_add_test(NAME server_faces_cli_test
 target_compile_definitions(server_faces_cli_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
 add_dependencies(server_faces_cli_test pmf-server pmf)
+
+# The tracker through the real server: stable track ids, tracker RPCs, queries,
+# StreamAnalyze over opencv's vtest.avi.
+pmf_add_test(NAME server_tracking_test
+  SRCS tracking_integration_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_videoio
+  LABELS integration)
+
+# DescribePerson sentences and FindPeople matching on hand-built people.
+pmf_add_test(NAME server_queries_test
+  SRCS person_queries_test.cc track_convert_test.cc
+  DEPS pmf::server_lib
+  LABELS unit)
+
+# `pmf video` (the real CLI) on opencv's vtest.avi against the real pmf-server binary.
+pmf_add_test(NAME server_video_cli_test
+  SRCS video_cli_test.cc
+  DEPS pmf::server_lib opencv_videoio
+  LABELS integration)
+target_compile_definitions(server_video_cli_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_video_cli_test pmf-server pmf)

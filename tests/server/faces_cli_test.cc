@@ -6,7 +6,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <regex>
 #include <string>
@@ -15,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "pmf/core/paths.h"
+#include "tests/server/cli_process.h"
 #include "tests/server/server_process.h"
 #include "tests/server/test_server.h"
 
@@ -22,27 +22,6 @@ namespace pmf::server::testing {
 namespace {
 
 using ::testing::HasSubstr;
-
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// `pmf ARGS` through the shell; arguments are quoted with single quotes.
-CliRun Pmf(const std::vector<std::string>& args) {
-  std::string command = PMF_CLIENT_BINARY;
-  for (const std::string& arg : args) command += " '" + arg + "'";
-  command += " 2>&1";
-  CliRun run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char chunk[4096];
-  std::size_t n;
-  while ((n = std::fread(chunk, 1, sizeof(chunk), pipe)) > 0) run.output.append(chunk, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  return run;
-}
 
 class FacesCliTest : public ::testing::Test {
  protected:

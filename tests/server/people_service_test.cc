@@ -108,33 +108,61 @@ TEST_F(ModelLessServerTest, LearnFaceSaysWhatIsMissing) {
   }
 }
 
-TEST_F(ModelLessServerTest, OtherPeopleRpcsAreUnimplementedWithTheirName) {
+TEST_F(ModelLessServerTest, TrackerQueriesNameWhatIsMissing) {
   auto stub = running_.People();
   {
     grpc::ClientContext context;
     pmf::v1::ListTrackedPeopleResponse response;
     const grpc::Status status =
         stub->ListTrackedPeople(&context, pmf::v1::ListTrackedPeopleRequest(), &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_THAT(status.error_message(), HasSubstr("ListTrackedPeople"));
-    EXPECT_THAT(status.error_message(), HasSubstr("tracker"));
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(status.error_message(), HasSubstr("stream_id is required"));
   }
   {
     grpc::ClientContext context;
+    pmf::v1::DescribePersonRequest request;
+    request.set_stream_id("kitchen");
+    request.set_track_id("t");
     pmf::v1::DescribePersonResponse response;
-    EXPECT_EQ(
-        stub->DescribePerson(&context, pmf::v1::DescribePersonRequest(), &response).error_code(),
-        grpc::StatusCode::UNIMPLEMENTED);
+    const grpc::Status status = stub->DescribePerson(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_THAT(status.error_message(), HasSubstr("kitchen"));
   }
   {
+    grpc::ClientContext context;
+    pmf::v1::SetTrackRoleRequest request;
+    request.set_stream_id("kitchen");
+    request.set_track_id("t");
+    pmf::v1::TrackedPerson response;
+    EXPECT_EQ(stub->SetTrackRole(&context, request, &response).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT)
+        << "TRACK_ROLE_UNSPECIFIED is refused before the stream is looked up";
+  }
+  {
+    // A stream of frames on a server without the pose model: the first frame
+    // ends the call with the model's FAILED_PRECONDITION.
     grpc::ClientContext context;
     auto stream = stub->StreamAnalyze(&context);
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", cv::Mat(64, 64, CV_8UC3, cv::Scalar(90, 120, 150)), jpeg);
+    pmf::v1::AnalyzeRequest request;
+    request.set_image(std::string(jpeg.begin(), jpeg.end()));
+    ASSERT_TRUE(stream->Write(request));
+    stream->WritesDone();
     pmf::v1::AnalyzeResponse response;
     EXPECT_FALSE(stream->Read(&response));
-    const grpc::Status status = stream->Finish();
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_THAT(status.error_message(), HasSubstr("StreamAnalyze"));
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   }
+}
+
+TEST_F(ModelLessServerTest, TrackingFeatureNeedsAStream) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image("not decoded: the request is refused first");
+  request.add_features(pmf::v1::FEATURE_TRACKING);
+  pmf::v1::AnalyzeResponse response;
+  const grpc::Status status = Analyze(running_, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("stream_id"));
 }
 
 TEST_F(ModelLessServerTest, FollowingRpcsAreUnimplemented) {

@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "pmf/identity/uuid.h"
+#include "pmf/core/uuid.h"
 
 namespace pmf::identity {
 namespace {
@@ -231,7 +231,7 @@ core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_v
   // 122 random bits make a collision practically impossible; the loop keeps
   // it impossible.
   do {
-    identity.id = NewUuidV4();
+    identity.id = core::NewUuidV4();
   } while (index_by_id_.contains(identity.id));
   identity.name = name;
   identity.first_seen_ms = now_ms;

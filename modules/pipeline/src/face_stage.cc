@@ -9,6 +9,11 @@
 namespace pmf::pipeline {
 namespace {
 
+// [px] Smallest face box embedded: eyes ~3 px apart, below anything the
+// quality gate would accept (min_face_px = 24 by default) or dlib's 5-point
+// model can place landmarks on.
+constexpr float kMinFaceBoxPx = 8.0f;
+
 // The aligned chip as the identity's thumbnail (a few KB).
 std::string Thumbnail(const cv::Mat& chip) {
   std::vector<unsigned char> jpeg;
@@ -59,6 +64,11 @@ std::string FaceStage::ModelVersion() const { return embedder_->ModelVersion(); 
 core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
                                                              std::span<const core::Person> people) {
   PMF_ASSIGN_OR_RETURN(std::vector<face::FaceBox> boxes, detector_->Detect(bgr, people));
+  // A face a few pixels across (a walker far away) has no landmarks to find;
+  // dropping it here keeps one such person from failing the whole frame.
+  std::erase_if(boxes, [](const face::FaceBox& box) {
+    return !(box.box.width >= kMinFaceBoxPx && box.box.height >= kMinFaceBoxPx);
+  });
   std::vector<core::Box> faces;
   faces.reserve(boxes.size());
   for (const face::FaceBox& box : boxes) faces.push_back(box.box);

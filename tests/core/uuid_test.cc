@@ -1,11 +1,11 @@
-#include "pmf/identity/uuid.h"
+#include "pmf/core/uuid.h"
 
 #include <set>
 #include <string>
 
 #include <gtest/gtest.h>
 
-namespace pmf::identity {
+namespace pmf::core {
 namespace {
 
 TEST(UuidTest, NewIdsAreVersion4) {
@@ -32,4 +32,4 @@ TEST(UuidTest, IsUuidV4RejectsOtherForms) {
 }
 
 }  // namespace
-}  // namespace pmf::identity
+}  // namespace pmf::core

@@ -1,10 +1,10 @@
-#include "pmf/identity/uuid.h"
+#include "pmf/core/uuid.h"
 
 #include <array>
 #include <cstdint>
 #include <random>
 
-namespace pmf::identity {
+namespace pmf::core {
 namespace {
 
 constexpr char kHex[] = "0123456789abcdef";
@@ -64,4 +64,4 @@ bool IsUuidV4(std::string_view s) {
   return s[14] == '4' && (variant == '8' || variant == '9' || variant == 'a' || variant == 'b');
 }
 
-}  // namespace pmf::identity
+}  // namespace pmf::core

@@ -1,0 +1,87 @@
+#include "wire_people.h"
+
+#include <optional>
+
+namespace pmf::client {
+
+// The wire's keypoint names back to the domain's fixed order; a name this
+// client does not know is left out of the drawing.
+core::Person BodyFromWire(const pmf::v1::Person& wire) {
+  core::Person person;
+  person.score = wire.score();
+  person.bbox = {wire.bbox().x(), wire.bbox().y(), wire.bbox().width(), wire.bbox().height()};
+  for (const pmf::v1::Keypoint& keypoint : wire.keypoints()) {
+    core::KeypointId id;
+    if (!core::KeypointFromName(keypoint.name(), &id)) continue;
+    person.at(id) = {keypoint.x(), keypoint.y(), keypoint.score()};
+  }
+  return person;
+}
+
+std::string PostureWord(pmf::v1::Posture posture) {
+  switch (posture) {
+    case pmf::v1::POSTURE_STANDING:
+      return "standing";
+    case pmf::v1::POSTURE_SITTING:
+      return "sitting";
+    case pmf::v1::POSTURE_LYING:
+      return "lying";
+    case pmf::v1::POSTURE_UNDEFINED:
+      return "undefined";
+    default:
+      return "";
+  }
+}
+
+std::string GestureWord(pmf::v1::Gesture gesture) {
+  switch (gesture) {
+    case pmf::v1::GESTURE_POINTING_LEFT:
+      return "pointing_left";
+    case pmf::v1::GESTURE_POINTING_RIGHT:
+      return "pointing_right";
+    case pmf::v1::GESTURE_CALL:
+      return "call";
+    case pmf::v1::GESTURE_CROSSED:
+      return "crossed";
+    case pmf::v1::GESTURE_UNDEFINED:
+      return "undefined";
+    default:
+      return "";
+  }
+}
+
+namespace {
+
+std::optional<ClothingOverlay> ClothingFromWire(const pmf::v1::Person& wire, bool shirt) {
+  if (shirt ? !wire.has_shirt() : !wire.has_trousers()) return std::nullopt;
+  const pmf::v1::Clothing& clothing = shirt ? wire.shirt() : wire.trousers();
+  ClothingOverlay overlay;
+  overlay.roi = {clothing.roi().x(), clothing.roi().y(), clothing.roi().width(),
+                 clothing.roi().height()};
+  for (const pmf::v1::ClothingColor& color : clothing.colors()) {
+    overlay.swatches.emplace_back(color.rgb().b(), color.rgb().g(), color.rgb().r());
+  }
+  return overlay;
+}
+
+}  // namespace
+
+std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response) {
+  std::vector<AnnotatedPerson> people;
+  people.reserve(static_cast<std::size_t>(response.people_size()));
+  for (const pmf::v1::Person& wire : response.people()) {
+    AnnotatedPerson person;
+    person.body = BodyFromWire(wire);
+    person.facts.posture = PostureWord(wire.posture());
+    if (wire.has_position()) person.facts.distance_m = wire.position().distance();
+    person.facts.left_arm = GestureWord(wire.left_arm());
+    person.facts.right_arm = GestureWord(wire.right_arm());
+    person.facts.shirt = ClothingFromWire(wire, /*shirt=*/true);
+    person.facts.trousers = ClothingFromWire(wire, /*shirt=*/false);
+    person.facts.track_id = wire.track_id();
+    people.push_back(std::move(person));
+  }
+  return people;
+}
+
+}  // namespace pmf::client

@@ -1,0 +1,126 @@
+#include "server/person_queries.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string_view>
+#include <vector>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_join.h"
+
+namespace pmf::server {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+// [deg] Within this of the optical axis a person is "ahead"; up to the wide
+// limit "ahead slightly to your left/right"; beyond, "to your left/right".
+// Pepper's camera sees +-28.6 deg, so "to your left" is the image's edge.
+constexpr double kAheadDeg = 8.0;
+constexpr double kSlightlyDeg = 20.0;
+
+std::string Dominant(const pmf::v1::Clothing& clothing) {
+  return clothing.colors_size() > 0 ? clothing.colors(0).name() : "";
+}
+
+std::string Clothes(const pmf::v1::Person& person) {
+  const std::string shirt = person.has_shirt() ? Dominant(person.shirt()) : "";
+  const std::string trousers = person.has_trousers() ? Dominant(person.trousers()) : "";
+  if (!shirt.empty() && !trousers.empty()) {
+    return "in a " + shirt + " shirt and " + trousers + " trousers";
+  }
+  if (!shirt.empty()) return "in a " + shirt + " shirt";
+  if (!trousers.empty()) return "in " + trousers + " trousers";
+  return "";
+}
+
+std::string PostureWord(pmf::v1::Posture posture) {
+  switch (posture) {
+    case pmf::v1::POSTURE_STANDING:
+      return "standing";
+    case pmf::v1::POSTURE_SITTING:
+      return "sitting";
+    case pmf::v1::POSTURE_LYING:
+      return "lying down";
+    default:
+      return "";
+  }
+}
+
+bool EitherArm(const pmf::v1::Person& person, pmf::v1::Gesture gesture) {
+  return person.left_arm() == gesture || person.right_arm() == gesture;
+}
+
+// Pointing names the image side, which is the robot's side (README conventions).
+std::string Gestures(const pmf::v1::Person& person) {
+  if (EitherArm(person, pmf::v1::GESTURE_CALL)) return "calling you";
+  if (EitherArm(person, pmf::v1::GESTURE_POINTING_LEFT)) return "pointing to your left";
+  if (EitherArm(person, pmf::v1::GESTURE_POINTING_RIGHT)) return "pointing to your right";
+  if (EitherArm(person, pmf::v1::GESTURE_CROSSED)) return "with arms crossed";
+  return "";
+}
+
+std::string Where(const pmf::v1::Person& person) {
+  if (!person.has_position() || !(person.position().distance() > 0.0)) return "";
+  char metres[32];
+  std::snprintf(metres, sizeof(metres), "%.1f metres", person.position().distance());
+  const double bearing_deg = person.position().bearing() * kRadToDeg;
+  const char* side = bearing_deg > 0 ? "left" : "right";  // bearing > 0 = robot's left
+  const double off_axis = std::abs(bearing_deg);
+  if (off_axis < kAheadDeg) return std::string(metres) + " ahead";
+  if (off_axis < kSlightlyDeg) return std::string(metres) + " ahead slightly to your " + side;
+  return std::string(metres) + " away to your " + side;
+}
+
+int DominantFamily(const pmf::v1::Clothing& clothing) {
+  return clothing.colors_size() > 0 ? clothing.colors(0).family()
+                                    : pmf::v1::COLOR_FAMILY_UNSPECIFIED;
+}
+
+}  // namespace
+
+std::string DescribeInWords(const pmf::v1::Person& person) {
+  const std::string name = person.has_face() ? person.face().name() : "";
+  std::vector<std::string> parts;
+  for (std::string part :
+       {Clothes(person), PostureWord(person.posture()), Gestures(person), Where(person)}) {
+    if (!part.empty()) parts.push_back(std::move(part));
+  }
+  if (!name.empty()) {
+    return parts.empty() ? name : name + ", " + absl::StrJoin(parts, ", ");
+  }
+  if (parts.empty()) return "a person";
+  // "a person in a red shirt, sitting, ..." reads better without the first comma.
+  const bool clothes_first = !Clothes(person).empty();
+  std::string sentence = "a person";
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    sentence += (i == 0 && clothes_first) ? " " : ", ";
+    sentence += parts[i];
+  }
+  return sentence;
+}
+
+bool MatchesQuery(const pmf::v1::FindPeopleRequest& query, const pmf::v1::Person& person) {
+  if (query.posture() != pmf::v1::POSTURE_UNSPECIFIED && person.posture() != query.posture()) {
+    return false;
+  }
+  if (query.gesture() != pmf::v1::GESTURE_UNSPECIFIED && !EitherArm(person, query.gesture())) {
+    return false;
+  }
+  if (query.shirt_color_family() != pmf::v1::COLOR_FAMILY_UNSPECIFIED &&
+      (!person.has_shirt() || DominantFamily(person.shirt()) != query.shirt_color_family())) {
+    return false;
+  }
+  if (query.trousers_color_family() != pmf::v1::COLOR_FAMILY_UNSPECIFIED &&
+      (!person.has_trousers() ||
+       DominantFamily(person.trousers()) != query.trousers_color_family())) {
+    return false;
+  }
+  if (!query.name().empty() &&
+      (!person.has_face() || !absl::EqualsIgnoreCase(person.face().name(), query.name()))) {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace pmf::server

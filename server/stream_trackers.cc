@@ -1,0 +1,108 @@
+#include "server/stream_trackers.h"
+
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+
+namespace pmf::server {
+
+namespace {
+
+bool FiniteAtLeast(double value, double minimum) {
+  return std::isfinite(value) && value >= minimum;
+}
+
+core::Status ValidateTracker(const tracking::TrackerConfig& config) {
+  if (!FiniteAtLeast(config.face_weight, 0.0) || !FiniteAtLeast(config.color_weight, 0.0) ||
+      !FiniteAtLeast(config.pose_weight, 0.0) ||
+      !(config.face_weight + config.color_weight + config.pose_weight > 0.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tracking weights must be >= 0 and not all 0, got face ", config.face_weight,
+                     ", colour ", config.color_weight, ", pose ", config.pose_weight));
+  }
+  if (!(config.match_threshold >= 0.0 && config.match_threshold <= 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tracking.match_threshold must be in [0, 1], got ", config.match_threshold));
+  }
+  for (const auto* forget : {&config.forget_none, &config.forget_operator, &config.forget_vip}) {
+    // Below 1 s the log of eq. 4 is negative from the start: no track would live.
+    if (!FiniteAtLeast(forget->th_t_s, 1.0) || !FiniteAtLeast(forget->th_w, 1.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("tracking forgetting times must be >= 1 s and weights >= 1, got ",
+                       forget->th_t_s, " s, ", forget->th_w));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+core::Status StreamTrackersConfig::Validate() const {
+  PMF_RETURN_IF_ERROR(ValidateTracker(tracker));
+  if (!std::isfinite(idle_expiry_s) || idle_expiry_s <= 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tracking idle_expiry_s must be > 0, got ", idle_expiry_s));
+  }
+  if (max_streams < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tracking max_streams must be >= 1, got ", max_streams));
+  }
+  return absl::OkStatus();
+}
+
+StreamTrackers::StreamTrackers(StreamTrackersConfig config) : config_(std::move(config)) {}
+
+void StreamTrackers::DropIdleLocked(std::int64_t server_now_ms) {
+  const auto idle_ms = static_cast<std::int64_t>(config_.idle_expiry_s * 1000.0);
+  for (auto it = streams_.begin(); it != streams_.end();) {
+    // A stream in use right now is not idle; try_lock keeps this cheap.
+    std::unique_lock lock(it->second->mutex, std::try_to_lock);
+    if (lock.owns_lock() && server_now_ms - it->second->state.last_used_ms > idle_ms) {
+      lock.unlock();
+      it = streams_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+core::Status StreamTrackers::With(std::string_view stream_id, bool create,
+                                  std::int64_t server_now_ms,
+                                  const std::function<core::Status(StreamState&)>& fn) {
+  if (stream_id.empty()) return absl::InvalidArgumentError("stream_id is required");
+  if (stream_id.size() > kMaxStreamIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("stream_id is ", stream_id.size(), " bytes, at most ", kMaxStreamIdBytes));
+  }
+  std::shared_ptr<Entry> entry;
+  {
+    std::lock_guard lock(mutex_);
+    DropIdleLocked(server_now_ms);
+    const auto found = streams_.find(stream_id);
+    if (found != streams_.end()) {
+      entry = found->second;
+    } else if (!create) {
+      return absl::NotFoundError(absl::StrCat("no tracked stream \"", std::string(stream_id),
+                                              "\" (send Analyze with this stream_id first)"));
+    } else if (static_cast<int>(streams_.size()) >= config_.max_streams) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("already ", streams_.size(), " tracked streams (tracking.max_streams); ",
+                       "reuse a stream_id or wait for idle streams to expire"));
+    } else {
+      entry = std::make_shared<Entry>(config_.tracker);
+      streams_.emplace(std::string(stream_id), entry);
+    }
+  }
+  std::lock_guard lock(entry->mutex);
+  entry->state.last_used_ms = server_now_ms;
+  return fn(entry->state);
+}
+
+int StreamTrackers::size() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(streams_.size());
+}
+
+}  // namespace pmf::server

@@ -1,0 +1,73 @@
+// DescribePerson's sentence and FindPeople's matching on hand-built people.
+#include "server/person_queries.h"
+
+#include <gtest/gtest.h>
+
+namespace pmf::server {
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+void Wear(pmf::v1::Clothing* clothing, const char* name, pmf::v1::ColorFamily family) {
+  pmf::v1::ClothingColor* color = clothing->add_colors();
+  color->set_name(name);
+  color->set_family(family);
+}
+
+pmf::v1::Person WomanOnTheLeft() {
+  pmf::v1::Person person;
+  Wear(person.mutable_shirt(), "red", pmf::v1::COLOR_FAMILY_RED);
+  Wear(person.mutable_trousers(), "dark blue", pmf::v1::COLOR_FAMILY_BLUE);
+  person.set_posture(pmf::v1::POSTURE_SITTING);
+  person.mutable_position()->set_distance(2.3);
+  person.mutable_position()->set_bearing(12.0 * kDegToRad);  // > 0 = robot's left
+  return person;
+}
+
+TEST(DescribeInWordsTest, SaysWhatWasMeasured) {
+  EXPECT_EQ(DescribeInWords(WomanOnTheLeft()),
+            "a person in a red shirt and dark blue trousers, sitting, 2.3 metres ahead "
+            "slightly to your left");
+}
+
+TEST(DescribeInWordsTest, NamesAKnownFaceAndGestures) {
+  pmf::v1::Person person = WomanOnTheLeft();
+  person.mutable_face()->set_name("Ada");
+  person.set_right_arm(pmf::v1::GESTURE_CALL);
+  person.mutable_position()->set_bearing(-40.0 * kDegToRad);
+  EXPECT_EQ(DescribeInWords(person),
+            "Ada, in a red shirt and dark blue trousers, sitting, calling you, 2.3 metres away "
+            "to your right");
+}
+
+TEST(DescribeInWordsTest, LeavesOutWhatIsUnknown) {
+  EXPECT_EQ(DescribeInWords(pmf::v1::Person()), "a person");
+  pmf::v1::Person person;
+  person.set_posture(pmf::v1::POSTURE_STANDING);
+  person.mutable_position()->set_distance(1.04);
+  EXPECT_EQ(DescribeInWords(person), "a person, standing, 1.0 metres ahead");
+}
+
+TEST(MatchesQueryTest, EverySetFieldMustMatch) {
+  const pmf::v1::Person person = WomanOnTheLeft();
+  pmf::v1::FindPeopleRequest query;
+  EXPECT_TRUE(MatchesQuery(query, person)) << "an empty query matches everyone";
+  query.set_posture(pmf::v1::POSTURE_SITTING);
+  query.set_shirt_color_family(pmf::v1::COLOR_FAMILY_RED);
+  query.set_trousers_color_family(pmf::v1::COLOR_FAMILY_BLUE);
+  EXPECT_TRUE(MatchesQuery(query, person));
+  query.set_gesture(pmf::v1::GESTURE_POINTING_LEFT);
+  EXPECT_FALSE(MatchesQuery(query, person));
+  pmf::v1::Person pointing = person;
+  pointing.set_left_arm(pmf::v1::GESTURE_POINTING_LEFT);
+  EXPECT_TRUE(MatchesQuery(query, pointing));
+  query.set_name("ada");
+  EXPECT_FALSE(MatchesQuery(query, pointing)) << "no face, no name";
+  pointing.mutable_face()->set_name("Ada");
+  EXPECT_TRUE(MatchesQuery(query, pointing)) << "names match case-insensitively";
+  query.set_shirt_color_family(pmf::v1::COLOR_FAMILY_GREEN);
+  EXPECT_FALSE(MatchesQuery(query, pointing));
+}
+
+}  // namespace
+}  // namespace pmf::server
