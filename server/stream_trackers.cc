@@ -8,39 +8,10 @@
 
 namespace pmf::server {
 
-namespace {
-
-bool FiniteAtLeast(double value, double minimum) {
-  return std::isfinite(value) && value >= minimum;
-}
-
-core::Status ValidateTracker(const tracking::TrackerConfig& config) {
-  if (!FiniteAtLeast(config.face_weight, 0.0) || !FiniteAtLeast(config.color_weight, 0.0) ||
-      !FiniteAtLeast(config.pose_weight, 0.0) ||
-      !(config.face_weight + config.color_weight + config.pose_weight > 0.0)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("tracking weights must be >= 0 and not all 0, got face ", config.face_weight,
-                     ", colour ", config.color_weight, ", pose ", config.pose_weight));
-  }
-  if (!(config.match_threshold >= 0.0 && config.match_threshold <= 1.0)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("tracking.match_threshold must be in [0, 1], got ", config.match_threshold));
-  }
-  for (const auto* forget : {&config.forget_none, &config.forget_operator, &config.forget_vip}) {
-    // Below 1 s the log of eq. 4 is negative from the start: no track would live.
-    if (!FiniteAtLeast(forget->th_t_s, 1.0) || !FiniteAtLeast(forget->th_w, 1.0)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("tracking forgetting times must be >= 1 s and weights >= 1, got ",
-                       forget->th_t_s, " s, ", forget->th_w));
-    }
-  }
-  return absl::OkStatus();
-}
-
-}  // namespace
-
 core::Status StreamTrackersConfig::Validate() const {
-  PMF_RETURN_IF_ERROR(ValidateTracker(tracker));
+  if (const core::Status status = tracker.Validate(); !status.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("tracking: ", status.message()));
+  }
   if (!std::isfinite(idle_expiry_s) || idle_expiry_s <= 0.0) {
     return absl::InvalidArgumentError(
         absl::StrCat("tracking idle_expiry_s must be > 0, got ", idle_expiry_s));

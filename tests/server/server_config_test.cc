@@ -123,6 +123,38 @@ TEST(ParseServerConfigTest, BadValueMessageNamesTheSection) {
   EXPECT_THAT(config.status().message(), HasSubstr("100"));
 }
 
+TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
+  const auto config = ParseServerConfig(R"({
+    "faces": {"detector": "hog", "match_threshold": 0.5, "auto_learn": false, "min_face_px": 30},
+    "tracking": {"association": "hungarian", "face_weight": 0.45, "color_weight": 0.3,
+                 "pose_weight": 0.25, "match_threshold": 0.3, "forget_after_s": 45,
+                 "vip_forget_after_s": 900, "idle_stream_expiry_s": 120, "max_streams": 8}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->pipeline.face.detector.kind, face::FaceDetectorConfig::Kind::kHog);
+  EXPECT_FLOAT_EQ(config->gallery.match_threshold, 0.5f);
+  EXPECT_FALSE(config->gallery.auto_learn);
+  EXPECT_FLOAT_EQ(config->pipeline.face.quality.min_face_px, 30.0f);
+  const tracking::TrackerConfig& tracker = config->tracking.tracker;
+  EXPECT_EQ(tracker.association, tracking::TrackerConfig::Association::kHungarian);
+  EXPECT_DOUBLE_EQ(tracker.face_weight, 0.45);
+  EXPECT_DOUBLE_EQ(tracker.match_threshold, 0.3);
+  EXPECT_DOUBLE_EQ(tracker.forget_none.th_t_s, 45.0);
+  EXPECT_DOUBLE_EQ(tracker.forget_vip.th_t_s, 900.0);
+  EXPECT_DOUBLE_EQ(config->tracking.idle_expiry_s, 120.0);
+  EXPECT_EQ(config->tracking.max_streams, 8);
+}
+
+TEST(ParseServerConfigTest, BadFacesAndTrackingValuesAreErrors) {
+  for (const char* json :
+       {R"({"faces": {"detector": "eyes"}})", R"({"faces": {"match_threshold": 0}})",
+        R"({"tracking": {"association": "nearest"}})", R"({"tracking": {"face_weight": -1}})",
+        R"({"tracking": {"match_threshold": 1.5}})", R"({"tracking": {"max_streams": 0}})",
+        R"({"tracking": {"forget_after_s": 0}})"}) {
+    const auto config = ParseServerConfig(json);
+    EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument) << json;
+  }
+}
+
 TEST(LoadServerConfigTest, ReadsAFile) {
   const auto path = std::filesystem::path(::testing::TempDir()) / "pmf-good-config.json";
   std::ofstream(path) << R"({"limits": {"max_side": 1234}})";
@@ -173,13 +205,14 @@ TEST(ParseServerConfigTest, BadCameraAndClothingValuesAreErrors) {
 class ProfileFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("pmf-config-test-" + std::to_string(::getpid()));
+    dir_ =
+        std::filesystem::temp_directory_path() / ("pmf-config-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir_);
     geometry::CameraModel camera;
     camera.image_width = 640;
     camera.image_height = 480;
-    std::ofstream(dir_ / "pepper.txt") << geometry::SerializeProfile(geometry::DefaultProfile(camera));
+    std::ofstream(dir_ / "pepper.txt")
+        << geometry::SerializeProfile(geometry::DefaultProfile(camera));
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   void WriteConfig(const std::string& json) { std::ofstream(dir_ / "pmf.json") << json; }
