@@ -16,6 +16,8 @@
 // 60-120 px tall); then a whole Analyze through a real pmf server on loopback
 // (JPEG encode on the client side excluded; decode, pipeline, proto
 // conversion and gRPC included). Needs scripts/setup (model and photos).
+#include <dlfcn.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -134,6 +136,20 @@ std::vector<cv::Mat> WalkerFrames() {
   return frames;
 }
 
+// The OpenBLAS kernels dlib's face network runs on ("Cooperlake", "Haswell",
+// ...): they move the embedding by ~25 % (an AVX-512 EPYC: 11.0-11.2 ms a
+// lone face with the Cooperlake kernels OpenBLAS detects, 13.7-14.2 ms with
+// OPENBLAS_CORETYPE=Haswell, which the dev sandbox sets), so every run says
+// which. "not OpenBLAS" with the reference BLAS (then expect ~140 ms).
+std::string BlasKernels() {
+  using CoreName = const char* (*)();
+  const auto name = reinterpret_cast<CoreName>(::dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  if (name == nullptr) return "not OpenBLAS";
+  const char* forced = std::getenv("OPENBLAS_CORETYPE");
+  return std::string(name()) +
+         (forced != nullptr ? " (OPENBLAS_CORETYPE=" + std::string(forced) + ")" : " (detected)");
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -223,9 +239,10 @@ int Run(const Options& options) {
   const std::string threads = options.threads > 0 ? std::to_string(options.threads) : "default";
   std::printf(
       "pmf-bench: %u hardware threads, pose backend %s with %s threads (OpenCV %s: %d), "
-      "pose input %dx%d, %d runs over %zu photos\n",
+      "pose input %dx%d, %d runs over %zu photos, OpenBLAS kernels %s\n",
       std::thread::hardware_concurrency(), backend.c_str(), threads.c_str(), CV_VERSION,
-      cv::getNumThreads(), options.input_width, options.input_height, options.runs, photos.size());
+      cv::getNumThreads(), options.input_width, options.input_height, options.runs, photos.size(),
+      BlasKernels().c_str());
   TimePose(**detector, frames, 2);  // warm caches and the allocator
   std::vector<cv::Mat> frame_images;
   for (const Photo& frame : frames) frame_images.push_back(frame.image);
