@@ -1,10 +1,26 @@
 // Order statistics of repeated timings; medians because shared machines are noisy.
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <vector>
 
 namespace pmf::bench {
+
+using Clock = std::chrono::steady_clock;
+
+// [ms] from `start` to now.
+inline double MillisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Runs `stage` once and returns its wall time [ms].
+template <typename Stage>
+double Time(Stage&& stage) {
+  const auto start = Clock::now();
+  stage();
+  return MillisecondsSince(start);
+}
 
 struct Summary {
   int count = 0;

@@ -16,15 +16,6 @@
 namespace pmf::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-template <typename Stage>
-double Time(Stage&& stage) {
-  const auto start = Clock::now();
-  stage();
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 // Random directions on the unit sphere (dlib's descriptors have norm ~1, and
 // random ones sit ~1.4 apart: none matches, so Find scans every row); a fixed
 // seed so runs compare.
@@ -172,23 +163,6 @@ core::StatusOr<Summary> TimeFaceDetector(const face::FaceDetectorConfig& config,
     }
   }
   return Summarise(samples);
-}
-
-std::vector<cv::Mat> FramesAt640x480(const std::vector<cv::Mat>& images) {
-  const cv::Size frame_size(640, 480);
-  std::vector<cv::Mat> frames;
-  for (const cv::Mat& image : images) {
-    // Scale so the frame is covered, then crop the centre: no stretching.
-    const double scale = std::max(static_cast<double>(frame_size.width) / image.cols,
-                                  static_cast<double>(frame_size.height) / image.rows);
-    cv::Mat scaled;
-    cv::resize(image, scaled, cv::Size(), scale, scale, cv::INTER_AREA);
-    const cv::Rect centre((scaled.cols - frame_size.width) / 2,
-                          (scaled.rows - frame_size.height) / 2, frame_size.width,
-                          frame_size.height);
-    frames.push_back(scaled(centre).clone());
-  }
-  return frames;
 }
 
 }  // namespace pmf::bench

@@ -11,7 +11,7 @@
 //             << FormatRow("face stage, per face", costs.whole_stage) << "\n";
 //   face::FaceDetectorConfig hog;
 //   hog.kind = face::FaceDetectorConfig::Kind::kHog;
-//   auto hog_ms = TimeFaceDetector(hog, FramesAt640x480(photos), /*runs=*/5);
+//   auto hog_ms = TimeFaceDetector(hog, frames_640x480, /*runs=*/5);
 #pragma once
 
 #include <filesystem>
@@ -57,8 +57,5 @@ core::StatusOr<FaceStageCosts> TimeFaceStages(pose::MoveNetDetector& pose,
 // (the first call of each frame warms up and is not counted).
 core::StatusOr<Summary> TimeFaceDetector(const face::FaceDetectorConfig& config,
                                          const std::vector<cv::Mat>& frames, int runs);
-
-// Each image scaled and letterbox-cropped to 640x480 (Pepper's camera size).
-std::vector<cv::Mat> FramesAt640x480(const std::vector<cv::Mat>& images);
 
 }  // namespace pmf::bench

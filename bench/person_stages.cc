@@ -10,23 +10,7 @@
 #include "pmf/pose/small_people.h"
 
 namespace pmf::bench {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-// Runs `stage` once and returns its wall time [ms].
-template <typename Stage>
-double Time(Stage&& stage) {
-  const auto start = Clock::now();
-  stage();
-  return MillisecondsSince(start);
-}
-
-}  // namespace
+namespace {}  // namespace
 
 PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
                                   const std::vector<cv::Mat>& images, int runs) {

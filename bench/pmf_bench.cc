@@ -150,11 +150,6 @@ std::string BlasKernels() {
          (forced != nullptr ? " (OPENBLAS_CORETYPE=" + std::string(forced) + ")" : " (detected)");
 }
 
-double MillisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
 Summary TimePose(pose::MoveNetDetector& detector, const std::vector<Photo>& photos, int runs) {
   std::vector<double> samples;
   for (int run = 0; run < runs; ++run) {
@@ -274,7 +269,8 @@ int Run(const Options& options) {
   // Issue 5's target: one Update with 20 observations against 200 live tracks <= 1 ms.
   const Summary tracker_update =
       TimeTrackerUpdate(/*observations=*/20, /*live_tracks=*/200, options.runs * 10);
-  const std::vector<cv::Mat> detector_frames = FramesAt640x480(frame_images);
+  // frame_images are CameraFrames: already 640x480.
+  const std::vector<cv::Mat>& detector_frames = frame_images;
   std::vector<std::pair<std::string, Summary>> detector_rows;
   struct DetectorRow {
     const char* name;

@@ -12,8 +12,6 @@
 namespace pmf::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 constexpr std::int64_t kFrameMs = 100;  // 10 Hz, the pipeline's rate on Pepper
 constexpr double kSpacingM = 1.5;       // [m] between neighbours in the crowd
 // Frames before timing: weight >= Th_w (kept 30 s) and full colour FIFOs.
@@ -72,9 +70,7 @@ Summary TimeTrackerUpdate(int observations, int live_tracks, int runs) {
     for (int i = 0; i < observations; ++i, next = (next + 1) % live_tracks) {
       frame.push_back(Observe(crowd[next], rng));
     }
-    const auto start = Clock::now();
-    tracker.Update(frame, now_ms);
-    samples.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    samples.push_back(Time([&] { tracker.Update(frame, now_ms); }));
   }
   return Summarise(samples);
 }

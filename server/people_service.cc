@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <iterator>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -72,10 +72,7 @@ bool WantsTracking(const pmf::v1::AnalyzeRequest& request) {
 
 core::Status ValidateRequest(const pmf::v1::AnalyzeRequest& request) {
   PMF_RETURN_IF_ERROR(ValidateFeatures(request.features()));
-  if (request.stream_id().size() > kMaxStreamIdBytes) {
-    return absl::InvalidArgumentError(absl::StrCat("stream_id is ", request.stream_id().size(),
-                                                   " bytes, at most ", kMaxStreamIdBytes));
-  }
+  PMF_RETURN_IF_ERROR(ValidateStreamIdLength(request.stream_id()));
   if (!request.features().empty() && WantsTracking(request) && request.stream_id().empty()) {
     return absl::InvalidArgumentError(
         "FEATURE_TRACKING needs a stream_id: tracks belong to one camera stream");
@@ -197,11 +194,12 @@ core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, 
           person->set_track_score(static_cast<float>(assignment.scores.general));
           stream.last_seen_as[assignment.track_id] = *person;
         }
-        // Forgotten tracks take their last observation with them.
-        for (auto it = stream.last_seen_as.begin(); it != stream.last_seen_as.end();) {
-          it = stream.tracker.Find(it->first) == nullptr ? stream.last_seen_as.erase(it)
-                                                         : std::next(it);
-        }
+        // Forgotten tracks take their last observation with them. One set of
+        // the live ids, not a Find (a linear scan) per remembered track.
+        std::unordered_set<std::string_view> live;
+        for (const tracking::Track* track : stream.tracker.Tracks()) live.insert(track->id);
+        std::erase_if(stream.last_seen_as,
+                      [&](const auto& entry) { return !live.contains(entry.first); });
         return absl::OkStatus();
       });
 }

@@ -81,9 +81,10 @@ int DominantFamily(const pmf::v1::Clothing& clothing) {
 
 std::string DescribeInWords(const pmf::v1::Person& person) {
   const std::string name = person.has_face() ? person.face().name() : "";
+  const std::string clothes = Clothes(person);
   std::vector<std::string> parts;
   for (std::string part :
-       {Clothes(person), PostureWord(person.posture()), Gestures(person), Where(person)}) {
+       {clothes, PostureWord(person.posture()), Gestures(person), Where(person)}) {
     if (!part.empty()) parts.push_back(std::move(part));
   }
   if (!name.empty()) {
@@ -91,7 +92,7 @@ std::string DescribeInWords(const pmf::v1::Person& person) {
   }
   if (parts.empty()) return "a person";
   // "a person in a red shirt, sitting, ..." reads better without the first comma.
-  const bool clothes_first = !Clothes(person).empty();
+  const bool clothes_first = !clothes.empty();
   std::string sentence = "a person";
   for (std::size_t i = 0; i < parts.size(); ++i) {
     sentence += (i == 0 && clothes_first) ? " " : ", ";

@@ -23,6 +23,12 @@ core::Status StreamTrackersConfig::Validate() const {
   return absl::OkStatus();
 }
 
+core::Status ValidateStreamIdLength(std::string_view stream_id) {
+  if (stream_id.size() <= kMaxStreamIdBytes) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("stream_id is ", stream_id.size(), " bytes, at most ", kMaxStreamIdBytes));
+}
+
 StreamTrackers::StreamTrackers(StreamTrackersConfig config) : config_(std::move(config)) {}
 
 void StreamTrackers::DropIdleLocked(std::int64_t server_now_ms) {
@@ -43,10 +49,7 @@ core::Status StreamTrackers::With(std::string_view stream_id, bool create,
                                   std::int64_t server_now_ms,
                                   const std::function<core::Status(StreamState&)>& fn) {
   if (stream_id.empty()) return absl::InvalidArgumentError("stream_id is required");
-  if (stream_id.size() > kMaxStreamIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("stream_id is ", stream_id.size(), " bytes, at most ", kMaxStreamIdBytes));
-  }
+  PMF_RETURN_IF_ERROR(ValidateStreamIdLength(stream_id));
   std::shared_ptr<Entry> entry;
   {
     std::lock_guard lock(mutex_);

@@ -69,4 +69,8 @@ class StreamTrackers {
 // [bytes] Longest stream_id accepted.
 inline constexpr std::size_t kMaxStreamIdBytes = 128;
 
+// INVALID_ARGUMENT for a stream_id over kMaxStreamIdBytes (empty is fine
+// here: whether one is required depends on the call).
+core::Status ValidateStreamIdLength(std::string_view stream_id);
+
 }  // namespace pmf::server

@@ -91,10 +91,6 @@ class FacesServerTest : public ::testing::Test {
     running_ = *std::move(started);
     ASSERT_TRUE(running_.server->pipeline_status().ok()) << running_.server->pipeline_status();
   }
-  void TearDown() override {
-    running_.server.reset();
-    std::filesystem::remove_all(running_.data_dir);
-  }
 
   grpc::Status Learn(const cv::Mat& image, const std::string& name, pmf::v1::FaceIdentity* out) {
     pmf::v1::LearnFaceRequest request;
@@ -332,7 +328,6 @@ TEST(FacesSecondPhotoTest, TheManWithTheBallIsKnownInTheNextPhoto) {
       EXPECT_NE(other.face().name(), "Ben");
     }
   }
-  std::filesystem::remove_all(running.data_dir);
 }
 
 TEST(FacesSecondPhotoTest, TheStrangerWithTheBallKeepsHisIdentity) {
@@ -359,7 +354,6 @@ TEST(FacesSecondPhotoTest, TheStrangerWithTheBallKeepsHisIdentity) {
       EXPECT_EQ(man->face().identity_id(), id);
     }
   }
-  std::filesystem::remove_all(running.data_dir);
 }
 
 // The real binary, killed with SIGKILL right after LearnFace answered.

@@ -48,11 +48,6 @@ class RealModelServerTest : public ::testing::Test {
     ASSERT_TRUE(running_.server->pipeline_status().ok()) << running_.server->pipeline_status();
   }
 
-  void TearDown() override {
-    running_.server.reset();
-    std::filesystem::remove_all(running_.data_dir);
-  }
-
   std::string photo_;
   InProcessServer running_;
 };

@@ -31,11 +31,6 @@ class ModelLessServerTest : public ::testing::Test {
     running_ = *std::move(started);
   }
 
-  void TearDown() override {
-    running_.server.reset();
-    std::filesystem::remove_all(running_.data_dir);
-  }
-
   InProcessServer running_;
 };
 

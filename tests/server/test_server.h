@@ -10,6 +10,8 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -26,10 +28,32 @@ namespace pmf::server::testing {
 // for the real test photos (face-api's samples are < 350 KB).
 inline constexpr std::int64_t kTestMaxMessageBytes = 2 << 20;  // [byte]
 
+// Owns its data dir: stopping (destruction, or assigning another server)
+// shuts the server down first, since it holds the face gallery open, then
+// deletes the dir, so no test leaves one behind, also when an ASSERT ends it.
 struct InProcessServer {
   std::unique_ptr<Server> server;
   std::shared_ptr<grpc::Channel> channel;
   std::filesystem::path data_dir;
+
+  InProcessServer() = default;
+  InProcessServer(InProcessServer&& other) noexcept { *this = std::move(other); }
+  InProcessServer& operator=(InProcessServer&& other) noexcept {
+    Stop();
+    server = std::move(other.server);
+    channel = std::move(other.channel);
+    data_dir = std::exchange(other.data_dir, {});
+    return *this;
+  }
+  ~InProcessServer() { Stop(); }
+
+  void Stop() {
+    server.reset();
+    if (data_dir.empty()) return;
+    std::error_code ignored;
+    std::filesystem::remove_all(data_dir, ignored);
+    data_dir.clear();
+  }
 
   std::unique_ptr<pmf::v1::PeopleManagement::Stub> People() const {
     return pmf::v1::PeopleManagement::NewStub(channel);

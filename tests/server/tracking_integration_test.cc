@@ -47,10 +47,6 @@ class TrackingServerTest : public ::testing::Test {
     running_ = *std::move(started);
     ASSERT_TRUE(running_.server->pipeline_status().ok()) << running_.server->pipeline_status();
   }
-  void TearDown() override {
-    running_.server.reset();
-    std::filesystem::remove_all(running_.data_dir);
-  }
 
   pmf::v1::AnalyzeResponse AnalyzeAt(std::int64_t ms) {
     pmf::v1::AnalyzeRequest request;

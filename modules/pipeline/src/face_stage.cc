@@ -21,17 +21,13 @@ std::string Thumbnail(const cv::Mat& chip) {
   return std::string(jpeg.begin(), jpeg.end());
 }
 
-FaceResult FromMatch(const face::FaceBox& box, const identity::Match& match, bool usable,
-                     bool learned_now) {
-  FaceResult result;
-  result.box = box.box;
-  result.identity_id = match.identity.id;
-  result.name = match.identity.name;
-  result.distance = match.distance;
-  result.confidence = match.confidence;
-  result.learned_now = learned_now;
-  result.usable = usable;
-  return result;
+// Who the face is, on a result that already has its box and usability.
+void SetMatch(const identity::Match& match, bool learned_now, FaceResult* result) {
+  result->identity_id = match.identity.id;
+  result->name = match.identity.name;
+  result->distance = match.distance;
+  result->confidence = match.confidence;
+  result->learned_now = learned_now;
 }
 
 }  // namespace
@@ -98,9 +94,9 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
           const std::optional<identity::Match> match,
           gallery_->Observe(face.observation.embedding, Thumbnail(face.observation.chip), now_ms,
                             &learned_now));
-      if (match) result = FromMatch(face.box, *match, /*usable=*/true, learned_now);
+      if (match) SetMatch(*match, learned_now, &result);
     } else if (const auto match = gallery_->Find(face.observation.embedding)) {
-      result = FromMatch(face.box, *match, /*usable=*/false, /*learned_now=*/false);
+      SetMatch(*match, /*learned_now=*/false, &result);
     }
     results.emplace_back(face.box.person_index, std::move(result));
   }
