@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -258,12 +259,6 @@ core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes) {
   zero_bias_.assign(WidestUnbiasedConvolution(*model_), 0.0f);
   SubgraphBuilder builder(*model_, shapes, zero_bias_.data(), subgraph.get());
   PMF_RETURN_IF_ERROR(builder.Build());
-  xnn_runtime_t raw_runtime = nullptr;
-  PMF_RETURN_IF_ERROR(
-      FromXnn(xnn_create_runtime_v2(subgraph.get(), threadpool_.get(), kRuntimeFlags, &raw_runtime),
-              "runtime creation"));
-  runtime_.reset(raw_runtime);
-
   input_shape_ = shapes[kFlatInputValue];
   input_.assign(Elements(input_shape_) + kExtraFloats, 0.0f);
   std::vector<xnn_external_value> externals = {{0, input_.data()}};
@@ -274,12 +269,39 @@ core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes) {
   for (std::size_t k = 0; k < outputs_.size(); ++k) {
     externals.push_back({static_cast<std::uint32_t>(1 + k), outputs_[k].data()});
   }
-  return FromXnn(xnn_setup_runtime(runtime_.get(), externals.size(), externals.data()),
-                 "runtime setup");
+  PMF_ASSIGN_OR_RETURN(pooled_runtime_,
+                       CreateRuntime(subgraph.get(), threadpool_.get(), externals));
+  if (pthreadpool_get_threads_count(threadpool_.get()) > 1) {
+    PMF_ASSIGN_OR_RETURN(caller_runtime_, CreateRuntime(subgraph.get(), nullptr, externals));
+  }
+  return absl::OkStatus();
+}
+
+core::StatusOr<XnnpackGraph::Runtime> XnnpackGraph::CreateRuntime(
+    xnn_subgraph* subgraph, pthreadpool* threadpool,
+    const std::vector<xnn_external_value>& externals) {
+  xnn_runtime_t raw_runtime = nullptr;
+  PMF_RETURN_IF_ERROR(
+      FromXnn(xnn_create_runtime_v2(subgraph, threadpool, kRuntimeFlags, &raw_runtime),
+              "runtime creation"));
+  Runtime runtime(raw_runtime);
+  PMF_RETURN_IF_ERROR(FromXnn(xnn_setup_runtime(runtime.get(), externals.size(), externals.data()),
+                              "runtime setup"));
+  return runtime;
 }
 
 core::Status XnnpackGraph::Invoke() {
-  return FromXnn(xnn_invoke_runtime(runtime_.get()), "inference");
+  if (caller_runtime_ == nullptr) {
+    return FromXnn(xnn_invoke_runtime(pooled_runtime_.get()), "inference");
+  }
+  const PoolOrCaller::Mode mode = threading_.Next();
+  const auto start = std::chrono::steady_clock::now();
+  const xnn_status status = xnn_invoke_runtime(
+      (mode == PoolOrCaller::Mode::kPool ? pooled_runtime_ : caller_runtime_).get());
+  threading_.Record(
+      mode,
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  return FromXnn(status, "inference");
 }
 
 }  // namespace pmf::pose

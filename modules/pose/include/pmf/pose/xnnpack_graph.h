@@ -10,10 +10,13 @@
 
 #include "pmf/core/status.h"
 #include "pmf/pose/flat_model.h"
+#include "pmf/pose/pool_or_caller.h"
 
 // XNNPACK's and pthreadpool's opaque handles.
 struct pthreadpool;
+struct xnn_external_value;
 struct xnn_runtime;
+struct xnn_subgraph;
 
 namespace pmf::pose {
 
@@ -41,7 +44,11 @@ class XnnpackGraph {
   float* input() { return input_.data(); }
   const FlatShape& input_shape() const { return input_shape_; }
 
+  // Runs on the thread pool or on the caller alone, whichever has lately been
+  // faster (pool_or_caller.h): a busy machine makes the pool's per-operator
+  // joins slow.
   core::Status Invoke();
+  const PoolOrCaller& threading() const { return threading_; }
 
   // The k-th of model.outputs after Invoke: [1, h, w, channels] NHWC.
   const float* output(std::size_t k) const { return outputs_[k].data(); }
@@ -54,11 +61,17 @@ class XnnpackGraph {
 
   XnnpackGraph() = default;
   core::Status Build(const std::vector<FlatShape>& shapes);
+  using Runtime = std::unique_ptr<xnn_runtime, RuntimeDeleter>;
+  core::StatusOr<Runtime> CreateRuntime(xnn_subgraph* subgraph, pthreadpool* threadpool,
+                                        const std::vector<xnn_external_value>& externals);
 
   std::shared_ptr<const FlatModel> model_;  // XNNPACK may keep pointers to its weights
   XnnpackThreadpool threadpool_;
   std::vector<float> zero_bias_;  // stands in for missing convolution biases
-  std::unique_ptr<xnn_runtime, RuntimeDeleter> runtime_;  // destroyed first
+  // Both runtimes hold their own packed weights (+19 MB for MoveNet); the
+  // caller-only one is null when the pool has a single thread.
+  Runtime pooled_runtime_, caller_runtime_;  // destroyed first
+  PoolOrCaller threading_;
   FlatShape input_shape_;
   std::vector<float> input_;
   std::vector<std::vector<float>> outputs_;

@@ -1,0 +1,60 @@
+// Picks, before each inference, whether XNNPACK runs on its thread pool or on
+// the calling thread alone, from the wall times each has taken lately.
+//
+// Why: pthreadpool joins its threads after every operator. When another
+// process holds a core, each of MoveNet's ~100 joins waits for the scheduler
+// to run the parked worker. Measured on this 2-core machine with vtest.avi
+// through `pmf video`: one server alone 18 fps on the pool; two servers at
+// once 2.2 fps each on the pool, 13-14 fps each on their callers alone. On an
+// idle machine the pool is faster (pose 11.5 vs 13.6 ms median), so neither
+// choice is right everywhere and the times decide.
+#pragma once
+
+#include <cstdint>
+
+namespace pmf::pose {
+
+class PoolOrCaller {
+ public:
+  enum class Mode { kPool, kCaller };
+
+  // The mode to run the next inference on.
+  Mode Next();
+  // The wall time [ms] the inference Next() chose took.
+  void Record(Mode mode, double elapsed_ms);
+
+  // Each mode's time estimate [ms]; 0 until it has one.
+  double EstimateMs(Mode mode) const { return Of(mode).estimate_ms; }
+
+  // The first run of a runtime pays for page faults and cold caches: not a
+  // measure of either mode.
+  static constexpr int kWarmUpRuns = 1;
+  // The mode in use is followed by a moving average (weight of the newest
+  // run); the other keeps its last probe, so one probe is enough to notice
+  // that contention has gone.
+  static constexpr double kNewestWeight = 0.3;
+  // Switch when the mode in use is this much slower than the other's
+  // estimate: hysteresis against the pool's 15 % idle-machine edge flickering.
+  static constexpr double kSwitchRatio = 1.1;
+  // Runs between probes of the other mode, doubled after each probe that
+  // does not win (a probe costs one slow frame when the machine is busy).
+  static constexpr int kFirstProbeInterval = 16;
+  static constexpr int kMaxProbeInterval = 512;
+
+ private:
+  struct Timing {
+    int runs = 0;
+    double estimate_ms = 0.0;
+  };
+  Timing& Of(Mode mode) { return mode == Mode::kPool ? pool_ : caller_; }
+  const Timing& Of(Mode mode) const { return mode == Mode::kPool ? pool_ : caller_; }
+  static Mode Other(Mode mode) { return mode == Mode::kPool ? Mode::kCaller : Mode::kPool; }
+  static bool Measured(const Timing& timing) { return timing.runs > kWarmUpRuns; }
+
+  Timing pool_, caller_;
+  Mode current_ = Mode::kPool;
+  int runs_since_probe_ = 0;
+  int probe_interval_ = kFirstProbeInterval;
+};
+
+}  // namespace pmf::pose

@@ -1,0 +1,43 @@
+#include "pmf/pose/pool_or_caller.h"
+
+#include <algorithm>
+
+namespace pmf::pose {
+
+PoolOrCaller::Mode PoolOrCaller::Next() {
+  // Both modes are measured before any comparison: the pool first.
+  if (!Measured(pool_)) return Mode::kPool;
+  if (!Measured(caller_)) return Mode::kCaller;
+  const Mode other = Other(current_);
+  if (Of(current_).estimate_ms > kSwitchRatio * Of(other).estimate_ms) {
+    current_ = other;
+    runs_since_probe_ = 0;
+    probe_interval_ = kFirstProbeInterval;
+    return current_;
+  }
+  if (runs_since_probe_ >= probe_interval_) {
+    runs_since_probe_ = 0;
+    return other;
+  }
+  ++runs_since_probe_;
+  return current_;
+}
+
+void PoolOrCaller::Record(Mode mode, double elapsed_ms) {
+  Timing& timing = Of(mode);
+  ++timing.runs;
+  if (timing.runs <= kWarmUpRuns) return;
+  const bool probe = Measured(pool_) && Measured(caller_) && mode != current_;
+  if (timing.runs == kWarmUpRuns + 1 || mode != current_) {
+    timing.estimate_ms = elapsed_ms;  // the first measure, or a probe: taken as it is
+  } else {
+    timing.estimate_ms += kNewestWeight * (elapsed_ms - timing.estimate_ms);
+  }
+  // A probe that leaves the mode in use ahead waits longer next time; one
+  // that wins makes Next() switch.
+  if (probe && Of(current_).estimate_ms <= kSwitchRatio * elapsed_ms) {
+    probe_interval_ = std::min(2 * probe_interval_, kMaxProbeInterval);
+  }
+}
+
+}  // namespace pmf::pose

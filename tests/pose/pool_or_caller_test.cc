@@ -1,0 +1,83 @@
+// The pool-or-caller choice fed with the times measured on this 2-core
+// machine (pool_or_caller.h): idle, pool 11.5 ms and caller 13.6 ms; with a
+// second server busy, pool ~150 ms and caller ~20 ms.
+#include "pmf/pose/pool_or_caller.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+namespace pmf::pose {
+namespace {
+
+using Mode = PoolOrCaller::Mode;
+
+// Runs n inferences whose times come from `ms`; returns how many ran on the pool.
+int RunInferences(PoolOrCaller& choice, int n, const std::function<double(Mode)>& ms) {
+  int on_pool = 0;
+  for (int i = 0; i < n; ++i) {
+    const Mode mode = choice.Next();
+    on_pool += mode == Mode::kPool;
+    choice.Record(mode, ms(mode));
+  }
+  return on_pool;
+}
+
+double Idle(Mode mode) { return mode == Mode::kPool ? 11.5 : 13.6; }
+double Busy(Mode mode) { return mode == Mode::kPool ? 150.0 : 20.0; }
+
+TEST(PoolOrCallerTest, MeasuresThePoolThenTheCallerAfterAWarmUpRunEach) {
+  PoolOrCaller choice;
+  EXPECT_EQ(choice.Next(), Mode::kPool);
+  choice.Record(Mode::kPool, 90.0);  // first run: page faults, not counted
+  EXPECT_EQ(choice.EstimateMs(Mode::kPool), 0.0);
+  EXPECT_EQ(choice.Next(), Mode::kPool);
+  choice.Record(Mode::kPool, 11.5);
+  EXPECT_EQ(choice.Next(), Mode::kCaller);
+  choice.Record(Mode::kCaller, 50.0);
+  EXPECT_EQ(choice.Next(), Mode::kCaller);
+  choice.Record(Mode::kCaller, 13.6);
+  EXPECT_DOUBLE_EQ(choice.EstimateMs(Mode::kPool), 11.5);
+  EXPECT_DOUBLE_EQ(choice.EstimateMs(Mode::kCaller), 13.6);
+  EXPECT_EQ(choice.Next(), Mode::kPool);
+}
+
+TEST(PoolOrCallerTest, AnIdleMachineStaysOnThePoolAndProbesLessAndLess) {
+  PoolOrCaller choice;
+  const int on_pool = RunInferences(choice, 1000, Idle);
+  // 4 measuring runs, then probes after 16, 32, 64, ... runs.
+  EXPECT_GE(on_pool, 1000 - 2 - 6);
+  EXPECT_LT(on_pool, 1000);
+}
+
+TEST(PoolOrCallerTest, ABusyMachineMovesToTheCallerAndProbesThePoolRarely) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  // Contention starts: the pool's average crosses 1.1 x 13.6 ms at once.
+  const int on_pool = RunInferences(choice, 1000, Busy);
+  EXPECT_LE(on_pool, 1 + 6) << "one slow run to notice, then doubling probes";
+}
+
+TEST(PoolOrCallerTest, OneProbeBringsThePoolBackWhenContentionEnds) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  RunInferences(choice, 300, Busy);
+  EXPECT_EQ(choice.Next(), Mode::kCaller);
+  // The caller's own average falls back within a few runs; the next pool
+  // probe (at most kMaxProbeInterval runs away) is taken as it is.
+  RunInferences(choice, PoolOrCaller::kMaxProbeInterval + 10, Idle);
+  EXPECT_EQ(RunInferences(choice, 20, Idle), 20);
+}
+
+TEST(PoolOrCallerTest, ANoisySlowPoolRunIsCorrectedByTheNextProbe) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  choice.Record(choice.Next(), 40.0);  // one pool run slowed by something else
+  EXPECT_EQ(choice.Next(), Mode::kCaller);
+  choice.Record(Mode::kCaller, 13.6);
+  RunInferences(choice, PoolOrCaller::kFirstProbeInterval + 2, Idle);
+  EXPECT_EQ(RunInferences(choice, 10, Idle), 10);
+}
+
+}  // namespace
+}  // namespace pmf::pose
