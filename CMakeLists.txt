@@ -14,7 +14,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn)
 find_package(absl REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
-# The pose network's fast backend (cmake/FindXNNPACK.cmake) and the flat model
+# modules/nn: XNNPACK (cmake/FindXNNPACK.cmake) for the networks and the flat model
 # file's CRC-32.
 find_package(XNNPACK REQUIRED)
 find_package(ZLIB REQUIRED)
@@ -33,7 +33,7 @@ find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 option(PMF_BUILD_TESTS "Build the test suite" ON)
 
 # In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core pose geometry color face identity tracking pipeline)
+foreach(module core nn pose geometry color face identity tracking pipeline)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)

@@ -1,7 +1,7 @@
 // pmf-bench: how fast is people management on this machine?
 //
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
-//             [--face-workers N]
+//             [--face-workers N] [--face-backend xnnpack|dlib]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -57,6 +57,7 @@ struct Options {
   pose::MoveNetConfig::Backend backend = pose::MoveNetConfig{}.backend;
   bool faces_only = false;  // only the face stage rows (no detectors, no server)
   int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
+  face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
 };
 
 struct Photo {
@@ -83,6 +84,10 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->threads = std::atoi(argv[++i]);
     } else if (arg == "--face-workers" && has_value) {
       options->face_workers = std::atoi(argv[++i]);
+    } else if (arg == "--face-backend" && has_value) {
+      const auto backend = face::ParseEmbeddingBackend(argv[++i]);
+      if (!backend.ok()) return false;
+      options->face_backend = *backend;
     } else if (arg == "--faces-only") {
       options->faces_only = true;
     } else if (arg == "--backend" && has_value) {
@@ -195,10 +200,11 @@ Summary TimeAnalyze(pmf::v1::PeopleManagement::Stub& stub, const std::vector<Pho
 }
 
 // The face stage rows and their ratios to issue 4's targets.
-void PrintFaceCosts(const FaceStageCosts& costs) {
+void PrintFaceCosts(const FaceStageCosts& costs, face::EmbeddingBackend backend) {
   std::printf(
-      "face stage, %d faces per run, gallery of %d identities  median_ms   p10_ms   p90_ms\n",
-      costs.faces, costs.gallery_identities);
+      "face stage (%s), %d faces per run, gallery of %d identities  median_ms   p10_ms   p90_ms\n",
+      std::string(face::EmbeddingBackendName(backend)).c_str(), costs.faces,
+      costs.gallery_identities);
   for (const auto& [name, summary] :
        {std::pair{"embedding, one chip per call", costs.embed_single},
         std::pair{"embedding, batched, per chip", costs.embed_batched},
@@ -244,6 +250,7 @@ int Run(const Options& options) {
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "pmf-bench-data";
   face::FaceEmbedderConfig embedder_config;
   embedder_config.workers = options.face_workers;
+  embedder_config.backend = options.face_backend;
   auto embedder = face::FaceEmbedder::Create(embedder_config);
   if (!embedder.ok()) {
     std::fprintf(stderr, "pmf-bench: %s\n", embedder.status().ToString().c_str());
@@ -256,7 +263,7 @@ int Run(const Options& options) {
     return 1;
   }
   if (options.faces_only) {
-    PrintFaceCosts(*face_costs);
+    PrintFaceCosts(*face_costs, options.face_backend);
     return 0;
   }
   const Summary pose_frames = TimePose(**detector, frames, options.runs);
@@ -344,7 +351,7 @@ int Run(const Options& options) {
                 1000 * summary.p90);
   }
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
-  PrintFaceCosts(*face_costs);
+  PrintFaceCosts(*face_costs, options.face_backend);
   std::printf("face detectors, per 640x480 frame                  median_ms   p10_ms   p90_ms\n");
   for (const auto& [name, summary] : detector_rows) {
     std::printf("  %-44s %9.1f %8.1f %8.1f\n", name.c_str(), summary.median, summary.p10,
@@ -366,7 +373,8 @@ int main(int argc, char** argv) {
   if (!pmf::bench::ParseOptions(argc, argv, &options)) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
-                 "[--backend xnnpack|opencv] [--faces-only] [--face-workers N]\n");
+                 "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
+                 "[--face-backend xnnpack|dlib]\n");
     return 2;
   }
   return pmf::bench::Run(options);

@@ -103,6 +103,14 @@ core::Status ApplyFaces(const pmf::server::Faces& file, ServerConfig* config) {
     }
     config->pipeline.face.detector.kind = *kind;
   }
+  if (file.has_embedding_backend()) {
+    const auto backend = face::ParseEmbeddingBackend(file.embedding_backend());
+    if (!backend.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("faces.embedding_backend: ", backend.status().message()));
+    }
+    config->pipeline.face.embedder.backend = *backend;
+  }
   if (file.has_min_face_px()) config->pipeline.face.quality.min_face_px = file.min_face_px();
   if (file.has_min_sharpness()) config->pipeline.face.quality.min_sharpness = file.min_sharpness();
   return absl::OkStatus();

@@ -114,6 +114,45 @@ TEST(FaceEmbedderJohnsTest, BatchedAndSingleEmbeddingsAgree) {
   }
 }
 
+// The XNNPACK graph is built from the loaded dlib network (conv + folded
+// affine, zero-padded residual adds): on every johns chip it must give dlib's
+// own embedding back, far inside the 0.6 threshold.
+TEST(FaceEmbedderJohnsTest, XnnpackGraphGivesDlibsEmbeddings) {
+  FaceEmbedder* xnnpack = Embedder();
+  ASSERT_NE(xnnpack, nullptr);
+  ASSERT_EQ(xnnpack->config().backend, EmbeddingBackend::kXnnpack) << "the default backend";
+  FaceEmbedderConfig config;
+  config.backend = EmbeddingBackend::kDlib;
+  auto dlib = FaceEmbedder::Create(config);
+  ASSERT_TRUE(dlib.ok()) << dlib.status();
+  const std::vector<Chip> chips = LoadJohns();
+  std::vector<cv::Mat> images;
+  for (const Chip& chip : chips) images.push_back(chip.image);
+  auto by_xnnpack = xnnpack->EmbedChips(images);
+  auto by_dlib = (*dlib)->EmbedChips(images);
+  ASSERT_TRUE(by_xnnpack.ok()) << by_xnnpack.status();
+  ASSERT_TRUE(by_dlib.ok()) << by_dlib.status();
+  float largest = 0.0f;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    largest = std::max(largest, Distance((*by_xnnpack)[i], (*by_dlib)[i]));
+  }
+  std::cout << std::scientific << std::setprecision(2)
+            << "johns, XNNPACK vs dlib embedding of the same chip: largest L2 " << largest
+            << " over " << images.size() << " chips\n"
+            << std::defaultfloat;
+  EXPECT_LT(largest, 1e-3f);
+  auto lone = xnnpack->EmbedChips({&images[0], 1});  // one chip: the thread pool's path
+  ASSERT_TRUE(lone.ok()) << lone.status();
+  EXPECT_LT(Distance(lone->front(), by_dlib->front()), 1e-3f);
+}
+
+TEST(FaceEmbedderConfigTest, BackendNames) {
+  EXPECT_EQ(*ParseEmbeddingBackend("xnnpack"), EmbeddingBackend::kXnnpack);
+  EXPECT_EQ(*ParseEmbeddingBackend("dlib"), EmbeddingBackend::kDlib);
+  EXPECT_EQ(ParseEmbeddingBackend("onnx").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(EmbeddingBackendName(EmbeddingBackend::kDlib), "dlib");
+}
+
 TEST(FaceEmbedderInputTest, RejectsEmptyImage) {
   FaceEmbedder* embedder = Embedder();
   ASSERT_NE(embedder, nullptr);

@@ -1,6 +1,5 @@
 pmf_add_test(NAME pose_unit_test
-  SRCS decoder_test.cc flat_model_test.cc letterbox_test.cc movenet_config_test.cc
-       pool_or_caller_test.cc xnnpack_graph_test.cc
+  SRCS decoder_test.cc letterbox_test.cc movenet_config_test.cc
   DEPS pmf::pose)
 
 # Real photos through the real converted model (needs scripts/setup).

@@ -125,7 +125,8 @@ TEST(ParseServerConfigTest, BadValueMessageNamesTheSection) {
 
 TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
   const auto config = ParseServerConfig(R"({
-    "faces": {"detector": "hog", "match_threshold": 0.5, "auto_learn": false, "min_face_px": 30},
+    "faces": {"detector": "hog", "match_threshold": 0.5, "auto_learn": false, "min_face_px": 30,
+              "embedding_backend": "dlib"},
     "tracking": {"association": "hungarian", "face_weight": 0.45, "color_weight": 0.3,
                  "pose_weight": 0.25, "match_threshold": 0.3, "forget_after_s": 45,
                  "vip_forget_after_s": 900, "idle_stream_expiry_s": 120, "max_streams": 8}})");
@@ -134,6 +135,7 @@ TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
   EXPECT_FLOAT_EQ(config->gallery.match_threshold, 0.5f);
   EXPECT_FALSE(config->gallery.auto_learn);
   EXPECT_FLOAT_EQ(config->pipeline.face.quality.min_face_px, 30.0f);
+  EXPECT_EQ(config->pipeline.face.embedder.backend, face::EmbeddingBackend::kDlib);
   const tracking::TrackerConfig& tracker = config->tracking.tracker;
   EXPECT_EQ(tracker.association, tracking::TrackerConfig::Association::kHungarian);
   EXPECT_DOUBLE_EQ(tracker.face_weight, 0.45);
@@ -147,6 +149,7 @@ TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
 TEST(ParseServerConfigTest, BadFacesAndTrackingValuesAreErrors) {
   for (const char* json :
        {R"({"faces": {"detector": "eyes"}})", R"({"faces": {"match_threshold": 0}})",
+        R"({"faces": {"embedding_backend": "cuda"}})",
         R"({"tracking": {"association": "nearest"}})", R"({"tracking": {"face_weight": -1}})",
         R"({"tracking": {"match_threshold": 1.5}})", R"({"tracking": {"max_streams": 0}})",
         R"({"tracking": {"forget_after_s": 0}})"}) {

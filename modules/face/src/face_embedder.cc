@@ -8,6 +8,7 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -18,45 +19,17 @@
 #include <dlib/opencv/cv_image.h>
 
 #include "dlib_image.h"
+#include "dlib_resnet.h"
 #include "pmf/core/paths.h"
 #include "pmf/face/face_detector.h"
+#include "pmf/nn/xnnpack_graph.h"
+#include "resnet_flat_model.h"
 
 namespace pmf::face {
 namespace {
 
-// The ResNet exactly as dlib's examples/dnn_face_recognition_ex.cpp declares
-// it (a ResNet-34 with fewer filters per layer, 150x150 RGB in, 128-D out):
-// deserialize() needs the very same layer types.
-template <template <int, template <typename> class, int, typename> class block, int N,
-          template <typename> class BN, typename SUBNET>
-using residual = dlib::add_prev1<block<N, BN, 1, dlib::tag1<SUBNET>>>;
-template <template <int, template <typename> class, int, typename> class block, int N,
-          template <typename> class BN, typename SUBNET>
-using residual_down = dlib::add_prev2<
-    dlib::avg_pool<2, 2, 2, 2, dlib::skip1<dlib::tag2<block<N, BN, 2, dlib::tag1<SUBNET>>>>>>;
-template <int N, template <typename> class BN, int stride, typename SUBNET>
-using block =
-    BN<dlib::con<N, 3, 3, 1, 1, dlib::relu<BN<dlib::con<N, 3, 3, stride, stride, SUBNET>>>>>;
-template <int N, typename SUBNET>
-using ares = dlib::relu<residual<block, N, dlib::affine, SUBNET>>;
-template <int N, typename SUBNET>
-using ares_down = dlib::relu<residual_down<block, N, dlib::affine, SUBNET>>;
-template <typename SUBNET>
-using alevel0 = ares_down<256, SUBNET>;
-template <typename SUBNET>
-using alevel1 = ares<256, ares<256, ares_down<256, SUBNET>>>;
-template <typename SUBNET>
-using alevel2 = ares<128, ares<128, ares_down<128, SUBNET>>>;
-template <typename SUBNET>
-using alevel3 = ares<64, ares<64, ares<64, ares_down<64, SUBNET>>>>;
-template <typename SUBNET>
-using alevel4 = ares<32, ares<32, ares<32, SUBNET>>>;
-using ResNet = dlib::loss_metric<dlib::fc_no_bias<
-    128, dlib::avg_pool_everything<alevel0<alevel1<alevel2<alevel3<alevel4<dlib::max_pool<
-             3, 3, 2, 2,
-             dlib::relu<dlib::affine<
-                 dlib::con<32, 7, 7, 2, 2, dlib::input_rgb_image_sized<kChipSize>>>>>>>>>>>>>;
-
+using dlib_resnet::ResNet;
+static_assert(dlib_resnet::kInputSize == kChipSize);
 using Chip = dlib::matrix<dlib::rgb_pixel>;
 
 std::string ModelPath(const std::string& configured, const char* file) {
@@ -106,47 +79,96 @@ void UseOneBlasThreadPerCall() {
 // keeps no state); each network copy is used by one forward pass at a time.
 struct FaceEmbedder::Networks {
   dlib::shape_predictor landmarks;
-  std::vector<std::unique_ptr<ResNet>> nets;
+  // One of the two, by backend; index = copy.
+  std::vector<std::unique_ptr<ResNet>> dlib_nets;
+  std::vector<std::unique_ptr<nn::XnnpackGraph>> graphs;
+  ResNetInputNormalisation input;  // xnnpack: what dlib's input layer does
   std::mutex mutex;
   std::condition_variable released;
-  std::vector<ResNet*> free;  // guarded by mutex
+  std::vector<std::size_t> free;  // guarded by mutex
 
-  ResNet* Acquire() {
+  // The XNNPACK backend's copies of the graph: the first on a pool of the
+  // hardware threads (a lone face gets all cores), the others on their
+  // callers (several faces of a frame run in parallel, one per copy).
+  core::Status CompileGraphs(ResNet& net, int copies) {
+    PMF_ASSIGN_OR_RETURN(ResNetFlatModel flat, ToFlatModel(net));
+    input = flat.input;
+    auto model = std::make_shared<const nn::FlatModel>(std::move(flat.model));
+    PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool pool, nn::MakeXnnpackThreadpool(0));
+    for (int copy = 0; copy < copies; ++copy) {
+      PMF_ASSIGN_OR_RETURN(auto graph,
+                           nn::XnnpackGraph::Create(model, kChipSize, kChipSize,
+                                                    copy == 0 ? pool : nn::XnnpackThreadpool()));
+      graphs.push_back(std::move(graph));
+    }
+    return absl::OkStatus();
+  }
+
+  std::size_t copies() const { return std::max(dlib_nets.size(), graphs.size()); }
+
+  std::size_t Acquire() {
     std::unique_lock lock(mutex);
     released.wait(lock, [&] { return !free.empty(); });
-    ResNet* net = free.back();
+    const std::size_t copy = free.back();
     free.pop_back();
-    return net;
+    return copy;
   }
-  void Release(ResNet* net) {
+  void Release(std::size_t copy) {
     {
       std::lock_guard lock(mutex);
-      free.push_back(net);
+      free.push_back(copy);
     }
     released.notify_one();
   }
 
-  // Descriptors of `chips` in order: contiguous parts on up to nets.size()
-  // copies at once, the first on the calling thread. Throws what dlib throws.
-  std::vector<dlib::matrix<float, 0, 1>> Run(const std::vector<Chip>& chips,
-                                             unsigned long batch_size) {
-    std::vector<dlib::matrix<float, 0, 1>> vectors(chips.size());
-    const std::size_t parts = std::min(nets.size(), chips.size());
+  // Embeddings of chips[begin, end) on one copy. `alone`: no other part runs
+  // at the same time, so XNNPACK may use its thread pool.
+  void RunPart(std::size_t copy, const std::vector<Chip>& chips, std::size_t begin, std::size_t end,
+               bool alone, unsigned long batch_size, Embedding* out) {
+    if (!dlib_nets.empty()) {
+      const std::vector<Chip> mine(chips.begin() + static_cast<std::ptrdiff_t>(begin),
+                                   chips.begin() + static_cast<std::ptrdiff_t>(end));
+      const std::vector<dlib::matrix<float, 0, 1>> vectors = (*dlib_nets[copy])(mine, batch_size);
+      for (std::size_t i = 0; i < vectors.size(); ++i) out[begin + i] = ToEmbedding(vectors[i]);
+      return;
+    }
+    nn::XnnpackGraph& graph = *graphs[copy];
+    for (std::size_t i = begin; i < end; ++i) {
+      FillInput(chips[i], graph.input());
+      const core::Status status = alone ? graph.Invoke() : graph.InvokeOnCaller();
+      if (!status.ok()) throw std::runtime_error(std::string(status.message()));
+      std::copy_n(graph.output(0), out[i].size(), out[i].begin());
+    }
+  }
+
+  // (value - mean) / 256 per RGB channel, NHWC.
+  void FillInput(const Chip& chip, float* tensor) const {
+    for (long r = 0; r < chip.nr(); ++r) {
+      for (long c = 0; c < chip.nc(); ++c) {
+        const dlib::rgb_pixel& pixel = chip(r, c);
+        *tensor++ = (pixel.red - input.rgb_mean[0]) * input.scale;
+        *tensor++ = (pixel.green - input.rgb_mean[1]) * input.scale;
+        *tensor++ = (pixel.blue - input.rgb_mean[2]) * input.scale;
+      }
+    }
+  }
+
+  // Embeddings of `chips` in order: contiguous parts on up to copies() at
+  // once, the first on the calling thread. Throws what the backend throws.
+  std::vector<Embedding> Run(const std::vector<Chip>& chips, unsigned long batch_size) {
+    std::vector<Embedding> embeddings(chips.size());
+    const std::size_t parts = std::min(copies(), chips.size());
     auto run_part = [&](std::size_t part) {
       const std::size_t begin = chips.size() * part / parts;
       const std::size_t end = chips.size() * (part + 1) / parts;
-      const std::vector<Chip> mine(chips.begin() + static_cast<std::ptrdiff_t>(begin),
-                                   chips.begin() + static_cast<std::ptrdiff_t>(end));
-      ResNet* net = Acquire();
-      std::vector<dlib::matrix<float, 0, 1>> out;
+      const std::size_t copy = Acquire();
       try {
-        out = (*net)(mine, batch_size);
+        RunPart(copy, chips, begin, end, parts == 1, batch_size, embeddings.data());
       } catch (...) {
-        Release(net);
+        Release(copy);
         throw;
       }
-      Release(net);
-      std::move(out.begin(), out.end(), vectors.begin() + static_cast<std::ptrdiff_t>(begin));
+      Release(copy);
     };
     std::vector<std::thread> helpers;
     std::vector<std::exception_ptr> errors(parts);
@@ -170,7 +192,7 @@ struct FaceEmbedder::Networks {
     for (const std::exception_ptr& error : errors) {
       if (error) std::rethrow_exception(error);
     }
-    return vectors;
+    return embeddings;
   }
 };
 
@@ -187,6 +209,17 @@ float Distance(const Embedding& a, const Embedding& b) {
   float sum = 0.0f;
   for (std::size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
   return std::sqrt(sum);
+}
+
+core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name) {
+  if (name == "xnnpack") return EmbeddingBackend::kXnnpack;
+  if (name == "dlib") return EmbeddingBackend::kDlib;
+  return absl::InvalidArgumentError("face embedding backend must be xnnpack or dlib, got \"" +
+                                    std::string(name) + "\"");
+}
+
+std::string_view EmbeddingBackendName(EmbeddingBackend backend) {
+  return backend == EmbeddingBackend::kXnnpack ? "xnnpack" : "dlib";
 }
 
 core::Status FaceEmbedderConfig::Validate() const {
@@ -228,12 +261,16 @@ core::StatusOr<std::unique_ptr<FaceEmbedder>> FaceEmbedder::Create(
                                          resolved.embedding_model_path + ": " + e.what());
   }
   resolved.workers = WorkerCount(config.workers);
-  networks->nets.push_back(std::move(net));
-  while (static_cast<int>(networks->nets.size()) < resolved.workers) {
-    networks->nets.push_back(std::make_unique<ResNet>(*networks->nets.front()));
+  if (resolved.backend == EmbeddingBackend::kXnnpack) {
+    PMF_RETURN_IF_ERROR(networks->CompileGraphs(*net, resolved.workers));
+  } else {
+    networks->dlib_nets.push_back(std::move(net));
+    while (static_cast<int>(networks->dlib_nets.size()) < resolved.workers) {
+      networks->dlib_nets.push_back(std::make_unique<ResNet>(*networks->dlib_nets.front()));
+    }
+    if (resolved.workers > 1) UseOneBlasThreadPerCall();
   }
-  for (const auto& copy : networks->nets) networks->free.push_back(copy.get());
-  if (resolved.workers > 1) UseOneBlasThreadPerCall();
+  for (std::size_t copy = 0; copy < networks->copies(); ++copy) networks->free.push_back(copy);
   auto embedder =
       std::unique_ptr<FaceEmbedder>(new FaceEmbedder(std::move(resolved), std::move(networks)));
   // Warm-up: the first forward allocates each copy's buffers; keep that out of requests.
@@ -250,8 +287,10 @@ FaceEmbedder::FaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> 
 FaceEmbedder::~FaceEmbedder() = default;
 
 std::string FaceEmbedder::ModelVersion() const {
-  return "dlib_face_recognition_resnet_model_v1 + shape_predictor_5_face_landmarks "
-         "(Debian dlib 19.24+dfsg-1 models)";
+  return std::string(
+             "dlib_face_recognition_resnet_model_v1 + shape_predictor_5_face_landmarks "
+             "(Debian dlib 19.24+dfsg-1 models), run by ") +
+         std::string(EmbeddingBackendName(config_.backend));
 }
 
 core::StatusOr<FaceObservation> FaceEmbedder::Embed(const cv::Mat& bgr, const core::Box& face) {
@@ -280,13 +319,11 @@ core::StatusOr<std::vector<FaceObservation>> FaceEmbedder::EmbedAll(
           image, dlib::get_face_chip_details(shape, kChipSize, config_.chip_padding), chips[i]);
       observation.chip = ToBgrMat(chips[i]);
     }
-    const std::vector<dlib::matrix<float, 0, 1>> vectors =
+    const std::vector<Embedding> embeddings =
         networks_->Run(chips, static_cast<unsigned long>(config_.batch_size));
-    for (std::size_t i = 0; i < faces.size(); ++i) {
-      observations[i].embedding = ToEmbedding(vectors[i]);
-    }
+    for (std::size_t i = 0; i < faces.size(); ++i) observations[i].embedding = embeddings[i];
   } catch (const std::exception& e) {
-    return absl::InternalError(std::string("dlib face embedding failed: ") + e.what());
+    return absl::InternalError(std::string("face embedding failed: ") + e.what());
   }
   return observations;
 }
@@ -303,15 +340,11 @@ core::StatusOr<std::vector<Embedding>> FaceEmbedder::EmbedChips(std::span<const 
     }
     inputs.push_back(ToRgbMatrix(chip));
   }
-  std::vector<Embedding> embeddings;
   try {
-    const std::vector<dlib::matrix<float, 0, 1>> vectors =
-        networks_->Run(inputs, static_cast<unsigned long>(config_.batch_size));
-    for (const auto& vector : vectors) embeddings.push_back(ToEmbedding(vector));
+    return networks_->Run(inputs, static_cast<unsigned long>(config_.batch_size));
   } catch (const std::exception& e) {
-    return absl::InternalError(std::string("dlib face embedding failed: ") + e.what());
+    return absl::InternalError(std::string("face embedding failed: ") + e.what());
   }
-  return embeddings;
 }
 
 }  // namespace pmf::face

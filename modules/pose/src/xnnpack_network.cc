@@ -7,7 +7,7 @@
 namespace pmf::pose {
 namespace {
 
-core::StatusOr<std::array<std::size_t, kNumHeads>> FindHeads(const FlatModel& model,
+core::StatusOr<std::array<std::size_t, kNumHeads>> FindHeads(const nn::FlatModel& model,
                                                              const std::string& path) {
   std::array<std::size_t, kNumHeads> indices{};
   for (std::size_t h = 0; h < kHeadNames.size(); ++h) {
@@ -43,11 +43,12 @@ const std::array<float, 256>& NormalisedValues() {
 core::StatusOr<std::unique_ptr<XnnpackNetwork>> XnnpackNetwork::Create(const std::string& flat_path,
                                                                        cv::Size input_size,
                                                                        int num_threads) {
-  PMF_ASSIGN_OR_RETURN(FlatModel model, LoadFlatModel(flat_path));
+  PMF_ASSIGN_OR_RETURN(nn::FlatModel model, nn::LoadFlatModel(flat_path));
   PMF_ASSIGN_OR_RETURN(const auto head_outputs, FindHeads(model, flat_path));
-  PMF_ASSIGN_OR_RETURN(XnnpackThreadpool threadpool, MakeXnnpackThreadpool(num_threads));
-  auto network = std::unique_ptr<XnnpackNetwork>(new XnnpackNetwork(
-      std::make_shared<const FlatModel>(std::move(model)), std::move(threadpool), head_outputs));
+  PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(num_threads));
+  auto network = std::unique_ptr<XnnpackNetwork>(
+      new XnnpackNetwork(std::make_shared<const nn::FlatModel>(std::move(model)),
+                         std::move(threadpool), head_outputs));
   PMF_RETURN_IF_ERROR(network->Compile(input_size));
   return network;
 }
@@ -62,8 +63,8 @@ core::Status XnnpackNetwork::Compile(cv::Size input_size) {
   graph_.reset();  // release the old runtime's memory before packing a new one
   graph_size_ = {};
   PMF_ASSIGN_OR_RETURN(
-      graph_, XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),
-                                   static_cast<std::uint32_t>(input_size.width), threadpool_));
+      graph_, nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),
+                                       static_cast<std::uint32_t>(input_size.width), threadpool_));
   graph_size_ = input_size;
   return absl::OkStatus();
 }
@@ -104,7 +105,7 @@ void XnnpackNetwork::FillInput(const cv::Mat& letterboxed_bgr) {
 HeadTensors XnnpackNetwork::CollectHeads() {
   for (std::size_t h = 0; h < kNumHeads; ++h) {
     const std::size_t k = head_outputs_[h];
-    const FlatShape& shape = graph_->output_shape(k);
+    const nn::FlatShape& shape = graph_->output_shape(k);
     const cv::Mat nhwc(static_cast<int>(shape.height * shape.width),
                        static_cast<int>(shape.channels), CV_32F,
                        const_cast<float*>(graph_->output(k)));
@@ -114,7 +115,7 @@ HeadTensors XnnpackNetwork::CollectHeads() {
       cv::transpose(nhwc, heads_[h]);
     }
   }
-  const FlatShape& grid = graph_->output_shape(head_outputs_[0]);
+  const nn::FlatShape& grid = graph_->output_shape(head_outputs_[0]);
   return HeadsInOrder(static_cast<int>(grid.height), static_cast<int>(grid.width), heads_);
 }
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -38,7 +39,17 @@ struct FaceObservation {
   Embedding embedding{};
 };
 
+// Who runs the ResNet. Both compute dlib's network with dlib's weights
+// (tests/face compare them chip by chip):
+//   kXnnpack: pmf's XNNPACK graph of it (pmf/nn); the default, 2-3x faster.
+//   kDlib: dlib's own forward pass on OpenBLAS, the reference.
+enum class EmbeddingBackend { kXnnpack, kDlib };
+// "xnnpack" / "dlib"; INVALID_ARGUMENT otherwise.
+core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name);
+std::string_view EmbeddingBackendName(EmbeddingBackend backend);
+
 struct FaceEmbedderConfig {
+  EmbeddingBackend backend = EmbeddingBackend::kXnnpack;
   // Empty = core::ModelsDir()/dlib/shape_predictor_5_face_landmarks.dat.
   std::string landmarks_model_path;
   // Empty = core::ModelsDir()/dlib/dlib_face_recognition_resnet_model_v1.dat.
@@ -51,7 +62,7 @@ struct FaceEmbedderConfig {
   int batch_size = 16;
   // Copies of the network that run at once (several faces of a frame, or
   // concurrent calls); 0 = one per hardware thread, at most kMaxWorkers.
-  // With more than one, OpenBLAS is set to one thread per call: its thread
+  // dlib backend: with more than one, OpenBLAS is set to one thread per call: its thread
   // pool serialises concurrent callers. Measured on 2 cores (bench/, johns
   // chips): one network 13.1 ms a chip; two networks in two threads with
   // one BLAS thread each 7.0 ms a chip; with two BLAS threads each 12.5 ms.
@@ -87,7 +98,7 @@ class FaceEmbedder {
   const FaceEmbedderConfig& config() const { return config_; }
 
  private:
-  struct Networks;  // dlib types stay out of this header
+  struct Networks;  // dlib and XNNPACK types stay out of this header
   FaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> networks);
 
   FaceEmbedderConfig config_;

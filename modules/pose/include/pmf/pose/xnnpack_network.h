@@ -9,9 +9,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "pmf/pose/flat_model.h"
+#include "pmf/nn/flat_model.h"
+#include "pmf/nn/xnnpack_graph.h"
 #include "pmf/pose/head_network.h"
-#include "pmf/pose/xnnpack_graph.h"
 
 namespace pmf::pose {
 
@@ -31,7 +31,7 @@ class XnnpackNetwork : public HeadNetwork {
   std::string Name() const override { return "xnnpack"; }
 
  private:
-  XnnpackNetwork(std::shared_ptr<const FlatModel> model, XnnpackThreadpool threadpool,
+  XnnpackNetwork(std::shared_ptr<const nn::FlatModel> model, nn::XnnpackThreadpool threadpool,
                  std::array<std::size_t, kNumHeads> head_outputs)
       : model_(std::move(model)), threadpool_(std::move(threadpool)), head_outputs_(head_outputs) {}
 
@@ -39,10 +39,10 @@ class XnnpackNetwork : public HeadNetwork {
   void FillInput(const cv::Mat& letterboxed_bgr);
   HeadTensors CollectHeads();
 
-  std::shared_ptr<const FlatModel> model_;
-  XnnpackThreadpool threadpool_;
+  std::shared_ptr<const nn::FlatModel> model_;
+  nn::XnnpackThreadpool threadpool_;
   std::array<std::size_t, kNumHeads> head_outputs_;  // model output index, HeadTensors order
-  std::unique_ptr<XnnpackGraph> graph_;
+  std::unique_ptr<nn::XnnpackGraph> graph_;
   cv::Size graph_size_;
   std::array<cv::Mat, kNumHeads> heads_;  // channel-major copies of the NHWC outputs
 };

@@ -1,13 +1,13 @@
 // The pool-or-caller choice fed with the times measured on this 2-core
 // machine (pool_or_caller.h): idle, pool 11.5 ms and caller 13.6 ms; with a
 // second server busy, pool ~150 ms and caller ~20 ms.
-#include "pmf/pose/pool_or_caller.h"
+#include "pmf/nn/pool_or_caller.h"
 
 #include <gtest/gtest.h>
 
 #include <functional>
 
-namespace pmf::pose {
+namespace pmf::nn {
 namespace {
 
 using Mode = PoolOrCaller::Mode;
@@ -80,4 +80,4 @@ TEST(PoolOrCallerTest, ANoisySlowPoolRunIsCorrectedByTheNextProbe) {
 }
 
 }  // namespace
-}  // namespace pmf::pose
+}  // namespace pmf::nn

@@ -12,7 +12,7 @@
 
 #include <cstdint>
 
-namespace pmf::pose {
+namespace pmf::nn {
 
 class PoolOrCaller {
  public:
@@ -57,4 +57,4 @@ class PoolOrCaller {
   int probe_interval_ = kFirstProbeInterval;
 };
 
-}  // namespace pmf::pose
+}  // namespace pmf::nn

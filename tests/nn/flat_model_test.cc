@@ -1,17 +1,19 @@
 // The flat XNNPACK model file: what a valid file holds, and that every kind
 // of damage is refused with a message (and, from disk, with the setup command).
-#include "pmf/pose/flat_model.h"
+#include "pmf/nn/flat_model.h"
 
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "flat_layers.h"
 
-namespace pmf::pose {
+namespace pmf::nn {
 namespace {
 
 using ::testing::HasSubstr;
@@ -52,6 +54,25 @@ FlatModel TinyModel() {
   const FlatLayer sigmoid = testing::ElementwiseLayer(FlatOp::kSigmoid, 8, /*input=*/4);
   model.layers = {conv, depthwise, add, resize, sigmoid};
   model.outputs = {{"out", 5, 8}, {"features", 1, 4}};
+  return model;
+}
+
+// The ops dlib's face ResNet needs: input (3 ch) -> 3x3 stride-2 max pool ->
+// 2x2 stride-2 average pool -> zero pad (1 px bottom/right, 3 -> 5 ch) ->
+// global average pool -> fully connected 5 -> 2 with bias.
+FlatModel PoolingModel() {
+  FlatModel model;
+  model.input_channels = 3;
+  std::vector<float> filter(2 * 5);
+  for (std::size_t i = 0; i < filter.size(); ++i) filter[i] = 0.1f * i - 0.5f;
+  model.layers = {
+      testing::PoolLayer(FlatOp::kMaxPool, 3, kFlatInputValue, /*kernel=*/3, /*stride=*/2),
+      testing::PoolLayer(FlatOp::kAveragePool, 3, /*input=*/1, /*kernel=*/2, /*stride=*/2),
+      testing::ZeroPadLayer(3, 5, /*input=*/2, /*pads_trbl=*/{0, 1, 1, 0}),
+      testing::ElementwiseLayer(FlatOp::kGlobalAveragePool, 5, /*input=*/3),
+      testing::FullyConnectedLayer(5, 2, /*input=*/4, filter, /*bias=*/{0.25f, -0.25f}),
+  };
+  model.outputs = {{"embedding", 5, 2}};
   return model;
 }
 
@@ -151,6 +172,91 @@ TEST(FlatModelTest, SizesThatWouldWrapAreRefused) {
               HasSubstr("out of range"));
 }
 
+TEST(FlatModelTest, CheckFlatModelAcceptsTheNewOps) {
+  const auto status = CheckFlatModel(PoolingModel());
+  EXPECT_TRUE(status.ok()) << status;
+}
+
+TEST(FlatModelTest, CheckFlatModelRefusesAWrongFilterSize) {
+  // An in-memory model has no file sizes to disagree: the vector is checked.
+  FlatModel model = PoolingModel();
+  model.layers[4].filter.pop_back();
+  const auto status = CheckFlatModel(model);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("layer 4"));
+  EXPECT_THAT(status.message(), HasSubstr("filter"));
+}
+
+TEST(FlatModelTest, CheckFlatModelRefusesABiasOnAMaxPool) {
+  // XNNPACK's pooling nodes take no bias: one here would be silently dropped.
+  FlatModel model = PoolingModel();
+  model.layers[0].bias = {1.0f, 2.0f, 3.0f};
+  const auto status = CheckFlatModel(model);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("layer 0"));
+  EXPECT_THAT(status.message(), HasSubstr("bias"));
+}
+
+TEST(FlatModelTest, CheckFlatModelRefusesAZeroPadThatRemovesChannels) {
+  // The pad's channel count is an unsigned difference: fewer would wrap.
+  FlatModel model = PoolingModel();
+  model.layers[2].output_channels = 2;
+  const auto status = CheckFlatModel(model);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("layer 2"));
+  EXPECT_THAT(status.message(), HasSubstr("remove channels"));
+}
+
+TEST(FlatModelTest, ShapesOfTheNewOps) {
+  const auto shapes = InferFlatShapes(PoolingModel(), /*height=*/17, /*width=*/20);
+  ASSERT_TRUE(shapes.ok()) << shapes.status();
+  ASSERT_EQ(shapes->size(), 6u);
+  EXPECT_EQ((*shapes)[1].height, 8u);  // (17 - 3) / 2 + 1
+  EXPECT_EQ((*shapes)[1].width, 9u);   // (20 - 3) / 2 + 1
+  EXPECT_EQ((*shapes)[2].height, 4u);  // (8 - 2) / 2 + 1
+  EXPECT_EQ((*shapes)[2].width, 4u);   // (9 - 2) / 2 + 1
+  EXPECT_EQ((*shapes)[3].height, 5u);  // + 1 px bottom
+  EXPECT_EQ((*shapes)[3].width, 5u);   // + 1 px right
+  EXPECT_EQ((*shapes)[3].channels, 5u);
+  EXPECT_EQ((*shapes)[4].height, 1u);
+  EXPECT_EQ((*shapes)[4].width, 1u);
+  EXPECT_EQ((*shapes)[4].channels, 5u);
+  EXPECT_EQ((*shapes)[5].height, 1u);
+  EXPECT_EQ((*shapes)[5].channels, 2u);
+}
+
+TEST(FlatModelTest, FullyConnectedAfterANonOneByOneValueIsRefusedAtShapeTime) {
+  // Channel counts agree, so the model itself is valid; only the input size
+  // says whether the value feeding the fully connected layer is 1x1.
+  FlatModel model = PoolingModel();
+  model.layers[4].inputs[0] = 3;  // the 5x5 zero pad, not the global pool
+  ASSERT_TRUE(CheckFlatModel(model).ok());
+  const auto shapes = InferFlatShapes(model, 17, 20);
+  EXPECT_EQ(shapes.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(shapes.status().message(), HasSubstr("1x1"));
+}
+
+TEST(FlatModelTest, NewOpsRoundTripThroughTheFileFormat) {
+  const FlatModel model = PoolingModel();
+  const std::string bytes = SerializeFlatModel(model);
+  const auto parsed = ParseFlatModel(bytes);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->layers.size(), model.layers.size());
+  for (std::size_t i = 0; i < model.layers.size(); ++i) {
+    EXPECT_EQ(parsed->layers[i].op, model.layers[i].op) << "layer " << i;
+  }
+  EXPECT_EQ(parsed->layers[0].kernel_height, 3u);
+  EXPECT_EQ(parsed->layers[1].stride_width, 2u);
+  EXPECT_EQ(parsed->layers[2].output_channels, 5u);
+  EXPECT_EQ(parsed->layers[2].pad_right, 1u);
+  EXPECT_EQ(parsed->layers[2].pad_left, 0u);
+  EXPECT_EQ(parsed->layers[4].filter, model.layers[4].filter);
+  EXPECT_EQ(parsed->layers[4].bias, model.layers[4].bias);
+  EXPECT_TRUE(parsed->layers[3].bias.empty());
+  // Every field is in the bytes: equal bytes again mean nothing changed.
+  EXPECT_EQ(SerializeFlatModel(*parsed), bytes);
+}
+
 TEST(FlatModelTest, MissingFileIsAFailedPreconditionNamingSetup) {
   const auto model = LoadFlatModel("/nonexistent/movenet.xnn");
   ASSERT_EQ(model.status().code(), absl::StatusCode::kFailedPrecondition);
@@ -173,4 +279,4 @@ TEST(FlatModelTest, ValidFileLoads) {
 }
 
 }  // namespace
-}  // namespace pmf::pose
+}  // namespace pmf::nn

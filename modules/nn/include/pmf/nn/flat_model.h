@@ -15,7 +15,7 @@
 
 #include "pmf/core/status.h"
 
-namespace pmf::pose {
+namespace pmf::nn {
 
 // Must match FLAT_MAGIC / FLAT_VERSION in scripts/convert_movenet.py.
 inline constexpr std::string_view kFlatModelMagic{"PMF-XNN\0", 8};
@@ -30,6 +30,13 @@ enum class FlatOp : std::uint32_t {
   kAdd = 3,              // input0 + input1, equal shapes
   kResizeBilinear = 4,   // x stride (the factor), half-pixel centres
   kSigmoid = 5,
+  // Built in memory from dlib's face ResNet (modules/face), not written by the
+  // MoveNet converter:
+  kMaxPool = 6,            // kernel, stride, pads; channels kept
+  kAveragePool = 7,        // kernel, stride, pads (left out of the average); channels kept
+  kGlobalAveragePool = 8,  // -> 1x1, channels kept
+  kFullyConnected = 9,     // 1x1 input; filter [out, in]
+  kZeroPad = 10,           // pads in px, then output_channels - input_channels zero channels
 };
 
 struct FlatLayer {
@@ -78,6 +85,9 @@ struct FlatShape {
 // what is wrong.
 core::StatusOr<FlatModel> ParseFlatModel(std::string_view bytes);
 
+// The checks ParseFlatModel makes, for a model built in memory.
+core::Status CheckFlatModel(const FlatModel& model);
+
 // Reads and parses a file. A missing, unreadable or invalid file is
 // FAILED_PRECONDITION naming scripts/setup (which writes it).
 core::StatusOr<FlatModel> LoadFlatModel(const std::filesystem::path& path);
@@ -91,4 +101,4 @@ core::StatusOr<std::vector<FlatShape>> InferFlatShapes(const FlatModel& model, s
 // tests that build small networks by hand.
 std::string SerializeFlatModel(const FlatModel& model);
 
-}  // namespace pmf::pose
+}  // namespace pmf::nn

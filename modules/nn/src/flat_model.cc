@@ -1,4 +1,4 @@
-#include "pmf/pose/flat_model.h"
+#include "pmf/nn/flat_model.h"
 
 #include <bit>
 #include <cstring>
@@ -10,7 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 
-namespace pmf::pose {
+namespace pmf::nn {
 namespace {
 
 static_assert(std::endian::native == std::endian::little,
@@ -88,11 +88,20 @@ bool ReadRecord(ByteReader* reader, FlatLayer* layer, std::uint32_t* has_bias) {
 }
 
 bool IsConvolution(FlatOp op) { return op == FlatOp::kConv2d || op == FlatOp::kDepthwiseConv2d; }
+bool HasWeights(FlatOp op) { return IsConvolution(op) || op == FlatOp::kFullyConnected; }
+// Slides a kernel over the input: output size from kernel, stride and pads.
+bool IsWindowed(FlatOp op) {
+  return IsConvolution(op) || op == FlatOp::kMaxPool || op == FlatOp::kAveragePool;
+}
+bool ChangesChannels(FlatOp op) { return HasWeights(op) || op == FlatOp::kZeroPad; }
 
 std::uint64_t FilterCount(const FlatLayer& layer) {
   const std::uint64_t window = std::uint64_t{layer.kernel_height} * layer.kernel_width;
   if (layer.op == FlatOp::kConv2d) return window * layer.output_channels * layer.input_channels;
   if (layer.op == FlatOp::kDepthwiseConv2d) return window * layer.output_channels;
+  if (layer.op == FlatOp::kFullyConnected) {
+    return std::uint64_t{layer.output_channels} * layer.input_channels;
+  }
   return 0;
 }
 
@@ -100,7 +109,9 @@ std::uint64_t FilterCount(const FlatLayer& layer) {
 absl::Status CheckLayer(const FlatLayer& layer, std::uint32_t has_bias, std::size_t index,
                         const std::vector<std::uint32_t>& channels) {
   const std::uint32_t op = static_cast<std::uint32_t>(layer.op);
-  if (op < 1 || op > 5) return LayerError(index, absl::StrCat("unknown op ", op));
+  if (op < 1 || op > static_cast<std::uint32_t>(FlatOp::kZeroPad)) {
+    return LayerError(index, absl::StrCat("unknown op ", op));
+  }
   // Bounds far above MoveNet's (3x3 kernels, stride 2, 1280 channels) that
   // keep every size product below 2^63 and every shape product below 2^32.
   constexpr std::uint32_t kMaxKernel = 16, kMaxStride = 8, kMaxChannels = 1u << 16;
@@ -126,8 +137,11 @@ absl::Status CheckLayer(const FlatLayer& layer, std::uint32_t has_bias, std::siz
   if (binary && channels[layer.inputs[1]] != layer.input_channels) {
     return LayerError(index, "adds values of different channel counts");
   }
-  if (!IsConvolution(layer.op) && layer.output_channels != layer.input_channels) {
+  if (!ChangesChannels(layer.op) && layer.output_channels != layer.input_channels) {
     return LayerError(index, "must keep its channel count");
+  }
+  if (layer.op == FlatOp::kZeroPad && layer.output_channels < layer.input_channels) {
+    return LayerError(index, "padding cannot remove channels");
   }
   if (layer.op == FlatOp::kDepthwiseConv2d &&
       std::uint64_t{layer.input_channels} * layer.depth_multiplier != layer.output_channels) {
@@ -137,8 +151,8 @@ absl::Status CheckLayer(const FlatLayer& layer, std::uint32_t has_bias, std::siz
       layer.stride_width == 0 || layer.depth_multiplier == 0) {
     return LayerError(index, "zero kernel size, stride or multiplier");
   }
-  if (has_bias > 1 || (has_bias && !IsConvolution(layer.op))) {
-    return LayerError(index, "has_bias must be 0, or 1 on a convolution");
+  if (has_bias > 1 || (has_bias && !HasWeights(layer.op))) {
+    return LayerError(index, "has_bias must be 0, or 1 on a convolution or fully connected layer");
   }
   if (!(layer.output_min < layer.output_max)) return LayerError(index, "empty output clamp");
   return absl::OkStatus();
@@ -163,9 +177,22 @@ absl::Status ReadLayers(ByteReader* reader, std::uint32_t count, FlatModel* mode
   return absl::OkStatus();
 }
 
+absl::Status CheckOutput(const FlatOutput& output, const FlatModel& model,
+                         std::set<std::string>* names, std::set<std::uint32_t>* values) {
+  if (output.value == kFlatInputValue || output.value > model.layers.size() ||
+      model.layers[output.value - 1].output_channels != output.channels) {
+    return Invalid(absl::StrCat("output ", output.name, " does not match a layer"));
+  }
+  // XNNPACK gives a value one external id.
+  if (!names->insert(output.name).second || !values->insert(output.value).second) {
+    return Invalid(absl::StrCat("output ", output.name, " or its value appears twice"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ReadOutputs(ByteReader* reader, std::uint32_t count, FlatModel* model) {
   std::set<std::string> names;
-  std::set<std::uint32_t> values;  // XNNPACK gives a value one external id
+  std::set<std::uint32_t> values;
   for (std::uint32_t i = 0; i < count; ++i) {
     FlatOutput output;
     std::uint32_t length = 0;
@@ -173,13 +200,7 @@ absl::Status ReadOutputs(ByteReader* reader, std::uint32_t count, FlatModel* mod
         length > kMaxNameBytes || !reader->Text(length, &output.name)) {
       return Invalid(absl::StrCat("output ", i, " is damaged"));
     }
-    if (output.value == kFlatInputValue || output.value > model->layers.size() ||
-        model->layers[output.value - 1].output_channels != output.channels) {
-      return Invalid(absl::StrCat("output ", output.name, " does not match a layer"));
-    }
-    if (!names.insert(output.name).second || !values.insert(output.value).second) {
-      return Invalid(absl::StrCat("output ", output.name, " or its value appears twice"));
-    }
+    PMF_RETURN_IF_ERROR(CheckOutput(output, *model, &names, &values));
     model->outputs.push_back(std::move(output));
   }
   return absl::OkStatus();
@@ -224,6 +245,26 @@ void AppendFloats(const float* values, std::size_t count, std::string* out) {
 
 }  // namespace
 
+core::Status CheckFlatModel(const FlatModel& model) {
+  if (model.input_channels == 0) return Invalid("no input channels");
+  std::vector<std::uint32_t> channels = {model.input_channels};
+  for (std::size_t i = 0; i < model.layers.size(); ++i) {
+    const FlatLayer& layer = model.layers[i];
+    PMF_RETURN_IF_ERROR(CheckLayer(layer, layer.bias.empty() ? 0 : 1, i, channels));
+    if (layer.filter.size() != FilterCount(layer)) return LayerError(i, "wrong filter size");
+    if (!layer.bias.empty() && layer.bias.size() != layer.output_channels) {
+      return LayerError(i, "wrong bias size");
+    }
+    channels.push_back(layer.output_channels);
+  }
+  std::set<std::string> names;
+  std::set<std::uint32_t> values;
+  for (const FlatOutput& output : model.outputs) {
+    PMF_RETURN_IF_ERROR(CheckOutput(output, model, &names, &values));
+  }
+  return absl::OkStatus();
+}
+
 core::StatusOr<FlatModel> ParseFlatModel(std::string_view bytes) {
   PMF_RETURN_IF_ERROR(CheckEnvelope(bytes));
   ByteReader reader(bytes.substr(0, bytes.size() - kCrcBytes));
@@ -247,13 +288,14 @@ core::StatusOr<FlatModel> ParseFlatModel(std::string_view bytes) {
 core::StatusOr<FlatModel> LoadFlatModel(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "pose model not found at ", path.string(), "; run scripts/setup to fetch and convert it"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("network model not found at ", path.string(),
+                     "; run scripts/setup to fetch and convert it"));
   }
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto model = ParseFlatModel(bytes);
   if (!model.ok()) {
-    return absl::FailedPreconditionError(absl::StrCat("pose model ", path.string(),
+    return absl::FailedPreconditionError(absl::StrCat("network model ", path.string(),
                                                       " is unusable: ", model.status().message(),
                                                       "; run scripts/setup to convert it again"));
   }
@@ -266,7 +308,7 @@ core::StatusOr<std::vector<FlatShape>> InferFlatShapes(const FlatModel& model, s
   for (std::size_t i = 0; i < model.layers.size(); ++i) {
     const FlatLayer& layer = model.layers[i];
     FlatShape shape = shapes[layer.inputs[0]];
-    if (IsConvolution(layer.op)) {
+    if (IsWindowed(layer.op)) {
       const std::uint64_t padded_h = std::uint64_t{shape.height} + layer.pad_top + layer.pad_bottom;
       const std::uint64_t padded_w = std::uint64_t{shape.width} + layer.pad_left + layer.pad_right;
       if (padded_h < layer.kernel_height || padded_w < layer.kernel_width) {
@@ -287,6 +329,16 @@ core::StatusOr<std::vector<FlatShape>> InferFlatShapes(const FlatModel& model, s
       }
       shape.height = static_cast<std::uint32_t>(height);
       shape.width = static_cast<std::uint32_t>(width);
+    } else if (layer.op == FlatOp::kGlobalAveragePool) {
+      shape.height = shape.width = 1;
+    } else if (layer.op == FlatOp::kFullyConnected) {
+      if (shape.height != 1 || shape.width != 1) {
+        return LayerError(i, absl::StrCat("fully connected needs a 1x1 input, got ", shape.height,
+                                          "x", shape.width));
+      }
+    } else if (layer.op == FlatOp::kZeroPad) {
+      shape.height += layer.pad_top + layer.pad_bottom;  // pads <= 16 (CheckLayer)
+      shape.width += layer.pad_left + layer.pad_right;
     } else if (layer.op == FlatOp::kAdd) {
       const FlatShape& other = shapes[layer.inputs[1]];
       if (other.height != shape.height || other.width != shape.width) {
@@ -331,4 +383,4 @@ std::string SerializeFlatModel(const FlatModel& model) {
   return out;
 }
 
-}  // namespace pmf::pose
+}  // namespace pmf::nn

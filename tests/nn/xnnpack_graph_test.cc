@@ -2,8 +2,10 @@
 // networks against direct loops of TensorFlow's semantics: asymmetric pads
 // (TF SAME with stride 2 puts the extra row/column at the end), OHWI and
 // depthwise-multiplier layouts, clamps, and the bilinear resize's half-pixel
-// centres (TF half_pixel_centers=True; no XNNPACK flag, see xnnpack_graph.cc).
-#include "pmf/pose/xnnpack_graph.h"
+// centres (TF half_pixel_centers=True; no XNNPACK flag, see xnnpack_graph.cc);
+// and, for dlib's face ResNet, its pools, fully connected layer and the zero
+// pads that make its residual adds of unequal shapes equal.
+#include "pmf/nn/xnnpack_graph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +16,7 @@
 
 #include "flat_layers.h"
 
-namespace pmf::pose {
+namespace pmf::nn {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -126,6 +128,77 @@ Tensor ReferenceResize(const Tensor& input, FlatShape in, std::uint32_t factor) 
   return result;
 }
 
+// Max or average over each window of an unpadded pool (dlib's pools with a
+// stride above 1 have no pads); windows that would pass the edge do not exist.
+Tensor ReferencePool(const Tensor& input, FlatShape in, const FlatLayer& layer, FlatShape out) {
+  Tensor result(std::size_t{out.height} * out.width * out.channels);
+  const bool max = layer.op == FlatOp::kMaxPool;
+  for (std::uint32_t oy = 0; oy < out.height; ++oy) {
+    for (std::uint32_t ox = 0; ox < out.width; ++ox) {
+      for (std::uint32_t c = 0; c < out.channels; ++c) {
+        double sum = 0.0;
+        float largest = -kInf;
+        for (std::uint32_t ky = 0; ky < layer.kernel_height; ++ky) {
+          for (std::uint32_t kx = 0; kx < layer.kernel_width; ++kx) {
+            const std::size_t iy = oy * layer.stride_height + ky;
+            const std::size_t ix = ox * layer.stride_width + kx;
+            const float v = input[(iy * in.width + ix) * in.channels + c];
+            sum += v;
+            largest = std::max(largest, v);
+          }
+        }
+        const float value =
+            max ? largest : static_cast<float>(sum / (layer.kernel_height * layer.kernel_width));
+        result[(std::size_t{oy} * out.width + ox) * out.channels + c] =
+            std::clamp(value, layer.output_min, layer.output_max);
+      }
+    }
+  }
+  return result;
+}
+
+// Mean of each channel over the whole image.
+Tensor ReferenceGlobalAverage(const Tensor& input, FlatShape in) {
+  Tensor result(in.channels);
+  const std::size_t pixels = std::size_t{in.height} * in.width;
+  for (std::uint32_t c = 0; c < in.channels; ++c) {
+    double sum = 0.0;
+    for (std::size_t p = 0; p < pixels; ++p) sum += input[p * in.channels + c];
+    result[c] = static_cast<float>(sum / static_cast<double>(pixels));
+  }
+  return result;
+}
+
+// bias + filter x input, filter [out, in] row-major.
+Tensor ReferenceFullyConnected(const Tensor& input, const FlatLayer& layer) {
+  Tensor result(layer.output_channels);
+  for (std::uint32_t o = 0; o < layer.output_channels; ++o) {
+    double sum = layer.bias.empty() ? 0.0 : layer.bias[o];
+    for (std::uint32_t i = 0; i < layer.input_channels; ++i) {
+      sum += layer.filter[std::size_t{o} * layer.input_channels + i] * input[i];
+    }
+    result[o] = std::clamp(static_cast<float>(sum), layer.output_min, layer.output_max);
+  }
+  return result;
+}
+
+// The input copied into zeros of the padded shape, shifted by the top and left
+// pads; the new channels follow the input's in each pixel (NHWC).
+Tensor ReferenceZeroPad(const Tensor& input, FlatShape in, const FlatLayer& layer) {
+  const FlatShape out{in.height + layer.pad_top + layer.pad_bottom,
+                      in.width + layer.pad_left + layer.pad_right, layer.output_channels};
+  Tensor result(std::size_t{out.height} * out.width * out.channels, 0.0f);
+  for (std::uint32_t y = 0; y < in.height; ++y) {
+    for (std::uint32_t x = 0; x < in.width; ++x) {
+      for (std::uint32_t c = 0; c < in.channels; ++c) {
+        result[(std::size_t{y + layer.pad_top} * out.width + x + layer.pad_left) * out.channels +
+               c] = input[(std::size_t{y} * in.width + x) * in.channels + c];
+      }
+    }
+  }
+  return result;
+}
+
 // Runs a one-input model and returns output k.
 Tensor RunModel(const FlatModel& model, FlatShape in, const Tensor& input, std::size_t k = 0) {
   auto pool = MakeXnnpackThreadpool(2);
@@ -217,6 +290,99 @@ TEST(XnnpackGraphTest, OutputsCanFeedLaterLayersAndAddAndSigmoidWork) {
   ExpectNear(RunModel(model, in, input, 1), conv_out);
 }
 
+TEST(XnnpackGraphTest, MaxPoolDropsWhatNoWindowReachesLikeDlib) {
+  // 3x3 windows every 2 px reach rows 0..6 of 8 and columns 0..8 of 10:
+  // 3x4 out, the last row and column unread (dlib's max_pool<3,3,2,2>).
+  const FlatLayer pool = testing::PoolLayer(FlatOp::kMaxPool, 3, kFlatInputValue, 3, 2);
+  const FlatShape in{8, 10, 3};
+  Tensor input = Random(8 * 10 * 3, 7);
+  // Larger than any other value: a window that read one would return it.
+  for (std::uint32_t x = 0; x < in.width; ++x) input[(7 * in.width + x) * 3] = 10.0f;
+  for (std::uint32_t y = 0; y < in.height; ++y) input[(y * in.width + 9) * 3 + 1] = 10.0f;
+  const Tensor got = RunModel(SingleLayer(3, pool), in, input);
+  ExpectNear(got, ReferencePool(input, in, pool, {3, 4, 3}));
+  EXPECT_LT(*std::max_element(got.begin(), got.end()), 1.0f);
+}
+
+TEST(XnnpackGraphTest, AveragePoolOnAnOddSizeDropsTheLastRowAndColumn) {
+  FlatLayer pool = testing::PoolLayer(FlatOp::kAveragePool, 3, kFlatInputValue, 2, 2);
+  pool.output_min = 0.0f;  // the clamp applies to the average
+  const FlatShape in{7, 7, 3};
+  const Tensor input = Random(7 * 7 * 3, 8);
+  ExpectNear(RunModel(SingleLayer(3, pool), in, input), ReferencePool(input, in, pool, {3, 3, 3}));
+}
+
+TEST(XnnpackGraphTest, GlobalAveragePoolAveragesEachChannel) {
+  const FlatLayer pool = testing::ElementwiseLayer(FlatOp::kGlobalAveragePool, 4, kFlatInputValue);
+  const FlatShape in{4, 6, 4};
+  const Tensor input = Random(4 * 6 * 4, 9);
+  ExpectNear(RunModel(SingleLayer(4, pool), in, input), ReferenceGlobalAverage(input, in));
+}
+
+TEST(XnnpackGraphTest, FullyConnectedReadsTheFilterAsOutputsByInputs) {
+  // 6 -> 5 is not square: a transposed filter would not even line up.
+  const FlatLayer fc = testing::FullyConnectedLayer(6, 5, kFlatInputValue, Random(5 * 6, 10),
+                                                    /*bias=*/Random(5, 11));
+  const Tensor input = Random(6, 12);
+  ExpectNear(RunModel(SingleLayer(6, fc), {1, 1, 6}, input), ReferenceFullyConnected(input, fc));
+}
+
+TEST(XnnpackGraphTest, FullyConnectedWithoutBiasAddsNothing) {
+  const FlatLayer fc = testing::FullyConnectedLayer(6, 5, kFlatInputValue, Random(5 * 6, 13));
+  const Tensor input = Random(6, 14);
+  ExpectNear(RunModel(SingleLayer(6, fc), {1, 1, 6}, input), ReferenceFullyConnected(input, fc));
+}
+
+TEST(XnnpackGraphTest, ZeroPadAddsRowsColumnsAndChannelsAtTheEnd) {
+  const FlatLayer pad = testing::ZeroPadLayer(2, 5, kFlatInputValue, /*pads_trbl=*/{0, 1, 1, 0});
+  const FlatShape in{3, 4, 2};
+  const Tensor input = Random(3 * 4 * 2, 15);
+  const Tensor got = RunModel(SingleLayer(2, pad), in, input);
+  ExpectNear(got, ReferenceZeroPad(input, in, pad));
+  // By hand: pixel (y, x) of the 4x5x5 output keeps the input's first two
+  // channels in place; the extra channels, last row and last column are zeros.
+  for (std::uint32_t y = 0; y < 4; ++y) {
+    for (std::uint32_t x = 0; x < 5; ++x) {
+      for (std::uint32_t c = 0; c < 5; ++c) {
+        const float want = y < 3 && x < 4 && c < 2 ? input[(std::size_t{y} * 4 + x) * 2 + c] : 0.0f;
+        ASSERT_EQ(got[(std::size_t{y} * 5 + x) * 5 + c], want) << y << "," << x << "," << c;
+      }
+    }
+  }
+}
+
+TEST(XnnpackGraphTest, ResidualDownBlockAddsTopLeftAlignedLikeDlib) {
+  // dlib's ResNet "residual down": the 3x3 stride-2 convolution (no pads)
+  // makes 8x8x2 into 3x3x4, the 2x2 average pool of the skip 4x4x2. dlib's
+  // add_prev sums them index-aligned from the top-left with zeros where one
+  // is missing; the flat model spells that as two zero pads and an add.
+  FlatModel model;
+  model.input_channels = 2;
+  FlatLayer conv = Convolution(FlatOp::kConv2d, 2, 4, 3, 2, {0, 0, 0, 0});
+  conv.bias = {0.1f, -0.2f, 0.3f, -0.4f};
+  const FlatLayer skip = testing::PoolLayer(FlatOp::kAveragePool, 2, kFlatInputValue, 2, 2);
+  const FlatLayer pad_conv = testing::ZeroPadLayer(4, 4, /*input=*/1, {0, 1, 1, 0});
+  const FlatLayer pad_skip = testing::ZeroPadLayer(2, 4, /*input=*/2, {0, 0, 0, 0});
+  const FlatLayer add = testing::ElementwiseLayer(FlatOp::kAdd, 4, /*input=*/3, /*second_input=*/4);
+  model.layers = {conv, skip, pad_conv, pad_skip, add};
+  model.outputs = {{"out", 5, 4}};
+  const FlatShape in{8, 8, 2};
+  const Tensor input = Random(8 * 8 * 2, 16);
+  const Tensor conv_out = ReferenceConvolution(input, in, conv, {3, 3, 4});
+  const Tensor skip_out = ReferencePool(input, in, skip, {4, 4, 2});
+  Tensor want(4 * 4 * 4);
+  for (std::size_t y = 0; y < 4; ++y) {
+    for (std::size_t x = 0; x < 4; ++x) {
+      for (std::size_t c = 0; c < 4; ++c) {
+        const float a = y < 3 && x < 3 ? conv_out[(y * 3 + x) * 4 + c] : 0.0f;
+        const float b = c < 2 ? skip_out[(y * 4 + x) * 2 + c] : 0.0f;
+        want[(y * 4 + x) * 4 + c] = a + b;
+      }
+    }
+  }
+  ExpectNear(RunModel(model, in, input), want);
+}
+
 TEST(XnnpackGraphTest, TooSmallInputIsAnError) {
   const FlatLayer conv = Convolution(FlatOp::kConv2d, 3, 4, 3, 1, {0, 0, 0, 0});
   auto pool = MakeXnnpackThreadpool(1);
@@ -231,4 +397,4 @@ TEST(XnnpackGraphTest, NegativeThreadCountIsRefused) {
 }
 
 }  // namespace
-}  // namespace pmf::pose
+}  // namespace pmf::nn

@@ -1,4 +1,4 @@
-#include "pmf/pose/xnnpack_graph.h"
+#include "pmf/nn/xnnpack_graph.h"
 
 #include <algorithm>
 #include <array>
@@ -14,7 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 
-namespace pmf::pose {
+namespace pmf::nn {
 namespace {
 
 // XNNPACK may read (never write) this far past the end of a tensor.
@@ -52,7 +52,7 @@ core::Status FromXnn(xnn_status status, const std::string& what) {
     case xnn_status_out_of_memory:
       return absl::ResourceExhaustedError(message);
     case xnn_status_unsupported_hardware:
-      return absl::FailedPreconditionError(message + "; use the opencv pose backend");
+      return absl::FailedPreconditionError(message + " (this CPU lacks what XNNPACK needs)");
     default:
       return absl::InternalError(message);
   }
@@ -77,6 +77,16 @@ const char* OpName(FlatOp op) {
       return "resize bilinear";
     case FlatOp::kSigmoid:
       return "sigmoid";
+    case FlatOp::kMaxPool:
+      return "max pool";
+    case FlatOp::kAveragePool:
+      return "average pool";
+    case FlatOp::kGlobalAveragePool:
+      return "global average pool";
+    case FlatOp::kFullyConnected:
+      return "fully connected";
+    case FlatOp::kZeroPad:
+      return "zero pad";
   }
   return "unknown op";
 }
@@ -146,19 +156,43 @@ class SubgraphBuilder {
       case FlatOp::kDepthwiseConv2d:
         return Depthwise(layer, input, output);
       case FlatOp::kAdd:
-        return xnn_define_add2(subgraph_, -std::numeric_limits<float>::infinity(),
-                               std::numeric_limits<float>::infinity(), input, ids_[layer.inputs[1]],
-                               output, 0);
+        return xnn_define_add2(subgraph_, layer.output_min, layer.output_max, input,
+                               ids_[layer.inputs[1]], output, 0);
       case FlatOp::kResizeBilinear: {
         // No flag = half-pixel centres (TF's half_pixel_centers=True);
         // XNN_FLAG_TENSORFLOW_LEGACY_MODE would be TF1's corner-anchored
-        // sampling. Pinned by tests/pose/xnnpack_graph_test.cc.
+        // sampling. Pinned by tests/nn/xnnpack_graph_test.cc.
         const FlatShape& shape = shapes_[value];
         return xnn_define_static_resize_bilinear_2d(subgraph_, shape.height, shape.width, input,
                                                     output, 0);
       }
       case FlatOp::kSigmoid:
         return xnn_define_sigmoid(subgraph_, input, output, 0);
+      case FlatOp::kMaxPool:
+        return xnn_define_max_pooling_2d(
+            subgraph_, layer.pad_top, layer.pad_right, layer.pad_bottom, layer.pad_left,
+            layer.kernel_height, layer.kernel_width, layer.stride_height, layer.stride_width,
+            /*dilation_height=*/1, /*dilation_width=*/1, layer.output_min, layer.output_max, input,
+            output, 0);
+      case FlatOp::kAveragePool:
+        return xnn_define_average_pooling_2d(
+            subgraph_, layer.pad_top, layer.pad_right, layer.pad_bottom, layer.pad_left,
+            layer.kernel_height, layer.kernel_width, layer.stride_height, layer.stride_width,
+            layer.output_min, layer.output_max, input, output, 0);
+      case FlatOp::kGlobalAveragePool:
+        return xnn_define_global_average_pooling_2d(subgraph_, layer.output_min, layer.output_max,
+                                                    input, output, 0);
+      case FlatOp::kFullyConnected:
+        return FullyConnected(layer, input, output);
+      case FlatOp::kZeroPad: {
+        // NHWC: nothing before the batch; pads in px; new channels last.
+        const std::array<std::size_t, XNN_MAX_TENSOR_DIMS> before = {0, layer.pad_top,
+                                                                     layer.pad_left, 0};
+        const std::array<std::size_t, XNN_MAX_TENSOR_DIMS> after = {
+            0, layer.pad_bottom, layer.pad_right, layer.output_channels - layer.input_channels};
+        return xnn_define_static_constant_pad(subgraph_, before.data(), after.data(), 0.0f, input,
+                                              output, 0);
+      }
     }
     return xnn_status_invalid_parameter;
   }
@@ -177,6 +211,19 @@ class SubgraphBuilder {
         layer.kernel_height, layer.kernel_width, layer.stride_height, layer.stride_width,
         /*dilation_height=*/1, /*dilation_width=*/1, /*groups=*/1, layer.input_channels,
         layer.output_channels, layer.output_min, layer.output_max, input, filter, bias, output, 0);
+  }
+
+  xnn_status FullyConnected(const FlatLayer& layer, std::uint32_t input, std::uint32_t output) {
+    std::uint32_t filter = XNN_INVALID_VALUE_ID;
+    std::uint32_t bias = XNN_INVALID_VALUE_ID;  // this node may go without one
+    xnn_status status =
+        Weights({layer.output_channels, layer.input_channels}, layer.filter.data(), &filter);
+    if (status == xnn_status_success && !layer.bias.empty()) {
+      status = Weights({layer.output_channels}, layer.bias.data(), &bias);
+    }
+    if (status != xnn_status_success) return status;
+    return xnn_define_fully_connected(subgraph_, layer.output_min, layer.output_max, input, filter,
+                                      bias, output, 0);
   }
 
   xnn_status Depthwise(const FlatLayer& layer, std::uint32_t input, std::uint32_t output) {
@@ -291,9 +338,7 @@ core::StatusOr<XnnpackGraph::Runtime> XnnpackGraph::CreateRuntime(
 }
 
 core::Status XnnpackGraph::Invoke() {
-  if (caller_runtime_ == nullptr) {
-    return FromXnn(xnn_invoke_runtime(pooled_runtime_.get()), "inference");
-  }
+  if (caller_runtime_ == nullptr) return InvokeOnCaller();
   const PoolOrCaller::Mode mode = threading_.Next();
   const auto start = std::chrono::steady_clock::now();
   const xnn_status status = xnn_invoke_runtime(
@@ -304,4 +349,10 @@ core::Status XnnpackGraph::Invoke() {
   return FromXnn(status, "inference");
 }
 
-}  // namespace pmf::pose
+core::Status XnnpackGraph::InvokeOnCaller() {
+  // Without a caller-only runtime the pool has one thread: the caller's.
+  xnn_runtime* runtime = caller_runtime_ != nullptr ? caller_runtime_.get() : pooled_runtime_.get();
+  return FromXnn(xnn_invoke_runtime(runtime), "inference");
+}
+
+}  // namespace pmf::nn

@@ -1,8 +1,8 @@
-#include "pmf/pose/pool_or_caller.h"
+#include "pmf/nn/pool_or_caller.h"
 
 #include <algorithm>
 
-namespace pmf::pose {
+namespace pmf::nn {
 
 PoolOrCaller::Mode PoolOrCaller::Next() {
   // Both modes are measured before any comparison: the pool first.
@@ -40,4 +40,4 @@ void PoolOrCaller::Record(Mode mode, double elapsed_ms) {
   }
 }
 
-}  // namespace pmf::pose
+}  // namespace pmf::nn

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "pmf/core/status.h"
-#include "pmf/pose/flat_model.h"
-#include "pmf/pose/pool_or_caller.h"
+#include "pmf/nn/flat_model.h"
+#include "pmf/nn/pool_or_caller.h"
 
 // XNNPACK's and pthreadpool's opaque handles.
 struct pthreadpool;
@@ -18,7 +18,7 @@ struct xnn_external_value;
 struct xnn_runtime;
 struct xnn_subgraph;
 
-namespace pmf::pose {
+namespace pmf::nn {
 
 // XNNPACK's worker threads, shared by the graphs of one network.
 using XnnpackThreadpool = std::shared_ptr<pthreadpool>;
@@ -32,7 +32,7 @@ class XnnpackGraph {
   // Compiles `model` for an input of height x width (XNNPACK packs the weights
   // here, so this takes a few milliseconds). XNNPACK statuses come back with
   // the failing layer named; the CPU lacking what XNNPACK needs is
-  // FAILED_PRECONDITION.
+  // FAILED_PRECONDITION. A null threadpool runs on the caller only.
   static core::StatusOr<std::unique_ptr<XnnpackGraph>> Create(
       std::shared_ptr<const FlatModel> model, std::uint32_t height, std::uint32_t width,
       XnnpackThreadpool threadpool);
@@ -48,6 +48,9 @@ class XnnpackGraph {
   // faster (pool_or_caller.h): a busy machine makes the pool's per-operator
   // joins slow.
   core::Status Invoke();
+  // Runs on the calling thread alone, for callers that already run several
+  // graphs in parallel.
+  core::Status InvokeOnCaller();
   const PoolOrCaller& threading() const { return threading_; }
 
   // The k-th of model.outputs after Invoke: [1, h, w, channels] NHWC.
@@ -78,4 +81,4 @@ class XnnpackGraph {
   std::vector<FlatShape> output_shapes_;
 };
 
-}  // namespace pmf::pose
+}  // namespace pmf::nn

@@ -1,0 +1,7 @@
+# Convolutional networks on XNNPACK (pose's MoveNet, faces' ResNet): pmf's
+# flat model of layers and weights, its XNNPACK subgraph, and the choice of
+# thread pool or caller per inference.
+pmf_add_module(NAME nn
+  SRCS src/flat_model.cc src/pool_or_caller.cc src/xnnpack_graph.cc
+  DEPS pmf::core
+  PRIVATE_DEPS absl::strings XNNPACK::XNNPACK ZLIB::ZLIB)
