@@ -2,5 +2,13 @@
 # loopback gRPC, on real photos. Speed targets live here, not in timed tests.
 add_executable(pmf-bench pmf_bench.cc bench_stats.cc person_stages.cc face_stages.cc tracker_stage.cc)
 target_link_libraries(pmf-bench PRIVATE
-  pmf_server_lib pmf::pose pmf::geometry pmf::color pmf::face pmf::identity pmf::tracking opencv_imgcodecs opencv_videoio pmf_warnings)
+  pmf_server_lib pmf::pose pmf::geometry pmf::color pmf::face pmf::identity pmf::tracking pmf::identify opencv_imgcodecs opencv_videoio pmf_warnings)
 target_compile_features(pmf-bench PRIVATE cxx_std_20)
+# The identify rows time the synthetic turns of tests/identify (PMF_BUILD_TESTS).
+if(TARGET pmf_identify_testing)
+  target_sources(pmf-bench PRIVATE identify_stage.cc)
+  target_link_libraries(pmf-bench PRIVATE pmf_identify_testing)
+  target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_IDENTIFY=1)
+else()
+  target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_IDENTIFY=0)
+endif()

@@ -1,7 +1,7 @@
 // pmf-bench: how fast is people management on this machine?
 //
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
-//             [--face-workers N] [--face-backend xnnpack|dlib]
+//             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -42,6 +42,9 @@
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/server.h"
 #include "tracker_stage.h"
+#if PMF_BENCH_IDENTIFY
+#include "identify_stage.h"
+#endif
 
 namespace pmf::bench {
 namespace {
@@ -58,6 +61,7 @@ struct Options {
   bool faces_only = false;  // only the face stage rows (no detectors, no server)
   int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
   face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
+  bool identify_only = false;  // only the SIFT identification rows
 };
 
 struct Photo {
@@ -88,6 +92,8 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       const auto backend = face::ParseEmbeddingBackend(argv[++i]);
       if (!backend.ok()) return false;
       options->face_backend = *backend;
+    } else if (arg == "--identify-only") {
+      options->identify_only = true;
     } else if (arg == "--faces-only") {
       options->faces_only = true;
     } else if (arg == "--backend" && has_value) {
@@ -222,7 +228,37 @@ void PrintFaceCosts(const FaceStageCosts& costs, face::EmbeddingBackend backend)
               costs.whole_stage_per_frame.median / 20.0);
 }
 
+// SIFT target identification (issue 6: <= 20 ms per candidate per frame).
+// Returns false when it cannot run.
+bool PrintIdentifyCosts(int runs) {
+#if PMF_BENCH_IDENTIFY
+  const auto costs = TimeIdentifyStage(PMF_IDENTIFY_LABELS, core::DataDir(), runs);
+  if (!costs.ok()) {
+    std::fprintf(stderr, "pmf-bench: identify: %s\n", costs.status().ToString().c_str());
+    return false;
+  }
+  std::printf("SIFT identification, %d appearances at 1.0-2.5 m, 640x480\n", costs->appearances);
+  std::printf("%s\n", FormatHeader().c_str());
+  for (const auto& [name, summary] :
+       {std::pair{"identify, per candidate (target, memory)", costs->target},
+        std::pair{"identify, per candidate (stranger)", costs->stranger},
+        std::pair{"identify, SIFT on the candidate crop", costs->extract},
+        std::pair{"identify, match one model image", costs->match},
+        std::pair{"identify, build model (72-frame turn)", costs->build}}) {
+    std::printf("%s\n", FormatRow(name, summary).c_str());
+  }
+  std::printf("ratio identify per candidate (stranger) / 20 ms target (median): %.2f\n",
+              costs->stranger.median / 20.0);
+  return true;
+#else
+  (void)runs;
+  std::printf("SIFT identification rows need the test helpers (PMF_BUILD_TESTS=ON)\n");
+  return true;
+#endif
+}
+
 int Run(const Options& options) {
+  if (options.identify_only) return PrintIdentifyCosts(1) ? 0 : 1;
   const std::vector<Photo> photos = LoadPhotos();
   const std::vector<Photo> frames = CameraFrames(photos);
 
@@ -352,6 +388,7 @@ int Run(const Options& options) {
   }
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
   PrintFaceCosts(*face_costs, options.face_backend);
+  if (!PrintIdentifyCosts(1)) return 1;
   std::printf("face detectors, per 640x480 frame                  median_ms   p10_ms   p90_ms\n");
   for (const auto& [name, summary] : detector_rows) {
     std::printf("  %-44s %9.1f %8.1f %8.1f\n", name.c_str(), summary.median, summary.p10,
@@ -374,7 +411,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
                  "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
-                 "[--face-backend xnnpack|dlib]\n");
+                 "[--face-backend xnnpack|dlib] [--identify-only]\n");
     return 2;
   }
   return pmf::bench::Run(options);

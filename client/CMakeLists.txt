@@ -1,4 +1,4 @@
-# pmf: the command-line client (analyze, health, calibrate, faces, video).
+# pmf: the command-line client (analyze, health, calibrate, faces, video, target, identify).
 # The drawing is a small library of its own so tests can call it without gRPC.
 add_library(pmf_client_annotate STATIC annotate.cc)
 add_library(pmf::client_annotate ALIAS pmf_client_annotate)
@@ -17,7 +17,8 @@ target_link_libraries(pmf_client_calibrate
   PUBLIC pmf::core pmf::geometry
   PRIVATE pmf_warnings)
 
-add_executable(pmf main.cc client_rpc.cc faces_command.cc video_command.cc wire_people.cc)
+add_executable(pmf main.cc client_rpc.cc faces_command.cc target_command.cc video_command.cc
+  wire_people.cc)
 target_link_libraries(pmf PRIVATE
   pmf::client_annotate pmf::client_calibrate pmf::proto pmf::core opencv_core opencv_imgcodecs
   opencv_videoio pmf_warnings)

@@ -3,6 +3,7 @@
 //   pmf health [--server ADDR] [--timeout SECONDS]
 //   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...
 //   pmf faces ... (faces_command.h), pmf video FILE ... (video_command.h)
+//   pmf target ..., pmf identify ... (target_command.h)
 // Errors print one line on stderr and exit non-zero.
 #include <cerrno>
 #include <chrono>
@@ -33,6 +34,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/person.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "target_command.h"
 #include "video_command.h"
 #include "wire_people.h"
 
@@ -49,6 +51,8 @@ constexpr std::string_view kUsage =
     "       pmf faces learn NAME IMAGE | list | rename ID NAME | forget ID | auto-learn on|off\n"
     "         (pmf faces --help)\n"
     "       pmf video FILE [--stream-id ID] [--annotate OUT] [--max-frames N] (pmf video --help)\n"
+    "       pmf target create NAME DIR | list | delete ID   (pmf target --help)\n"
+    "       pmf identify MODEL_ID IMAGE --depth DEPTH.png [--box X,Y,W,H]...\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --json             one AnalyzeResponse per image as JSON (proto field names)\n"
     "  --annotate DIR     write DIR/<stem>.annotated.jpg with skeletons, boxes and labels\n"
@@ -318,6 +322,12 @@ int main(int argc, char** argv) {
   }
   if (argc >= 2 && std::string_view(argv[1]) == "faces") return client::RunFacesCommand(argc, argv);
   if (argc >= 2 && std::string_view(argv[1]) == "video") return client::RunVideoCommand(argc, argv);
+  if (argc >= 2 && std::string_view(argv[1]) == "target") {
+    return client::RunTargetCommand(argc, argv);
+  }
+  if (argc >= 2 && std::string_view(argv[1]) == "identify") {
+    return client::RunIdentifyCommand(argc, argv);
+  }
   if (argc >= 2 && std::string_view(argv[1]) == "calibrate") {
     return client::RunCalibrateCommand(argc, argv, client::MakeCalibrationAnalyzer);
   }

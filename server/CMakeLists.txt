@@ -13,6 +13,8 @@ protobuf_generate(
   OUT_VAR PMF_SERVER_CONFIG_SRCS)
 
 add_library(pmf_server_lib STATIC
+  depth_convert.cc
+  follow_session.cc
   following_service.cc
   people_service.cc
   person_queries.cc
@@ -21,6 +23,7 @@ add_library(pmf_server_lib STATIC
   server_config.cc
   status_mapping.cc
   stream_trackers.cc
+  target_store.cc
   track_convert.cc
   ${PMF_SERVER_CONFIG_SRCS})
 add_library(pmf::server_lib ALIAS pmf_server_lib)
@@ -30,7 +33,7 @@ target_include_directories(pmf_server_lib
   PRIVATE ${PMF_SERVER_GEN_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

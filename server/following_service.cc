@@ -1,47 +1,227 @@
 #include "server/following_service.h"
 
+#include <chrono>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include <google/protobuf/util/time_util.h>
+
+#include "absl/strings/str_cat.h"
+#include "server/proto_convert.h"
 #include "server/status_mapping.h"
 
 namespace pmf::server {
 namespace {
 
-constexpr std::string_view kModelArea = "SIFT target model and identification";
-constexpr std::string_view kFollowArea = "stereo person following";
+using google::protobuf::util::TimeUtil;
 
 std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PersonFollowing/").append(method);
 }
 
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void ToProto(const TargetModelInfo& info, pmf::v1::TargetModel* out) {
+  out->set_model_id(info.id);
+  out->set_name(info.name);
+  out->set_num_frames_received(info.frames_received);
+  out->set_num_model_images(info.model_images);
+  out->set_num_representatives(info.representatives);
+  *out->mutable_created() = TimeUtil::MillisecondsToTimestamp(info.created_ms);
+}
+
+void ToProto(const ScoredCandidate& candidate, int index, pmf::v1::CandidateScore* out) {
+  out->set_candidate_index(index);
+  out->set_score(candidate.score.score);
+  out->set_matches(candidate.score.inliers);
+  out->set_threshold(candidate.threshold);
+  out->set_distance(candidate.location ? candidate.location->distance_m : 0.0);
+}
+
+pmf::v1::TargetState ToProto(follow::FollowState state) {
+  switch (state) {
+    case follow::FollowState::kFollowing:
+      return pmf::v1::TARGET_STATE_FOUND;
+    case follow::FollowState::kPredicting:
+      return pmf::v1::TARGET_STATE_PREDICTED;
+    case follow::FollowState::kLost:
+    case follow::FollowState::kStopped:
+      return pmf::v1::TARGET_STATE_LOST;
+  }
+  return pmf::v1::TARGET_STATE_UNSPECIFIED;
+}
+
+core::StatusOr<std::vector<core::Box>> BoxesFromRequest(const pmf::v1::IdentifyRequest& request) {
+  if (request.candidates_size() == 0) {
+    return absl::InvalidArgumentError("candidates is empty; give one box per person");
+  }
+  std::vector<core::Box> boxes;
+  for (const auto& box : request.candidates()) {
+    boxes.push_back({box.x(), box.y(), box.width(), box.height()});
+  }
+  return boxes;
+}
+
+// A turn frame: the whole image, foreground by depth.
+core::StatusOr<identify::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFrame& frame,
+                                                       const FollowingConfig& config,
+                                                       const core::ImageLimits& limits) {
+  PMF_ASSIGN_OR_RETURN(cv::Mat bgr, ImageFromImageData(frame.image(), limits));
+  PMF_ASSIGN_OR_RETURN(FrameDepth depth,
+                       DepthFromSource(frame.depth(), bgr, config.stereo, limits));
+  return identify::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
+}
+
 }  // namespace
 
+FollowingService::FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store,
+                                   pipeline::Pipeline* pipeline, FollowingConfig config,
+                                   core::ImageLimits limits)
+    : store_(std::move(store)), pipeline_(pipeline), config_(std::move(config)), limits_(limits) {}
+
+core::StatusOr<TargetStore*> FollowingService::Store() {
+  if (!store_.ok()) return store_.status();
+  return store_->get();
+}
+
 grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext*,
-                                                 grpc::ServerReader<pmf::v1::TargetFrame>*,
-                                                 pmf::v1::TargetModel*) {
-  return NotImplementedYet(RpcName("CreateTargetModel"), kModelArea);
+                                                 grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+                                                 pmf::v1::TargetModel* response) {
+  return GuardRpc(RpcName("CreateTargetModel"), [&]() -> grpc::Status {
+    auto store = Store();
+    if (!store.ok()) return ToGrpcStatus(store.status());
+    std::string name;
+    std::vector<identify::TurnFrame> turn;
+    pmf::v1::TargetFrame frame;
+    while (reader->Read(&frame)) {
+      if (turn.empty()) name = frame.model_name();
+      if (static_cast<int>(turn.size()) >= config_.max_turn_frames) {
+        return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
+            "a turn may have at most ", config_.max_turn_frames, " frames (paper: 30 are kept)")));
+      }
+      auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
+      if (!turn_frame.ok()) {
+        return ToGrpcStatus(
+            absl::Status(turn_frame.status().code(),
+                         absl::StrCat("frame ", turn.size(), ": ", turn_frame.status().message())));
+      }
+      turn.push_back(*std::move(turn_frame));
+    }
+    if (turn.empty()) return ToGrpcStatus(absl::InvalidArgumentError("the turn has no frames"));
+    auto info = (*store)->Create(name, turn, NowMs());
+    if (!info.ok()) return ToGrpcStatus(info.status());
+    ToProto(*info, response);
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status FollowingService::ListTargetModels(grpc::ServerContext*,
                                                 const pmf::v1::ListTargetModelsRequest*,
-                                                pmf::v1::ListTargetModelsResponse*) {
-  return NotImplementedYet(RpcName("ListTargetModels"), kModelArea);
+                                                pmf::v1::ListTargetModelsResponse* response) {
+  return GuardRpc(RpcName("ListTargetModels"), [&]() -> grpc::Status {
+    auto store = Store();
+    if (!store.ok()) return ToGrpcStatus(store.status());
+    for (const TargetModelInfo& info : (*store)->List()) ToProto(info, response->add_models());
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status FollowingService::DeleteTargetModel(grpc::ServerContext*,
-                                                 const pmf::v1::DeleteTargetModelRequest*,
+                                                 const pmf::v1::DeleteTargetModelRequest* request,
                                                  pmf::v1::DeleteTargetModelResponse*) {
-  return NotImplementedYet(RpcName("DeleteTargetModel"), kModelArea);
+  return GuardRpc(RpcName("DeleteTargetModel"), [&]() -> grpc::Status {
+    auto store = Store();
+    if (!store.ok()) return ToGrpcStatus(store.status());
+    return ToGrpcStatus((*store)->Delete(request->model_id()));
+  });
 }
 
-grpc::Status FollowingService::Identify(grpc::ServerContext*, const pmf::v1::IdentifyRequest*,
-                                        pmf::v1::IdentifyResponse*) {
-  return NotImplementedYet(RpcName("Identify"), kModelArea);
+grpc::Status FollowingService::Identify(grpc::ServerContext*,
+                                        const pmf::v1::IdentifyRequest* request,
+                                        pmf::v1::IdentifyResponse* response) {
+  return GuardRpc(RpcName("Identify"), [&]() -> grpc::Status {
+    auto store = Store();
+    if (!store.ok()) return ToGrpcStatus(store.status());
+    auto model = (*store)->Get(request->model_id());
+    if (!model.ok()) return ToGrpcStatus(model.status());
+    auto boxes = BoxesFromRequest(*request);
+    if (!boxes.ok()) return ToGrpcStatus(boxes.status());
+    auto bgr = ImageFromImageData(request->image(), limits_);
+    if (!bgr.ok()) return ToGrpcStatus(bgr.status());
+    auto depth = DepthFromSource(request->depth(), *bgr, config_.stereo, limits_);
+    if (!depth.ok()) return ToGrpcStatus(depth.status());
+    // One call, no previous frame: the representatives, then their neighbours.
+    identify::Identifier identifier(*model, config_.identifier);
+    auto result =
+        IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes, config_.person_depth);
+    if (!result.ok()) return ToGrpcStatus(result.status());
+    for (std::size_t i = 0; i < result->candidates.size(); ++i) {
+      ToProto(result->candidates[i], static_cast<int>(i), response->add_scores());
+    }
+    response->set_target_index(result->target);
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status FollowingService::Follow(
-    grpc::ServerContext*, grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>*) {
-  return NotImplementedYet(RpcName("Follow"), kFollowArea);
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) {
+  return GuardRpc(RpcName("Follow"), [&] { return FollowStream(context, stream); });
+}
+
+// A frame that cannot be used ends the stream with its status: the robot's
+// client must notice (and stop) rather than drive on stale commands.
+grpc::Status FollowingService::FollowStream(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) {
+  auto store = Store();
+  if (!store.ok()) return ToGrpcStatus(store.status());
+  std::unique_ptr<FollowSession> session;
+  pmf::v1::FollowFrame frame;
+  for (int index = 0; !context->IsCancelled() && stream->Read(&frame); ++index) {
+    auto fail = [&](const absl::Status& status) {
+      return ToGrpcStatus(
+          absl::Status(status.code(), absl::StrCat("frame ", index, ": ", status.message())));
+    };
+    if (session == nullptr) {
+      auto model = (*store)->Get(frame.model_id());
+      if (!model.ok()) return fail(model.status());
+      auto created = FollowSession::Create(*model, pipeline_, config_);
+      if (!created.ok()) return fail(created.status());
+      session = *std::move(created);
+    }
+    if (!frame.has_timestamp()) return fail(absl::InvalidArgumentError("timestamp is required"));
+    auto bgr = ImageFromImageData(frame.image(), limits_);
+    if (!bgr.ok()) return fail(bgr.status());
+    auto depth = DepthFromSource(frame.depth(), *bgr, config_.stereo, limits_);
+    if (!depth.ok()) return fail(depth.status());
+    const follow::Odometry odometry{frame.odometry().x(), frame.odometry().y(),
+                                    frame.odometry().theta()};
+    const double time_s =
+        static_cast<double>(TimeUtil::TimestampToMicroseconds(frame.timestamp())) * 1e-6;
+    auto step = session->Step(time_s, *bgr, *depth, odometry);
+    if (!step.ok()) return fail(step.status());
+    pmf::v1::FollowCommand command;
+    command.set_state(ToProto(step->output.state));
+    if (step->output.target) {
+      command.mutable_target_position()->set_x(step->output.target->x_m);
+      command.mutable_target_position()->set_y(step->output.target->y_m);
+    }
+    if (step->target) {
+      command.set_score(step->target->score.score);
+      ToProto(step->target->box, command.mutable_target_bbox());
+    }
+    command.mutable_command()->set_linear(step->output.command.linear_mps);
+    command.mutable_command()->set_angular(step->output.command.angular_radps);
+    *command.mutable_timestamp() = frame.timestamp();
+    if (!stream->Write(command)) break;
+  }
+  return grpc::Status::OK;
 }
 
 }  // namespace pmf::server

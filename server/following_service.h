@@ -1,16 +1,29 @@
-// pmf.v1.PersonFollowing: declared so clients can be written against it; every
-// RPC answers UNIMPLEMENTED until the SIFT identification and stereo following
-// work lands. Sync API, for the same reasons as PeopleService.
+// pmf.v1.PersonFollowing: target models (TargetStore), Identify and the
+// Follow stream (FollowSession). Converts and delegates; the algorithms are
+// in modules/identify and modules/follow. Sync API, for the same reasons as
+// PeopleService.
 #pragma once
+
+#include <memory>
 
 #include <grpcpp/grpcpp.h>
 
+#include "pmf/core/image.h"
+#include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
+#include "server/follow_session.h"
+#include "server/target_store.h"
 
 namespace pmf::server {
 
 class FollowingService final : public pmf::v1::PersonFollowing::Service {
  public:
+  // `store` null: model RPCs answer FAILED_PRECONDITION with `store_status`.
+  // `pipeline` (outliving the service) null: Follow and the people search
+  // answer FAILED_PRECONDITION.
+  FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store, pipeline::Pipeline* pipeline,
+                   FollowingConfig config, core::ImageLimits limits);
+
   grpc::Status CreateTargetModel(grpc::ServerContext* context,
                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
                                  pmf::v1::TargetModel* response) override;
@@ -25,6 +38,17 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   grpc::Status Follow(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) override;
+
+ private:
+  core::StatusOr<TargetStore*> Store();
+  grpc::Status FollowStream(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream);
+
+  core::StatusOr<std::unique_ptr<TargetStore>> store_;
+  pipeline::Pipeline* pipeline_;
+  FollowingConfig config_;
+  core::ImageLimits limits_;
 };
 
 }  // namespace pmf::server

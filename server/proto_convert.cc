@@ -17,13 +17,6 @@ std::span<const std::uint8_t> AsBytes(const std::string& data) {
   return {reinterpret_cast<const std::uint8_t*>(data.data()), data.size()};
 }
 
-void ToProto(const core::Box& box, pmf::v1::BoundingBox* out) {
-  out->set_x(box.x);
-  out->set_y(box.y);
-  out->set_width(box.width);
-  out->set_height(box.height);
-}
-
 void ToProto(const geometry::Position& position, pmf::v1::Position* out) {
   out->set_x(position.x);
   out->set_y(position.y);
@@ -110,6 +103,13 @@ core::StatusOr<cv::Mat> ImageFromImageData(const pmf::v1::ImageData& image,
       break;
   }
   return absl::InvalidArgumentError("ImageData has neither `encoded` nor `raw` set; set one");
+}
+
+void ToProto(const core::Box& box, pmf::v1::BoundingBox* out) {
+  out->set_x(box.x);
+  out->set_y(box.y);
+  out->set_width(box.width);
+  out->set_height(box.height);
 }
 
 void ToProto(const core::Person& person, pmf::v1::Person* out) {

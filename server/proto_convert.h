@@ -30,6 +30,8 @@ core::StatusOr<cv::Mat> ImageFromRequest(const pmf::v1::AnalyzeRequest& request,
 core::StatusOr<cv::Mat> ImageFromImageData(const pmf::v1::ImageData& image,
                                            const core::ImageLimits& limits);
 
+void ToProto(const core::Box& box, pmf::v1::BoundingBox* out);
+
 // Keypoints (all 18, named, in core::KeypointId order), box and score. Fields
 // of later stages are left unset.
 void ToProto(const core::Person& person, pmf::v1::Person* out);

@@ -27,14 +27,14 @@ core::Status EnsureDataDir(const std::filesystem::path& dir) {
   return absl::OkStatus();
 }
 
-void PublishHealth(grpc::Server& server, bool pipeline_ok) {
+void PublishHealth(grpc::Server& server, bool pipeline_ok, bool following_ok) {
   grpc::HealthCheckServiceInterface* health = server.GetHealthCheckService();
   if (health == nullptr) return;
   health->SetServingStatus("", true);
   // A client that checks the service learns whether Analyze can work.
   health->SetServingStatus(kPeopleServiceName, pipeline_ok);
-  // Declared but not implemented yet: reachable, but not serving.
-  health->SetServingStatus(kFollowingServiceName, false);
+  // Following needs the pose stage (to find people) and the model store.
+  health->SetServingStatus(kFollowingServiceName, following_ok);
 }
 
 }  // namespace
@@ -59,11 +59,26 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   } else if (const core::Status faces = (*pipeline)->FaceStatus(); !faces.ok()) {
     spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
-  std::unique_ptr<Server> server(
-      new Server(std::make_unique<PeopleService>(
-                     std::move(gallery), std::move(pipeline), options.config.image_limits,
-                     options.config.max_concurrent_analyses, options.config.tracking),
-                 std::make_unique<FollowingService>(), pipeline_status));
+  auto targets = TargetStore::Open(options.data_dir / "targets", options.config.following.model);
+  if (!targets.ok()) {
+    spdlog::error(
+        "target models not available, PersonFollowing will answer FAILED_PRECONDITION: {}",
+        targets.status().ToString());
+  } else {
+    for (const std::string& file : (*targets)->skipped()) {
+      spdlog::warn("target model file {} is damaged or has no model; skipped", file);
+    }
+  }
+  const bool following_ok = targets.ok() && pipeline_status.ok();
+  // The people service owns the pipeline; following borrows it to find people.
+  pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;
+  std::unique_ptr<Server> server(new Server(
+      std::make_unique<PeopleService>(
+          std::move(gallery), std::move(pipeline), options.config.image_limits,
+          options.config.max_concurrent_analyses, options.config.tracking),
+      std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
+                                         options.config.following, options.config.image_limits),
+      pipeline_status));
 
   // Both are process-wide switches read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
@@ -81,7 +96,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     return absl::UnavailableError(
         absl::StrCat("cannot listen on ", options.listen_address, " (address in use or invalid?)"));
   }
-  PublishHealth(*server->grpc_server_, pipeline_status.ok());
+  PublishHealth(*server->grpc_server_, pipeline_status.ok(), following_ok);
   return server;
 }
 

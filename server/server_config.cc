@@ -157,6 +157,9 @@ core::Status ServerConfig::Validate() const {
   if (const core::Status status = image_limits.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
   }
+  if (const core::Status status = following.Validate(); !status.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("following: ", status.message()));
+  }
   // The gallery's path is filled from the data dir at start when empty.
   identity::GalleryConfig faces = gallery;
   if (faces.path.empty()) faces.path = "faces.db";

@@ -8,6 +8,7 @@
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
 #include "pmf/pipeline/pipeline.h"
+#include "server/follow_session.h"
 #include "server/stream_trackers.h"
 
 namespace pmf::server {
@@ -28,6 +29,9 @@ struct ServerConfig {
   identity::GalleryConfig gallery;
   // One people tracker per AnalyzeRequest.stream_id.
   StreamTrackersConfig tracking;
+  // PersonFollowing: target models under <data-dir>/targets, identification
+  // and the follow controller (modules/identify, modules/follow defaults).
+  FollowingConfig following;
 
   core::Status Validate() const;
 };

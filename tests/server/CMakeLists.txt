@@ -58,3 +58,19 @@ pmf_add_test(NAME server_video_cli_test
 target_compile_definitions(server_video_cli_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
 add_dependencies(server_video_cli_test pmf-server pmf)
+
+# PersonFollowing end to end: target models from synthetic turns of real
+# clothing, Identify, persistence across a restart, Follow, bad input.
+pmf_add_test(NAME server_following_test
+  SRCS following_integration_test.cc
+  DEPS pmf::server_lib pmf_identify_testing opencv_imgcodecs
+  LABELS integration)
+
+# `pmf target ...` and `pmf identify` (the real CLI) against the real pmf-server binary.
+pmf_add_test(NAME server_target_cli_test
+  SRCS target_cli_test.cc
+  DEPS pmf::server_lib pmf_identify_testing opencv_imgcodecs
+  LABELS integration)
+target_compile_definitions(server_target_cli_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_target_cli_test pmf-server pmf)

@@ -160,28 +160,46 @@ TEST_F(ModelLessServerTest, TrackingFeatureNeedsAStream) {
   EXPECT_THAT(status.error_message(), HasSubstr("stream_id"));
 }
 
-TEST_F(ModelLessServerTest, FollowingRpcsAreUnimplemented) {
+// Without the pose model Follow cannot find people, but the model RPCs
+// still answer, with statuses that say what is wrong.
+TEST_F(ModelLessServerTest, FollowingRpcsSayWhatIsWrong) {
   auto stub = pmf::v1::PersonFollowing::NewStub(running_.channel);
   {
     grpc::ClientContext context;
+    pmf::v1::IdentifyRequest request;
+    request.set_model_id("no-such-model");
     pmf::v1::IdentifyResponse response;
-    const grpc::Status status = stub->Identify(&context, pmf::v1::IdentifyRequest(), &response);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-    EXPECT_THAT(status.error_message(), HasSubstr("Identify"));
+    const grpc::Status status = stub->Identify(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_THAT(status.error_message(), HasSubstr("no-such-model"));
   }
   {
     grpc::ClientContext context;
     pmf::v1::TargetModel model;
     auto writer = stub->CreateTargetModel(&context, &model);
     writer->WritesDone();
-    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::UNIMPLEMENTED);
+    const grpc::Status status = writer->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(status.error_message(), HasSubstr("no frames"));
   }
   {
     grpc::ClientContext context;
     auto stream = stub->Follow(&context);
+    pmf::v1::FollowFrame frame;
+    frame.set_model_id("no-such-model");
+    EXPECT_TRUE(stream->Write(frame));
+    stream->WritesDone();
     pmf::v1::FollowCommand command;
     EXPECT_FALSE(stream->Read(&command));
-    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::UNIMPLEMENTED);
+    const grpc::Status status = stream->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_THAT(status.error_message(), HasSubstr("frame 0"));
+  }
+  {
+    grpc::ClientContext context;
+    pmf::v1::ListTargetModelsResponse response;
+    EXPECT_TRUE(stub->ListTargetModels(&context, {}, &response).ok());
+    EXPECT_EQ(response.models_size(), 0);
   }
 }
 

@@ -47,6 +47,12 @@ struct InProcessServer {
   }
   ~InProcessServer() { Stop(); }
 
+  // Stops the server and hands its data dir to the caller, undeleted.
+  std::filesystem::path ReleaseDataDir() {
+    server.reset();
+    return std::exchange(data_dir, {});
+  }
+
   void Stop() {
     server.reset();
     if (data_dir.empty()) return;
@@ -73,9 +79,12 @@ inline std::filesystem::path FreshDataDir() {
 }
 
 // Starts the server (the data dir does not exist yet: the server creates it).
-inline core::StatusOr<InProcessServer> StartServer(ServerConfig config) {
+// With `data_dir` (a stopped server's, taken over with ReleaseDataDir) it
+// restarts on what that server left.
+inline core::StatusOr<InProcessServer> StartServer(ServerConfig config,
+                                                   std::filesystem::path data_dir = {}) {
   InProcessServer running;
-  running.data_dir = FreshDataDir();
+  running.data_dir = data_dir.empty() ? FreshDataDir() : std::move(data_dir);
   ServerOptions options;
   options.listen_address = "127.0.0.1:0";
   options.data_dir = running.data_dir;

@@ -1,0 +1,107 @@
+#include "server/follow_session.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace pmf::server {
+
+core::Status FollowingConfig::Validate() const {
+  PMF_RETURN_IF_ERROR(model.Validate());
+  PMF_RETURN_IF_ERROR(identifier.Validate());
+  PMF_RETURN_IF_ERROR(stereo.Validate());
+  PMF_RETURN_IF_ERROR(person_depth.Validate());
+  PMF_RETURN_IF_ERROR(follow.Validate());
+  if (max_turn_frames < 1) return absl::InvalidArgumentError("max_turn_frames must be >= 1");
+  return absl::OkStatus();
+}
+
+core::StatusOr<std::vector<core::Box>> FindPeople(pipeline::Pipeline& pipeline,
+                                                  const cv::Mat& bgr) {
+  pipeline::AnalyzeOptions options;
+  options.features = {
+      .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
+  PMF_ASSIGN_OR_RETURN(const pipeline::FrameAnalysis analysis, pipeline.Analyze(bgr, options));
+  std::vector<core::Box> boxes;
+  for (const pipeline::PersonAnalysis& person : analysis.people) boxes.push_back(person.body.bbox);
+  return boxes;
+}
+
+core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifier,
+                                                  const identify::AppearanceModel& model,
+                                                  const cv::Mat& bgr, const FrameDepth& depth,
+                                                  std::span<const core::Box> boxes,
+                                                  const follow::PersonDepthConfig& config) {
+  Identification result;
+  std::vector<identify::Candidate> located;  // the candidates with a distance
+  std::vector<int> located_index;            // their index in `boxes`
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    ScoredCandidate candidate;
+    candidate.box = boxes[i];
+    auto location = follow::LocatePerson(depth.depth_m, boxes[i], depth.camera, config);
+    if (location.ok()) {
+      candidate.location = *location;
+      located.push_back({boxes[i], location->x_m});  // depth along the axis: what SIFT scales with
+      located_index.push_back(static_cast<int>(i));
+    } else if (location.status().code() != absl::StatusCode::kFailedPrecondition) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("candidate ", i, ": ", location.status().message()));
+    }
+    result.candidates.push_back(candidate);
+  }
+  if (located.empty()) return result;
+  PMF_ASSIGN_OR_RETURN(const identify::IdentifyResult scored,
+                       identifier.Identify(bgr, depth.depth_m, located));
+  for (std::size_t k = 0; k < located.size(); ++k) {
+    ScoredCandidate& candidate = result.candidates[located_index[k]];
+    candidate.score = scored.scores[k];
+    if (candidate.score.model_image >= 0) {
+      candidate.threshold = model.Threshold(candidate.score.model_image, located[k].distance_m);
+    }
+  }
+  if (scored.target >= 0) result.target = located_index[scored.target];
+  return result;
+}
+
+core::StatusOr<std::unique_ptr<FollowSession>> FollowSession::Create(
+    std::shared_ptr<const identify::AppearanceModel> model, pipeline::Pipeline* pipeline,
+    const FollowingConfig& config) {
+  if (model == nullptr) return absl::FailedPreconditionError("Follow needs a target model");
+  if (pipeline == nullptr) {
+    return absl::FailedPreconditionError(
+        "Follow needs the pose stage to find people, and it is not loaded; run scripts/setup");
+  }
+  PMF_ASSIGN_OR_RETURN(auto controller, follow::FollowController::Create(config.follow));
+  return std::unique_ptr<FollowSession>(
+      new FollowSession(std::move(model), pipeline, config, std::move(controller)));
+}
+
+FollowSession::FollowSession(std::shared_ptr<const identify::AppearanceModel> model,
+                             pipeline::Pipeline* pipeline, const FollowingConfig& config,
+                             std::unique_ptr<follow::FollowController> controller)
+    : model_(model),
+      pipeline_(pipeline),
+      config_(config),
+      identifier_(std::move(model), config.identifier),
+      controller_(std::move(controller)) {}
+
+core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr,
+                                               const FrameDepth& depth,
+                                               const follow::Odometry& odometry) {
+  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes, FindPeople(*pipeline_, bgr));
+  PMF_ASSIGN_OR_RETURN(
+      const Identification identification,
+      IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, config_.person_depth));
+  FollowStep step;
+  std::optional<follow::TargetObservation> observation;
+  if (identification.target >= 0) {
+    const ScoredCandidate& target = identification.candidates[identification.target];
+    step.target = target;
+    observation =
+        follow::TargetObservation{target.location->x_m, target.location->y_m, target.score.score};
+  }
+  step.output = controller_->Update(time_s, odometry, observation);
+  return step;
+}
+
+}  // namespace pmf::server

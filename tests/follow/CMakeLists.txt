@@ -1,0 +1,11 @@
+# Stereo depth on OpenCV's aloe pair (ground-truth disparity) and the
+# chessboard pairs; a person's distance from depth.
+pmf_add_test(NAME follow_depth_test
+  SRCS stereo_depth_test.cc stereo_calibration_test.cc person_depth_test.cc
+  DEPS pmf::follow opencv_imgcodecs)
+
+# The target filter, the controller's limits and states, and the closed loop:
+# a simulated person walks, turns and is occluded; a simulated robot follows.
+pmf_add_test(NAME follow_control_test
+  SRCS target_filter_test.cc follow_controller_test.cc closed_loop_test.cc
+  DEPS pmf::follow)
