@@ -116,6 +116,24 @@ core::Status ApplyFaces(const pmf::server::Faces& file, ServerConfig* config) {
   return absl::OkStatus();
 }
 
+void ApplyFollowing(const pmf::server::Following& file, FollowingConfig* config) {
+  identify::AppearanceModelConfig& model = config->model;
+  if (file.has_model_images()) model.model_images = file.model_images();
+  if (file.has_min_features()) model.min_features = file.min_features();
+  if (file.has_threshold_fraction()) model.threshold_fraction = file.threshold_fraction();
+  if (file.has_representatives()) model.representatives = file.representatives();
+  follow::FollowConfig& follow = config->follow;
+  if (file.has_desired_distance_m()) follow.desired_distance_m = file.desired_distance_m();
+  if (file.has_max_linear_mps()) follow.max_linear_mps = file.max_linear_mps();
+  if (file.has_max_linear_accel_mps2()) follow.max_linear_accel_mps2 = file.max_linear_accel_mps2();
+  if (file.has_max_angular_radps()) follow.max_angular_radps = file.max_angular_radps();
+  if (file.has_max_angular_accel_radps2()) {
+    follow.max_angular_accel_radps2 = file.max_angular_accel_radps2();
+  }
+  if (file.has_predict_for_s()) follow.predict_for_s = file.predict_for_s();
+  if (file.has_max_turn_frames()) config->max_turn_frames = file.max_turn_frames();
+}
+
 core::Status ApplyTracking(const pmf::server::Tracking& file, StreamTrackersConfig* config) {
   tracking::TrackerConfig& tracker = config->tracker;
   if (file.has_face_weight()) tracker.face_weight = file.face_weight();
@@ -193,6 +211,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();
   PMF_RETURN_IF_ERROR(ApplyFaces(file.faces(), &config));
   PMF_RETURN_IF_ERROR(ApplyTracking(file.tracking(), &config.tracking));
+  ApplyFollowing(file.following(), &config.following);
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;
 }

@@ -19,54 +19,14 @@
 #include "pmf/core/paths.h"
 #include "pmf/follow/stereo_calibration.h"
 #include "pmf/follow/stereo_depth.h"
+#include "stereo_labels.h"
 
 namespace pmf::follow {
 namespace {
 
-// Next to this file; CMake compiles it by absolute path.
-std::filesystem::path LabelsDir() {
-  return std::filesystem::path(__FILE__).parent_path() / "labels";
-}
-
-// The board and pair lines of labels/stereo.txt; stereo_depth_test.cc reads
-// the aloe line.
-struct BoardLabels {
-  cv::Size board;  // inner corners
-  double square_m = 0.0;
-  std::vector<std::pair<std::string, std::string>> pairs;
-};
-
-const BoardLabels& Labels() {
-  static const BoardLabels labels = [] {
-    BoardLabels l;
-    const auto path = LabelsDir() / "stereo.txt";
-    std::ifstream file(path);
-    EXPECT_TRUE(file) << "cannot read " << path;
-    std::string line;
-    while (std::getline(file, line)) {
-      std::istringstream words(line);
-      std::string kind;
-      if (!(words >> kind) || kind[0] == '#') continue;
-      if (kind == "board") {
-        words >> l.board.width >> l.board.height >> l.square_m;
-      } else if (kind == "pair") {
-        std::pair<std::string, std::string> pair;
-        words >> pair.first >> pair.second;
-        l.pairs.push_back(pair);
-      }
-      EXPECT_FALSE(words.fail()) << path << ": bad line: " << line;
-    }
-    return l;
-  }();
-  return labels;
-}
-
-cv::Mat ReadData(const std::string& file, int flags) {
-  const std::string path = (core::DataDir() / file).string();
-  cv::Mat image = cv::imread(path, flags);
-  EXPECT_FALSE(image.empty()) << "missing test image " << path << "; run scripts/setup";
-  return image;
-}
+using testing::Labels;
+using testing::LabelsDir;
+using testing::ReadData;
 
 // --- Chessboards: calibration, file round trip, depth on the board -----------
 

@@ -15,49 +15,14 @@
 
 #include "pmf/core/paths.h"
 #include "pmf/follow/stereo_depth.h"
+#include "stereo_labels.h"
 
 namespace pmf::follow {
 namespace {
 
-// Next to this file; CMake compiles it by absolute path.
-std::filesystem::path LabelsDir() {
-  return std::filesystem::path(__FILE__).parent_path() / "labels";
-}
-
-// The aloe line of labels/stereo.txt; stereo_calibration_test.cc reads the
-// board and pair lines.
-struct AloeLabels {
-  std::string aloe_left, aloe_right, aloe_gt;
-  double aloe_gt_scale = 0.0;  // GT pixel value per px of disparity
-};
-
-const AloeLabels& Labels() {
-  static const AloeLabels labels = [] {
-    AloeLabels l;
-    const auto path = LabelsDir() / "stereo.txt";
-    std::ifstream file(path);
-    EXPECT_TRUE(file) << "cannot read " << path;
-    std::string line;
-    while (std::getline(file, line)) {
-      std::istringstream words(line);
-      std::string kind;
-      if (!(words >> kind) || kind[0] == '#') continue;
-      if (kind == "aloe") {
-        words >> l.aloe_left >> l.aloe_right >> l.aloe_gt >> l.aloe_gt_scale;
-      }
-      EXPECT_FALSE(words.fail()) << path << ": bad line: " << line;
-    }
-    return l;
-  }();
-  return labels;
-}
-
-cv::Mat ReadData(const std::string& file, int flags) {
-  const std::string path = (core::DataDir() / file).string();
-  cv::Mat image = cv::imread(path, flags);
-  EXPECT_FALSE(image.empty()) << "missing test image " << path << "; run scripts/setup";
-  return image;
-}
+using testing::Labels;
+using testing::LabelsDir;
+using testing::ReadData;
 
 // --- Aloe: a rectified pair with ground truth --------------------------------
 
@@ -91,7 +56,7 @@ DisparityErrors Compare(const cv::Mat& disparity, const cv::Mat& gt_px, int band
 // test fast: 80 ms of matching instead of 650 ms; the GT is halved with the
 // images, in size and in value.
 TEST(StereoDisparityTest, AloeMatchesGroundTruth) {
-  const AloeLabels& labels = Labels();
+  const testing::StereoLabels& labels = Labels();
   const cv::Mat left_full = ReadData(labels.aloe_left, cv::IMREAD_COLOR);
   const cv::Mat right_full = ReadData(labels.aloe_right, cv::IMREAD_COLOR);
   const cv::Mat gt_full = ReadData(labels.aloe_gt, cv::IMREAD_UNCHANGED);

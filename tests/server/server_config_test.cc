@@ -146,6 +146,32 @@ TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
   EXPECT_EQ(config->tracking.max_streams, 8);
 }
 
+TEST(ParseServerConfigTest, AppliesFollowingKeys) {
+  const auto config = ParseServerConfig(R"({"following": {"model_images": 24, "min_features": 25,
+      "threshold_fraction": 0.35, "representatives": 5, "desired_distance_m": 1.5,
+      "max_linear_mps": 0.4, "max_linear_accel_mps2": 0.3, "max_angular_radps": 0.6,
+      "max_angular_accel_radps2": 1.0, "predict_for_s": 2, "max_turn_frames": 100}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->following.model.model_images, 24);
+  EXPECT_EQ(config->following.model.min_features, 25);
+  EXPECT_DOUBLE_EQ(config->following.model.threshold_fraction, 0.35);
+  EXPECT_EQ(config->following.model.representatives, 5);
+  EXPECT_DOUBLE_EQ(config->following.follow.desired_distance_m, 1.5);
+  EXPECT_DOUBLE_EQ(config->following.follow.max_linear_mps, 0.4);
+  EXPECT_DOUBLE_EQ(config->following.follow.max_linear_accel_mps2, 0.3);
+  EXPECT_DOUBLE_EQ(config->following.follow.max_angular_radps, 0.6);
+  EXPECT_DOUBLE_EQ(config->following.follow.max_angular_accel_radps2, 1.0);
+  EXPECT_DOUBLE_EQ(config->following.follow.predict_for_s, 2.0);
+  EXPECT_EQ(config->following.max_turn_frames, 100);
+  for (const char* json :
+       {R"({"following": {"max_linear_mps": -1}})", R"({"following": {"model_images": 0}})",
+        R"({"following": {"max_turn_frames": 0}})"}) {
+    const auto bad = ParseServerConfig(json);
+    EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument) << json;
+    EXPECT_THAT(bad.status().message(), HasSubstr("following")) << json;
+  }
+}
+
 TEST(ParseServerConfigTest, BadFacesAndTrackingValuesAreErrors) {
   for (const char* json :
        {R"({"faces": {"detector": "eyes"}})", R"({"faces": {"match_threshold": 0}})",
