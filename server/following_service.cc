@@ -1,6 +1,5 @@
 #include "server/following_service.h"
 
-#include <chrono>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,12 +17,6 @@ using google::protobuf::util::TimeUtil;
 
 std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PersonFollowing/").append(method);
-}
-
-std::int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 void ToProto(const TargetModelInfo& info, pmf::v1::TargetModel* out) {

@@ -1,5 +1,6 @@
 #include "server/proto_convert.h"
 
+#include <chrono>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -51,6 +52,12 @@ void ToProto(const color::ClothingColors& clothing, pmf::v1::Clothing* out) {
 }
 
 }  // namespace
+
+std::int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 core::StatusOr<core::PixelFormat> FromProto(pmf::v1::PixelFormat format) {
   switch (format) {

@@ -2,6 +2,8 @@
 // (through pmf::core's checked decoders); pipeline results become responses.
 #pragma once
 
+#include <cstdint>
+
 #include <opencv2/core.hpp>
 
 #include "pmf/core/image.h"
@@ -13,6 +15,10 @@
 #include "pmf/v1/people_service.pb.h"
 
 namespace pmf::server {
+
+// [ms] since the Unix epoch, the wall clock: the time of a request that
+// carries no timestamp, and of records the services create.
+std::int64_t NowMs();
 
 // PIXEL_FORMAT_UNSPECIFIED and values this build does not know are INVALID_ARGUMENT.
 core::StatusOr<core::PixelFormat> FromProto(pmf::v1::PixelFormat format);

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "pmf/identify/identifier.h"
+#include "same_result.h"
 #include "test_patterns.h"
 
 namespace pmf::identify {
@@ -104,11 +105,7 @@ TEST_F(ModelFileTest, LoadedModelIdentifiesExactlyLikeTheBuiltOne) {
     auto a = built.Identify(f.bgr, f.depth_m, one);
     auto b = reloaded.Identify(f.bgr, f.depth_m, one);
     ASSERT_TRUE(a.ok() && b.ok());
-    EXPECT_EQ(a->target, b->target);
-    EXPECT_EQ(a->scores[0].score, b->scores[0].score);
-    EXPECT_EQ(a->scores[0].inliers, b->scores[0].inliers);
-    EXPECT_EQ(a->scores[0].model_image, b->scores[0].model_image);
-    EXPECT_EQ(a->model_images_tried, b->model_images_tried);
+    testing::ExpectSameResult(*a, *b);
   }
 }
 

@@ -14,6 +14,7 @@
 #include "photo_fixtures.h"
 #include "pmf/core/paths.h"
 #include "pmf/identify/identifier.h"
+#include "same_result.h"
 
 namespace pmf::identify {
 namespace {
@@ -85,11 +86,7 @@ TEST(PhotoTest, SavedAndLoadedModelIdentifiesAlike) {
     auto ra = a.Identify(f.bgr, f.depth_m, one);
     auto rb = b.Identify(f.bgr, f.depth_m, one);
     ASSERT_TRUE(ra.ok() && rb.ok());
-    EXPECT_EQ(ra->target, rb->target);
-    EXPECT_EQ(ra->scores[0].score, rb->scores[0].score);
-    EXPECT_EQ(ra->scores[0].inliers, rb->scores[0].inliers);
-    EXPECT_EQ(ra->scores[0].model_image, rb->scores[0].model_image);
-    EXPECT_EQ(ra->model_images_tried, rb->model_images_tried);
+    testing::ExpectSameResult(*ra, *rb);
     accepted += ra->target == 0;
   }
   EXPECT_GT(accepted, 0);

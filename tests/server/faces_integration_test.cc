@@ -83,13 +83,9 @@ class FacesServerTest : public ::testing::Test {
   void SetUp() override {
     photo_ = Sample1();
     ASSERT_FALSE(photo_.empty()) << "run scripts/setup";
-    ServerConfig config;
-    config.max_message_bytes = 8 << 20;
-    config.image_limits.max_encoded_bytes = 8 << 20;
-    auto started = StartServer(config);
+    auto started = StartRealModelServer();
     ASSERT_TRUE(started.ok()) << started.status();
     running_ = *std::move(started);
-    ASSERT_TRUE(running_.server->pipeline_status().ok()) << running_.server->pipeline_status();
   }
 
   grpc::Status Learn(const cv::Mat& image, const std::string& name, pmf::v1::FaceIdentity* out) {

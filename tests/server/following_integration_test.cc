@@ -60,7 +60,7 @@ class FollowingServerTest : public ::testing::Test {
     auto wall = synthetic::LoadBackground(core::DataDir() / "face-api" / "sample2.jpg", {640, 480});
     ASSERT_TRUE(wall.ok()) << wall.status();
     wall_ = *wall;
-    auto started = StartServer(ServerConfig{});
+    auto started = StartRealModelServer();  // Follow finds people with the pose stage
     ASSERT_TRUE(started.ok()) << started.status();
     running_ = *std::move(started);
   }
@@ -155,7 +155,9 @@ TEST_F(FollowingServerTest, ModelIdentifiesItsPersonAmongTwoAndSurvivesARestart)
   }
 
   // Restart on the same data dir: the model is listed and still works.
-  running_ = *StartServer(ServerConfig{}, running_.ReleaseDataDir());
+  auto restarted = StartRealModelServer(running_.ReleaseDataDir());
+  ASSERT_TRUE(restarted.ok()) << restarted.status();
+  running_ = *std::move(restarted);
   {
     grpc::ClientContext context;
     pmf::v1::ListTargetModelsResponse list;

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "absl/strings/str_cat.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/server.h"
@@ -94,6 +95,24 @@ inline core::StatusOr<InProcessServer> StartServer(ServerConfig config,
   arguments.SetMaxReceiveMessageSize(-1);  // the client must not be the one refusing
   running.channel = grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(running.server->port()),
                                               grpc::InsecureChannelCredentials(), arguments);
+  return running;
+}
+
+// Room for face-api's 1920 px photos re-encoded as PNG, over the 2 MB test default.
+inline constexpr std::int64_t kRealPhotoMaxMessageBytes = 8 << 20;  // [byte]
+
+// A server with the real models from the cache and room for the real photos;
+// FAILED_PRECONDITION (with the pipeline's reason) when the pose stage did
+// not load, so a real-model test fails at once instead of on every call.
+inline core::StatusOr<InProcessServer> StartRealModelServer(std::filesystem::path data_dir = {}) {
+  ServerConfig config;
+  config.max_message_bytes = kRealPhotoMaxMessageBytes;
+  config.image_limits.max_encoded_bytes = kRealPhotoMaxMessageBytes;
+  PMF_ASSIGN_OR_RETURN(InProcessServer running, StartServer(config, std::move(data_dir)));
+  if (!running.server->pipeline_status().ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("pose pipeline not loaded: ", running.server->pipeline_status().message()));
+  }
   return running;
 }
 

@@ -39,13 +39,9 @@ class TrackingServerTest : public ::testing::Test {
   void SetUp() override {
     photo_ = ReadFile(core::DataDir() / "face-api" / "sample2.jpg");
     ASSERT_FALSE(photo_.empty()) << "run scripts/setup";
-    ServerConfig config;
-    config.max_message_bytes = 8 << 20;
-    config.image_limits.max_encoded_bytes = 8 << 20;
-    auto started = StartServer(config);
+    auto started = StartRealModelServer();
     ASSERT_TRUE(started.ok()) << started.status();
     running_ = *std::move(started);
-    ASSERT_TRUE(running_.server->pipeline_status().ok()) << running_.server->pipeline_status();
   }
 
   pmf::v1::AnalyzeResponse AnalyzeAt(std::int64_t ms) {
