@@ -2,6 +2,7 @@
 //
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
+//             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -15,7 +16,10 @@
 // second look at small people per frame, on opencv's vtest.avi (walkers
 // 60-120 px tall); then a whole Analyze through a real pmf server on loopback
 // (JPEG encode on the client side excluded; decode, pipeline, proto
-// conversion and gRPC included). Needs scripts/setup (model and photos).
+// conversion and gRPC included). --serving runs the serving scenarios
+// instead (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame
+// stream, 2 and 4 concurrent streams, start-up and memory, fast against
+// full-recompute). Needs scripts/setup (model and photos).
 #include <dlfcn.h>
 
 #include <chrono>
@@ -41,6 +45,7 @@
 #include "pmf/pose/movenet.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/server.h"
+#include "serving.h"
 #include "tracker_stage.h"
 #if PMF_BENCH_IDENTIFY
 #include "identify_stage.h"
@@ -62,6 +67,8 @@ struct Options {
   int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
   face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
   bool identify_only = false;  // only the SIFT identification rows
+  bool serving = false;        // only the serving scenarios (serving.h)
+  ServingOptions serving_options;
 };
 
 struct Photo {
@@ -92,6 +99,14 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       const auto backend = face::ParseEmbeddingBackend(argv[++i]);
       if (!backend.ok()) return false;
       options->face_backend = *backend;
+    } else if (arg == "--serving") {
+      options->serving = true;
+    } else if (arg == "--stream-frames" && has_value) {
+      options->serving_options.stream_frames = std::atoi(argv[++i]);
+    } else if (arg == "--server-config" && has_value) {
+      options->serving_options.server_config = argv[++i];
+    } else if (arg == "--server-binary" && has_value) {
+      options->serving_options.server_binary = argv[++i];
     } else if (arg == "--identify-only") {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
@@ -104,7 +119,7 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       return false;
     }
   }
-  return options->runs > 0;
+  return options->runs > 0 && options->serving_options.stream_frames > 0;
 }
 
 std::vector<Photo> LoadPhotos() {
@@ -259,6 +274,11 @@ bool PrintIdentifyCosts(int runs) {
 
 int Run(const Options& options) {
   if (options.identify_only) return PrintIdentifyCosts(1) ? 0 : 1;
+  if (options.serving) {
+    ServingOptions serving = options.serving_options;
+    serving.runs = options.runs;
+    return RunServingScenarios(serving);
+  }
   const std::vector<Photo> photos = LoadPhotos();
   const std::vector<Photo> frames = CameraFrames(photos);
 
@@ -411,7 +431,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
                  "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
-                 "[--face-backend xnnpack|dlib] [--identify-only]\n");
+                 "[--face-backend xnnpack|dlib] [--identify-only]\n"
+                 "                 [--serving [--stream-frames N] [--server-binary PATH] "
+                 "[--server-config FILE]]\n");
     return 2;
   }
   return pmf::bench::Run(options);

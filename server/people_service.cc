@@ -81,6 +81,14 @@ core::Status ValidateRequest(const pmf::v1::AnalyzeRequest& request) {
   return ValidateTimestamp(request);
 }
 
+// The client's deadline on the steady clock (far away when it set none).
+InflightLimit::Clock::time_point SteadyDeadline(const grpc::ServerContext& context) {
+  const auto left = context.deadline() - std::chrono::system_clock::now();
+  const auto capped = std::min<std::chrono::system_clock::duration>(left, std::chrono::hours(1));
+  return InflightLimit::Clock::now() +
+         std::chrono::duration_cast<InflightLimit::Clock::duration>(capped);
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -88,14 +96,26 @@ double MillisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+grpc::Status PeopleService::Busy(const InflightLimit::Slot& slot) const {
+  return grpc::Status(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      slot.waited_ms() > 0
+          ? absl::StrCat("server busy: waited ", static_cast<int>(slot.waited_ms()),
+                         " ms for one of ", analyses_.max_inflight(),
+                         " analysis slots; retry shortly or send fewer frames")
+          : absl::StrCat("server busy: ", analyses_.max_inflight(), " analyses running and ",
+                         analyses_.max_waiting(), " waiting; retry shortly"));
+}
+
 PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                             core::ImageLimits limits, int max_concurrent_analyses,
+                             core::ImageLimits limits, const ServerConfig& admission,
                              StreamTrackersConfig tracking)
     : gallery_(std::move(gallery)),
       pipeline_(std::move(pipeline)),
       limits_(limits),
-      analyses_(max_concurrent_analyses),
+      analyses_(admission.max_concurrent_analyses, admission.max_queued_analyses,
+                std::chrono::milliseconds(admission.max_queue_wait_ms)),
       trackers_(std::move(tracking)) {}
 
 core::StatusOr<identity::Gallery*> PeopleService::Gallery() const {
@@ -115,18 +135,15 @@ grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
 grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
                                       const pmf::v1::AnalyzeRequest& request,
                                       pmf::v1::AnalyzeResponse* response) {
+  const auto call_start = std::chrono::steady_clock::now();
   // Features whose stages do not exist yet (social cues) are accepted and
   // validated; the response leaves those fields unset.
   if (const core::Status valid = ValidateRequest(request); !valid.ok()) {
     return ToGrpcStatus(valid);
   }
 
-  const InflightLimit::Slot slot(analyses_);
-  if (!slot.acquired()) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("server busy: ", analyses_.max_inflight(),
-                                     " Analyze calls already in progress; retry shortly"));
-  }
+  const InflightLimit::Slot slot(analyses_, SteadyDeadline(context));
+  if (!slot.acquired()) return Busy(slot);
   const auto decode_start = std::chrono::steady_clock::now();
   auto image = ImageFromRequest(request, limits_);
   if (!image.ok()) return ToGrpcStatus(image.status());
@@ -146,9 +163,25 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   if (!options.ok()) return ToGrpcStatus(options.status());
   options->now_ms =
       request.has_timestamp() ? TimeUtil::TimestampToMilliseconds(request.timestamp()) : NowMs();
+  std::shared_ptr<pipeline::StreamMemory> memory;
+  if (!request.stream_id().empty()) {
+    const core::Status found = trackers_.With(request.stream_id(), /*create=*/true, NowMs(),
+                                              [&](StreamState& stream) -> core::Status {
+                                                memory = stream.memory;
+                                                return absl::OkStatus();
+                                              });
+    if (!found.ok()) return ToGrpcStatus(found);
+  }
+  options->memory = memory.get();
+  options->recompute_all = request.recompute_all();
   auto analysis = (*pipeline_)->Analyze(*image, *options);
   if (!analysis.ok()) return ToGrpcStatus(analysis.status());
 
+  if (slot.waited_ms() > 0) {
+    pmf::v1::StageTiming* queue_timing = response->add_timings();
+    queue_timing->set_stage("queue");
+    queue_timing->set_milliseconds(slot.waited_ms());
+  }
   pmf::v1::StageTiming* decode_timing = response->add_timings();
   decode_timing->set_stage("decode");
   decode_timing->set_milliseconds(decode_ms);
@@ -163,6 +196,11 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
     timing->set_stage("tracking");
     timing->set_milliseconds(MillisecondsSince(track_start));
   }
+  // The whole call on the server, queue included: a client's own latency
+  // minus this is the network, (de)serialisation and its own work.
+  pmf::v1::StageTiming* total = response->add_timings();
+  total->set_stage("server_total");
+  total->set_milliseconds(MillisecondsSince(call_start));
   response->set_stream_id(request.stream_id());
   *response->mutable_timestamp() =
       request.has_timestamp() ? request.timestamp() : TimeUtil::GetCurrentTime();
@@ -335,13 +373,14 @@ grpc::Status PeopleService::DescribePerson(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::LearnFace(grpc::ServerContext*,
+grpc::Status PeopleService::LearnFace(grpc::ServerContext* context,
                                       const pmf::v1::LearnFaceRequest* request,
                                       pmf::v1::FaceIdentity* response) {
-  return GuardRpc(RpcName("LearnFace"), [&] { return DoLearnFace(*request, response); });
+  return GuardRpc(RpcName("LearnFace"), [&] { return DoLearnFace(*context, *request, response); });
 }
 
-grpc::Status PeopleService::DoLearnFace(const pmf::v1::LearnFaceRequest& request,
+grpc::Status PeopleService::DoLearnFace(const grpc::ServerContext& context,
+                                        const pmf::v1::LearnFaceRequest& request,
                                         pmf::v1::FaceIdentity* response) {
   if (request.name().empty()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "LearnFace needs a name");
@@ -358,12 +397,8 @@ grpc::Status PeopleService::DoLearnFace(const pmf::v1::LearnFaceRequest& request
     }
     hint = core::Box{b.x(), b.y(), b.width(), b.height()};
   }
-  const InflightLimit::Slot slot(analyses_);
-  if (!slot.acquired()) {
-    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                        absl::StrCat("server busy: ", analyses_.max_inflight(),
-                                     " image calls already in progress; retry shortly"));
-  }
+  const InflightLimit::Slot slot(analyses_, SteadyDeadline(context));
+  if (!slot.acquired()) return Busy(slot);
   auto image = ImageFromImageData(request.image(), limits_);
   if (!image.ok()) return ToGrpcStatus(image.status());
   if (!pipeline_.ok()) {

@@ -17,6 +17,7 @@
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/inflight_limit.h"
+#include "server/server_config.h"
 #include "server/stream_trackers.h"
 
 namespace pmf::server {
@@ -26,13 +27,14 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // `pipeline` may hold the error that kept it from loading (e.g. a missing
   // model): the server still serves health and reflection, and Analyze
   // answers FAILED_PRECONDITION with that error. At most
-  // `max_concurrent_analyses` Analyze calls run at once; more are refused.
+  // `admission.max_inflight()` image calls run at once; more wait in its
+  // bounded queue or are refused (inflight_limit.h).
   // `gallery` is the face gallery the pipeline's face stage uses (it must
   // outlive the pipeline, so the service owns both); when it did not open,
   // the face RPCs answer FAILED_PRECONDITION with its error.
   PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                core::ImageLimits limits, int max_concurrent_analyses,
+                core::ImageLimits limits, const ServerConfig& admission,
                 StreamTrackersConfig tracking = {});
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
@@ -77,7 +79,10 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // Tracks the analysed people of a stream and fills their track ids.
   core::Status TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms,
                            pmf::v1::AnalyzeResponse* response);
-  grpc::Status DoLearnFace(const pmf::v1::LearnFaceRequest& request,
+  // RESOURCE_EXHAUSTED saying whether the queue was full or the wait ran out.
+  grpc::Status Busy(const InflightLimit::Slot& slot) const;
+  grpc::Status DoLearnFace(const grpc::ServerContext& context,
+                           const pmf::v1::LearnFaceRequest& request,
                            pmf::v1::FaceIdentity* response);
   // The gallery, or FAILED_PRECONDITION saying why there is none.
   core::StatusOr<identity::Gallery*> Gallery() const;

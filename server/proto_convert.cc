@@ -203,6 +203,11 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   if (person.shirt) ToProto(*person.shirt, out->mutable_shirt());
   if (person.trousers) ToProto(*person.trousers, out->mutable_trousers());
   if (person.face) ToProto(*person.face, out->mutable_face());
+  if (person.face && person.face_age_ms) {
+    pmf::v1::CarriedResult* carried = out->add_carried();
+    carried->set_feature(pmf::v1::FEATURE_FACE);
+    carried->set_age_ms(*person.face_age_ms);
+  }
 }
 
 void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out) {

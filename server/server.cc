@@ -73,9 +73,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   // The people service owns the pipeline; following borrows it to find people.
   pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;
   std::unique_ptr<Server> server(new Server(
-      std::make_unique<PeopleService>(
-          std::move(gallery), std::move(pipeline), options.config.image_limits,
-          options.config.max_concurrent_analyses, options.config.tracking),
+      std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
+                                      options.config.image_limits, options.config,
+                                      options.config.tracking),
       std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
                                          options.config.following, options.config.image_limits),
       pipeline_status));

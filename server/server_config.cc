@@ -25,6 +25,8 @@ void ApplyLimits(const pmf::server::Limits& file, ServerConfig* config) {
   if (file.has_max_concurrent_analyses()) {
     config->max_concurrent_analyses = file.max_concurrent_analyses();
   }
+  if (file.has_max_queued_analyses()) config->max_queued_analyses = file.max_queued_analyses();
+  if (file.has_max_queue_wait_ms()) config->max_queue_wait_ms = file.max_queue_wait_ms();
   if (config->max_message_bytes > 0) {
     config->image_limits.max_encoded_bytes = static_cast<std::size_t>(config->max_message_bytes);
   }
@@ -54,12 +56,16 @@ core::Status ApplyPose(const pmf::server::Pose& file, pose::MoveNetConfig* confi
   if (file.has_input_width()) config->input_width = file.input_width();
   if (file.has_input_height()) config->input_height = file.input_height();
   if (file.has_num_threads()) config->num_threads = file.num_threads();
+  if (file.has_instances()) config->instances = file.instances();
   ApplyDecoder(file.decoder(), &config->decoder);
   return absl::OkStatus();
 }
 
 void ApplySecondLook(const pmf::server::Pose& file, pose::SmallPeopleConfig* config) {
   if (file.has_second_look_max_people()) config->max_people = file.second_look_max_people();
+  if (file.has_second_look_crops_per_pass()) {
+    config->crops_per_pass = file.second_look_crops_per_pass();
+  }
 }
 
 core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem::path& base_dir,
@@ -160,6 +166,16 @@ core::Status ApplyTracking(const pmf::server::Tracking& file, StreamTrackersConf
   return absl::OkStatus();
 }
 
+void ApplyReuse(const pmf::server::Reuse& file, pipeline::ReuseConfig* config) {
+  if (file.has_face_recheck_ms()) config->face_recheck_ms = file.face_recheck_ms();
+  if (file.has_min_overlap()) config->min_overlap = file.min_overlap();
+  if (file.has_min_overlap_ratio()) config->min_overlap_ratio = file.min_overlap_ratio();
+  if (file.has_max_frame_gap_ms()) config->max_frame_gap_ms = file.max_frame_gap_ms();
+  if (file.has_max_carried_distance()) {
+    config->max_carried_distance = file.max_carried_distance();
+  }
+}
+
 }  // namespace
 
 core::Status ServerConfig::Validate() const {
@@ -171,6 +187,11 @@ core::Status ServerConfig::Validate() const {
   if (max_concurrent_analyses < 1) {
     return absl::InvalidArgumentError(absl::StrCat("limits.max_concurrent_analyses is ",
                                                    max_concurrent_analyses, "; it must be >= 1"));
+  }
+  if (max_queued_analyses < 0 || max_queue_wait_ms < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("limits.max_queued_analyses (", max_queued_analyses,
+                     ") and limits.max_queue_wait_ms (", max_queue_wait_ms, ") must be >= 0"));
   }
   if (const core::Status status = image_limits.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
@@ -211,6 +232,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   if (file.clothing().has_clusters()) config.pipeline.color.clusters = file.clothing().clusters();
   PMF_RETURN_IF_ERROR(ApplyFaces(file.faces(), &config));
   PMF_RETURN_IF_ERROR(ApplyTracking(file.tracking(), &config.tracking));
+  ApplyReuse(file.reuse(), &config.tracking.reuse);
   ApplyFollowing(file.following(), &config.following);
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;

@@ -21,9 +21,14 @@ struct ServerConfig {
   std::int64_t max_message_bytes = kDefaultMaxMessageBytes;  // [byte]
   // An encoded image cannot be larger than the message that carries it.
   core::ImageLimits image_limits{.max_encoded_bytes = kDefaultMaxMessageBytes};
-  // Analyze calls holding a decoded image at once; the network runs one at a
-  // time, so a few queued frames keep it busy and more only cost memory.
+  // Analyze calls holding a decoded image at once: the pose network runs as
+  // many frames at once as the machine has cores (MoveNetConfig::instances),
+  // so a few more keep it busy and more only cost memory.
   int max_concurrent_analyses = 4;
+  // Calls that wait for one of those slots (a burst from several streams);
+  // one more, or one that waited max_queue_wait_ms, is RESOURCE_EXHAUSTED.
+  int max_queued_analyses = 16;
+  int max_queue_wait_ms = 2000;  // [ms] also bounded by the client's deadline
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;

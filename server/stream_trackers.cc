@@ -16,6 +16,7 @@ core::Status StreamTrackersConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("tracking idle_expiry_s must be > 0, got ", idle_expiry_s));
   }
+  if (const core::Status status = reuse.Validate(); !status.ok()) return status;
   if (max_streams < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("tracking max_streams must be >= 1, got ", max_streams));
@@ -65,7 +66,7 @@ core::Status StreamTrackers::With(std::string_view stream_id, bool create,
           absl::StrCat("already ", streams_.size(), " tracked streams (tracking.max_streams); ",
                        "reuse a stream_id or wait for idle streams to expire"));
     } else {
-      entry = std::make_shared<Entry>(config_.tracker);
+      entry = std::make_shared<Entry>(config_);
       streams_.emplace(std::string(stream_id), entry);
     }
   }

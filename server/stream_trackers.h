@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "pmf/core/status.h"
+#include "pmf/pipeline/stream_memory.h"
 #include "pmf/tracking/tracker.h"
 #include "pmf/v1/people.pb.h"
 
@@ -27,6 +28,8 @@ struct StreamTrackersConfig {
   // Streams at once; one more is RESOURCE_EXHAUSTED (a client inventing a
   // new stream_id per frame must not grow memory without bound).
   int max_streams = 64;
+  // What a stream's frames may carry from the frame before (faces).
+  pipeline::ReuseConfig reuse;
   core::Status Validate() const;
 };
 
@@ -36,7 +39,12 @@ struct StreamState {
   tracking::Tracker tracker;
   std::map<std::string, pmf::v1::Person, std::less<>> last_seen_as;  // by track id
   std::int64_t last_used_ms = 0;                                     // [ms] server clock
-  explicit StreamState(const tracking::TrackerConfig& config) : tracker(config) {}
+  // The pipeline reads and writes it outside the stream's lock (it has its
+  // own): shared, so a stream dropped meanwhile does not pull it away.
+  std::shared_ptr<pipeline::StreamMemory> memory;
+  StreamState(const tracking::TrackerConfig& tracker_config,
+              const pipeline::ReuseConfig& reuse_config)
+      : tracker(tracker_config), memory(std::make_shared<pipeline::StreamMemory>(reuse_config)) {}
 };
 
 class StreamTrackers {
@@ -57,7 +65,7 @@ class StreamTrackers {
   struct Entry {
     std::mutex mutex;
     StreamState state;
-    explicit Entry(const tracking::TrackerConfig& config) : state(config) {}
+    explicit Entry(const StreamTrackersConfig& config) : state(config.tracker, config.reuse) {}
   };
   void DropIdleLocked(std::int64_t server_now_ms);
 

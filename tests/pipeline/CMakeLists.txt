@@ -1,5 +1,5 @@
 pmf_add_test(NAME pipeline_unit_test
-  SRCS pipeline_config_test.cc
+  SRCS pipeline_config_test.cc stream_memory_test.cc
   DEPS pmf::pipeline)
 
 pmf_add_test(NAME pipeline_model_test

@@ -160,6 +160,42 @@ TEST(PipelineTest, ASecondLookAtASmallWalkerSeesHerStanding) {
   EXPECT_EQ(posture_of_walker(/*max_people=*/3), geometry::Posture::kStanding);
 }
 
+// Walkers of vtest.avi (every one of them stands, tests/pipeline/labels/
+// people.txt), looked at again with a pass per crop and with three crops side
+// by side in one pass: the packed look must see them standing as often.
+TEST(PipelineTest, PackedSecondLookSeesWalkersStandingAsOftenAsOnePassEach) {
+  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
+  std::vector<cv::Mat> frames;
+  cv::Mat frame;
+  for (int i = 0; video.read(frame); ++i) {
+    if (i % 40 == 0) frames.push_back(frame.clone());
+  }
+  ASSERT_GE(frames.size(), 15u) << "run scripts/setup";
+  auto standing_of = [&](int crops_per_pass) {
+    PipelineConfig config;
+    config.small_people.crops_per_pass = crops_per_pass;
+    auto pipeline = Pipeline::Create(config);
+    EXPECT_TRUE(pipeline.ok()) << pipeline.status();
+    std::pair<int, int> standing_of_all{0, 0};
+    for (const cv::Mat& f : frames) {
+      const auto analysis = (*pipeline)->Analyze(f);
+      EXPECT_TRUE(analysis.ok()) << analysis.status();
+      for (const PersonAnalysis& person : analysis->people) {
+        standing_of_all.first += person.posture->posture == geometry::Posture::kStanding;
+        ++standing_of_all.second;
+      }
+    }
+    return standing_of_all;
+  };
+  const auto [separate, separate_people] = standing_of(1);
+  const auto [packed, packed_people] = standing_of(3);
+  std::printf("walkers said standing over %zu vtest frames: a pass each %d/%d, packed %d/%d\n",
+              frames.size(), separate, separate_people, packed, packed_people);
+  EXPECT_EQ(packed_people, separate_people);  // the second look never adds or drops people
+  EXPECT_GE(packed, separate - 1);
+  EXPECT_GE(packed, 0.8 * packed_people);
+}
+
 // Real keypoints at known distance ratios: the left man of basketball1.png
 // (standing, whole body in view) shrunk by 1/k into a grey frame of the same
 // size is the same man k times as far from the same camera. His true distance

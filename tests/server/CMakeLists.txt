@@ -74,3 +74,9 @@ pmf_add_test(NAME server_target_cli_test
 target_compile_definitions(server_target_cli_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
 add_dependencies(server_target_cli_test pmf-server pmf)
+
+# Fast mode (carried face identities) against full recompute on replayed videos.
+pmf_add_test(NAME server_speed_test
+  SRCS speed_integration_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc opencv_videoio
+  LABELS integration)

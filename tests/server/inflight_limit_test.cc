@@ -2,21 +2,56 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 namespace pmf::server {
 namespace {
 
-TEST(InflightLimitTest, RefusesBeyondTheLimitAndFreesOnRelease) {
-  InflightLimit limit(/*max_inflight=*/2);
+using namespace std::chrono_literals;
+
+InflightLimit::Clock::time_point In(std::chrono::milliseconds ms) {
+  return InflightLimit::Clock::now() + ms;
+}
+
+TEST(InflightLimitTest, RefusesBeyondTheLimitWhenNobodyMayWait) {
+  InflightLimit limit(/*max_inflight=*/2, /*max_waiting=*/0, 1000ms);
   {
-    const InflightLimit::Slot first(limit);
-    const InflightLimit::Slot second(limit);
-    const InflightLimit::Slot third(limit);
+    const InflightLimit::Slot first(limit, In(1000ms));
+    const InflightLimit::Slot second(limit, In(1000ms));
+    const InflightLimit::Slot third(limit, In(1000ms));
     EXPECT_TRUE(first.acquired());
     EXPECT_TRUE(second.acquired());
-    EXPECT_FALSE(third.acquired());
+    EXPECT_FALSE(third.acquired()) << "the queue holds nobody";
+    EXPECT_EQ(third.waited_ms(), 0.0);
   }
-  const InflightLimit::Slot again(limit);  // all three released
+  const InflightLimit::Slot again(limit, In(1000ms));  // all released
   EXPECT_TRUE(again.acquired());
+}
+
+TEST(InflightLimitTest, AWaitingCallGetsTheNextFreeSlot) {
+  InflightLimit limit(1, 1, 5000ms);
+  auto running = std::make_unique<InflightLimit::Slot>(limit, In(1000ms));
+  ASSERT_TRUE(running->acquired());
+  std::thread release([&] {
+    std::this_thread::sleep_for(50ms);
+    running.reset();
+  });
+  const InflightLimit::Slot waiting(limit, In(5000ms));
+  release.join();
+  EXPECT_TRUE(waiting.acquired());
+  EXPECT_GE(waiting.waited_ms(), 40.0);
+}
+
+TEST(InflightLimitTest, AWaitEndsAtTheDeadlineOrTheLimitsWait) {
+  InflightLimit limit(1, 4, 30ms);
+  const InflightLimit::Slot running(limit, In(1000ms));
+  const InflightLimit::Slot by_limit(limit, In(5000ms));  // max_wait 30 ms
+  EXPECT_FALSE(by_limit.acquired());
+  EXPECT_GE(by_limit.waited_ms(), 25.0);
+  EXPECT_LT(by_limit.waited_ms(), 1000.0);
+  const InflightLimit::Slot by_deadline(limit, In(5ms));
+  EXPECT_FALSE(by_deadline.acquired());
+  EXPECT_LT(by_deadline.waited_ms(), 25.0);
 }
 
 }  // namespace

@@ -224,25 +224,69 @@ TEST_F(RealModelServerTest, RawPixelsGiveTheSamePeopleAsALosslessPng) {
   }
 }
 
-TEST_F(RealModelServerTest, ConcurrentRequestsAllSucceed) {
-  constexpr int kClients = 4;
-  std::vector<grpc::Status> statuses(kClients);
-  std::vector<int> people(kClients, 0);
-  std::vector<std::thread> clients;
-  for (int i = 0; i < kClients; ++i) {
-    clients.emplace_back([&, i] {
+// `clients` threads each send `image` to Analyze at once; their statuses and
+// people counts.
+std::vector<grpc::Status> AnalyzeAtOnce(const InProcessServer& running, const std::string& image,
+                                        int clients, std::vector<int>* people) {
+  std::vector<grpc::Status> statuses(static_cast<std::size_t>(clients));
+  people->assign(static_cast<std::size_t>(clients), 0);
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < statuses.size(); ++i) {
+    threads.emplace_back([&, i] {
       pmf::v1::AnalyzeRequest request;
-      request.set_image(photo_);
+      request.set_image(image);
       pmf::v1::AnalyzeResponse response;
-      statuses[i] = Analyze(running_, request, &response);
-      people[i] = response.people_size();
+      statuses[i] = Analyze(running, request, &response);
+      (*people)[i] = response.people_size();
     });
   }
-  for (std::thread& client : clients) client.join();
-  for (int i = 0; i < kClients; ++i) {
+  for (std::thread& thread : threads) thread.join();
+  return statuses;
+}
+
+TEST_F(RealModelServerTest, ConcurrentRequestsAllSucceed) {
+  std::vector<int> people;
+  const std::vector<grpc::Status> statuses = AnalyzeAtOnce(running_, photo_, 4, &people);
+  for (std::size_t i = 0; i < statuses.size(); ++i) {
     EXPECT_TRUE(statuses[i].ok()) << statuses[i].error_message();
     EXPECT_EQ(people[i], people[0]);
   }
+}
+
+// One analysis slot: twelve clients at once are all answered when eleven may
+// queue, and with no queue the extra ones are refused with a reason while
+// the server goes on serving.
+TEST_F(RealModelServerTest, ABurstWaitsInTheQueueOrIsRefusedWithAReason) {
+  auto burst = [&](int max_queued) {
+    ServerConfig config;
+    config.max_message_bytes = kTestMaxMessageBytes;
+    config.image_limits.max_encoded_bytes = kTestMaxMessageBytes;
+    config.max_concurrent_analyses = 1;
+    config.max_queued_analyses = max_queued;
+    config.max_queue_wait_ms = 60'000;
+    auto started = StartServer(config);
+    EXPECT_TRUE(started.ok()) << started.status();
+    std::vector<int> people;
+    const std::vector<grpc::Status> statuses = AnalyzeAtOnce(*started, photo_, 12, &people);
+    int ok = 0;
+    for (const grpc::Status& status : statuses) {
+      if (status.ok()) {
+        ++ok;
+      } else {
+        EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+        EXPECT_THAT(status.error_message(), ::testing::HasSubstr("server busy"));
+      }
+    }
+    pmf::v1::AnalyzeRequest after;
+    after.set_image(photo_);
+    pmf::v1::AnalyzeResponse response;
+    EXPECT_TRUE(Analyze(*started, after, &response).ok()) << "the server goes on";
+    return ok;
+  };
+  EXPECT_EQ(burst(/*max_queued=*/11), 12);
+  const int without_queue = burst(/*max_queued=*/0);
+  EXPECT_GE(without_queue, 1);
+  EXPECT_LT(without_queue, 12);
 }
 
 }  // namespace

@@ -146,6 +146,34 @@ TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
   EXPECT_EQ(config->tracking.max_streams, 8);
 }
 
+TEST(ParseServerConfigTest, AppliesSpeedKeys) {
+  const auto config = ParseServerConfig(R"({
+      "limits": {"max_concurrent_analyses": 3, "max_queued_analyses": 5, "max_queue_wait_ms": 250},
+      "pose": {"instances": 1, "second_look_crops_per_pass": 2},
+      "reuse": {"face_recheck_ms": 500, "min_overlap": 0.6, "min_overlap_ratio": 3,
+                "max_frame_gap_ms": 300, "max_carried_distance": 0.4}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->max_concurrent_analyses, 3);
+  EXPECT_EQ(config->max_queued_analyses, 5);
+  EXPECT_EQ(config->max_queue_wait_ms, 250);
+  EXPECT_EQ(config->pipeline.pose.instances, 1);
+  EXPECT_EQ(config->pipeline.small_people.crops_per_pass, 2);
+  const pipeline::ReuseConfig& reuse = config->tracking.reuse;
+  EXPECT_EQ(reuse.face_recheck_ms, 500);
+  EXPECT_DOUBLE_EQ(reuse.min_overlap, 0.6);
+  EXPECT_DOUBLE_EQ(reuse.min_overlap_ratio, 3.0);
+  EXPECT_EQ(reuse.max_frame_gap_ms, 300);
+  EXPECT_FLOAT_EQ(reuse.max_carried_distance, 0.4f);
+  for (const char* json :
+       {R"({"reuse": {"face_recheck_ms": -1}})", R"({"reuse": {"min_overlap": 0}})",
+        R"({"reuse": {"min_overlap_ratio": 0.5}})", R"({"pose": {"instances": -1}})",
+        R"({"pose": {"second_look_crops_per_pass": 0}})",
+        R"({"limits": {"max_queued_analyses": -1}})"}) {
+    const auto bad = ParseServerConfig(json);
+    EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument) << json;
+  }
+}
+
 TEST(ParseServerConfigTest, AppliesFollowingKeys) {
   const auto config = ParseServerConfig(R"({"following": {"model_images": 24, "min_features": 25,
       "threshold_fraction": 0.35, "representatives": 5, "desired_distance_m": 1.5,

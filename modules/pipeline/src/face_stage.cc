@@ -58,32 +58,70 @@ FaceStage::FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector>
 std::string FaceStage::ModelVersion() const { return embedder_->ModelVersion(); }
 
 core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
-                                                             std::span<const core::Person> people) {
+                                                             std::span<const core::Person> people,
+                                                             const std::vector<bool>& embed) {
   PMF_ASSIGN_OR_RETURN(std::vector<face::FaceBox> boxes, detector_->Detect(bgr, people));
   // A face a few pixels across (a walker far away) has no landmarks to find;
   // dropping it here keeps one such person from failing the whole frame.
   std::erase_if(boxes, [](const face::FaceBox& box) {
     return !(box.box.width >= kMinFaceBoxPx && box.box.height >= kMinFaceBoxPx);
   });
+  auto wanted = [&](const face::FaceBox& box) {
+    const auto person = static_cast<std::size_t>(box.person_index);
+    return embed.empty() || box.person_index < 0 || person >= embed.size() || embed[person];
+  };
   std::vector<core::Box> faces;
   faces.reserve(boxes.size());
-  for (const face::FaceBox& box : boxes) faces.push_back(box.box);
+  for (const face::FaceBox& box : boxes) {
+    if (wanted(box)) faces.push_back(box.box);
+  }
   PMF_ASSIGN_OR_RETURN(std::vector<face::FaceObservation> observations,
                        embedder_->EmbedAll(bgr, faces));
+  if (observations.size() != faces.size()) {
+    return absl::InternalError(absl::StrCat("the face embedder returned ", observations.size(),
+                                            " observations for ", faces.size(), " faces"));
+  }
   std::vector<Seen> seen;
-  for (std::size_t i = 0; i < boxes.size() && i < observations.size(); ++i) {
+  seen.reserve(boxes.size());
+  std::size_t next = 0;
+  for (const face::FaceBox& box : boxes) {
+    if (!wanted(box)) {
+      seen.push_back({box, {}, {}});
+      continue;
+    }
     face::Quality quality =
-        face::AssessQuality(observations[i], boxes[i].confidence, config_.quality);
-    seen.push_back({boxes[i], std::move(observations[i]), std::move(quality)});
+        face::AssessQuality(observations[next], box.confidence, config_.quality);
+    seen.push_back({box, std::move(observations[next]), std::move(quality)});
+    ++next;
   }
   return seen;
 }
 
 core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
-    const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms) {
-  PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people));
+    const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
+    std::span<const std::optional<FaceResult>> carry, std::vector<bool>* carried) {
+  auto carry_of = [&](int person) -> const std::optional<FaceResult>* {
+    const auto index = static_cast<std::size_t>(person);
+    if (person < 0 || index >= carry.size() || !carry[index]) return nullptr;
+    return &carry[index];
+  };
+  std::vector<bool> embed;
+  if (!carry.empty()) {
+    embed.resize(people.size(), true);
+    for (std::size_t i = 0; i < people.size() && i < carry.size(); ++i) embed[i] = !carry[i];
+  }
+  PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people, embed));
   std::vector<std::pair<int, FaceResult>> results;
+  if (carried != nullptr) carried->clear();
   for (const Seen& face : seen) {
+    if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
+      FaceResult result = **earlier;
+      result.box = face.box.box;  // where the face is now
+      results.emplace_back(face.box.person_index, std::move(result));
+      if (carried != nullptr) carried->push_back(true);
+      continue;
+    }
+    if (carried != nullptr) carried->push_back(false);
     FaceResult result;
     result.box = face.box.box;
     result.usable = face.quality.usable;

@@ -34,18 +34,49 @@ core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& peopl
 }
 
 // Face results go to the person whose head gave (or lies in) the face box;
-// faces of nobody the pose stage saw are dropped.
-core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, std::int64_t now_ms,
+// faces of nobody the pose stage saw are dropped. With a stream memory, a
+// person whose identity is settled there keeps it without an embedding.
+core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions& options,
                       FrameAnalysis& analysis) {
   const auto start = Clock::now();
   std::vector<core::Person> bodies;
   bodies.reserve(analysis.people.size());
   for (const PersonAnalysis& p : analysis.people) bodies.push_back(p.body);
-  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, now_ms));
-  for (auto& [person, result] : results) {
-    if (person >= 0 && static_cast<std::size_t>(person) < analysis.people.size()) {
-      analysis.people[static_cast<std::size_t>(person)].face = std::move(result);
+  std::vector<std::optional<Carried<FaceResult>>> carry;
+  if (options.memory != nullptr && !options.recompute_all) {
+    carry = options.memory->FacesToCarry(bodies, options.now_ms);
+  }
+  std::vector<std::optional<FaceResult>> carry_values(carry.size());
+  for (std::size_t i = 0; i < carry.size(); ++i) {
+    if (carry[i]) carry_values[i] = carry[i]->value;
+  }
+  std::vector<bool> carried;
+  PMF_ASSIGN_OR_RETURN(auto results,
+                       faces.Run(bgr, bodies, options.now_ms, carry_values, &carried));
+  for (std::size_t r = 0; r < results.size(); ++r) {
+    const auto [person, result] = results[r];
+    if (person < 0 || static_cast<std::size_t>(person) >= analysis.people.size()) continue;
+    const auto index = static_cast<std::size_t>(person);
+    analysis.people[index].face = result;
+    if (carried[r]) {
+      analysis.people[index].face_age_ms =
+          static_cast<double>(options.now_ms - carry[index]->computed_ms);
     }
+  }
+  if (options.memory != nullptr) {
+    std::vector<StreamMemory::Seen> seen;
+    seen.reserve(analysis.people.size());
+    for (const PersonAnalysis& p : analysis.people) {
+      StreamMemory::Seen entry{p.body.bbox, std::nullopt};
+      if (p.face) {
+        const std::int64_t computed =
+            p.face_age_ms ? options.now_ms - static_cast<std::int64_t>(*p.face_age_ms)
+                          : options.now_ms;
+        entry.face = Carried<FaceResult>{*p.face, computed};
+      }
+      seen.push_back(std::move(entry));
+    }
+    options.memory->Remember(std::move(seen), options.now_ms);
   }
   analysis.timings.push_back({"face", MillisecondsSince(start)});
   analysis.model_versions.emplace_back("face_embedding", faces.ModelVersion());
@@ -196,7 +227,7 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   // Without its models or gallery (FaceStatus says why, the server logs it at
   // start) the face stage is skipped and the other stages still answer.
   if (options.features.face && face_.ok()) {
-    PMF_RETURN_IF_ERROR(RunFaces(**face_, bgr, options.now_ms, analysis));
+    PMF_RETURN_IF_ERROR(RunFaces(**face_, bgr, options, analysis));
   }
   return analysis;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <thread>
 #include <utility>
 
 #include "pmf/core/paths.h"
@@ -71,6 +72,9 @@ core::Status MoveNetConfig::Validate() const {
     return absl::InvalidArgumentError("pose input size above 2048 px is not supported");
   }
   if (num_threads < 0) return absl::InvalidArgumentError("pose num_threads must be >= 0");
+  if (instances < 0 || instances > 64) {
+    return absl::InvalidArgumentError("pose instances must be in [0, 64]");
+  }
   if (backend != Backend::kXnnpack && backend != Backend::kOpenCvDnn) {
     return absl::InvalidArgumentError("pose backend must be xnnpack or opencv");
   }
@@ -109,19 +113,49 @@ core::StatusOr<std::unique_ptr<MoveNetDetector>> MoveNetDetector::Create(
   if (resolved.xnnpack_model_path.empty()) {
     resolved.xnnpack_model_path = XnnpackPathNextTo(resolved.model_path);
   }
-  PMF_ASSIGN_OR_RETURN(std::unique_ptr<HeadNetwork> network, CreateNetwork(resolved));
-  auto detector =
-      std::unique_ptr<MoveNetDetector>(new MoveNetDetector(resolved, std::move(network)));
-  // Warm-up: the first forward allocates and fuses layers; keep that out of requests.
-  PMF_RETURN_IF_ERROR(
-      detector
-          ->Detect(cv::Mat(config.input_height, config.input_width, CV_8UC3, cv::Scalar::all(0)))
-          .status());
-  return detector;
+  if (resolved.instances == 0) {
+    resolved.instances = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  }
+  std::vector<std::unique_ptr<HeadNetwork>> networks;
+  for (int i = 0; i < resolved.instances; ++i) {
+    PMF_ASSIGN_OR_RETURN(std::unique_ptr<HeadNetwork> network, CreateNetwork(resolved));
+    // Warm-up: the first forward allocates and fuses layers; keep that out of requests.
+    const cv::Mat black(config.input_height, config.input_width, CV_8UC3, cv::Scalar::all(0));
+    PMF_RETURN_IF_ERROR(network->Run(black).status());
+    networks.push_back(std::move(network));
+  }
+  return std::unique_ptr<MoveNetDetector>(new MoveNetDetector(resolved, std::move(networks)));
 }
 
-MoveNetDetector::MoveNetDetector(MoveNetConfig config, std::unique_ptr<HeadNetwork> network)
-    : config_(std::move(config)), network_(std::move(network)) {}
+MoveNetDetector::MoveNetDetector(MoveNetConfig config,
+                                 std::vector<std::unique_ptr<HeadNetwork>> networks)
+    : config_(std::move(config)), networks_(std::move(networks)) {
+  for (const auto& network : networks_) free_.push_back(network.get());
+}
+
+class MoveNetDetector::Lease {
+ public:
+  explicit Lease(MoveNetDetector& detector) : detector_(detector) {
+    std::unique_lock<std::mutex> lock(detector_.free_mutex_);
+    detector_.free_changed_.wait(lock, [&] { return !detector_.free_.empty(); });
+    network_ = detector_.free_.back();
+    detector_.free_.pop_back();
+  }
+  ~Lease() {
+    {
+      const std::lock_guard<std::mutex> lock(detector_.free_mutex_);
+      detector_.free_.push_back(network_);
+    }
+    detector_.free_changed_.notify_one();
+  }
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  HeadNetwork& network() { return *network_; }
+
+ private:
+  MoveNetDetector& detector_;
+  HeadNetwork* network_ = nullptr;
+};
 
 core::StatusOr<std::vector<core::Person>> MoveNetDetector::Detect(const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
@@ -132,8 +166,8 @@ core::StatusOr<std::vector<core::Person>> MoveNetDetector::Detect(const cv::Mat&
   const Letterbox box = LetterboxImage(bgr, input_size, &letterboxed);
   // The heads are views of the network's own buffers: decode them before
   // the next request may overwrite them.
-  std::lock_guard<std::mutex> lock(network_mutex_);
-  PMF_ASSIGN_OR_RETURN(const HeadTensors heads, network_->Run(letterboxed));
+  Lease lease(*this);
+  PMF_ASSIGN_OR_RETURN(const HeadTensors heads, lease.network().Run(letterboxed));
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> people,
                        DecodePeople(heads, config_.decoder, input_size.width, input_size.height));
   for (core::Person& person : people) {

@@ -50,9 +50,12 @@ class FaceStage {
                                                            identity::Gallery* gallery);
 
   // One result per face found, as (person index, result); thread-safe.
-  core::StatusOr<std::vector<std::pair<int, FaceResult>>> Run(const cv::Mat& bgr,
-                                                              std::span<const core::Person> people,
-                                                              std::int64_t now_ms);
+  // `carry` (empty, or one per person): a person with a result there whose
+  // face is found again gets that result with this frame's box, without an
+  // embedding or a gallery match; `carried` (when given) says which did.
+  core::StatusOr<std::vector<std::pair<int, FaceResult>>> Run(
+      const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
+      std::span<const std::optional<FaceResult>> carry = {}, std::vector<bool>* carried = nullptr);
 
   // The face to learn: the one overlapping `hint` most, else the one usable
   // face. INVALID_ARGUMENT naming what was found when there is no usable face
@@ -72,7 +75,10 @@ class FaceStage {
     face::FaceObservation observation;
     face::Quality quality;
   };
-  core::StatusOr<std::vector<Seen>> Look(const cv::Mat& bgr, std::span<const core::Person> people);
+  // Faces of `people`; embedded unless `embed` (empty = all) says no for
+  // their person (then observation and quality stay empty).
+  core::StatusOr<std::vector<Seen>> Look(const cv::Mat& bgr, std::span<const core::Person> people,
+                                         const std::vector<bool>& embed = {});
 
   FaceStageConfig config_;
   std::unique_ptr<face::FaceDetector> detector_;

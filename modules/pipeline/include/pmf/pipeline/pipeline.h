@@ -27,6 +27,7 @@
 #include "pmf/geometry/posture.h"
 #include "pmf/identity/gallery.h"
 #include "pmf/pipeline/face_stage.h"
+#include "pmf/pipeline/stream_memory.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/small_people.h"
 
@@ -66,6 +67,11 @@ struct AnalyzeOptions {
   double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
   std::string calibration_profile;  // empty = PipelineConfig::default_profile
   std::int64_t now_ms = 0;  // [ms] Unix epoch of the frame, for the gallery's first/last seen
+  // The stream's memory of its previous frame (outlives the call); null for
+  // a one-off image. Results still valid there are carried unless
+  // `recompute_all`; the memory learns this frame either way.
+  StreamMemory* memory = nullptr;
+  bool recompute_all = false;
 };
 
 struct StageTiming {
@@ -84,6 +90,9 @@ struct PersonAnalysis {
   std::optional<color::ClothingColors> shirt;
   std::optional<color::ClothingColors> trousers;
   std::optional<FaceResult> face;
+  // Set when `face` was carried from an earlier frame of the stream (not
+  // embedded on this one): [ms] since it was computed.
+  std::optional<double> face_age_ms;
 };
 
 struct FrameAnalysis {

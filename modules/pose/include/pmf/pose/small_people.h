@@ -4,7 +4,8 @@
 // in opencv's vtest.avi called "sitting"). Running the network again on a crop
 // around such a person makes him several times larger in its input. Running
 // the whole frame at a larger input instead found duplicate people and lost
-// the legs of the near ones on the labelled photos.
+// the legs of the near ones on the labelled photos. Crops of standing people
+// are narrow, so several go side by side into one pass of the network.
 #pragma once
 
 #include <vector>
@@ -18,9 +19,15 @@
 namespace pmf::pose {
 
 struct SmallPeopleConfig {
-  // People looked at again per frame, smallest first; each costs one forward
-  // pass (bench: ~8 ms at 256x192). 0 disables the second look.
+  // People looked at again per frame, smallest first. 0 disables the second
+  // look.
   int max_people = 3;
+  // Crops side by side in one forward pass (~10 ms at 256x192): a crop is at
+  // least 1/crops_per_pass of the input wide, wider when the person is. 3
+  // fits a walker (box about 0.4 as wide as tall, 1.2 x that width with
+  // context) at full input height; 1 = a pass per person, the crop as wide
+  // as the input's aspect (the first version: 28 ms a vtest frame, 3 passes).
+  int crops_per_pass = 3;
   // [px] a person whose box is shorter than this in the network's input is
   // small. 64 px = 16 heatmap cells: below that a thigh spans about 2 cells.
   float max_input_height_px = 64.0f;
@@ -31,8 +38,9 @@ struct SmallPeopleConfig {
 };
 
 // Replaces the keypoints and box of each small person with those found in a
-// crop around it: the crop's detection whose box best overlaps the person's
-// (intersection over union >= 0.3), else the person is left as it was.
+// crop around it: the detection in that crop's part of the pass whose box
+// best overlaps the person's (intersection over union >= 0.3), else the
+// person is left as it was.
 // `people` are the detector's results on `bgr`.
 core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bgr,
                                     const SmallPeopleConfig& config,

@@ -1,0 +1,423 @@
+#include "serving.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "bench_stats.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "pmf/core/paths.h"
+#include "pmf/v1/people_service.grpc.pb.h"
+
+namespace pmf::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using Stub = pmf::v1::PeopleManagement::Stub;
+
+// Photos of 2-3 people (tests/pose/labels/photos.txt), as 640x480 frames.
+const char* const kGroupPhotos[] = {"face-api/sample1.jpg", "face-api/sample2.jpg",
+                                    "face-api/sample3.jpg"};
+// Repeats of a photo on a stream before its tracks count as settled: the
+// tracker confirms a track and the face stage has seen every face by then.
+constexpr int kSettleFrames = 10;
+constexpr int kWarmFrames = 40;  // repeats measured after settling
+
+std::string Jpeg(const cv::Mat& bgr) {
+  std::vector<unsigned char> bytes;
+  cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return {bytes.begin(), bytes.end()};
+}
+
+// Centre crop to 4:3 and resize to Pepper's 640x480.
+cv::Mat CameraFrame(const cv::Mat& image) {
+  const int width = std::min(image.cols, image.rows * 4 / 3);
+  const int height = width * 3 / 4;
+  cv::Mat frame;
+  cv::resize(image(cv::Rect((image.cols - width) / 2, (image.rows - height) / 2, width, height)),
+             frame, {640, 480}, 0, 0, cv::INTER_AREA);
+  return frame;
+}
+
+std::vector<std::string> GroupPhotoJpegs() {
+  std::vector<std::string> jpegs;
+  for (const char* file : kGroupPhotos) {
+    const cv::Mat image = cv::imread((core::DataDir() / file).string(), cv::IMREAD_COLOR);
+    if (image.empty()) return {};
+    jpegs.push_back(Jpeg(CameraFrame(image)));
+  }
+  return jpegs;
+}
+
+// The first `count` frames of vtest.avi (768x576) at 640x480, as JPEG.
+std::vector<std::string> VideoJpegs(int count) {
+  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
+  std::vector<std::string> jpegs;
+  cv::Mat frame, small;
+  while (static_cast<int>(jpegs.size()) < count && video.read(frame)) {
+    cv::resize(frame, small, {640, 480}, 0, 0, cv::INTER_AREA);
+    jpegs.push_back(Jpeg(small));
+  }
+  return jpegs;
+}
+
+// A pmf-server child process on a free loopback port.
+class ServerProcess {
+ public:
+  static std::unique_ptr<ServerProcess> Start(const std::string& binary, const std::string& config,
+                                              const fs::path& data_dir) {
+    fs::remove_all(data_dir);
+    fs::create_directories(data_dir);
+    const fs::path port_file = data_dir / "port";
+    const auto start = Clock::now();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      // The server's log would interleave with the table.
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDERR_FILENO);
+      ::dup2(null, STDOUT_FILENO);
+      std::vector<std::string> args = {binary,   "--listen",    "127.0.0.1:0", "--data-dir",
+                                       data_dir, "--port-file", port_file};
+      if (!config.empty()) args.insert(args.end(), {"--config", config});
+      std::vector<char*> argv;
+      for (std::string& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      ::execv(binary.c_str(), argv.data());
+      ::_exit(127);
+    }
+    auto server = std::unique_ptr<ServerProcess>(new ServerProcess(pid));
+    if (!server->WaitUntilServing(port_file, start)) return nullptr;
+    return server;
+  }
+
+  ~ServerProcess() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+
+  std::shared_ptr<grpc::Channel> NewChannel() const {
+    // A channel per client, as separate robots' behaviours would have.
+    grpc::ChannelArguments args;
+    args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+    return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port_),
+                                     grpc::InsecureChannelCredentials(), args);
+  }
+  double startup_ms() const { return startup_ms_; }
+
+  // [MB] of /proc/<pid>/status: "VmHWM" (peak resident) or "VmRSS".
+  double ResidentMb(const std::string& field) const {
+    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+    std::string line;
+    while (std::getline(status, line)) {
+      if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024;
+    }
+    return 0;
+  }
+
+ private:
+  explicit ServerProcess(pid_t pid) : pid_(pid) {}
+
+  bool WaitUntilServing(const fs::path& port_file, Clock::time_point start) {
+    const auto deadline = start + std::chrono::seconds(60);
+    while (Clock::now() < deadline) {
+      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return false;  // it died
+      std::ifstream in(port_file);
+      if (in >> port_ && port_ > 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    auto health = grpc::health::v1::Health::NewStub(NewChannel());
+    while (Clock::now() < deadline) {
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(1));
+      grpc::health::v1::HealthCheckResponse response;
+      if (health->Check(&context, {}, &response).ok() &&
+          response.status() == grpc::health::v1::HealthCheckResponse::SERVING) {
+        startup_ms_ = MillisecondsSince(start);
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+
+  pid_t pid_;
+  int port_ = 0;
+  double startup_ms_ = 0;
+};
+
+struct StreamRun {
+  std::vector<double> latency_ms;                       // per frame, client-measured
+  double wall_ms = 0;                                   // first write to last read
+  std::map<std::string, std::vector<double>> stage_ms;  // the server's timings
+  int people = 0;
+  int carried = 0;  // carried results over all people and frames
+  bool ok = false;
+};
+
+// One StreamAnalyze call, lock-step: each frame is sent when the previous
+// answer has arrived, as a behaviour that acts on every answer would.
+StreamRun RunStream(Stub& stub, const std::vector<std::string>& jpegs, const std::string& stream_id,
+                    bool recompute_all, int skip_frames = 0) {
+  StreamRun run;
+  grpc::ClientContext context;
+  auto stream = stub.StreamAnalyze(&context);
+  const auto start = Clock::now();
+  for (std::size_t i = 0; i < jpegs.size(); ++i) {
+    pmf::v1::AnalyzeRequest request;
+    request.set_image(jpegs[i]);
+    request.set_stream_id(stream_id);
+    request.set_recompute_all(recompute_all);
+    pmf::v1::AnalyzeResponse response;
+    const auto sent = Clock::now();
+    if (!stream->Write(request) || !stream->Read(&response)) break;
+    if (static_cast<int>(i) < skip_frames) continue;
+    run.latency_ms.push_back(MillisecondsSince(sent));
+    double stages_ms = 0;
+    for (const auto& timing : response.timings()) {
+      run.stage_ms[timing.stage()].push_back(timing.milliseconds());
+      if (timing.stage() != "server_total") stages_ms += timing.milliseconds();
+    }
+    // What the stages do not cover: request checks, proto conversion, locks.
+    run.stage_ms["server_total - stages"].push_back(
+        run.stage_ms["server_total"].empty() ? 0 : run.stage_ms["server_total"].back() - stages_ms);
+    run.people += response.people_size();
+    for (const auto& person : response.people()) run.carried += person.carried_size();
+  }
+  run.wall_ms = MillisecondsSince(start);
+  stream->WritesDone();
+  const grpc::Status status = stream->Finish();
+  run.ok = status.ok() && run.latency_ms.size() == jpegs.size() - skip_frames;
+  if (!status.ok()) std::fprintf(stderr, "pmf-bench: stream: %s\n", status.error_message().c_str());
+  return run;
+}
+
+double FramesPerSecond(const StreamRun& run) {
+  return run.wall_ms > 0 ? 1000.0 * run.latency_ms.size() / run.wall_ms : 0;
+}
+
+// `count` concurrent streams of the same video; total frames per second.
+std::optional<double> ConcurrentFps(const ServerProcess& server,
+                                    const std::vector<std::string>& jpegs, int count,
+                                    bool recompute_all) {
+  std::vector<StreamRun> runs(static_cast<std::size_t>(count));
+  std::vector<std::thread> clients;
+  const auto start = Clock::now();
+  for (int c = 0; c < count; ++c) {
+    clients.emplace_back([&, c] {
+      auto stub = pmf::v1::PeopleManagement::NewStub(server.NewChannel());
+      runs[static_cast<std::size_t>(c)] =
+          RunStream(*stub, jpegs,
+                    "bench-x" + std::to_string(count) + "-" + std::to_string(c) +
+                        (recompute_all ? "-full" : "-fast"),
+                    recompute_all);
+    });
+  }
+  for (std::thread& client : clients) client.join();
+  const double wall_ms = MillisecondsSince(start);
+  std::size_t frames = 0;
+  for (const StreamRun& run : runs) {
+    if (!run.ok) return std::nullopt;
+    frames += run.latency_ms.size();
+  }
+  return 1000.0 * static_cast<double>(frames) / wall_ms;
+}
+
+// Every identity out of the gallery, so the next Analyze meets its faces cold.
+bool ForgetAllFaces(Stub& stub) {
+  grpc::ClientContext list_context;
+  pmf::v1::ListFacesResponse faces;
+  if (!stub.ListFaces(&list_context, {}, &faces).ok()) return false;
+  for (const auto& face : faces.faces()) {
+    grpc::ClientContext context;
+    pmf::v1::ForgetFaceRequest request;
+    request.set_identity_id(face.identity_id());
+    pmf::v1::ForgetFaceResponse response;
+    if (!stub.ForgetFace(&context, request, &response).ok()) return false;
+  }
+  return true;
+}
+
+struct ColdRun {
+  Summary latency;
+  int people = 0;  // over all samples
+  int faces_learned = 0;
+};
+
+std::optional<ColdRun> TimeColdAnalyze(Stub& stub, const std::vector<std::string>& jpegs,
+                                       int runs) {
+  std::vector<double> samples;
+  ColdRun cold;
+  for (int run = 0; run < runs; ++run) {
+    for (const std::string& jpeg : jpegs) {
+      if (!ForgetAllFaces(stub)) return std::nullopt;
+      pmf::v1::AnalyzeRequest request;
+      request.set_image(jpeg);
+      pmf::v1::AnalyzeResponse response;
+      grpc::ClientContext context;
+      const auto start = Clock::now();
+      if (!stub.Analyze(&context, request, &response).ok()) return std::nullopt;
+      samples.push_back(MillisecondsSince(start));
+      cold.people += response.people_size();
+      for (const auto& person : response.people()) {
+        cold.faces_learned += person.face().learned_now() ? 1 : 0;
+      }
+    }
+  }
+  cold.latency = Summarise(samples);
+  return cold;
+}
+
+// Each photo repeated on its own stream; latencies after the tracks settled.
+std::optional<StreamRun> TimeWarmAnalyze(Stub& stub, const std::vector<std::string>& jpegs,
+                                         int runs, bool recompute_all) {
+  StreamRun all;
+  for (int run = 0; run < std::max(1, runs / 5); ++run) {
+    for (std::size_t p = 0; p < jpegs.size(); ++p) {
+      const std::vector<std::string> repeated(kSettleFrames + kWarmFrames, jpegs[p]);
+      const StreamRun one = RunStream(stub, repeated,
+                                      "bench-warm-" + std::to_string(run) + "-" +
+                                          std::to_string(p) + (recompute_all ? "-full" : "-fast"),
+                                      recompute_all, kSettleFrames);
+      if (!one.ok) return std::nullopt;
+      all.latency_ms.insert(all.latency_ms.end(), one.latency_ms.begin(), one.latency_ms.end());
+      all.people += one.people;
+      all.carried += one.carried;
+      for (const auto& [stage, samples] : one.stage_ms) {
+        auto& merged = all.stage_ms[stage];
+        merged.insert(merged.end(), samples.begin(), samples.end());
+      }
+    }
+  }
+  all.ok = true;
+  return all;
+}
+
+void PrintStages(const char* title, const StreamRun& run) {
+  std::printf("%s: median per frame [ms] of the server's stage timings\n", title);
+  for (const auto& [stage, samples] : run.stage_ms) {
+    std::printf("  %-28s %8.2f\n", stage.c_str(), Summarise(samples).median);
+  }
+}
+
+void PrintPair(const char* name, const Summary& fast, const Summary& full) {
+  std::printf("%s\n", FormatRow(std::string(name) + " (fast)", fast).c_str());
+  std::printf("%s\n", FormatRow(std::string(name) + " (full recompute)", full).c_str());
+}
+
+std::string ServerBinary(const ServingOptions& options) {
+  if (!options.server_binary.empty()) return options.server_binary;
+  return (fs::read_symlink("/proc/self/exe").parent_path() / "pmf-server").string();
+}
+
+}  // namespace
+
+int RunServingScenarios(const ServingOptions& options) {
+  const std::string binary = ServerBinary(options);
+  const std::vector<std::string> photos = GroupPhotoJpegs();
+  const std::vector<std::string> video = VideoJpegs(options.stream_frames);
+  if (photos.empty() || video.empty()) {
+    std::fprintf(stderr, "pmf-bench: missing photos or vtest.avi; run scripts/setup\n");
+    return 2;
+  }
+  const fs::path scratch = fs::temp_directory_path() / "pmf-bench-serving";
+
+  // Start-up: three fresh servers (empty data dirs), the last one is measured on.
+  std::vector<double> startups;
+  std::unique_ptr<ServerProcess> server;
+  for (int i = 0; i < 3; ++i) {
+    server.reset();
+    server = ServerProcess::Start(binary, options.server_config,
+                                  scratch / ("server" + std::to_string(i)));
+    if (server == nullptr) {
+      std::fprintf(stderr, "pmf-bench: %s did not reach SERVING\n", binary.c_str());
+      return 1;
+    }
+    startups.push_back(server->startup_ms());
+  }
+  const double idle_mb = server->ResidentMb("VmRSS");
+  auto stub = pmf::v1::PeopleManagement::NewStub(server->NewChannel());
+
+  const auto cold = TimeColdAnalyze(*stub, photos, options.runs);
+  const auto warm_fast = TimeWarmAnalyze(*stub, photos, options.runs, false);
+  const auto warm_full = TimeWarmAnalyze(*stub, photos, options.runs, true);
+  const StreamRun stream_fast = RunStream(*stub, video, "bench-video-fast", false);
+  const StreamRun stream_full = RunStream(*stub, video, "bench-video-full", true);
+  if (!cold || !warm_fast || !warm_full || !stream_fast.ok || !stream_full.ok) {
+    std::fprintf(stderr, "pmf-bench: a serving scenario failed\n");
+    return 1;
+  }
+  std::map<std::pair<int, bool>, double> concurrent;
+  for (const int count : {2, 4}) {
+    for (const bool full : {false, true}) {
+      const auto fps = ConcurrentFps(*server, video, count, full);
+      if (!fps) {
+        std::fprintf(stderr, "pmf-bench: %d concurrent streams failed\n", count);
+        return 1;
+      }
+      concurrent[{count, full}] = *fps;
+    }
+  }
+
+  std::printf(
+      "serving: pmf-server process, gRPC clients on loopback, JPEG q90 encoded beforehand\n");
+  std::printf("%s\n", FormatHeader().c_str());
+  std::printf("%s\n", FormatRow("start-up, spawn to health SERVING", Summarise(startups)).c_str());
+  std::printf("%s\n",
+              FormatRow("Analyze cold, 640x480 2-3 people, faces unknown", cold->latency).c_str());
+  PrintPair("Analyze warm, settled stream", Summarise(warm_fast->latency_ms),
+            Summarise(warm_full->latency_ms));
+  PrintPair("vtest 640x480 stream, per frame", Summarise(stream_fast.latency_ms),
+            Summarise(stream_full.latency_ms));
+  std::printf("cold Analyze: %.1f people per photo, %d faces learned over %d calls\n",
+              static_cast<double>(cold->people) / cold->latency.count, cold->faces_learned,
+              cold->latency.count);
+  std::printf("warm Analyze: carried results per person: fast %.2f, full %.2f\n",
+              static_cast<double>(warm_fast->carried) / std::max(1, warm_fast->people),
+              static_cast<double>(warm_full->carried) / std::max(1, warm_full->people));
+  PrintStages("warm Analyze (fast)", *warm_fast);
+  PrintStages("warm Analyze (full recompute)", *warm_full);
+  PrintStages("vtest stream (fast)", stream_fast);
+  PrintStages("vtest stream (full recompute)", stream_full);
+  const double one_fast = FramesPerSecond(stream_fast);
+  const double one_full = FramesPerSecond(stream_full);
+  std::printf("stream of %zu frames, end to end [fps]: fast %.1f, full %.1f (ratio %.2f)\n",
+              video.size(), one_fast, one_full, one_fast / one_full);
+  std::printf("vtest people per frame %.1f, carried results per person (fast) %.2f\n",
+              static_cast<double>(stream_fast.people) / stream_fast.latency_ms.size(),
+              static_cast<double>(stream_fast.carried) / std::max(1, stream_fast.people));
+  for (const int count : {2, 4}) {
+    const double fast = concurrent[{count, false}];
+    const double full = concurrent[{count, true}];
+    std::printf(
+        "%d concurrent streams, total [fps]: fast %.1f (x%.2f of one), full %.1f (x%.2f of one)\n",
+        count, fast, fast / one_fast, full, full / one_full);
+  }
+  std::printf("server resident memory [MB]: idle after start %.0f, now %.0f, peak %.0f\n", idle_mb,
+              server->ResidentMb("VmRSS"), server->ResidentMb("VmHWM"));
+  std::printf("ratio Analyze cold / 90 ms target (median): %.2f\n", cold->latency.median / 90.0);
+  std::printf("ratio Analyze warm (fast) / 33 ms target (median): %.2f\n",
+              Summarise(warm_fast->latency_ms).median / 33.0);
+  std::printf("ratio stream fps (fast) / 30 fps target: %.2f\n", one_fast / 30.0);
+  std::printf("ratio peak memory / 600 MB target: %.2f\n", server->ResidentMb("VmHWM") / 600.0);
+  std::printf("ratio start-up / 3 s target (median): %.2f\n", Summarise(startups).median / 3000.0);
+  return 0;
+}
+
+}  // namespace pmf::bench

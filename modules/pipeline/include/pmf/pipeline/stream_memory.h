@@ -1,0 +1,90 @@
+// What a camera stream's previous frame said about its people, so the next
+// frame carries a result that is still valid instead of computing it again.
+// Today that is the face identity: embedding a face costs ~4-5 ms (alignment,
+// ResNet, gallery match), the other per-person stages together ~0.5 ms, and a
+// person's identity does not change between frames. A face is embedded again
+// when the person is new, had no identity, or the identity is due for its
+// re-check.
+//
+// A person of this frame is the same as one of the previous frame when their
+// boxes are each other's best overlap, that overlap is at least min_overlap
+// and clearly above any other box's on either side (two people crossing get
+// fresh looks). No tracker is needed: the pose stage runs on every
+// frame, so consecutive boxes of a person overlap heavily at camera rates.
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/pipeline/face_stage.h"
+
+namespace pmf::pipeline {
+
+struct ReuseConfig {
+  // [ms] of stream time a face identity is carried after it was computed;
+  // then the face is embedded again (a wrong match does not live longer).
+  std::int64_t face_recheck_ms = 1000;
+  // Only a clear match is carried: at most this L2 distance to its identity
+  // (learned on the spot: 0). A borderline one (here 0.5-0.6, the match
+  // threshold 0.6) is looked at again every frame, as without reuse: on a
+  // pan across face-api sample2 a woman entering at the frame's edge matched
+  // a neighbour at 0.55, and carrying that for a second put the fast and
+  // full modes' identities apart on 9 of 140 faces (tests/server/
+  // speed_integration_test.cc). Same-person pairs of dlib's johns: median
+  // 0.32.
+  float max_carried_distance = 0.5f;
+  // Intersection over union of a person's boxes on consecutive frames for
+  // them to count as the same person. A walker at 10 fps keeps ~0.8.
+  double min_overlap = 0.5;
+  // The best overlap must be at least this many times the next best, on
+  // either side, or the match is ambiguous and nothing is carried. (Group
+  // photos: neighbours sitting shoulder to shoulder overlap by 0.2-0.3.)
+  double min_overlap_ratio = 2.0;
+  // [ms] of stream time between frames beyond which nothing is carried (a
+  // stream that paused may show other people in the same places).
+  std::int64_t max_frame_gap_ms = 1000;
+  core::Status Validate() const;
+};
+
+// A result carried from an earlier frame and how old it is.
+template <typename T>
+struct Carried {
+  T value;
+  std::int64_t computed_ms = 0;  // [ms] stream time of the frame that computed it
+};
+
+class StreamMemory {
+ public:
+  explicit StreamMemory(ReuseConfig config = {}) : config_(config) {}
+
+  // Per person of this frame (`now_ms`, stream time), the face result to
+  // carry, or nullopt to compute it. Thread-safe.
+  std::vector<std::optional<Carried<FaceResult>>> FacesToCarry(
+      const std::vector<core::Person>& people, std::int64_t now_ms) const;
+
+  // This frame's people and their face results (fresh or carried, with the
+  // time each was computed), for the next frame. Thread-safe.
+  struct Seen {
+    core::Box box;
+    std::optional<Carried<FaceResult>> face;
+  };
+  void Remember(std::vector<Seen> people, std::int64_t now_ms);
+
+  const ReuseConfig& config() const { return config_; }
+
+ private:
+  // Index into previous_ of the person `box` continues, if unambiguous.
+  std::optional<std::size_t> Continues(const std::vector<core::Person>& people,
+                                       std::size_t person) const;
+
+  const ReuseConfig config_;
+  mutable std::mutex mutex_;
+  std::vector<Seen> previous_;
+  std::optional<std::int64_t> previous_ms_;
+};
+
+}  // namespace pmf::pipeline

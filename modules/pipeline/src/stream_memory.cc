@@ -1,0 +1,97 @@
+#include "pmf/pipeline/stream_memory.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace pmf::pipeline {
+
+core::Status ReuseConfig::Validate() const {
+  if (face_recheck_ms < 0) {
+    return absl::InvalidArgumentError("reuse.face_recheck_ms must be >= 0 (0 = never carry)");
+  }
+  if (!(max_carried_distance >= 0.0f && max_carried_distance <= 2.0f)) {
+    return absl::InvalidArgumentError("reuse.max_carried_distance must be in [0, 2]");
+  }
+  if (!(min_overlap > 0.0 && min_overlap <= 1.0)) {
+    return absl::InvalidArgumentError("reuse.min_overlap must be in (0, 1]");
+  }
+  if (!(min_overlap_ratio >= 1.0 && min_overlap_ratio <= 100.0)) {
+    return absl::InvalidArgumentError("reuse.min_overlap_ratio must be in [1, 100]");
+  }
+  if (max_frame_gap_ms < 0)
+    return absl::InvalidArgumentError("reuse.max_frame_gap_ms must be >= 0");
+  return absl::OkStatus();
+}
+
+namespace {
+
+// Index of the box in `boxes` overlapping `box` most, when that overlap is at
+// least `min_overlap` and `ratio` times every other one's.
+template <typename BoxOf>
+std::optional<std::size_t> ClearBest(const core::Box& box, std::size_t count, BoxOf box_of,
+                                     double min_overlap, double ratio) {
+  std::optional<std::size_t> best;
+  double best_overlap = 0.0;
+  double second = 0.0;
+  for (std::size_t j = 0; j < count; ++j) {
+    const double overlap = core::IntersectionOverUnion(box, box_of(j));
+    if (overlap > best_overlap) {
+      second = best_overlap;
+      best_overlap = overlap;
+      best = j;
+    } else {
+      second = std::max(second, overlap);
+    }
+  }
+  if (!best || best_overlap < min_overlap || best_overlap < ratio * second) return std::nullopt;
+  return best;
+}
+
+}  // namespace
+
+std::optional<std::size_t> StreamMemory::Continues(const std::vector<core::Person>& people,
+                                                   std::size_t person) const {
+  const std::optional<std::size_t> previous = ClearBest(
+      people[person].bbox, previous_.size(), [&](std::size_t j) { return previous_[j].box; },
+      config_.min_overlap, config_.min_overlap_ratio);
+  if (!previous) return std::nullopt;
+  // And the other way round: that previous box's clear best is this person.
+  const std::optional<std::size_t> back = ClearBest(
+      previous_[*previous].box, people.size(), [&](std::size_t k) { return people[k].bbox; },
+      config_.min_overlap, config_.min_overlap_ratio);
+  if (back != person) return std::nullopt;
+  return previous;
+}
+
+std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
+    const std::vector<core::Person>& people, std::int64_t now_ms) const {
+  std::vector<std::optional<Carried<FaceResult>>> carried(people.size());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!previous_ms_ || now_ms < *previous_ms_ ||
+      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
+    return carried;
+  }
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const std::optional<std::size_t> j = Continues(people, i);
+    if (!j) continue;
+    const std::optional<Carried<FaceResult>>& face = previous_[*j].face;
+    // Only a settled answer is carried: a face that matched nobody is looked
+    // at again on the next frame.
+    if (!face || face->value.identity_id.empty()) continue;
+    if (face->value.distance > config_.max_carried_distance) continue;
+    if (now_ms - face->computed_ms >= config_.face_recheck_ms) continue;
+    carried[i] = face;
+    carried[i]->value.learned_now = false;  // it was learned when it was computed
+  }
+  return carried;
+}
+
+void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  // Frames out of order (two unary calls racing on one stream): keep the newer.
+  if (previous_ms_ && now_ms < *previous_ms_) return;
+  previous_ = std::move(people);
+  previous_ms_ = now_ms;
+}
+
+}  // namespace pmf::pipeline

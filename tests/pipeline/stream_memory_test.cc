@@ -1,0 +1,106 @@
+// Which face results a stream carries to its next frame (no models: boxes
+// and results are built by hand).
+#include "pmf/pipeline/stream_memory.h"
+
+#include <gtest/gtest.h>
+
+namespace pmf::pipeline {
+namespace {
+
+core::Person At(float x, float y, float width = 100, float height = 250) {
+  core::Person person;
+  person.bbox = {x, y, width, height};
+  return person;
+}
+
+FaceResult Known(const std::string& id) {
+  FaceResult face;
+  face.identity_id = id;
+  face.name = "Ada";
+  face.usable = true;
+  face.learned_now = true;
+  return face;
+}
+
+// A frame at `ms` whose people (at `people`' boxes) had these faces computed then.
+void Remember(StreamMemory& memory, const std::vector<core::Person>& people,
+              const std::vector<std::optional<FaceResult>>& faces, std::int64_t ms) {
+  std::vector<StreamMemory::Seen> seen;
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    StreamMemory::Seen entry{people[i].bbox, std::nullopt};
+    if (faces[i]) entry.face = Carried<FaceResult>{*faces[i], ms};
+    seen.push_back(entry);
+  }
+  memory.Remember(std::move(seen), ms);
+}
+
+TEST(StreamMemoryTest, ASettledIdentityIsCarriedUntilItsRecheck) {
+  StreamMemory memory;  // face_recheck_ms 1000
+  Remember(memory, {At(0, 0), At(300, 0)}, {Known("ada"), Known("ben")}, 1000);
+  // 100 ms later both moved 5 px.
+  const auto carried = memory.FacesToCarry({At(305, 0), At(5, 0)}, 1100);
+  ASSERT_EQ(carried.size(), 2u);
+  ASSERT_TRUE(carried[0] && carried[1]);
+  EXPECT_EQ(carried[0]->value.identity_id, "ben");
+  EXPECT_EQ(carried[1]->value.identity_id, "ada");
+  EXPECT_EQ(carried[1]->computed_ms, 1000);
+  EXPECT_FALSE(carried[1]->value.learned_now) << "it was learned when it was computed";
+
+  // Carried results keep the time they were computed: at 2000 ms, due again.
+  std::vector<StreamMemory::Seen> seen = {{At(5, 0).bbox, carried[1]}};
+  memory.Remember(seen, 1900);
+  EXPECT_TRUE(memory.FacesToCarry({At(8, 0)}, 1990)[0].has_value());
+  memory.Remember(seen, 1990);
+  EXPECT_FALSE(memory.FacesToCarry({At(8, 0)}, 2000)[0].has_value());
+}
+
+TEST(StreamMemoryTest, NothingUnsettledOrAmbiguousIsCarried) {
+  StreamMemory memory;
+  FaceResult stranger;  // matched nobody, was not learned
+  Remember(memory, {At(0, 0), At(1000, 0)}, {stranger, std::nullopt}, 1000);
+  const auto carried = memory.FacesToCarry({At(2, 0), At(1002, 0)}, 1100);
+  EXPECT_FALSE(carried[0]) << "no identity: looked at again";
+  EXPECT_FALSE(carried[1]) << "no face last frame";
+
+  // A borderline match (0.55 of the 0.6 threshold) is looked at again.
+  FaceResult borderline = Known("ada");
+  borderline.distance = 0.55f;
+  Remember(memory, {At(0, 0)}, {borderline}, 1500);
+  EXPECT_FALSE(memory.FacesToCarry({At(2, 0)}, 1600)[0]);
+
+  // Two people where one was: neither is clearly the one seen before.
+  Remember(memory, {At(0, 0)}, {Known("ada")}, 2000);
+  const auto crowded = memory.FacesToCarry({At(10, 0), At(-10, 0)}, 2100);
+  EXPECT_FALSE(crowded[0]);
+  EXPECT_FALSE(crowded[1]);
+  // Somebody else far off is no ambiguity; a box that moved too far is nobody.
+  EXPECT_TRUE(memory.FacesToCarry({At(10, 0), At(600, 0)}, 2100)[0]);
+  EXPECT_FALSE(memory.FacesToCarry({At(70, 0)}, 2100)[0]) << "IoU 0.18";
+}
+
+TEST(StreamMemoryTest, APauseOrTimeGoingBackCarriesNothing) {
+  StreamMemory memory;  // max_frame_gap_ms 1000
+  Remember(memory, {At(0, 0)}, {Known("ada")}, 10'000);
+  EXPECT_FALSE(memory.FacesToCarry({At(0, 0)}, 11'001)[0]);
+  EXPECT_FALSE(memory.FacesToCarry({At(0, 0)}, 9'000)[0]);
+  EXPECT_TRUE(memory.FacesToCarry({At(0, 0)}, 10'500)[0]);
+  // An older frame arriving late does not replace the newer one.
+  Remember(memory, {At(500, 0)}, {Known("ben")}, 9'500);
+  EXPECT_EQ(memory.FacesToCarry({At(0, 0)}, 10'500)[0]->value.identity_id, "ada");
+}
+
+TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
+  EXPECT_TRUE(ReuseConfig{}.Validate().ok());
+  ReuseConfig config;
+  config.face_recheck_ms = -1;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.min_overlap = 0;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.min_overlap_ratio = 0.5;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace pmf::pipeline
