@@ -9,6 +9,10 @@
 #include <sstream>
 #include <string_view>
 
+#include <grpcpp/support/client_interceptor.h>
+
+#include "absl/strings/ascii.h"
+
 namespace pmf::client {
 namespace {
 
@@ -18,6 +22,49 @@ namespace fs = std::filesystem;
 // every feature on can exceed gRPC's 4 MB default.
 constexpr int kMaxReceiveBytes = 64 * 1024 * 1024;
 
+// Adds "authorization: Bearer <token>" to every call of the channel.
+class BearerToken final : public grpc::experimental::Interceptor {
+ public:
+  explicit BearerToken(std::string value) : value_(std::move(value)) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      methods->GetSendInitialMetadata()->insert({"authorization", value_});
+    }
+    methods->Proceed();
+  }
+
+ private:
+  std::string value_;
+};
+
+class BearerTokenFactory final : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit BearerTokenFactory(std::string token) : value_("Bearer " + std::move(token)) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(
+      grpc::experimental::ClientRpcInfo*) override {
+    return new BearerToken(value_);
+  }
+
+ private:
+  std::string value_;
+};
+
+// The contents of the file an environment variable names; nullopt when the
+// variable is unset. Exits (usage) when the file cannot be read: a command
+// that was told to authenticate must not silently go without.
+std::optional<std::string> FileFromEnvironment(const char* variable) {
+  const char* path = std::getenv(variable);
+  if (path == nullptr || *path == '\0') return std::nullopt;
+  std::string error;
+  std::optional<std::string> text = ReadFile(path, error);
+  if (!text) {
+    PrintError(std::string(variable) + ": " + error);
+    std::exit(kExitUsage);
+  }
+  return text;
+}
+
 }  // namespace
 
 void PrintError(const std::string& message) { std::cerr << "pmf: " << message << "\n"; }
@@ -25,7 +72,19 @@ void PrintError(const std::string& message) { std::cerr << "pmf: " << message <<
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxReceiveBytes);
-  return grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (const auto ca = FileFromEnvironment("PMF_TLS_CA_FILE")) {
+    grpc::SslCredentialsOptions tls;
+    tls.pem_root_certs = *ca;
+    credentials = grpc::SslCredentials(tls);
+  }
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
+  if (const auto token = FileFromEnvironment("PMF_TOKEN_FILE")) {
+    interceptors.push_back(
+        std::make_unique<BearerTokenFactory>(std::string(absl::StripAsciiWhitespace(*token))));
+  }
+  return grpc::experimental::CreateCustomChannelWithInterceptors(server, credentials, args,
+                                                                 std::move(interceptors));
 }
 
 void SetDeadline(grpc::ClientContext& context, double timeout_s) {

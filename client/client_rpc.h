@@ -17,7 +17,10 @@ inline constexpr int kExitUsage = 2;
 void PrintError(const std::string& message);
 
 // A channel that accepts responses up to 64 MB: a crowded image with every
-// feature on can exceed gRPC's 4 MB default.
+// feature on can exceed gRPC's 4 MB default. PMF_TLS_CA_FILE (PEM) makes it a
+// TLS channel trusting that CA; PMF_TOKEN_FILE sends that file's token on
+// every call (server/access.h). Exits with a usage error when either names a
+// file that cannot be read.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server);
 void SetDeadline(grpc::ClientContext& context, double timeout_s);
 bool IsUnreachable(const grpc::Status& status);

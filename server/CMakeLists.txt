@@ -13,6 +13,7 @@ protobuf_generate(
   OUT_VAR PMF_SERVER_CONFIG_SRCS)
 
 add_library(pmf_server_lib STATIC
+  access.cc
   depth_convert.cc
   follow_session.cc
   following_service.cc

@@ -74,18 +74,22 @@ core::StatusOr<identify::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFram
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store,
                                    pipeline::Pipeline* pipeline, FollowingConfig config,
-                                   core::ImageLimits limits)
-    : store_(std::move(store)), pipeline_(pipeline), config_(std::move(config)), limits_(limits) {}
+                                   core::ImageLimits limits, TokenCheck access)
+    : store_(std::move(store)),
+      pipeline_(pipeline),
+      config_(std::move(config)),
+      limits_(limits),
+      access_(std::move(access)) {}
 
 core::StatusOr<TargetStore*> FollowingService::Store() {
   if (!store_.ok()) return store_.status();
   return store_->get();
 }
 
-grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext*,
+grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
                                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
                                                  pmf::v1::TargetModel* response) {
-  return GuardRpc(RpcName("CreateTargetModel"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("CreateTargetModel"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     std::string name;
@@ -113,10 +117,10 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext*,
   });
 }
 
-grpc::Status FollowingService::ListTargetModels(grpc::ServerContext*,
+grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,
                                                 const pmf::v1::ListTargetModelsRequest*,
                                                 pmf::v1::ListTargetModelsResponse* response) {
-  return GuardRpc(RpcName("ListTargetModels"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("ListTargetModels"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     for (const TargetModelInfo& info : (*store)->List()) ToProto(info, response->add_models());
@@ -124,20 +128,20 @@ grpc::Status FollowingService::ListTargetModels(grpc::ServerContext*,
   });
 }
 
-grpc::Status FollowingService::DeleteTargetModel(grpc::ServerContext*,
+grpc::Status FollowingService::DeleteTargetModel(grpc::ServerContext* context,
                                                  const pmf::v1::DeleteTargetModelRequest* request,
                                                  pmf::v1::DeleteTargetModelResponse*) {
-  return GuardRpc(RpcName("DeleteTargetModel"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("DeleteTargetModel"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     return ToGrpcStatus((*store)->Delete(request->model_id()));
   });
 }
 
-grpc::Status FollowingService::Identify(grpc::ServerContext*,
+grpc::Status FollowingService::Identify(grpc::ServerContext* context,
                                         const pmf::v1::IdentifyRequest* request,
                                         pmf::v1::IdentifyResponse* response) {
-  return GuardRpc(RpcName("Identify"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("Identify"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     auto model = (*store)->Get(request->model_id());
@@ -164,7 +168,8 @@ grpc::Status FollowingService::Identify(grpc::ServerContext*,
 grpc::Status FollowingService::Follow(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) {
-  return GuardRpc(RpcName("Follow"), [&] { return FollowStream(context, stream); });
+  return GuardRpc(*context, access_, RpcName("Follow"),
+                  [&] { return FollowStream(context, stream); });
 }
 
 // A frame that cannot be used ends the stream with its status: the robot's

@@ -11,6 +11,7 @@
 #include "pmf/core/image.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
+#include "server/access.h"
 #include "server/follow_session.h"
 #include "server/target_store.h"
 
@@ -20,9 +21,9 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
  public:
   // `store` null: model RPCs answer FAILED_PRECONDITION with `store_status`.
   // `pipeline` (outliving the service) null: Follow and the people search
-  // answer FAILED_PRECONDITION.
+  // answer FAILED_PRECONDITION. Every call must pass `access`.
   FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store, pipeline::Pipeline* pipeline,
-                   FollowingConfig config, core::ImageLimits limits);
+                   FollowingConfig config, core::ImageLimits limits, TokenCheck access = {});
 
   grpc::Status CreateTargetModel(grpc::ServerContext* context,
                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
@@ -49,6 +50,7 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   pipeline::Pipeline* pipeline_;
   FollowingConfig config_;
   core::ImageLimits limits_;
+  TokenCheck access_;
 };
 
 }  // namespace pmf::server

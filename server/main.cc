@@ -3,6 +3,7 @@
 // Serves pmf.v1 over gRPC until SIGTERM or SIGINT, then shuts down cleanly:
 // health goes NOT_SERVING and calls in flight get a grace period.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -140,6 +141,10 @@ int WaitForStopSignal() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Everything the server writes (the face gallery with its embeddings and
+  // thumbnails, SQLite's journal, target models, the port file) is its
+  // user's alone: 0600 files, 0700 directories.
+  ::umask(0077);
   spdlog::set_default_logger(spdlog::stderr_color_mt("pmf-server"));
   const std::optional<Flags> flags = ParseFlags(argc, argv);
   if (!flags) return 2;

@@ -110,13 +110,14 @@ grpc::Status PeopleService::Busy(const InflightLimit::Slot& slot) const {
 PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                              core::ImageLimits limits, const ServerConfig& admission,
-                             StreamTrackersConfig tracking)
+                             StreamTrackersConfig tracking, TokenCheck access)
     : gallery_(std::move(gallery)),
       pipeline_(std::move(pipeline)),
       limits_(limits),
       analyses_(admission.max_concurrent_analyses, admission.max_queued_analyses,
                 std::chrono::milliseconds(admission.max_queue_wait_ms)),
-      trackers_(std::move(tracking)) {}
+      trackers_(std::move(tracking)),
+      access_(std::move(access)) {}
 
 core::StatusOr<identity::Gallery*> PeopleService::Gallery() const {
   if (!gallery_.ok()) {
@@ -129,7 +130,8 @@ core::StatusOr<identity::Gallery*> PeopleService::Gallery() const {
 grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
                                     const pmf::v1::AnalyzeRequest* request,
                                     pmf::v1::AnalyzeResponse* response) {
-  return GuardRpc(RpcName("Analyze"), [&] { return DoAnalyze(*context, *request, response); });
+  return GuardRpc(*context, access_, RpcName("Analyze"),
+                  [&] { return DoAnalyze(*context, *request, response); });
 }
 
 grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
@@ -239,10 +241,18 @@ core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, 
 grpc::Status PeopleService::StreamAnalyze(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<pmf::v1::AnalyzeResponse, pmf::v1::AnalyzeRequest>* stream) {
-  return GuardRpc(RpcName("StreamAnalyze"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("StreamAnalyze"), [&]() -> grpc::Status {
     // Requests without a stream_id share one generated for this call, so a
     // stream is tracked without the client naming it.
+    // It ends with the call: nobody can send it frames afterwards, and a
+    // robot reconnecting again and again must not pile up streams until
+    // tracking.max_streams refuses new ones.
     const std::string call_stream = "stream-" + core::NewUuidV4();
+    struct DropAtEnd {
+      StreamTrackers& trackers;
+      const std::string& id;
+      ~DropAtEnd() { trackers.Drop(id); }
+    } drop_at_end{trackers_, call_stream};
     pmf::v1::AnalyzeRequest request;
     while (stream->Read(&request)) {
       if (request.stream_id().empty()) request.set_stream_id(call_stream);
@@ -282,10 +292,10 @@ void AddTrack(const StreamState& stream, const tracking::Track& track, std::stri
 
 }  // namespace
 
-grpc::Status PeopleService::ListTrackedPeople(grpc::ServerContext*,
+grpc::Status PeopleService::ListTrackedPeople(grpc::ServerContext* context,
                                               const pmf::v1::ListTrackedPeopleRequest* request,
                                               pmf::v1::ListTrackedPeopleResponse* response) {
-  return GuardRpc(RpcName("ListTrackedPeople"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("ListTrackedPeople"), [&]() -> grpc::Status {
     return ToGrpcStatus(trackers_.With(
         request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
           for (const tracking::Track* track : stream.tracker.Tracks()) {
@@ -296,10 +306,10 @@ grpc::Status PeopleService::ListTrackedPeople(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::GetTrackedPerson(grpc::ServerContext*,
+grpc::Status PeopleService::GetTrackedPerson(grpc::ServerContext* context,
                                              const pmf::v1::GetTrackedPersonRequest* request,
                                              pmf::v1::TrackedPerson* response) {
-  return GuardRpc(RpcName("GetTrackedPerson"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("GetTrackedPerson"), [&]() -> grpc::Status {
     return ToGrpcStatus(trackers_.With(
         request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
           PMF_ASSIGN_OR_RETURN(const tracking::Track* track,
@@ -310,10 +320,10 @@ grpc::Status PeopleService::GetTrackedPerson(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::SetTrackRole(grpc::ServerContext*,
+grpc::Status PeopleService::SetTrackRole(grpc::ServerContext* context,
                                          const pmf::v1::SetTrackRoleRequest* request,
                                          pmf::v1::TrackedPerson* response) {
-  return GuardRpc(RpcName("SetTrackRole"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("SetTrackRole"), [&]() -> grpc::Status {
     const auto role = RoleFromProto(request->role());
     if (!role.ok()) return ToGrpcStatus(role.status());
     return ToGrpcStatus(trackers_.With(
@@ -327,10 +337,10 @@ grpc::Status PeopleService::SetTrackRole(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::ResetTracker(grpc::ServerContext*,
+grpc::Status PeopleService::ResetTracker(grpc::ServerContext* context,
                                          const pmf::v1::ResetTrackerRequest* request,
                                          pmf::v1::ResetTrackerResponse* response) {
-  return GuardRpc(RpcName("ResetTracker"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("ResetTracker"), [&]() -> grpc::Status {
     return ToGrpcStatus(trackers_.With(request->stream_id(), false, NowMs(),
                                        [&](StreamState& stream) -> core::Status {
                                          response->set_removed_tracks(stream.tracker.Reset());
@@ -340,10 +350,10 @@ grpc::Status PeopleService::ResetTracker(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::FindPeople(grpc::ServerContext*,
+grpc::Status PeopleService::FindPeople(grpc::ServerContext* context,
                                        const pmf::v1::FindPeopleRequest* request,
                                        pmf::v1::FindPeopleResponse* response) {
-  return GuardRpc(RpcName("FindPeople"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("FindPeople"), [&]() -> grpc::Status {
     return ToGrpcStatus(trackers_.With(
         request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
           for (const tracking::Track* track : stream.tracker.Tracks()) {
@@ -357,10 +367,10 @@ grpc::Status PeopleService::FindPeople(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::DescribePerson(grpc::ServerContext*,
+grpc::Status PeopleService::DescribePerson(grpc::ServerContext* context,
                                            const pmf::v1::DescribePersonRequest* request,
                                            pmf::v1::DescribePersonResponse* response) {
-  return GuardRpc(RpcName("DescribePerson"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("DescribePerson"), [&]() -> grpc::Status {
     return ToGrpcStatus(trackers_.With(
         request->stream_id(), false, NowMs(), [&](StreamState& stream) -> core::Status {
           PMF_ASSIGN_OR_RETURN(const tracking::Track* track,
@@ -376,7 +386,8 @@ grpc::Status PeopleService::DescribePerson(grpc::ServerContext*,
 grpc::Status PeopleService::LearnFace(grpc::ServerContext* context,
                                       const pmf::v1::LearnFaceRequest* request,
                                       pmf::v1::FaceIdentity* response) {
-  return GuardRpc(RpcName("LearnFace"), [&] { return DoLearnFace(*context, *request, response); });
+  return GuardRpc(*context, access_, RpcName("LearnFace"),
+                  [&] { return DoLearnFace(*context, *request, response); });
 }
 
 grpc::Status PeopleService::DoLearnFace(const grpc::ServerContext& context,
@@ -413,9 +424,10 @@ grpc::Status PeopleService::DoLearnFace(const grpc::ServerContext& context,
   return grpc::Status::OK;
 }
 
-grpc::Status PeopleService::ListFaces(grpc::ServerContext*, const pmf::v1::ListFacesRequest*,
+grpc::Status PeopleService::ListFaces(grpc::ServerContext* context,
+                                      const pmf::v1::ListFacesRequest*,
                                       pmf::v1::ListFacesResponse* response) {
-  return GuardRpc(RpcName("ListFaces"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("ListFaces"), [&]() -> grpc::Status {
     auto gallery = Gallery();
     if (!gallery.ok()) return ToGrpcStatus(gallery.status());
     auto identities = (*gallery)->List();
@@ -427,10 +439,10 @@ grpc::Status PeopleService::ListFaces(grpc::ServerContext*, const pmf::v1::ListF
   });
 }
 
-grpc::Status PeopleService::RenameFace(grpc::ServerContext*,
+grpc::Status PeopleService::RenameFace(grpc::ServerContext* context,
                                        const pmf::v1::RenameFaceRequest* request,
                                        pmf::v1::FaceIdentity* response) {
-  return GuardRpc(RpcName("RenameFace"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("RenameFace"), [&]() -> grpc::Status {
     if (request->identity_id().empty() || request->name().empty()) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                           "RenameFace needs an identity_id and a name");
@@ -444,10 +456,10 @@ grpc::Status PeopleService::RenameFace(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::ForgetFace(grpc::ServerContext*,
+grpc::Status PeopleService::ForgetFace(grpc::ServerContext* context,
                                        const pmf::v1::ForgetFaceRequest* request,
                                        pmf::v1::ForgetFaceResponse* response) {
-  return GuardRpc(RpcName("ForgetFace"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("ForgetFace"), [&]() -> grpc::Status {
     if (request->identity_id().empty()) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "ForgetFace needs an identity_id");
     }
@@ -467,10 +479,10 @@ grpc::Status PeopleService::ForgetFace(grpc::ServerContext*,
   });
 }
 
-grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext*,
+grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext* context,
                                          const pmf::v1::SetAutoLearnRequest* request,
                                          pmf::v1::SetAutoLearnResponse* response) {
-  return GuardRpc(RpcName("SetAutoLearn"), [&]() -> grpc::Status {
+  return GuardRpc(*context, access_, RpcName("SetAutoLearn"), [&]() -> grpc::Status {
     auto gallery = Gallery();
     if (!gallery.ok()) return ToGrpcStatus(gallery.status());
     (*gallery)->SetAutoLearn(request->enabled());

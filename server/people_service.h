@@ -16,6 +16,7 @@
 #include "pmf/identity/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "server/access.h"
 #include "server/inflight_limit.h"
 #include "server/server_config.h"
 #include "server/stream_trackers.h"
@@ -28,14 +29,15 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // model): the server still serves health and reflection, and Analyze
   // answers FAILED_PRECONDITION with that error. At most
   // `admission.max_inflight()` image calls run at once; more wait in its
-  // bounded queue or are refused (inflight_limit.h).
+  // bounded queue or are refused (inflight_limit.h). Every call must pass
+  // `access` (access.h).
   // `gallery` is the face gallery the pipeline's face stage uses (it must
   // outlive the pipeline, so the service owns both); when it did not open,
   // the face RPCs answer FAILED_PRECONDITION with its error.
   PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                 core::ImageLimits limits, const ServerConfig& admission,
-                StreamTrackersConfig tracking = {});
+                StreamTrackersConfig tracking = {}, TokenCheck access = {});
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
                        pmf::v1::AnalyzeResponse* response) override;
@@ -93,6 +95,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   core::ImageLimits limits_;
   InflightLimit analyses_;
   StreamTrackers trackers_;
+  TokenCheck access_;
 };
 
 }  // namespace pmf::server

@@ -24,8 +24,26 @@ core::Status EnsureDataDir(const std::filesystem::path& dir) {
                                                       ": ",
                                                       error ? error.message() : "not a directory"));
   }
+  // It holds biometric data (face embeddings and thumbnails): its owner only.
+  std::filesystem::permissions(dir, std::filesystem::perms::owner_all,
+                               std::filesystem::perm_options::replace, error);
+  if (error) {
+    return absl::FailedPreconditionError(absl::StrCat("cannot make the data dir ", dir.string(),
+                                                      " private (0700): ", error.message()));
+  }
   return absl::OkStatus();
 }
+
+// Drops the reflection plugin from one builder: with a token required,
+// reflection (which cannot check one) is not served at all.
+class WithoutReflection final : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    std::erase_if(*plugins,
+                  [](const auto& plugin) { return plugin->name() == "proto_server_reflection"; });
+  }
+};
 
 void PublishHealth(grpc::Server& server, bool pipeline_ok, bool following_ok) {
   grpc::HealthCheckServiceInterface* health = server.GetHealthCheckService();
@@ -41,6 +59,11 @@ void PublishHealth(grpc::Server& server, bool pipeline_ok, bool following_ok) {
 
 core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   PMF_RETURN_IF_ERROR(options.config.Validate());
+  // Access first: a server that would be open by mistake does not start.
+  PMF_ASSIGN_OR_RETURN(const std::string token_text, LoadToken(options.config.access));
+  PMF_ASSIGN_OR_RETURN(const std::shared_ptr<grpc::ServerCredentials> credentials,
+                       ServerCredentialsFor(options.config.access));
+  const TokenCheck token(token_text);
   PMF_RETURN_IF_ERROR(EnsureDataDir(options.data_dir));
 
   identity::GalleryConfig gallery_config = options.config.gallery;
@@ -72,13 +95,14 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   const bool following_ok = targets.ok() && pipeline_status.ok();
   // The people service owns the pipeline; following borrows it to find people.
   pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;
-  std::unique_ptr<Server> server(new Server(
-      std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
-                                      options.config.image_limits, options.config,
-                                      options.config.tracking),
-      std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
-                                         options.config.following, options.config.image_limits),
-      pipeline_status));
+  std::unique_ptr<Server> server(
+      new Server(std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
+                                                 options.config.image_limits, options.config,
+                                                 options.config.tracking, token),
+                 std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
+                                                    options.config.following,
+                                                    options.config.image_limits, token),
+                 pipeline_status));
 
   // Both are process-wide switches read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
@@ -86,8 +110,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(options.listen_address, grpc::InsecureServerCredentials(),
-                           &server->port_);
+  builder.AddListeningPort(options.listen_address, credentials, &server->port_);
+  if (token.required()) builder.SetOption(std::make_unique<WithoutReflection>());
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.config.max_message_bytes));
   builder.RegisterService(server->people_.get());
   builder.RegisterService(server->following_.get());

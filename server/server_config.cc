@@ -68,6 +68,12 @@ void ApplySecondLook(const pmf::server::Pose& file, pose::SmallPeopleConfig* con
   }
 }
 
+// `path` as written in the config file, relative to the file's directory.
+std::filesystem::path FromConfigDir(const std::string& path,
+                                    const std::filesystem::path& base_dir) {
+  return std::filesystem::path(path).is_absolute() ? std::filesystem::path(path) : base_dir / path;
+}
+
 core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem::path& base_dir,
                          pipeline::PipelineConfig* config) {
   if (file.has_horizontal_fov_deg()) config->horizontal_fov_deg = file.horizontal_fov_deg();
@@ -77,8 +83,7 @@ core::Status ApplyCamera(const pmf::server::Camera& file, const std::filesystem:
       return absl::InvalidArgumentError(
           absl::StrCat("camera.calibration_profiles[\"", name, "\"]: empty file path"));
     }
-    const std::filesystem::path resolved =
-        std::filesystem::path(path).is_absolute() ? std::filesystem::path(path) : base_dir / path;
+    const std::filesystem::path resolved = FromConfigDir(path, base_dir);
     auto profile = geometry::LoadProfile(resolved.string());
     if (!profile.ok()) {
       return absl::InvalidArgumentError(absl::StrCat("camera.calibration_profiles[\"", name,
@@ -166,6 +171,15 @@ core::Status ApplyTracking(const pmf::server::Tracking& file, StreamTrackersConf
   return absl::OkStatus();
 }
 
+void ApplyAccess(const pmf::server::Access& file, const std::filesystem::path& base_dir,
+                 AccessConfig* config) {
+  if (file.has_token_file()) config->token_file = FromConfigDir(file.token_file(), base_dir);
+  if (file.has_tls_cert_file()) {
+    config->tls_cert_file = FromConfigDir(file.tls_cert_file(), base_dir);
+  }
+  if (file.has_tls_key_file()) config->tls_key_file = FromConfigDir(file.tls_key_file(), base_dir);
+}
+
 void ApplyReuse(const pmf::server::Reuse& file, pipeline::ReuseConfig* config) {
   if (file.has_face_recheck_ms()) config->face_recheck_ms = file.face_recheck_ms();
   if (file.has_min_overlap()) config->min_overlap = file.min_overlap();
@@ -196,6 +210,7 @@ core::Status ServerConfig::Validate() const {
   if (const core::Status status = image_limits.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
   }
+  PMF_RETURN_IF_ERROR(access.Validate());
   if (const core::Status status = following.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("following: ", status.message()));
   }
@@ -233,6 +248,7 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
   PMF_RETURN_IF_ERROR(ApplyFaces(file.faces(), &config));
   PMF_RETURN_IF_ERROR(ApplyTracking(file.tracking(), &config.tracking));
   ApplyReuse(file.reuse(), &config.tracking.reuse);
+  ApplyAccess(file.access(), base_dir, &config.access);
   ApplyFollowing(file.following(), &config.following);
   PMF_RETURN_IF_ERROR(config.Validate());
   return config;

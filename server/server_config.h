@@ -8,6 +8,7 @@
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
 #include "pmf/pipeline/pipeline.h"
+#include "server/access.h"
 #include "server/follow_session.h"
 #include "server/stream_trackers.h"
 
@@ -37,6 +38,9 @@ struct ServerConfig {
   // PersonFollowing: target models under <data-dir>/targets, identification
   // and the follow controller (modules/identify, modules/follow defaults).
   FollowingConfig following;
+  // TLS and the bearer token (access.h); relative paths are relative to the
+  // config file.
+  AccessConfig access;
 
   core::Status Validate() const;
 };

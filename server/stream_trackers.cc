@@ -75,6 +75,11 @@ core::Status StreamTrackers::With(std::string_view stream_id, bool create,
   return fn(entry->state);
 }
 
+void StreamTrackers::Drop(std::string_view stream_id) {
+  std::lock_guard lock(mutex_);
+  if (const auto it = streams_.find(stream_id); it != streams_.end()) streams_.erase(it);
+}
+
 int StreamTrackers::size() const {
   std::lock_guard lock(mutex_);
   return static_cast<int>(streams_.size());

@@ -58,6 +58,10 @@ class StreamTrackers {
   core::Status With(std::string_view stream_id, bool create, std::int64_t server_now_ms,
                     const std::function<core::Status(StreamState&)>& fn);
 
+  // Forgets the stream and its tracks now (a call in flight on it keeps its
+  // state until it returns). Unknown ids are ignored.
+  void Drop(std::string_view stream_id);
+
   int size() const;
   const StreamTrackersConfig& config() const { return config_; }
 

@@ -80,3 +80,20 @@ pmf_add_test(NAME server_speed_test
   SRCS speed_integration_test.cc
   DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc opencv_videoio
   LABELS integration)
+
+# Bearer token and TLS with real clients (the certificate is made by openssl).
+pmf_add_test(NAME server_access_test
+  SRCS access_test.cc
+  DEPS pmf::server_lib
+  LABELS integration)
+target_compile_definitions(server_access_test PRIVATE PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_access_test pmf)
+
+# SIGKILL in the middle of face writes, again and again: nothing acknowledged is lost.
+pmf_add_test(NAME server_crash_safety_test
+  SRCS crash_safety_test.cc
+  DEPS pmf::server_lib
+  LABELS integration)
+target_compile_definitions(server_crash_safety_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>")
+add_dependencies(server_crash_safety_test pmf-server)

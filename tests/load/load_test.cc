@@ -1,0 +1,191 @@
+// Load: the real pmf-server binary (a child process, so a crash shows as its
+// exit) under 8 concurrent clients sending a mix of valid calls, hostile
+// requests (one in five) and streams abandoned after a few frames. Every
+// valid call must be answered OK, every hostile one with its proper status,
+// the server must live through it, and its resident memory must stay flat
+// from one round to the next (a leak grows it every round).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <google/protobuf/util/time_util.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "pmf/core/paths.h"
+#include "tests/server/server_process.h"
+#include "tests/server/test_server.h"
+
+namespace pmf::server::testing {
+namespace {
+
+constexpr int kClients = 8;
+constexpr int kCallsPerClient = 250;  // per round
+constexpr int kRounds = 2;
+// [MB] a round may add this much resident memory after the first (allocator
+// caches settle in the first round; a leak of a decoded 320x240 frame per
+// call would add ~230 MB a round).
+constexpr double kFlatMb = 40.0;
+
+double ResidentMb(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+  }
+  return 0;
+}
+
+// face-api sample1 (three women at a bar) at 320x240: a real frame, cheap.
+std::string SmallPhoto() {
+  const cv::Mat photo = cv::imread((core::DataDir() / "face-api/sample1.jpg").string());
+  if (photo.empty()) return {};
+  cv::Mat small;
+  cv::resize(photo, small, {320, 240}, 0, 0, cv::INTER_AREA);
+  std::vector<unsigned char> jpeg;
+  cv::imencode(".jpg", small, jpeg);
+  return {jpeg.begin(), jpeg.end()};
+}
+
+struct Tally {
+  std::mutex mutex;
+  std::map<std::string, int> by_kind_and_code;  // "kind CODE" -> calls
+  std::vector<std::string> unexpected;
+  int calls = 0;
+  void Add(const std::string& kind, const grpc::Status& status, grpc::StatusCode expected) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    ++calls;
+    ++by_kind_and_code[kind + " " + std::to_string(status.error_code())];
+    if (status.error_code() != expected && unexpected.size() < 20) {
+      unexpected.push_back(kind + ": got " + std::to_string(status.error_code()) + " \"" +
+                           status.error_message() + "\", wanted " + std::to_string(expected));
+    }
+  }
+};
+
+void SetDeadline(grpc::ClientContext& context) {
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+}
+
+// One client's calls: what each is decided by a seeded generator.
+void RunClient(const std::shared_ptr<grpc::Channel>& channel, const std::string& photo, int client,
+               int round, Tally& tally) {
+  const auto stub = pmf::v1::PeopleManagement::NewStub(channel);
+  const std::vector<HostileCase> hostile = HostileCases();
+  std::mt19937 rng(static_cast<unsigned>(1000 * round + client));
+  const std::string stream_id = "load-" + std::to_string(client);
+  std::int64_t stream_ms = 1'700'000'000'000 + 1'000'000LL * round;
+  for (int call = 0; call < kCallsPerClient; ++call) {
+    const int dice = static_cast<int>(rng() % 100);
+    grpc::ClientContext context;
+    SetDeadline(context);
+    if (dice < 35) {  // a one-off photo
+      pmf::v1::AnalyzeRequest request;
+      request.set_image(photo);
+      pmf::v1::AnalyzeResponse response;
+      tally.Add("Analyze", stub->Analyze(&context, request, &response), grpc::StatusCode::OK);
+    } else if (dice < 50) {  // the client's own tracked stream
+      pmf::v1::AnalyzeRequest request;
+      request.set_image(photo);
+      request.set_stream_id(stream_id);
+      stream_ms += 100;
+      *request.mutable_timestamp() =
+          google::protobuf::util::TimeUtil::MillisecondsToTimestamp(stream_ms);
+      pmf::v1::AnalyzeResponse response;
+      tally.Add("Analyze(stream)", stub->Analyze(&context, request, &response),
+                grpc::StatusCode::OK);
+    } else if (dice < 65) {  // cheap queries
+      pmf::v1::ListFacesResponse faces;
+      tally.Add("ListFaces", stub->ListFaces(&context, {}, &faces), grpc::StatusCode::OK);
+    } else if (dice < 80) {  // a stream abandoned after three frames
+      auto stream = stub->StreamAnalyze(&context);
+      int answered = 0;
+      for (int frame = 0; frame < 3; ++frame) {
+        pmf::v1::AnalyzeRequest request;
+        request.set_image(photo);
+        pmf::v1::AnalyzeResponse response;
+        if (!stream->Write(request) || !stream->Read(&response)) break;
+        ++answered;
+      }
+      if (answered < 3) {  // the server ended the call: say why
+        tally.Add("StreamAnalyze(ended early)", stream->Finish(), grpc::StatusCode::OK);
+        continue;
+      }
+      context.TryCancel();  // gone without WritesDone, as a robot that lost its network
+      tally.Add("StreamAnalyze(abandoned after 3 frames)", stream->Finish(),
+                grpc::StatusCode::CANCELLED);
+    } else {  // hostile
+      const HostileCase& c = hostile[rng() % hostile.size()];
+      pmf::v1::AnalyzeResponse response;
+      tally.Add("Analyze(" + c.name + ")", stub->Analyze(&context, c.request, &response),
+                c.expected);
+    }
+  }
+}
+
+TEST(LoadTest, EightClientsMixedAndHostileCallsAndAbandonedStreams) {
+  const std::string photo = SmallPhoto();
+  ASSERT_FALSE(photo.empty()) << "run scripts/setup";
+  const auto dir = FreshDataDir();
+  std::filesystem::create_directories(dir);
+  // The hostile "message over max_message_bytes" case is sized for the test limit.
+  std::ofstream(dir / "config.json")
+      << R"({"limits": {"max_message_bytes": )" << kTestMaxMessageBytes << "}}";
+  const pid_t server =
+      Spawn(PMF_SERVER_BINARY,
+            {"--listen", "127.0.0.1:0", "--data-dir", (dir / "data").string(), "--config",
+             (dir / "config.json").string(), "--port-file", (dir / "port").string()});
+  const auto port = ReadPort(dir / "port", std::chrono::seconds(60));
+  ASSERT_TRUE(port.has_value()) << "pmf-server did not start";
+  const std::string address = "127.0.0.1:" + std::to_string(*port);
+
+  std::vector<double> resident;  // [MB] after each round
+  Tally tally;
+  for (int round = 0; round < kRounds; ++round) {
+    std::vector<std::thread> clients;
+    for (int c = 0; c < kClients; ++c) {
+      clients.emplace_back([&, c] {
+        RunClient(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()), photo, c, round,
+                  tally);
+      });
+    }
+    for (std::thread& client : clients) client.join();
+    ASSERT_FALSE(WaitForExit(server, std::chrono::milliseconds(0)).has_value())
+        << "pmf-server died in round " << round;
+    resident.push_back(ResidentMb(server));
+  }
+
+  std::printf("load: %d calls from %d clients in %d rounds; resident memory after each round:",
+              tally.calls, kClients, kRounds);
+  for (const double mb : resident) std::printf(" %.0f MB", mb);
+  std::printf("\n");
+  for (const auto& [kind_and_code, calls] : tally.by_kind_and_code) {
+    std::printf("  %-60s %6d\n", kind_and_code.c_str(), calls);
+  }
+  EXPECT_EQ(tally.calls, kClients * kCallsPerClient * kRounds);
+  EXPECT_TRUE(tally.unexpected.empty())
+      << tally.unexpected.size()
+      << " unexpected, first: " << (tally.unexpected.empty() ? "" : tally.unexpected[0]);
+  EXPECT_LT(resident.back() - resident.front(), kFlatMb) << "memory grows round by round";
+
+  // Still serving, and a clean stop.
+  grpc::ClientContext context;
+  SetDeadline(context);
+  pmf::v1::ListFacesResponse faces;
+  EXPECT_TRUE(pmf::v1::PeopleManagement::NewStub(
+                  grpc::CreateChannel(address, grpc::InsecureChannelCredentials()))
+                  ->ListFaces(&context, {}, &faces)
+                  .ok());
+  ::kill(server, SIGTERM);
+  EXPECT_EQ(WaitForExit(server, std::chrono::seconds(30)), 0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pmf::server::testing
