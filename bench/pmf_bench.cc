@@ -40,6 +40,7 @@
 
 #include "bench_stats.h"
 #include "face_stages.h"
+#include "frames.h"
 #include "person_stages.h"
 #include "pmf/core/paths.h"
 #include "pmf/pose/movenet.h"
@@ -136,18 +137,10 @@ std::vector<Photo> LoadPhotos() {
   return photos;
 }
 
-// A 640x480 frame, as Pepper's head camera gives: centre crop to 4:3, resize.
+// The photos as 640x480 camera frames.
 std::vector<Photo> CameraFrames(const std::vector<Photo>& photos) {
   std::vector<Photo> frames;
-  for (const Photo& photo : photos) {
-    const int width = std::min(photo.image.cols, photo.image.rows * 4 / 3);
-    const int height = width * 3 / 4;
-    const cv::Rect crop((photo.image.cols - width) / 2, (photo.image.rows - height) / 2, width,
-                        height);
-    cv::Mat frame;
-    cv::resize(photo.image(crop), frame, {640, 480}, 0, 0, cv::INTER_AREA);
-    frames.push_back({photo.name, frame});
-  }
+  for (const Photo& photo : photos) frames.push_back({photo.name, CameraFrame(photo.image)});
   return frames;
 }
 
@@ -196,11 +189,7 @@ Summary TimePose(pose::MoveNetDetector& detector, const std::vector<Photo>& phot
 Summary TimeAnalyze(pmf::v1::PeopleManagement::Stub& stub, const std::vector<Photo>& frames,
                     int runs) {
   std::vector<std::string> jpegs;
-  for (const Photo& frame : frames) {
-    std::vector<unsigned char> bytes;
-    cv::imencode(".jpg", frame.image, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
-    jpegs.emplace_back(bytes.begin(), bytes.end());
-  }
+  for (const Photo& frame : frames) jpegs.push_back(Jpeg(frame.image));
   std::vector<double> samples;
   for (int run = 0; run < runs; ++run) {
     for (const std::string& jpeg : jpegs) {

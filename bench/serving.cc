@@ -21,6 +21,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "bench_stats.h"
+#include "frames.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/paths.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -38,22 +39,6 @@ const char* const kGroupPhotos[] = {"face-api/sample1.jpg", "face-api/sample2.jp
 // tracker confirms a track and the face stage has seen every face by then.
 constexpr int kSettleFrames = 10;
 constexpr int kWarmFrames = 40;  // repeats measured after settling
-
-std::string Jpeg(const cv::Mat& bgr) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
-  return {bytes.begin(), bytes.end()};
-}
-
-// Centre crop to 4:3 and resize to Pepper's 640x480.
-cv::Mat CameraFrame(const cv::Mat& image) {
-  const int width = std::min(image.cols, image.rows * 4 / 3);
-  const int height = width * 3 / 4;
-  cv::Mat frame;
-  cv::resize(image(cv::Rect((image.cols - width) / 2, (image.rows - height) / 2, width, height)),
-             frame, {640, 480}, 0, 0, cv::INTER_AREA);
-  return frame;
-}
 
 std::vector<std::string> GroupPhotoJpegs() {
   std::vector<std::string> jpegs;

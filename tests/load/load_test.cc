@@ -48,9 +48,7 @@ std::string SmallPhoto() {
   if (photo.empty()) return {};
   cv::Mat small;
   cv::resize(photo, small, {320, 240}, 0, 0, cv::INTER_AREA);
-  std::vector<unsigned char> jpeg;
-  cv::imencode(".jpg", small, jpeg);
-  return {jpeg.begin(), jpeg.end()};
+  return JpegOf(small, 95);  // OpenCV's default quality
 }
 
 struct Tally {

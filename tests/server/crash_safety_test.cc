@@ -30,11 +30,6 @@ namespace {
 constexpr int kIterations = 6;
 const char* const kJohns[] = {"John_Salley", "John_Savage", "John_Schneider"};
 
-std::string ReadBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 // The first photo (in name order) of one of the johns.
 std::string JohnPhoto(const std::string& person) {
   const std::filesystem::path dir = core::DataDir() / "dlib/johns" / person;

@@ -36,11 +36,7 @@ cv::Mat Sample1() {
   return cv::imread((core::DataDir() / "face-api" / "sample1.jpg").string(), cv::IMREAD_COLOR);
 }
 
-std::string Jpeg(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, 92});
-  return std::string(bytes.begin(), bytes.end());
-}
+std::string Jpeg(const cv::Mat& image) { return JpegOf(image, 92); }
 
 // The left woman alone: her head and shoulders, nobody else's face.
 cv::Mat LeftWomanAlone(const cv::Mat& sample1) {
@@ -208,8 +204,7 @@ TEST_F(FacesServerTest, RenameAndForget) {
   }
   // Nothing of her is left on disk: not her id, in the database or its WAL.
   for (const char* file : {"faces.db", "faces.db-wal"}) {
-    std::ifstream in(running_.data_dir / file, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::string bytes = ReadBytes(running_.data_dir / file);
     EXPECT_EQ(bytes.find(ada.identity_id()), std::string::npos) << file;
   }
   // And she is a stranger again.

@@ -25,17 +25,12 @@ std::filesystem::path ModelPath() { return core::ModelsDir() / "movenet_multipos
 constexpr int kPeopleInPhoto = 3;
 std::filesystem::path PhotoPath() { return core::DataDir() / "face-api" / "sample1.jpg"; }
 
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 class RealModelServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(std::filesystem::is_regular_file(ModelPath()))
         << "pose model missing at " << ModelPath() << "; run scripts/setup to fetch and convert it";
-    photo_ = ReadFile(PhotoPath());
+    photo_ = ReadBytes(PhotoPath());
     ASSERT_FALSE(photo_.empty()) << "test photo missing at " << PhotoPath()
                                  << "; run scripts/setup";
     ServerConfig config;

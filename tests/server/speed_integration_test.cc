@@ -42,12 +42,6 @@ using google::protobuf::util::TimeUtil;
 constexpr std::int64_t kStartMs = 1'700'000'000'000;
 constexpr std::int64_t kFrameMs = 100;  // 10 fps, Pepper's camera
 
-std::string Jpeg(const cv::Mat& bgr) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
-  return {bytes.begin(), bytes.end()};
-}
-
 std::vector<std::string> PanAcrossSofa(int frames) {
   const cv::Mat photo = cv::imread((core::DataDir() / "face-api/sample2.jpg").string());
   if (photo.empty()) return {};
@@ -57,7 +51,7 @@ std::vector<std::string> PanAcrossSofa(int frames) {
   for (int i = 0; i < frames; ++i) {
     const int x = std::min(4 * i, scaled.cols - 640);
     const int y = std::max(0, (scaled.rows - 480) / 2);
-    jpegs.push_back(Jpeg(scaled(cv::Rect(x, y, 640, std::min(480, scaled.rows)))));
+    jpegs.push_back(JpegOf(scaled(cv::Rect(x, y, 640, std::min(480, scaled.rows))), 90));
   }
   return jpegs;
 }
@@ -68,7 +62,7 @@ std::vector<std::string> Walkers(int frames) {
   cv::Mat frame, small;
   while (static_cast<int>(jpegs.size()) < frames && video.read(frame)) {
     cv::resize(frame, small, {640, 480}, 0, 0, cv::INTER_AREA);
-    jpegs.push_back(Jpeg(small));
+    jpegs.push_back(JpegOf(small, 90));
   }
   return jpegs;
 }

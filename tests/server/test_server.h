@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <string>
@@ -142,6 +144,19 @@ inline std::string ToString(const std::vector<std::uint8_t>& bytes) {
 }
 
 // A synthetic 640x480 JPEG with enough texture to span many entropy-coded bytes.
+// A whole file's bytes; empty when it cannot be read (tests then say "run
+// scripts/setup").
+inline std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+inline std::string JpegOf(const cv::Mat& image, int quality) {
+  std::vector<std::uint8_t> bytes;
+  cv::imencode(".jpg", image, bytes, {cv::IMWRITE_JPEG_QUALITY, quality});
+  return ToString(bytes);
+}
+
 inline std::string SyntheticJpeg() {
   cv::Mat image(480, 640, CV_8UC3);
   cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));

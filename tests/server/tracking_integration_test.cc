@@ -29,15 +29,10 @@ namespace {
 using google::protobuf::util::TimeUtil;
 using ::testing::HasSubstr;
 
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 class TrackingServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    photo_ = ReadFile(core::DataDir() / "face-api" / "sample2.jpg");
+    photo_ = ReadBytes(core::DataDir() / "face-api" / "sample2.jpg");
     ASSERT_FALSE(photo_.empty()) << "run scripts/setup";
     auto started = StartRealModelServer();
     ASSERT_TRUE(started.ok()) << started.status();

@@ -99,7 +99,7 @@ core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
 
 core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
-    std::span<const std::optional<FaceResult>> carry, std::vector<bool>* carried) {
+    std::span<const std::optional<FaceResult>> carry) {
   auto carry_of = [&](int person) -> const std::optional<FaceResult>* {
     const auto index = static_cast<std::size_t>(person);
     if (person < 0 || index >= carry.size() || !carry[index]) return nullptr;
@@ -112,16 +112,13 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
   }
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people, embed));
   std::vector<std::pair<int, FaceResult>> results;
-  if (carried != nullptr) carried->clear();
   for (const Seen& face : seen) {
     if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
       FaceResult result = **earlier;
       result.box = face.box.box;  // where the face is now
       results.emplace_back(face.box.person_index, std::move(result));
-      if (carried != nullptr) carried->push_back(true);
       continue;
     }
-    if (carried != nullptr) carried->push_back(false);
     FaceResult result;
     result.box = face.box.box;
     result.usable = face.quality.usable;

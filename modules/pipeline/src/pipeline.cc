@@ -50,30 +50,28 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   for (std::size_t i = 0; i < carry.size(); ++i) {
     if (carry[i]) carry_values[i] = carry[i]->value;
   }
-  std::vector<bool> carried;
-  PMF_ASSIGN_OR_RETURN(auto results,
-                       faces.Run(bgr, bodies, options.now_ms, carry_values, &carried));
-  for (std::size_t r = 0; r < results.size(); ++r) {
-    const auto [person, result] = results[r];
+  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, options.now_ms, carry_values));
+  // When each person's face result was computed: on this frame, or (carried)
+  // when the result Run was given was.
+  std::vector<std::int64_t> computed_ms(analysis.people.size(), options.now_ms);
+  for (auto& [person, result] : results) {
     if (person < 0 || static_cast<std::size_t>(person) >= analysis.people.size()) continue;
     const auto index = static_cast<std::size_t>(person);
-    analysis.people[index].face = result;
-    if (carried[r]) {
-      analysis.people[index].face_age_ms =
-          static_cast<double>(options.now_ms - carry[index]->computed_ms);
+    PersonAnalysis& p = analysis.people[index];
+    p.face = std::move(result);
+    // A face found for a person with a result to carry got that result.
+    if (index < carry.size() && carry[index]) {
+      computed_ms[index] = carry[index]->computed_ms;
+      p.face_age_ms = static_cast<double>(options.now_ms - computed_ms[index]);
     }
   }
   if (options.memory != nullptr) {
     std::vector<StreamMemory::Seen> seen;
     seen.reserve(analysis.people.size());
-    for (const PersonAnalysis& p : analysis.people) {
+    for (std::size_t i = 0; i < analysis.people.size(); ++i) {
+      const PersonAnalysis& p = analysis.people[i];
       StreamMemory::Seen entry{p.body.bbox, std::nullopt};
-      if (p.face) {
-        const std::int64_t computed =
-            p.face_age_ms ? options.now_ms - static_cast<std::int64_t>(*p.face_age_ms)
-                          : options.now_ms;
-        entry.face = Carried<FaceResult>{*p.face, computed};
-      }
+      if (p.face) entry.face = Carried<FaceResult>{*p.face, computed_ms[i]};
       seen.push_back(std::move(entry));
     }
     options.memory->Remember(std::move(seen), options.now_ms);
