@@ -32,6 +32,23 @@ find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 
 option(PMF_BUILD_TESTS "Build the test suite" ON)
 
+# Sanitizer builds (scripts/test --sanitize): PMF_SANITIZE=address,undefined or
+# thread instruments every target; the Debian libraries stay uninstrumented.
+set(PMF_SANITIZE "" CACHE STRING "Sanitizers for -fsanitize=, e.g. address,undefined or thread")
+if(PMF_SANITIZE)
+  add_compile_options(-fsanitize=${PMF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${PMF_SANITIZE})
+endif()
+# libFuzzer targets (fuzz/, scripts/fuzz): clang only. The libraries get
+# libFuzzer's coverage hooks; only the fuzz binaries link its main().
+option(PMF_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+if(PMF_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PMF_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # In dependency order: pipeline composes the stage modules, all need core.
 foreach(module core nn pose geometry color face identity tracking identify follow pipeline)
   add_subdirectory(modules/${module})
@@ -48,3 +65,6 @@ if(PMF_BUILD_TESTS)
 endif()
 # After tests/: the identify rows time the synthetic turns of tests/identify.
 add_subdirectory(bench)
+if(PMF_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -73,10 +73,11 @@ Summary TimeSmallPeopleLook(pose::MoveNetDetector& detector, const std::vector<c
   *frames_with_small_people = static_cast<int>(work.size());
   std::vector<double> samples;
   for (int run = 0; run < runs; ++run) {
-    for (const auto& [frame, people] : work) {
-      std::vector<core::Person> copy = people;
+    for (const auto& item : work) {
+      const cv::Mat& frame = *item.first;  // not a binding: clang 14 cannot capture one
+      std::vector<core::Person> copy = item.second;
       samples.push_back(
-          Time([&] { (void)pose::LookAgainAtSmallPeople(detector, *frame, config, copy); }));
+          Time([&] { (void)pose::LookAgainAtSmallPeople(detector, frame, config, copy); }));
     }
   }
   return Summarise(samples);

@@ -31,8 +31,9 @@ std::vector<Person> MakeCrowd(int people) {
   for (int i = 0; i < people; ++i) {
     Person& p = crowd[i];
     p.position = Eigen::Vector2d(1.0 + kSpacingM * (i / side), kSpacingM * (i % side - side / 2));
-    p.shirt = cv::Vec3b(code(rng), code(rng), code(rng));
-    p.trousers = cv::Vec3b(code(rng), code(rng), code(rng));
+    // A draw per statement: argument evaluation order is unspecified.
+    for (int c = 0; c < 3; ++c) p.shirt[c] = static_cast<unsigned char>(code(rng));
+    for (int c = 0; c < 3; ++c) p.trousers[c] = static_cast<unsigned char>(code(rng));
     if (i % 3 == 0) p.face = "face-" + std::to_string(i);
   }
   return crowd;
@@ -41,7 +42,9 @@ std::vector<Person> MakeCrowd(int people) {
 tracking::Observation Observe(const Person& p, std::mt19937& rng) {
   std::normal_distribution<double> jitter(0.0, 0.05);  // [m] position noise
   tracking::Observation o;
-  o.position = p.position + Eigen::Vector2d(jitter(rng), jitter(rng));
+  const double dx = jitter(rng);
+  const double dy = jitter(rng);
+  o.position = p.position + Eigen::Vector2d(dx, dy);
   o.shirt_rgb = p.shirt;
   o.trousers_rgb = p.trousers;
   if (!p.face.empty()) o.face_label = p.face;

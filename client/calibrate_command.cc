@@ -90,7 +90,11 @@ const char kCalibrateUsage[] =
 core::StatusOr<CalibrateOptions> ParseCalibrateArgs(std::span<const std::string> args) {
   CalibrateOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    const auto [arg, inline_value] = SplitArg(args[i]);
+    // Not a structured binding: clang 14 (the sanitizer and fuzz builds)
+    // cannot capture one in a lambda.
+    const auto split = SplitArg(args[i]);
+    const std::string& arg = split.name;
+    const std::optional<std::string>& inline_value = split.inline_value;
     auto value = [&](std::string& out) -> bool {
       if (inline_value) {
         out = *inline_value;

@@ -14,6 +14,7 @@ protobuf_generate(
 
 add_library(pmf_server_lib STATIC
   access.cc
+  data_dir.cc
   depth_convert.cc
   follow_session.cc
   following_service.cc

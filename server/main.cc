@@ -1,7 +1,9 @@
 // pmf-server --listen ADDR --data-dir DIR [--config FILE] [--port-file FILE]
+// pmf-server --wipe [--data-dir DIR] [--config FILE]
 //
 // Serves pmf.v1 over gRPC until SIGTERM or SIGINT, then shuts down cleanly:
-// health goes NOT_SERVING and calls in flight get a grace period.
+// health goes NOT_SERVING and calls in flight get a grace period. --wipe
+// erases the data dir's biometric files instead (server/data_dir.h) and exits.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -22,6 +24,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "server/data_dir.h"
 #include "server/server.h"
 #include "server/server_config.h"
 
@@ -37,13 +40,17 @@ constexpr char kUsage[] =
     "  --data-dir DIR    learned faces and models (default $XDG_DATA_HOME/pmf or\n"
     "                    $HOME/.local/share/pmf); created when missing\n"
     "  --config FILE     JSON config (keys in server/config.proto); default built-in values\n"
-    "  --port-file FILE  write the bound port there once serving (for --listen ...:0)\n";
+    "  --port-file FILE  write the bound port there once serving (for --listen ...:0)\n"
+    "  --wipe            erase every learned face and target model in the data dir\n"
+    "                    (overwritten, then removed) and exit; refused while a server\n"
+    "                    uses the dir\n";
 
 struct Flags {
   std::string listen = "127.0.0.1:50051";
   std::filesystem::path data_dir;
   std::optional<std::filesystem::path> config;
   std::optional<std::filesystem::path> port_file;
+  bool wipe = false;
 };
 
 std::filesystem::path DefaultDataDir() {
@@ -66,6 +73,10 @@ std::optional<Flags> ParseFlags(int argc, char** argv) {
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
       std::exit(0);
+    }
+    if (arg == "--wipe") {
+      flags.wipe = true;
+      continue;
     }
     std::string name(arg);
     std::optional<std::string> value;
@@ -138,6 +149,18 @@ int WaitForStopSignal() {
   return byte;
 }
 
+// --wipe: 0 when everything was erased (or there was nothing), 1 otherwise.
+int Wipe(const pmf::server::ServerOptions& options) {
+  auto erased = pmf::server::WipeDataDir(options.data_dir, options.config.gallery);
+  if (!erased.ok()) {
+    spdlog::critical("wipe: {}", std::string(erased.status().message()));
+    return 1;
+  }
+  for (const std::filesystem::path& file : *erased) spdlog::info("erased {}", file.string());
+  spdlog::info("wiped {}: {} files erased", options.data_dir.string(), erased->size());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,6 +183,8 @@ int main(int argc, char** argv) {
     }
     options.config = *std::move(config);
   }
+
+  if (flags->wipe) return Wipe(options);
 
   if (!InstallStopHandlers()) {
     spdlog::critical("cannot install SIGTERM/SIGINT handlers: {}", std::strerror(errno));

@@ -89,6 +89,21 @@ InflightLimit::Clock::time_point SteadyDeadline(const grpc::ServerContext& conte
          std::chrono::duration_cast<InflightLimit::Clock::duration>(capped);
 }
 
+// When an analysis must be done: the client's deadline or the server's
+// limits.max_request_ms from the call's start, whichever comes first.
+struct AnalysisDeadline {
+  InflightLimit::Clock::time_point at;
+  bool server_limit = false;  // limits.max_request_ms is the nearer one
+};
+
+AnalysisDeadline DeadlineFor(const grpc::ServerContext& context,
+                             InflightLimit::Clock::time_point call_start, int max_request_ms) {
+  const auto client = SteadyDeadline(context);
+  if (max_request_ms <= 0) return {client, false};
+  const auto server = call_start + std::chrono::milliseconds(max_request_ms);
+  return server < client ? AnalysisDeadline{server, true} : AnalysisDeadline{client, false};
+}
+
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
@@ -116,6 +131,7 @@ PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> 
       limits_(limits),
       analyses_(admission.max_concurrent_analyses, admission.max_queued_analyses,
                 std::chrono::milliseconds(admission.max_queue_wait_ms)),
+      max_request_ms_(admission.max_request_ms),
       trackers_(std::move(tracking)),
       access_(std::move(access)) {}
 
@@ -144,7 +160,8 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
     return ToGrpcStatus(valid);
   }
 
-  const InflightLimit::Slot slot(analyses_, SteadyDeadline(context));
+  const AnalysisDeadline deadline = DeadlineFor(context, call_start, max_request_ms_);
+  const InflightLimit::Slot slot(analyses_, deadline.at);
   if (!slot.acquired()) return Busy(slot);
   const auto decode_start = std::chrono::steady_clock::now();
   auto image = ImageFromRequest(request, limits_);
@@ -176,8 +193,16 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   }
   options->memory = memory.get();
   options->recompute_all = request.recompute_all();
+  options->deadline = deadline.at;
   auto analysis = (*pipeline_)->Analyze(*image, *options);
-  if (!analysis.ok()) return ToGrpcStatus(analysis.status());
+  if (!analysis.ok()) {
+    if (deadline.server_limit && absl::IsDeadlineExceeded(analysis.status())) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          absl::StrCat(analysis.status().message(), ": the call took longer than ",
+                                       max_request_ms_, " ms (limits.max_request_ms)"));
+    }
+    return ToGrpcStatus(analysis.status());
+  }
 
   if (slot.waited_ms() > 0) {
     pmf::v1::StageTiming* queue_timing = response->add_timings();
@@ -393,6 +418,7 @@ grpc::Status PeopleService::LearnFace(grpc::ServerContext* context,
 grpc::Status PeopleService::DoLearnFace(const grpc::ServerContext& context,
                                         const pmf::v1::LearnFaceRequest& request,
                                         pmf::v1::FaceIdentity* response) {
+  const auto call_start = std::chrono::steady_clock::now();
   if (request.name().empty()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "LearnFace needs a name");
   }
@@ -408,7 +434,8 @@ grpc::Status PeopleService::DoLearnFace(const grpc::ServerContext& context,
     }
     hint = core::Box{b.x(), b.y(), b.width(), b.height()};
   }
-  const InflightLimit::Slot slot(analyses_, SteadyDeadline(context));
+  const AnalysisDeadline deadline = DeadlineFor(context, call_start, max_request_ms_);
+  const InflightLimit::Slot slot(analyses_, deadline.at);
   if (!slot.acquired()) return Busy(slot);
   auto image = ImageFromImageData(request.image(), limits_);
   if (!image.ok()) return ToGrpcStatus(image.status());

@@ -94,6 +94,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
   core::ImageLimits limits_;
   InflightLimit analyses_;
+  int max_request_ms_;  // [ms] ServerConfig::max_request_ms
   StreamTrackers trackers_;
   TokenCheck access_;
 };

@@ -8,31 +8,13 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "server/data_dir.h"
 
 namespace pmf::server {
 namespace {
 
 constexpr char kPeopleServiceName[] = "pmf.v1.PeopleManagement";
 constexpr char kFollowingServiceName[] = "pmf.v1.PersonFollowing";
-
-core::Status EnsureDataDir(const std::filesystem::path& dir) {
-  if (dir.empty()) return absl::InvalidArgumentError("the data dir is not set");
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error || !std::filesystem::is_directory(dir)) {
-    return absl::FailedPreconditionError(absl::StrCat("cannot create the data dir ", dir.string(),
-                                                      ": ",
-                                                      error ? error.message() : "not a directory"));
-  }
-  // It holds biometric data (face embeddings and thumbnails): its owner only.
-  std::filesystem::permissions(dir, std::filesystem::perms::owner_all,
-                               std::filesystem::perm_options::replace, error);
-  if (error) {
-    return absl::FailedPreconditionError(absl::StrCat("cannot make the data dir ", dir.string(),
-                                                      " private (0700): ", error.message()));
-  }
-  return absl::OkStatus();
-}
 
 // Drops the reflection plugin from one builder: with a token required,
 // reflection (which cannot check one) is not served at all.
@@ -64,10 +46,11 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   PMF_ASSIGN_OR_RETURN(const std::shared_ptr<grpc::ServerCredentials> credentials,
                        ServerCredentialsFor(options.config.access));
   const TokenCheck token(token_text);
-  PMF_RETURN_IF_ERROR(EnsureDataDir(options.data_dir));
+  PMF_RETURN_IF_ERROR(EnsurePrivateDir(options.data_dir));
+  PMF_ASSIGN_OR_RETURN(DataDirLock data_dir_lock, DataDirLock::Acquire(options.data_dir));
 
   identity::GalleryConfig gallery_config = options.config.gallery;
-  if (gallery_config.path.empty()) gallery_config.path = options.data_dir / "faces.db";
+  gallery_config.path = GalleryPath(options.data_dir, gallery_config);
   auto gallery = identity::Gallery::Open(gallery_config);
   if (!gallery.ok()) {
     spdlog::error("face gallery {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
@@ -82,7 +65,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   } else if (const core::Status faces = (*pipeline)->FaceStatus(); !faces.ok()) {
     spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
-  auto targets = TargetStore::Open(options.data_dir / "targets", options.config.following.model);
+  auto targets = TargetStore::Open(TargetsDir(options.data_dir), options.config.following.model);
   if (!targets.ok()) {
     spdlog::error(
         "target models not available, PersonFollowing will answer FAILED_PRECONDITION: {}",
@@ -102,7 +85,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
                  std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
                                                     options.config.following,
                                                     options.config.image_limits, token),
-                 pipeline_status));
+                 pipeline_status, std::move(data_dir_lock)));
 
   // Both are process-wide switches read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
@@ -125,8 +108,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
 }
 
 Server::Server(std::unique_ptr<PeopleService> people, std::unique_ptr<FollowingService> following,
-               core::Status pipeline_status)
-    : people_(std::move(people)),
+               core::Status pipeline_status, DataDirLock data_dir_lock)
+    : data_dir_lock_(std::move(data_dir_lock)),
+      people_(std::move(people)),
       following_(std::move(following)),
       pipeline_status_(std::move(pipeline_status)) {}
 

@@ -10,6 +10,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "pmf/core/status.h"
+#include "server/data_dir.h"
 #include "server/following_service.h"
 #include "server/people_service.h"
 #include "server/server_config.h"
@@ -44,8 +45,10 @@ class Server {
 
  private:
   Server(std::unique_ptr<PeopleService> people, std::unique_ptr<FollowingService> following,
-         core::Status pipeline_status);
+         core::Status pipeline_status, DataDirLock data_dir_lock);
 
+  // Held until the services (which keep its files open) are gone.
+  DataDirLock data_dir_lock_;
   // Services must outlive grpc_server_, hence declared first.
   std::unique_ptr<PeopleService> people_;
   std::unique_ptr<FollowingService> following_;

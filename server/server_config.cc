@@ -27,6 +27,10 @@ void ApplyLimits(const pmf::server::Limits& file, ServerConfig* config) {
   }
   if (file.has_max_queued_analyses()) config->max_queued_analyses = file.max_queued_analyses();
   if (file.has_max_queue_wait_ms()) config->max_queue_wait_ms = file.max_queue_wait_ms();
+  if (file.has_max_people_per_frame()) {
+    config->pipeline.max_people_per_frame = file.max_people_per_frame();
+  }
+  if (file.has_max_request_ms()) config->max_request_ms = file.max_request_ms();
   if (config->max_message_bytes > 0) {
     config->image_limits.max_encoded_bytes = static_cast<std::size_t>(config->max_message_bytes);
   }
@@ -107,6 +111,7 @@ core::Status ApplyFaces(const pmf::server::Faces& file, ServerConfig* config) {
   if (file.has_max_embeddings_per_identity()) {
     config->gallery.max_embeddings_per_identity = file.max_embeddings_per_identity();
   }
+  if (file.has_max_identities()) config->gallery.max_identities = file.max_identities();
   if (file.has_detector()) {
     const auto kind = face::ParseKind(file.detector());
     if (!kind.ok()) {
@@ -206,6 +211,10 @@ core::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("limits.max_queued_analyses (", max_queued_analyses,
                      ") and limits.max_queue_wait_ms (", max_queue_wait_ms, ") must be >= 0"));
+  }
+  if (max_request_ms < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("limits.max_request_ms is ", max_request_ms, "; it must be >= 0 (0 = none)"));
   }
   if (const core::Status status = image_limits.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));

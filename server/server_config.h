@@ -30,6 +30,11 @@ struct ServerConfig {
   // one more, or one that waited max_queue_wait_ms, is RESOURCE_EXHAUSTED.
   int max_queued_analyses = 16;
   int max_queue_wait_ms = 2000;  // [ms] also bounded by the client's deadline
+  // [ms] the server's own deadline for an analysis (Analyze, one
+  // StreamAnalyze frame), queue included; a client's shorter one wins. Past
+  // it the call is RESOURCE_EXHAUSTED naming this limit. 10 s is ~300 frames'
+  // work here: only a stuck or overloaded server gets near it. 0 = none.
+  int max_request_ms = 10000;
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;

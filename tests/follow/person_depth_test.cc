@@ -213,7 +213,7 @@ StereoPair RenderPair(double person_m, double lateral_m, double wall_m, cv::RNG&
 }
 
 StereoCalibration SyntheticRig() {
-  const auto path = std::filesystem::path(__FILE__).parent_path() / "labels" / "synthetic_rig.yaml";
+  const auto path = std::filesystem::path(PMF_FOLLOW_LABELS_DIR) / "synthetic_rig.yaml";
   auto calibration = StereoCalibration::Load(path);
   EXPECT_TRUE(calibration.ok()) << calibration.status();
   return calibration.ok() ? *calibration : StereoCalibration{};

@@ -19,10 +19,10 @@
 
 namespace pmf::follow::testing {
 
-// Next to this file; CMake compiles the tests by absolute path.
-inline std::filesystem::path LabelsDir() {
-  return std::filesystem::path(__FILE__).parent_path() / "labels";
-}
+// tests/follow/labels, by absolute path from CMake (not __FILE__: ccache
+// rewrites source paths relative to the build dir, and the tests run in
+// another dir).
+inline std::filesystem::path LabelsDir() { return PMF_FOLLOW_LABELS_DIR; }
 
 struct StereoLabels {
   std::string aloe_left, aloe_right, aloe_gt;

@@ -64,6 +64,9 @@ TEST(GalleryConfigTest, ValidateRejectsBadValues) {
   EXPECT_FALSE(bad.Validate().ok());
   bad.min_new_embedding_distance = config.match_threshold;
   EXPECT_FALSE(bad.Validate().ok());
+  bad = config;
+  bad.max_identities = 0;
+  EXPECT_FALSE(bad.Validate().ok());
   EXPECT_EQ(Gallery::Open(GalleryConfig()).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
@@ -157,6 +160,35 @@ TEST(GalleryTest, WithoutAutoLearnUnknownFacesAreNotStored) {
   // Known faces still match.
   EXPECT_TRUE(ObserveOk(*gallery, RandomEmbedding(7), 0, &learned_now).has_value());
   EXPECT_FALSE(learned_now);
+}
+
+TEST(GalleryTest, AFullGalleryMatchesButLearnsNobodyNew) {
+  GalleryConfig config = ConfigAt(FreshDir("full"));
+  config.max_identities = 2;
+  auto gallery = OpenOrDie(config);
+  ASSERT_NE(gallery, nullptr);
+  ASSERT_TRUE(gallery->Learn(RandomEmbedding(1), "Ada", "", 0).ok());
+  bool learned_now = false;
+  ASSERT_TRUE(ObserveOk(*gallery, RandomEmbedding(2), 0, &learned_now).has_value());
+  ASSERT_TRUE(learned_now);
+  ASSERT_EQ(gallery->size(), 2u);
+
+  // A stranger stays unknown; learning a new name is refused, naming the limit.
+  EXPECT_FALSE(ObserveOk(*gallery, RandomEmbedding(3), 0, &learned_now).has_value());
+  EXPECT_FALSE(learned_now);
+  const auto refused = gallery->Learn(RandomEmbedding(4), "Bea", "", 0);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("faces.max_identities"), std::string_view::npos);
+  EXPECT_EQ(gallery->size(), 2u);
+
+  // Known faces still match, and naming the auto-learned one works.
+  EXPECT_TRUE(ObserveOk(*gallery, RandomEmbedding(1), 0, &learned_now).has_value());
+  const auto named = gallery->Learn(RandomEmbedding(2), "Cy", "", 0);
+  ASSERT_TRUE(named.ok()) << named.status();
+  EXPECT_EQ(named->name, "Cy");
+  // Forgetting one makes room again.
+  ASSERT_TRUE(gallery->Forget(named->id).ok());
+  EXPECT_TRUE(gallery->Learn(RandomEmbedding(4), "Bea", "", 0).ok());
 }
 
 TEST(GalleryTest, NearestIdentityWinsWhateverTheOrder) {

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -26,8 +27,31 @@ namespace pmf::server::testing {
 namespace {
 
 constexpr int kClients = 8;
-constexpr int kCallsPerClient = 250;  // per round
 constexpr int kRounds = 2;
+
+// Calls per client and round: 250, or $PMF_LOAD_CALLS_PER_CLIENT (scripts/test
+// --sanitize thread with PMF_TSAN_TESTS=LoadTest: TSan makes each call ~10x
+// slower).
+int CallsPerClient() {
+  const char* text = std::getenv("PMF_LOAD_CALLS_PER_CLIENT");
+  const int calls = text == nullptr ? 0 : std::atoi(text);
+  return calls > 0 ? calls : 250;
+}
+
+// A sanitizer build's server keeps freed memory in quarantine (ASan) or
+// shadow memory (TSan), so its resident size says nothing about leaks there;
+// LeakSanitizer checks those at exit instead.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizedBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizedBuild = true;
+#else
+constexpr bool kSanitizedBuild = false;
+#endif
+#else
+constexpr bool kSanitizedBuild = false;
+#endif
 // [MB] a round may add this much resident memory after the first (allocator
 // caches settle in the first round; a leak of a decoded 320x240 frame per
 // call would add ~230 MB a round).
@@ -79,7 +103,8 @@ void RunClient(const std::shared_ptr<grpc::Channel>& channel, const std::string&
   std::mt19937 rng(static_cast<unsigned>(1000 * round + client));
   const std::string stream_id = "load-" + std::to_string(client);
   std::int64_t stream_ms = 1'700'000'000'000 + 1'000'000LL * round;
-  for (int call = 0; call < kCallsPerClient; ++call) {
+  const int calls = CallsPerClient();
+  for (int call = 0; call < calls; ++call) {
     const int dice = static_cast<int>(rng() % 100);
     grpc::ClientContext context;
     SetDeadline(context);
@@ -166,11 +191,13 @@ TEST(LoadTest, EightClientsMixedAndHostileCallsAndAbandonedStreams) {
   for (const auto& [kind_and_code, calls] : tally.by_kind_and_code) {
     std::printf("  %-60s %6d\n", kind_and_code.c_str(), calls);
   }
-  EXPECT_EQ(tally.calls, kClients * kCallsPerClient * kRounds);
+  EXPECT_EQ(tally.calls, kClients * CallsPerClient() * kRounds);
   EXPECT_TRUE(tally.unexpected.empty())
       << tally.unexpected.size()
       << " unexpected, first: " << (tally.unexpected.empty() ? "" : tally.unexpected[0]);
-  EXPECT_LT(resident.back() - resident.front(), kFlatMb) << "memory grows round by round";
+  if (!kSanitizedBuild) {
+    EXPECT_LT(resident.back() - resident.front(), kFlatMb) << "memory grows round by round";
+  }
 
   // Still serving, and a clean stop.
   grpc::ClientContext context;

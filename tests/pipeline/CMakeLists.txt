@@ -3,7 +3,7 @@ pmf_add_test(NAME pipeline_unit_test
   DEPS pmf::pipeline)
 
 pmf_add_test(NAME pipeline_model_test
-  SRCS pipeline_test.cc
+  SRCS pipeline_test.cc pipeline_concurrency_test.cc
   DEPS pmf::pipeline opencv_imgcodecs opencv_imgproc opencv_videoio
   LABELS model)
 

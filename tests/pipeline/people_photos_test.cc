@@ -142,8 +142,7 @@ void ScoreShirt(Results& results, const PersonLabel& label, const PersonAnalysis
   results.shirt.Add(truth, std::string(color::FamilyName(said)), right);
   const color::ColorFamily original =
       color::OriginalFamily(dominant.hue_deg, dominant.saturation, dominant.value);
-  results.original_shirt.Add(truth, std::string(color::FamilyName(original)),
-                             acceptable(original));
+  results.original_shirt.Add(truth, std::string(color::FamilyName(original)), acceptable(original));
   std::printf("  shirt %-28s %-14s said %-22s (%s)%s\n", label.where.c_str(), truth.c_str(),
               found->shirt->colors.front().name.c_str(),
               std::string(color::FamilyName(said)).c_str(), right ? "" : "  <- wrong");

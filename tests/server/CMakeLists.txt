@@ -3,7 +3,7 @@
 # model from scripts/setup.
 pmf_add_test(NAME server_test
   SRCS status_mapping_test.cc proto_convert_test.cc server_config_test.cc people_service_test.cc
-       inflight_limit_test.cc
+       inflight_limit_test.cc data_dir_test.cc
   DEPS pmf::server_lib opencv_imgcodecs
   LABELS unit)
 
@@ -97,3 +97,9 @@ pmf_add_test(NAME server_crash_safety_test
 target_compile_definitions(server_crash_safety_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>")
 add_dependencies(server_crash_safety_test pmf-server)
+
+# Every configurable limit exceeded through the real server (real models).
+pmf_add_test(NAME server_limits_test
+  SRCS limits_integration_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
+  LABELS integration)

@@ -7,6 +7,9 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <future>
+
+#include <grpcpp/generic/generic_stub.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/v1/following.grpc.pb.h"
@@ -34,6 +37,14 @@ ServerConfig ModelLessConfig() {
   ServerConfig config;
   config.pipeline.pose.model_path = "/nonexistent/movenet_multipose_lightning.onnx";
   return config;
+}
+
+// A model-less server in-process that requires kToken, kept in `dir`/token.
+core::StatusOr<InProcessServer> StartTokenServer(const std::filesystem::path& dir) {
+  Write(dir / "token", kToken);
+  ServerConfig config = ModelLessConfig();
+  config.access.token_file = dir / "token";
+  return StartServer(config);
 }
 
 // ListFaces with `token` ("" = none) on `channel`.
@@ -91,6 +102,37 @@ TEST(AccessTest, EveryCallButHealthNeedsTheToken) {
   std::filesystem::remove_all(dir);
 }
 
+// gRPC server reflection's method, called with one empty request: its
+// status says whether the server offers reflection at all.
+grpc::Status CallReflection(const std::shared_ptr<grpc::Channel>& channel) {
+  grpc::GenericStub stub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::Slice empty("");
+  const grpc::ByteBuffer request(&empty, 1);  // a default ByteBuffer is not a message
+  grpc::ByteBuffer response;
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                 grpc::StubOptions(), &request, &response,
+                 [&done](grpc::Status status) { done.set_value(std::move(status)); });
+  return done.get_future().get();
+}
+
+// Reflection cannot check a token, so with one it is not served: a caller
+// without the token cannot even list the services.
+TEST(AccessTest, ReflectionIsOffWhenATokenIsRequired) {
+  auto open = StartServer(ModelLessConfig());
+  ASSERT_TRUE(open.ok()) << open.status();
+  EXPECT_NE(CallReflection(open->channel).error_code(), grpc::StatusCode::UNIMPLEMENTED)
+      << "without a token the server offers reflection (grpcurl works)";
+
+  const auto dir = Scratch();
+  auto guarded = StartTokenServer(dir);
+  ASSERT_TRUE(guarded.ok()) << guarded.status();
+  EXPECT_EQ(CallReflection(guarded->channel).error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AccessTest, TlsWithATokenServesOnlyTrustingClientsThatCarryIt) {
   const auto dir = Scratch();
   const std::string command =
@@ -127,10 +169,7 @@ TEST(AccessTest, TlsWithATokenServesOnlyTrustingClientsThatCarryIt) {
 
 TEST(AccessTest, TheCliSendsTheTokenOfPmfTokenFile) {
   const auto dir = Scratch();
-  Write(dir / "token", kToken);
-  ServerConfig config = ModelLessConfig();
-  config.access.token_file = dir / "token";
-  auto running = StartServer(config);
+  auto running = StartTokenServer(dir);
   ASSERT_TRUE(running.ok()) << running.status();
   const std::string address = "127.0.0.1:" + std::to_string(running->server->port());
 

@@ -1,12 +1,15 @@
 // Faces through the real server with the real pose and dlib models: learn a
 // person by name, find them again, strangers learned on their own, errors,
-// rename / forget, concurrency, and a SIGKILL of the real pmf-server binary.
+// rename / forget, concurrency, a SIGKILL of the real pmf-server binary, its
+// files' permissions and --wipe.
 //
 // Photos: face-api sample1.jpg (three women at a bar; noses at (460, 501),
 // (915, 566), (1541, 331): tests/pose/labels/photos.txt). "Another photo of the
 // same people": the same photo mirrored and scaled to 60 %, a different image
 // of each face (the embedding is not mirror-invariant); the packages this
 // project may use hold no second photo of the same person with a body.
+#include <sys/stat.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -24,6 +27,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pmf/core/paths.h"
+#include "tests/server/sample1.h"
 #include "tests/server/server_process.h"
 #include "tests/server/test_server.h"
 
@@ -32,19 +36,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-cv::Mat Sample1() {
-  return cv::imread((core::DataDir() / "face-api" / "sample1.jpg").string(), cv::IMREAD_COLOR);
-}
-
 std::string Jpeg(const cv::Mat& image) { return JpegOf(image, 92); }
-
-// The left woman alone: her head and shoulders, nobody else's face.
-cv::Mat LeftWomanAlone(const cv::Mat& sample1) {
-  return sample1(cv::Rect(120, 150, 620, 750)).clone();
-}
-cv::Mat MiddleWomanAlone(const cv::Mat& sample1) {
-  return sample1(cv::Rect(760, 250, 400, 700)).clone();
-}
 
 // The whole photo mirrored and scaled to 60 %; `MirroredPoint` maps a point.
 constexpr double kScale = 0.6;
@@ -348,35 +340,46 @@ TEST(FacesSecondPhotoTest, TheStrangerWithTheBallKeepsHisIdentity) {
 }
 
 // The real binary, killed with SIGKILL right after LearnFace answered.
+// pmf-server as a child on a free port, data in <dir>/data: its pid and
+// port (0 when it wrote none within a minute).
+std::pair<pid_t, int> StartServerProcess(const std::filesystem::path& dir) {
+  std::filesystem::remove(dir / "port");
+  const pid_t pid =
+      Spawn(PMF_SERVER_BINARY, {"--listen", "127.0.0.1:0", "--data-dir", (dir / "data").string(),
+                                "--port-file=" + (dir / "port").string()});
+  const std::optional<int> port = ReadPort(dir / "port", 60s);
+  EXPECT_TRUE(port.has_value());
+  return std::pair{pid, port.value_or(0)};
+}
+
+std::unique_ptr<pmf::v1::PeopleManagement::Stub> StubFor(int port) {
+  return pmf::v1::PeopleManagement::NewStub(
+      grpc::CreateChannel("127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
+}
+
+// LearnFace of the left woman of sample1 as "Ada" on the server at `port`,
+// waiting for it to be ready (the models may still be loading).
+grpc::Status LearnAdaOn(int port, const cv::Mat& sample1, pmf::v1::FaceIdentity* ada) {
+  pmf::v1::LearnFaceRequest learn;
+  learn.mutable_image()->set_encoded(Jpeg(LeftWomanAlone(sample1)));
+  learn.set_name("Ada");
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + 120s);
+  context.set_wait_for_ready(true);
+  return StubFor(port)->LearnFace(&context, learn, ada);
+}
+
 TEST(FacesProcessTest, AcknowledgedIdentitiesSurviveSigkill) {
   const cv::Mat photo = Sample1();
   ASSERT_FALSE(photo.empty()) << "run scripts/setup";
   const auto dir = FreshDataDir();
   std::filesystem::create_directories(dir);
-  auto start = [&] {
-    std::filesystem::remove(dir / "port");
-    const pid_t pid =
-        Spawn(PMF_SERVER_BINARY, {"--listen", "127.0.0.1:0", "--data-dir", (dir / "data").string(),
-                                  "--port-file=" + (dir / "port").string()});
-    const std::optional<int> port = ReadPort(dir / "port", 60s);
-    EXPECT_TRUE(port.has_value());
-    return std::pair{pid, port.value_or(0)};
-  };
-  auto stub_for = [](int port) {
-    return pmf::v1::PeopleManagement::NewStub(grpc::CreateChannel(
-        "127.0.0.1:" + std::to_string(port), grpc::InsecureChannelCredentials()));
-  };
+  auto start = [&] { return StartServerProcess(dir); };
   auto [pid, port] = start();
   ASSERT_GT(port, 0);
-  pmf::v1::LearnFaceRequest learn;
-  learn.mutable_image()->set_encoded(Jpeg(LeftWomanAlone(photo)));
-  learn.set_name("Ada");
   pmf::v1::FaceIdentity ada;
   {
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 120s);
-    context.set_wait_for_ready(true);  // the models may still be loading
-    const grpc::Status status = stub_for(port)->LearnFace(&context, learn, &ada);
+    const grpc::Status status = LearnAdaOn(port, photo, &ada);
     ASSERT_TRUE(status.ok()) << status.error_message();
   }
   ASSERT_EQ(kill(pid, SIGKILL), 0);
@@ -389,7 +392,7 @@ TEST(FacesProcessTest, AcknowledgedIdentitiesSurviveSigkill) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + 60s);
     context.set_wait_for_ready(true);
-    ASSERT_TRUE(stub_for(port)->ListFaces(&context, {}, &faces).ok());
+    ASSERT_TRUE(StubFor(port)->ListFaces(&context, {}, &faces).ok());
   }
   ASSERT_EQ(faces.faces_size(), 1);
   EXPECT_EQ(faces.faces(0).identity_id(), ada.identity_id());
@@ -400,11 +403,89 @@ TEST(FacesProcessTest, AcknowledgedIdentitiesSurviveSigkill) {
   {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + 60s);
-    ASSERT_TRUE(stub_for(port)->Analyze(&context, analyze, &response).ok());
+    ASSERT_TRUE(StubFor(port)->Analyze(&context, analyze, &response).ok());
   }
   const pmf::v1::Person* left = Nearest(response, kLeftNose);
   ASSERT_NE(left, nullptr);
   EXPECT_EQ(left->face().identity_id(), ada.identity_id());
+  kill(pid, SIGTERM);
+  WaitForExit(pid, 15s);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pmf::server::testing
+
+namespace pmf::server::testing {
+namespace {
+
+// Every regular file under `dir`, concatenated: what a disk inspection sees.
+std::string AllBytesUnder(const std::filesystem::path& dir) {
+  std::string all;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (entry.is_regular_file()) all += ReadBytes(entry.path());
+  }
+  return all;
+}
+
+unsigned ModeOf(const std::filesystem::path& path) {
+  struct stat info {};
+  EXPECT_EQ(::stat(path.c_str(), &info), 0) << path;
+  return info.st_mode & 0777;
+}
+
+int RunToExit(const std::vector<std::string>& args) {
+  return WaitForExit(Spawn(PMF_SERVER_BINARY, args), 60s).value_or(-1);
+}
+
+TEST(FacesProcessTest, BiometricFilesArePrivateAndWipeLeavesNoTrace) {
+  const cv::Mat photo = Sample1();
+  ASSERT_FALSE(photo.empty()) << "run scripts/setup";
+  const auto dir = FreshDataDir();
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path data = dir / "data";
+  auto [pid, port] = StartServerProcess(dir);
+  ASSERT_GT(port, 0);
+  pmf::v1::FaceIdentity ada;
+  ASSERT_TRUE(LearnAdaOn(port, photo, &ada).ok());
+  EXPECT_EQ(ModeOf(data), 0700u);
+  EXPECT_EQ(ModeOf(data / "faces.db"), 0600u);
+  if (std::filesystem::exists(data / "faces.db-wal")) {
+    EXPECT_EQ(ModeOf(data / "faces.db-wal"), 0600u);
+  }
+  ASSERT_NE(AllBytesUnder(data).find(ada.identity_id()), std::string::npos)
+      << "the gallery files hold Ada's id, so the scan below can see one";
+
+  EXPECT_NE(RunToExit({"--wipe", "--data-dir", data.string()}), 0)
+      << "a wipe under a running server is refused";
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 30s);
+    pmf::v1::ListFacesResponse faces;
+    ASSERT_TRUE(StubFor(port)->ListFaces(&context, {}, &faces).ok());
+    EXPECT_EQ(faces.faces_size(), 1) << "the refused wipe touched nothing";
+  }
+  kill(pid, SIGTERM);
+  ASSERT_TRUE(WaitForExit(pid, 15s).has_value());
+
+  EXPECT_EQ(RunToExit({"--wipe", "--data-dir", data.string()}), 0);
+  EXPECT_FALSE(std::filesystem::exists(data / "faces.db"));
+  EXPECT_FALSE(std::filesystem::exists(data / "faces.db-wal"));
+  const std::string left = AllBytesUnder(data);
+  EXPECT_EQ(left.find(ada.identity_id()), std::string::npos);
+  EXPECT_EQ(left.find("Ada"), std::string::npos);
+  EXPECT_EQ(RunToExit({"--wipe", "--data-dir", data.string()}), 0) << "wiping twice is fine";
+
+  std::tie(pid, port) = StartServerProcess(dir);
+  ASSERT_GT(port, 0);
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 60s);
+    context.set_wait_for_ready(true);
+    pmf::v1::ListFacesResponse faces;
+    ASSERT_TRUE(StubFor(port)->ListFaces(&context, {}, &faces).ok());
+    EXPECT_EQ(faces.faces_size(), 0) << "a wiped server starts with nobody";
+  }
   kill(pid, SIGTERM);
   WaitForExit(pid, 15s);
   std::filesystem::remove_all(dir);

@@ -148,7 +148,9 @@ TEST(ParseServerConfigTest, AppliesFacesAndTrackingKeys) {
 
 TEST(ParseServerConfigTest, AppliesSpeedKeys) {
   const auto config = ParseServerConfig(R"({
-      "limits": {"max_concurrent_analyses": 3, "max_queued_analyses": 5, "max_queue_wait_ms": 250},
+      "limits": {"max_concurrent_analyses": 3, "max_queued_analyses": 5, "max_queue_wait_ms": 250,
+                 "max_people_per_frame": 12, "max_request_ms": 800},
+      "faces": {"max_identities": 50},
       "pose": {"instances": 1, "second_look_crops_per_pass": 2},
       "reuse": {"face_recheck_ms": 500, "min_overlap": 0.6, "min_overlap_ratio": 3,
                 "max_frame_gap_ms": 300, "max_carried_distance": 0.4}})");
@@ -156,6 +158,9 @@ TEST(ParseServerConfigTest, AppliesSpeedKeys) {
   EXPECT_EQ(config->max_concurrent_analyses, 3);
   EXPECT_EQ(config->max_queued_analyses, 5);
   EXPECT_EQ(config->max_queue_wait_ms, 250);
+  EXPECT_EQ(config->pipeline.max_people_per_frame, 12);
+  EXPECT_EQ(config->max_request_ms, 800);
+  EXPECT_EQ(config->gallery.max_identities, 50);
   EXPECT_EQ(config->pipeline.pose.instances, 1);
   EXPECT_EQ(config->pipeline.small_people.crops_per_pass, 2);
   const pipeline::ReuseConfig& reuse = config->tracking.reuse;
@@ -168,7 +173,8 @@ TEST(ParseServerConfigTest, AppliesSpeedKeys) {
        {R"({"reuse": {"face_recheck_ms": -1}})", R"({"reuse": {"min_overlap": 0}})",
         R"({"reuse": {"min_overlap_ratio": 0.5}})", R"({"pose": {"instances": -1}})",
         R"({"pose": {"second_look_crops_per_pass": 0}})",
-        R"({"limits": {"max_queued_analyses": -1}})"}) {
+        R"({"limits": {"max_queued_analyses": -1}})", R"({"limits": {"max_people_per_frame": -1}})",
+        R"({"limits": {"max_request_ms": -1}})", R"({"faces": {"max_identities": 0}})"}) {
     const auto bad = ParseServerConfig(json);
     EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument) << json;
   }

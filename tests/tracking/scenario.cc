@@ -51,8 +51,12 @@ class Noise {
     if (d < 1e-6) return truth;
     const Point radial = truth / d;
     const Point across(-radial.y(), radial.x());
-    return truth + Gauss(config_.range_sigma_per_m * d) * radial +
-           Gauss(config_.bearing_sigma_per_m * d) * across;
+    // Drawn in separate statements: the order of two calls in one expression
+    // is unspecified, and gcc and clang pick different ones (the same seed
+    // gave different scenarios in the clang sanitizer build).
+    const double across_error = Gauss(config_.bearing_sigma_per_m * d);
+    const double range_error = Gauss(config_.range_sigma_per_m * d);
+    return truth + range_error * radial + across_error * across;
   }
 
   Rgb Color(const Rgb& truth, const Rgb& background) {
@@ -219,7 +223,11 @@ std::vector<Frame> Generate(const Scenario& scenario, const NoiseConfig& config,
     for (const Person& person : scenario.people) {
       if (auto state = person.At(t_s)) present.emplace_back(&person, *state);
     }
-    for (const auto& [person, state] : present) {
+    for (const auto& entry : present) {
+      // Named, not a structured binding: clang 14 (the sanitizer builds)
+      // cannot capture those in the lambda below.
+      const Person* person = entry.first;
+      const PersonState& state = entry.second;
       if (config.occlusion && std::any_of(present.begin(), present.end(), [&](const auto& other) {
             return other.first != person &&
                    Hides(other.second.position, state.position, config.body_half_width_m);

@@ -228,10 +228,19 @@ TEST_P(TrackerAssociationTest, PrunedScoringAssociatesLikeFullScoring) {
   std::mt19937 rng(/*seed=*/11);
   std::uniform_real_distribution<double> metres(-6.0, 6.0);
   std::uniform_int_distribution<int> code(0, 255);
+  // One draw per statement: the order of draws inside one call's arguments
+  // is unspecified (gcc and clang differ), and the crowd must be the same.
+  const auto random_color = [&] {
+    cv::Vec3b color;
+    for (int c = 0; c < 3; ++c) color[c] = static_cast<unsigned char>(code(rng));
+    return color;
+  };
   const auto random_person = [&] {
-    const cv::Vec3b shirt(code(rng), code(rng), code(rng));
-    const cv::Vec3b trousers(code(rng), code(rng), code(rng));
-    return Person(metres(rng), metres(rng), shirt, trousers);
+    const cv::Vec3b shirt = random_color();
+    const cv::Vec3b trousers = random_color();
+    const double x = metres(rng);
+    const double y = metres(rng);
+    return Person(x, y, shirt, trousers);
   };
   std::vector<Observation> crowd(40);
   for (Observation& o : crowd) o = random_person();
@@ -241,7 +250,9 @@ TEST_P(TrackerAssociationTest, PrunedScoringAssociatesLikeFullScoring) {
     std::vector<Observation> seen;
     for (int i = 0; i < 10; ++i) {
       Observation o = crowd[(frame * 7 + i * 3) % crowd.size()];
-      *o.position += Eigen::Vector2d(metres(rng), metres(rng)) * 0.05;
+      const double dx = metres(rng);
+      const double dy = metres(rng);
+      *o.position += Eigen::Vector2d(dx, dy) * 0.05;
       seen.push_back(o);
       seen.push_back(random_person());
     }

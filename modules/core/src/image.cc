@@ -183,14 +183,14 @@ Status CheckPngComplete(std::span<const std::uint8_t> bytes) {
 
 Status CheckSize(std::int64_t width, std::int64_t height, const ImageLimits& limits) {
   if (width > limits.max_side || height > limits.max_side) {
-    return absl::ResourceExhaustedError(absl::StrCat("image is ", width, "x", height,
-                                                     " px; this server accepts at most ",
-                                                     limits.max_side, " px per side (max_side)"));
+    return absl::ResourceExhaustedError(
+        absl::StrCat("image is ", width, "x", height, " px; this server accepts at most ",
+                     limits.max_side, " px per side (limits.max_side)"));
   }
   if (width * height > limits.max_pixels) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("image is ", width, "x", height, " = ", width * height,
-                     " px; this server accepts at most ", limits.max_pixels, " px (max_pixels)"));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "image is ", width, "x", height, " = ", width * height, " px; this server accepts at most ",
+        limits.max_pixels, " px (limits.max_pixels)"));
   }
   return absl::OkStatus();
 }
@@ -242,9 +242,9 @@ StatusOr<ImageHeader> ReadImageHeader(std::span<const std::uint8_t> bytes) {
 StatusOr<cv::Mat> DecodeImage(std::span<const std::uint8_t> bytes, const ImageLimits& limits) {
   PMF_RETURN_IF_ERROR(limits.Validate());
   if (bytes.size() > limits.max_encoded_bytes) {
-    return absl::ResourceExhaustedError(absl::StrCat("encoded image is ", bytes.size(),
-                                                     " bytes; this server accepts at most ",
-                                                     limits.max_encoded_bytes));
+    return absl::ResourceExhaustedError(
+        absl::StrCat("encoded image is ", bytes.size(), " bytes; this server accepts at most ",
+                     limits.max_encoded_bytes, " (limits.max_message_bytes)"));
   }
   PMF_ASSIGN_OR_RETURN(const ImageHeader header, ReadImageHeader(bytes));
   PMF_RETURN_IF_ERROR(CheckSize(header.width, header.height, limits));

@@ -48,6 +48,10 @@ core::Status GalleryConfig::Validate() const {
         absl::StrCat("min_new_embedding_distance must be in [0, match_threshold), got ",
                      min_new_embedding_distance));
   }
+  if (max_identities < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_identities must be >= 1, got ", max_identities));
+  }
   return absl::OkStatus();
 }
 
@@ -115,7 +119,7 @@ core::StatusOr<std::optional<Match>> Gallery::Observe(const Embedding& e,
             .status());
     return MakeMatch(nearest->identity, nearest->distance);
   }
-  if (!auto_learn()) return std::optional<Match>();
+  if (!auto_learn() || Full()) return std::optional<Match>();
   PMF_ASSIGN_OR_RETURN(Identity created,
                        CreateLocked(e, /*name=*/"", /*auto_learned=*/true, thumbnail_jpeg, now_ms));
   if (learned_now != nullptr) *learned_now = true;
@@ -130,6 +134,11 @@ core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view nam
   const std::optional<Nearest> nearest = NearestLocked(e);
   if (nearest && nearest->distance <= config_.match_threshold) {
     return UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, &name);
+  }
+  if (Full()) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the face gallery holds ", identities_.size(), " identities, its limit (",
+                     "faces.max_identities); forget some (ForgetFace) or raise the limit"));
   }
   return CreateLocked(e, name, /*auto_learned=*/false, thumbnail_jpeg, now_ms);
 }
@@ -222,6 +231,10 @@ core::StatusOr<Identity> Gallery::UpdateLocked(std::size_t identity, float dista
   stored_last_seen_ms_[identity] = updated.last_seen_ms;
   if (store_embedding) AppendEmbeddingLocked(identity, e);
   return identities_[identity];
+}
+
+bool Gallery::Full() const {
+  return identities_.size() >= static_cast<std::size_t>(config_.max_identities);
 }
 
 core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_view name,

@@ -45,6 +45,9 @@ class ByteReader {
  private:
   bool Raw(void* out, std::size_t count) {
     if (count > Remaining()) return false;
+    // An empty tensor's vector has no storage: memcpy to null is undefined
+    // even for zero bytes (UBSan reports it).
+    if (count == 0) return true;
     std::memcpy(out, bytes_.data() + offset_, count);
     offset_ += count;
     return true;

@@ -23,6 +23,25 @@ core::Status ValidateFov(double fov_deg, std::string_view field) {
   return absl::OkStatus();
 }
 
+// The per-person stages' cost bound (PipelineConfig::max_people_per_frame).
+core::Status CheckPeopleCount(std::size_t people, int max_people) {
+  if (max_people > 0 && people > static_cast<std::size_t>(max_people)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the frame shows ", people, " people; at most ", max_people,
+                     " are analysed per frame (limits.max_people_per_frame)"));
+  }
+  return absl::OkStatus();
+}
+
+// AnalyzeOptions::deadline, between stages.
+core::Status CheckDeadline(const AnalyzeOptions& options, std::string_view after_stage) {
+  if (options.deadline && Clock::now() > *options.deadline) {
+    return absl::DeadlineExceededError(
+        absl::StrCat("the analysis ran out of time after ", std::string(after_stage)));
+  }
+  return absl::OkStatus();
+}
+
 // Runs `stage` on every person and records its total time under `name`.
 template <typename Stage>
 core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& people,
@@ -92,6 +111,10 @@ core::Status PipelineConfig::Validate() const {
   PMF_RETURN_IF_ERROR(color.Validate());
   PMF_RETURN_IF_ERROR(face.Validate());
   PMF_RETURN_IF_ERROR(ValidateFov(horizontal_fov_deg, "horizontal_fov_deg"));
+  if (max_people_per_frame < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_people_per_frame must be >= 0 (0 = no cap), got ", max_people_per_frame));
+  }
   if (!default_profile.empty() && !profiles.contains(default_profile)) {
     return absl::InvalidArgumentError(
         absl::StrCat("default calibration profile \"", default_profile, "\" is not loaded"));
@@ -186,6 +209,8 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
     PMF_RETURN_IF_ERROR(pose::LookAgainAtSmallPeople(*pose_, bgr, config_.small_people, bodies));
     analysis.timings.push_back({"pose_small_people", MillisecondsSince(second_look)});
   }
+  PMF_RETURN_IF_ERROR(CheckPeopleCount(bodies.size(), config_.max_people_per_frame));
+  PMF_RETURN_IF_ERROR(CheckDeadline(options, "pose"));
   analysis.people.reserve(bodies.size());
   for (core::Person& body : bodies) {
     PersonAnalysis person;
@@ -224,6 +249,7 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   }
   // Without its models or gallery (FaceStatus says why, the server logs it at
   // start) the face stage is skipped and the other stages still answer.
+  PMF_RETURN_IF_ERROR(CheckDeadline(options, "the body stages"));
   if (options.features.face && face_.ok()) {
     PMF_RETURN_IF_ERROR(RunFaces(**face_, bgr, options, analysis));
   }

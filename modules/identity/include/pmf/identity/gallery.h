@@ -77,6 +77,11 @@ struct GalleryConfig {
   float min_new_embedding_distance = 0.1f;
   // Unknown faces become new unnamed identities (SetAutoLearn changes it).
   bool auto_learn = true;
+  // Identities the gallery holds at most. A full gallery still matches and
+  // updates; it stops auto-learning strangers (they stay unknown) and Learn
+  // of a new face is RESOURCE_EXHAUSTED. Bounds memory and the time of a
+  // Find, which scans every embedding: 2000 x 20 x 512 B = 20 MB, ~2 ms.
+  int max_identities = 2000;
   core::Status Validate() const;
 };
 
@@ -95,8 +100,9 @@ class Gallery {
 
   // One observed face. A match adds the embedding (up to the cap, unless it
   // is a near-duplicate), updates last_seen and is returned. No match:
-  // with auto-learn a new unnamed identity (auto_learned, distance 0,
-  // confidence 1; *learned_now = true), else nullopt. `thumbnail_jpeg` (may
+  // with auto-learn and room (max_identities) a new unnamed identity
+  // (auto_learned, distance 0, confidence 1; *learned_now = true), else
+  // nullopt. `thumbnail_jpeg` (may
   // be empty) is stored with the embedding. `learned_now` may be null.
   // InvalidArgument for a non-finite embedding or an oversized thumbnail.
   core::StatusOr<std::optional<Match>> Observe(const Embedding& e, std::string_view thumbnail_jpeg,
@@ -104,7 +110,8 @@ class Gallery {
 
   // Names the face: a matching identity gets the name and the embedding,
   // else a new named identity. InvalidArgument as Observe, and for a name
-  // ValidateName rejects.
+  // ValidateName rejects; ResourceExhausted when a new identity is needed
+  // and the gallery holds max_identities.
   core::StatusOr<Identity> Learn(const Embedding& e, std::string_view name,
                                  std::string_view thumbnail_jpeg, std::int64_t now_ms);
 
@@ -141,6 +148,9 @@ class Gallery {
   core::StatusOr<Identity> CreateLocked(const Embedding& e, std::string_view name,
                                         bool auto_learned, std::string_view thumbnail_jpeg,
                                         std::int64_t now_ms);
+  // Holds max_identities (or more, opened after the limit was lowered).
+  // Call with mutex_ held.
+  bool Full() const;
   void AppendEmbeddingLocked(std::size_t identity, const Embedding& e);
   void EraseLocked(std::size_t identity);
   std::optional<std::size_t> IndexLocked(std::string_view id) const;

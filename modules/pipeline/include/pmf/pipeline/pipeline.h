@@ -4,6 +4,7 @@
 // result into a response.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -50,6 +51,12 @@ struct PipelineConfig {
   // anthropometric average-adult profile (geometry::DefaultProfile) for the
   // request's camera.
   std::string default_profile;
+  // A frame showing more people than this is refused (RESOURCE_EXHAUSTED)
+  // before any per-person stage runs: each person costs a face pass and two
+  // colour clusterings, so a crowd would hold a slot for seconds. 0 = no cap.
+  // 64 is far above what one camera frame of a robot shows (vtest's busiest
+  // frame has 9).
+  int max_people_per_frame = 64;
   core::Status Validate() const;
 };
 
@@ -72,6 +79,9 @@ struct AnalyzeOptions {
   // `recompute_all`; the memory learns this frame either way.
   StreamMemory* memory = nullptr;
   bool recompute_all = false;
+  // Checked between stages (a stage itself is not interrupted): past it the
+  // analysis stops with DEADLINE_EXCEEDED naming the last stage that ran.
+  std::optional<std::chrono::steady_clock::time_point> deadline;
 };
 
 struct StageTiming {
