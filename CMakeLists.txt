@@ -46,6 +46,10 @@ if(PMF_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "PMF_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++")
   endif()
+  if(NOT PMF_BUILD_TESTS)
+    # The following fuzzer's target model comes from tests/identify's synthetic turns.
+    message(FATAL_ERROR "PMF_BUILD_FUZZERS needs PMF_BUILD_TESTS=ON")
+  endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 

@@ -61,7 +61,11 @@ TEST(LocatePersonTest, SparseNearMismatchesAreIgnored) {
   cv::Mat depth = Depth(3.0f);
   cv::RNG rng(7);
   for (int i = 0; i < 100; ++i) {  // 100 of 6000 central pixels at 0.6 m
-    depth.at<float>(rng.uniform(132, 252), rng.uniform(231, 281)) = 0.6f;
+    // Column first, then row: gcc's order of the former one-expression draw
+    // (unspecified, so spelled out; clang drew the other way).
+    const int col = rng.uniform(231, 281);
+    const int row = rng.uniform(132, 252);
+    depth.at<float>(row, col) = 0.6f;
   }
   const auto location = LocatePerson(depth, kBox, kIntrinsics, {});
   ASSERT_TRUE(location.ok()) << location.status();

@@ -12,12 +12,21 @@ namespace {
 constexpr int kHeightAt1mPx = 150;
 constexpr int kWidthAt1mPx = 106;
 
+// One draw per statement: the order of draws inside one call's arguments is
+// unspecified (clang and gcc differ, so the same seed drew other patterns in
+// the clang sanitizer build). The statements keep gcc's order, last argument
+// first, so the patterns the tests were written against stay the same.
 cv::Scalar RandomColor(cv::RNG& rng) {
-  return cv::Scalar(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256));
+  const int third = rng.uniform(0, 256);
+  const int second = rng.uniform(0, 256);
+  const int first = rng.uniform(0, 256);
+  return cv::Scalar(first, second, third);
 }
 
 void DrawShape(cv::Mat* image, cv::RNG& rng) {
-  const cv::Point at(rng.uniform(0, image->cols), rng.uniform(0, image->rows));
+  const int y = rng.uniform(0, image->rows);
+  const int x = rng.uniform(0, image->cols);
+  const cv::Point at(x, y);
   const int size = rng.uniform(6, std::max(8, image->cols / 6));
   switch (rng.uniform(0, 3)) {
     case 0:
