@@ -141,7 +141,8 @@ core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(
   if (!std::filesystem::is_directory(data_dir, error)) return std::vector<std::filesystem::path>{};
   PMF_ASSIGN_OR_RETURN(const DataDirLock lock, DataDirLock::Acquire(data_dir));
   std::vector<std::filesystem::path> erased;
-  for (const std::filesystem::path& file : GalleryFiles(GalleryPath(data_dir, gallery))) {
+  const std::filesystem::path gallery_file = GalleryPath(data_dir, gallery);
+  for (const std::filesystem::path& file : GalleryFiles(gallery_file)) {
     if (!std::filesystem::is_regular_file(file, error)) continue;
     PMF_RETURN_IF_ERROR(EraseFile(file));
     erased.push_back(file);
@@ -159,7 +160,7 @@ core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(
     }
     std::filesystem::remove_all(targets, error);
   }
-  SyncDir(GalleryPath(data_dir, gallery).parent_path());
+  SyncDir(gallery_file.parent_path());
   SyncDir(data_dir);
   return erased;
 }

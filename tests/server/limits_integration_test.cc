@@ -18,13 +18,6 @@ namespace {
 
 using ::testing::HasSubstr;
 
-ServerConfig RealPhotoConfig() {
-  ServerConfig config;
-  config.max_message_bytes = kRealPhotoMaxMessageBytes;
-  config.image_limits.max_encoded_bytes = kRealPhotoMaxMessageBytes;
-  return config;
-}
-
 class LimitsTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -34,9 +27,8 @@ class LimitsTest : public ::testing::Test {
   }
 
   void Start(const ServerConfig& config) {
-    auto started = StartServer(config);
-    ASSERT_TRUE(started.ok()) << started.status();
-    ASSERT_TRUE(started->server->pipeline_status().ok()) << "run scripts/setup";
+    auto started = StartRealModelServer({}, config);
+    ASSERT_TRUE(started.ok()) << started.status() << " (run scripts/setup)";
     running_ = *std::move(started);
   }
 

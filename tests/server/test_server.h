@@ -103,14 +103,22 @@ inline core::StatusOr<InProcessServer> StartServer(ServerConfig config,
 // Room for face-api's 1920 px photos re-encoded as PNG, over the 2 MB test default.
 inline constexpr std::int64_t kRealPhotoMaxMessageBytes = 8 << 20;  // [byte]
 
-// A server with the real models from the cache and room for the real photos;
-// FAILED_PRECONDITION (with the pipeline's reason) when the pose stage did
-// not load, so a real-model test fails at once instead of on every call.
-inline core::StatusOr<InProcessServer> StartRealModelServer(std::filesystem::path data_dir = {}) {
+// The default config with room for the real photos.
+inline ServerConfig RealPhotoConfig() {
   ServerConfig config;
   config.max_message_bytes = kRealPhotoMaxMessageBytes;
   config.image_limits.max_encoded_bytes = kRealPhotoMaxMessageBytes;
-  PMF_ASSIGN_OR_RETURN(InProcessServer running, StartServer(config, std::move(data_dir)));
+  return config;
+}
+
+// A server with the real models from the cache and `config` (room for the
+// real photos by default); FAILED_PRECONDITION (with the pipeline's reason)
+// when the pose stage did not load, so a real-model test fails at once
+// instead of on every call.
+inline core::StatusOr<InProcessServer> StartRealModelServer(
+    std::filesystem::path data_dir = {}, ServerConfig config = RealPhotoConfig()) {
+  PMF_ASSIGN_OR_RETURN(InProcessServer running,
+                       StartServer(std::move(config), std::move(data_dir)));
   if (!running.server->pipeline_status().ok()) {
     return absl::FailedPreconditionError(
         absl::StrCat("pose pipeline not loaded: ", running.server->pipeline_status().message()));
