@@ -33,3 +33,38 @@ target_link_libraries(pmf_proto PUBLIC protobuf::libprotobuf PkgConfig::GRPC)
 # The .proto files themselves, for clients generated in other languages
 # (the Python interop test runs grpc_python_plugin on this directory).
 set(PMF_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "Root of the pmf .proto files")
+
+# Python stubs (build/python) for robot behaviours and examples/python, made
+# with Debian's protoc + grpc_python_plugin (protobuf-compiler-grpc).
+# grpc/health/v1/health.proto becomes the Python package grpc_health.v1 (the
+# layout of grpcio-health-checking): a top-level package named "grpc" would
+# shadow grpcio. The wire name /grpc.health.v1.Health/Check stays the same.
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
+if(GRPC_PYTHON_PLUGIN)
+  set(PMF_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "Generated Python stubs of pmf.v1")
+  set(pmf_python_sources)
+  set(pmf_python_outputs)
+  foreach(proto ${PMF_PROTO_FILES})
+    string(REPLACE "grpc/health/" "grpc_health/" python_proto ${proto})
+    string(REGEX REPLACE "\\.proto$" "" stem ${python_proto})
+    list(APPEND pmf_python_outputs ${PMF_PYTHON_DIR}/${stem}_pb2.py ${PMF_PYTHON_DIR}/${stem}_pb2_grpc.py)
+    list(APPEND pmf_python_sources ${python_proto})
+  endforeach()
+  set(python_src ${CMAKE_CURRENT_BINARY_DIR}/python_src)
+  add_custom_command(
+    OUTPUT ${pmf_python_outputs}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${python_src}
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/pmf ${python_src}/pmf
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto
+            ${python_src}/grpc_health/v1/health.proto
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${PMF_PYTHON_DIR}
+    COMMAND protobuf::protoc -I${python_src} --python_out=${PMF_PYTHON_DIR}
+            --grpc_out=${PMF_PYTHON_DIR} --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
+            ${pmf_python_sources}
+    DEPENDS ${PMF_PROTO_FILES}
+    COMMENT "Python stubs of pmf.v1 in ${PMF_PYTHON_DIR}"
+    VERBATIM)
+  add_custom_target(pmf_python_stubs ALL DEPENDS ${pmf_python_outputs})
+else()
+  message(STATUS "grpc_python_plugin not found: no Python stubs in build/python")
+endif()

@@ -22,6 +22,7 @@ add_library(pmf_server_lib STATIC
   person_queries.cc
   proto_convert.cc
   server.cc
+  config_fields.cc
   server_config.cc
   status_mapping.cc
   stream_trackers.cc

@@ -1,5 +1,6 @@
 // pmf-server --listen ADDR --data-dir DIR [--config FILE] [--port-file FILE]
 // pmf-server --wipe [--data-dir DIR] [--config FILE]
+// pmf-server --print-config [--config FILE]
 //
 // Serves pmf.v1 over gRPC until SIGTERM or SIGINT, then shuts down cleanly:
 // health goes NOT_SERVING and calls in flight get a grace period. --wipe
@@ -36,6 +37,7 @@ constexpr std::chrono::milliseconds kShutdownGrace(5000);
 
 constexpr char kUsage[] =
     "usage: pmf-server [--listen ADDR] [--data-dir DIR] [--config FILE] [--port-file FILE]\n"
+    "       pmf-server --print-config [--config FILE]\n"
     "  --listen ADDR     host:port to serve on (default 127.0.0.1:50051; port 0 = any)\n"
     "  --data-dir DIR    learned faces and models (default $XDG_DATA_HOME/pmf or\n"
     "                    $HOME/.local/share/pmf); created when missing\n"
@@ -43,7 +45,10 @@ constexpr char kUsage[] =
     "  --port-file FILE  write the bound port there once serving (for --listen ...:0)\n"
     "  --wipe            erase every learned face and target model in the data dir\n"
     "                    (overwritten, then removed) and exit; refused while a server\n"
-    "                    uses the dir\n";
+    "                    uses the dir\n"
+    "  --print-config    print the effective config (every key, defaults included) as\n"
+    "                    a config file on stdout and exit; --config of that output gives\n"
+    "                    the same config\n";
 
 struct Flags {
   std::string listen = "127.0.0.1:50051";
@@ -51,6 +56,7 @@ struct Flags {
   std::optional<std::filesystem::path> config;
   std::optional<std::filesystem::path> port_file;
   bool wipe = false;
+  bool print_config = false;
 };
 
 std::filesystem::path DefaultDataDir() {
@@ -76,6 +82,10 @@ std::optional<Flags> ParseFlags(int argc, char** argv) {
     }
     if (arg == "--wipe") {
       flags.wipe = true;
+      continue;
+    }
+    if (arg == "--print-config") {
+      flags.print_config = true;
       continue;
     }
     std::string name(arg);
@@ -184,6 +194,16 @@ int main(int argc, char** argv) {
     options.config = *std::move(config);
   }
 
+  if (flags->print_config) {
+    const auto text = pmf::server::PrintServerConfig(options.config);
+    if (!text.ok()) {
+      spdlog::critical("{}", std::string(text.status().message()));
+      return 1;
+    }
+    std::fputs(text->c_str(), stdout);
+    std::fputs("\n", stdout);
+    return 0;
+  }
   if (flags->wipe) return Wipe(options);
 
   if (!InstallStopHandlers()) {

@@ -3,7 +3,10 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
@@ -46,18 +49,34 @@ struct ServerConfig {
   // TLS and the bearer token (access.h); relative paths are relative to the
   // config file.
   AccessConfig access;
+  // camera.calibration_profiles: name -> absolute file, kept to print the
+  // config; the loaded profiles are pipeline.profiles.
+  std::map<std::string, std::filesystem::path> calibration_profile_files;
 
   core::Status Validate() const;
 };
 
 // Parses the JSON text of a config file (see server/config.proto) over the
-// defaults. INVALID_ARGUMENT on syntax errors, unknown keys or bad values.
-// Relative calibration profile paths are resolved against `base_dir`.
+// defaults. INVALID_ARGUMENT on syntax errors, unknown keys or bad values; a
+// bad value's message starts with its key and value ("posture.min_margin =
+// -1: ..."). Relative file paths (calibration profiles, access) are resolved
+// against `base_dir`.
 core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
                                                const std::filesystem::path& base_dir = ".");
 
 // Reads and parses a config file; NOT_FOUND when it cannot be read. Messages
 // name the file.
 core::StatusOr<ServerConfig> LoadServerConfig(const std::filesystem::path& path);
+
+// The effective config as a config file: every key of server/config.proto
+// with its value, files as absolute paths, so that parsing the text gives
+// the same config (pmf-server --print-config).
+core::StatusOr<std::string> PrintServerConfig(const ServerConfig& config);
+
+// Every leaf key of server/config.proto ("limits.max_pixels") and every key
+// VisitConfigFields binds plus camera.calibration_profiles, each sorted; a
+// test checks they are the same list.
+std::vector<std::string> ConfigFileKeys();
+std::vector<std::string> BoundConfigKeys();
 
 }  // namespace pmf::server

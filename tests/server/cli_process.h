@@ -1,5 +1,5 @@
-// Test helper: the real `pmf` binary (PMF_CLIENT_BINARY) run through the
-// shell, its output and exit code captured.
+// Test helper: a real binary (the `pmf` CLI: PMF_CLIENT_BINARY) run through
+// the shell, its output and exit code captured.
 #pragma once
 
 #include <sys/wait.h>
@@ -15,11 +15,13 @@ struct CliRun {
   std::string output;  // stdout and stderr together
 };
 
-// `pmf ARGS` through the shell; arguments are quoted with single quotes.
-inline CliRun Pmf(const std::vector<std::string>& args) {
-  std::string command = PMF_CLIENT_BINARY;
+// `BINARY ARGS` through the shell; arguments are quoted with single quotes.
+// `with_stderr` = false keeps only stdout (stderr is dropped).
+inline CliRun RunProgram(const std::string& binary, const std::vector<std::string>& args,
+                         bool with_stderr = true) {
+  std::string command = binary;
   for (const std::string& arg : args) command += " '" + arg + "'";
-  command += " 2>&1";
+  command += with_stderr ? " 2>&1" : " 2>/dev/null";
   CliRun run;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return run;
@@ -30,5 +32,12 @@ inline CliRun Pmf(const std::vector<std::string>& args) {
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
   return run;
 }
+
+#ifdef PMF_CLIENT_BINARY
+// `pmf ARGS`, stdout and stderr together.
+inline CliRun Pmf(const std::vector<std::string>& args) {
+  return RunProgram(PMF_CLIENT_BINARY, args);
+}
+#endif
 
 }  // namespace pmf::server::testing

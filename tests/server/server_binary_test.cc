@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/server/cli_process.h"
 #include "tests/server/server_process.h"
 #include "tests/server/test_server.h"
 
@@ -91,6 +93,43 @@ TEST_F(ServerBinaryTest, BadConfigFileExitsWithUsageError) {
   pid_ = Spawn(PMF_SERVER_BINARY,
                {"--data-dir", (dir_ / "data").string(), "--config", config_.string()});
   EXPECT_EQ(Exit(15s), std::optional<int>(2));
+}
+
+// --print-config's output, fed back with --config, prints the same config;
+// the file sets every key, so nothing falls back to a default on the way.
+TEST_F(ServerBinaryTest, PrintConfigRoundTripsThroughConfig) {
+  std::ofstream(config_) << R"({"posture": {"min_margin": 0.75},
+                                "following": {"stereo": {"mode": "hh"}},
+                                "access": {"token_file": "token"}})";
+  const CliRun first =
+      RunProgram(PMF_SERVER_BINARY, {"--print-config", "--config", config_.string()},
+                 /*with_stderr=*/false);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("\"min_margin\": 0.75"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("\"mode\": \"hh\""), std::string::npos);
+  // Relative files are printed absolute, so the copy may live anywhere.
+  EXPECT_NE(first.output.find("\"token_file\": \"" + (dir_ / "token").string() + "\""),
+            std::string::npos);
+  std::filesystem::create_directories(dir_ / "elsewhere");
+  const std::filesystem::path printed = dir_ / "elsewhere" / "printed.json";
+  std::ofstream(printed) << first.output;
+  const CliRun second =
+      RunProgram(PMF_SERVER_BINARY, {"--print-config", "--config", printed.string()},
+                 /*with_stderr=*/false);
+  ASSERT_EQ(second.exit_code, 0);
+  EXPECT_EQ(second.output, first.output);
+}
+
+TEST_F(ServerBinaryTest, AnInvalidValueStopsStartUpWithOneLineNamingIt) {
+  std::ofstream(config_) << R"({"gestures": {"min_pointing_extension": 1.5}})";
+  const CliRun run =
+      RunProgram(PMF_SERVER_BINARY, {"--listen", "127.0.0.1:0", "--data-dir",
+                                     (dir_ / "data").string(), "--config", config_.string()});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("gestures.min_pointing_extension = 1.5"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "data" / ".lock")) << "it must stop before serving";
 }
 
 TEST_F(ServerBinaryTest, UnknownFlagExitsWithUsageError) {

@@ -5,10 +5,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <set>
 
 #include "pmf/geometry/default_profile.h"
+#include "server/config_fields.h"
 
 namespace pmf::server {
 namespace {
@@ -27,6 +32,114 @@ TEST(ParseServerConfigTest, EmptyObjectKeepsTheDefaults) {
 }
 
 TEST(ParseServerConfigTest, DefaultConfigIsValid) { EXPECT_TRUE(ServerConfig{}.Validate().ok()); }
+
+TEST(ConfigKeysTest, EveryKeyOfTheFileIsBoundOnce) {
+  const std::vector<std::string> bound = BoundConfigKeys();
+  EXPECT_EQ(std::adjacent_find(bound.begin(), bound.end()), bound.end()) << "a key bound twice";
+  EXPECT_EQ(bound, ConfigFileKeys());
+  EXPECT_GT(bound.size(), 150u);
+}
+
+// Changes the one member bound to `key`, to the attempt-th candidate value.
+class OneKeyChanger final : public ConfigFieldVisitor {
+ public:
+  OneKeyChanger(std::string_view key, int attempt) : key_(key), attempt_(attempt) {}
+  void Int(std::string_view key, int& v) override {
+    if (key == key_) v = std::array{v + 1, v + 32, 2 * v + 1, v - 1, 1}[attempt_];
+  }
+  void Int64(std::string_view key, std::int64_t& v) override {
+    if (key == key_) v = std::array<std::int64_t, 5>{v + 1, v - 1, 2 * v, 7, 1}[attempt_];
+  }
+  void Float(std::string_view key, float& v) override {
+    if (key == key_)
+      v = std::array{v * 1.1f + 0.01f, v * 0.9f, v - 0.01f, v + 1.0f, 0.5f}[attempt_];
+  }
+  void Double(std::string_view key, double& v) override {
+    if (key == key_) v = std::array{v * 1.1 + 0.01, v * 0.9, v - 0.01, v + 1.0, 0.5}[attempt_];
+  }
+  void Bool(std::string_view key, bool& v) override {
+    if (key == key_) v = !v;
+  }
+  void Text(std::string_view key, std::string& v) override {
+    if (key == key_) v = "/tmp/pmf-changed-" + std::to_string(attempt_);
+  }
+  void Path(std::string_view key, std::filesystem::path& v) override {
+    if (key == key_) v = "/tmp/pmf-changed-" + std::to_string(attempt_);
+  }
+  void Doubles(std::string_view key, std::vector<double>& v) override {
+    if (key == key_) v.push_back(v.empty() ? 1.0 : v.back() + 0.25 * (attempt_ + 1));
+  }
+  void Choice(std::string_view key, std::string& name,
+              std::span<const std::string_view> names) override {
+    if (key != key_) return;
+    const auto at = std::find(names.begin(), names.end(), name) - names.begin();
+    name = std::string(names[(at + 1 + attempt_) % names.size()]);
+  }
+
+ private:
+  std::string_view key_;
+  int attempt_;
+};
+
+TEST(PrintServerConfigTest, TheDefaultsRoundTrip) {
+  const auto printed = PrintServerConfig(ServerConfig{});
+  ASSERT_TRUE(printed.ok()) << printed.status();
+  const auto parsed = ParseServerConfig(*printed);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(PrintServerConfig(*parsed).value_or(""), *printed);
+}
+
+// Each key changed alone to a valid non-default value: the printed config
+// shows the change and parses back to a config that prints the same.
+TEST(PrintServerConfigTest, EveryKeyChangedAloneRoundTrips) {
+  const std::string defaults = PrintServerConfig(ServerConfig{}).value();
+  // Values that are valid only with another key set too.
+  const std::set<std::string> need_company = {"camera.default_profile", "access.tls_cert_file",
+                                              "access.tls_key_file", "camera.calibration_profiles"};
+  int checked = 0;
+  for (const std::string& key : BoundConfigKeys()) {
+    if (need_company.contains(key)) continue;
+    std::optional<ServerConfig> changed;
+    for (int attempt = 0; attempt < 5 && !changed; ++attempt) {
+      ServerConfig config;
+      OneKeyChanger changer(key, attempt);
+      VisitConfigFields(changer, config);
+      if (config.Validate().ok()) changed = config;
+    }
+    ASSERT_TRUE(changed.has_value()) << key << ": no valid non-default value tried";
+    const std::string printed = PrintServerConfig(*changed).value();
+    EXPECT_NE(printed, defaults) << key << " does not show in the printed config";
+    const auto parsed = ParseServerConfig(printed);
+    ASSERT_TRUE(parsed.ok()) << key << ": " << parsed.status();
+    EXPECT_EQ(PrintServerConfig(*parsed).value(), printed) << key;
+    ++checked;
+  }
+  EXPECT_EQ(checked, static_cast<int>(BoundConfigKeys().size() - need_company.size()));
+}
+
+TEST(ParseServerConfigTest, ABadValueIsNamedByKeyAndValue) {
+  const auto config = ParseServerConfig(R"({"clothing": {"min_garment_share": 0}})");
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(config.status().message()),
+              ::testing::StartsWith("clothing.min_garment_share = 0: "));
+}
+
+TEST(ParseServerConfigTest, BothSidesOfAConflictAreNamed) {
+  const auto config = ParseServerConfig(
+      R"({"following": {"desired_distance_m": 1.0, "min_distance_m": 1.5, "max_linear_mps": 0.5}})");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(
+      std::string(config.status().message()),
+      ::testing::StartsWith("following.desired_distance_m = 1, following.min_distance_m = 1.5: "));
+}
+
+TEST(ParseServerConfigTest, AnUnknownChoiceListsTheChoices) {
+  const auto config = ParseServerConfig(R"({"position": {"interpolation": "cubic"}})");
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().message(),
+            "position.interpolation is \"cubic\"; use inverse_length, length");
+}
 
 TEST(ParseServerConfigTest, AppliesEveryKey) {
   const auto config = ParseServerConfig(R"({

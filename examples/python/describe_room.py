@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Describe the people in the room.
+
+    describe_room.py IMAGE... [--server ADDR]
+
+Each IMAGE (a camera frame) goes through StreamAnalyze on one stream, so the
+server's tracker gathers the people over the frames; then ListTrackedPeople
+and DescribePerson turn each tracked person into a sentence, left to right
+as the robot sees them:
+
+    I see 3 people.
+    On my left: a person in a black shirt and maroon trousers, sitting, 2.1 metres
+    ahead slightly to your left
+
+Positions are the robot frame's (x forward, y left, metres; bearing > 0 on
+the robot's left), from one camera parallel to the ground.
+"""
+
+import argparse
+import math
+import sys
+import uuid
+
+import grpc
+
+import pmf_robot
+from pmf_robot import people_service_pb2
+
+AHEAD_DEG = 10.0  # [deg] people within this bearing of the optical axis are "in front of me"
+
+
+def side(bearing_rad):
+    degrees = math.degrees(bearing_rad)
+    if degrees > AHEAD_DEG:
+        return "On my left"
+    if degrees < -AHEAD_DEG:
+        return "On my right"
+    return "In front of me"
+
+
+def frames(images, stream_id):
+    for image in images:
+        yield people_service_pb2.AnalyzeRequest(image=pmf_robot.read_image(image),
+                                                stream_id=stream_id)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    pmf_robot.add_server_arguments(parser)
+    parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG), in order")
+    args = parser.parse_args()
+    stub = pmf_robot.people_stub(pmf_robot.connect(args))
+    options = pmf_robot.call_options(args)
+    stream_id = f"describe-room-{uuid.uuid4()}"  # a tracker of our own
+    try:
+        for _ in stub.StreamAnalyze(frames(args.images, stream_id), **options):
+            pass  # the tracker keeps what we need; the answers are read below
+        tracked = stub.ListTrackedPeople(
+            people_service_pb2.ListTrackedPeopleRequest(stream_id=stream_id), **options).people
+        # Left to right as the robot sees them: bearing from large (left) to small.
+        people = sorted(tracked, key=lambda p: -p.last_seen_as.position.bearing)
+        print(f"I see {len(people)} {'person' if len(people) == 1 else 'people'}.")
+        for person in people:
+            sentence = stub.DescribePerson(people_service_pb2.DescribePersonRequest(
+                stream_id=stream_id, track_id=person.track_id), **options).sentence
+            print(f"{side(person.last_seen_as.position.bearing)}: {sentence}")
+        stub.ResetTracker(people_service_pb2.ResetTrackerRequest(stream_id=stream_id), **options)
+    except grpc.RpcError as error:
+        pmf_robot.call_failed(error)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
