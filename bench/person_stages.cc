@@ -1,12 +1,15 @@
 #include "person_stages.h"
 
 #include <chrono>
+#include <optional>
 
 #include "pmf/color/clothing.h"
+#include "pmf/geometry/attention.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
+#include "pmf/geometry/stature.h"
 #include "pmf/pose/small_people.h"
 
 namespace pmf::bench {
@@ -24,36 +27,47 @@ PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
     if (!people.ok()) continue;
     for (const core::Person& person : *people) seen.push_back({&image, person});
   }
-  std::vector<double> position, posture, gestures, clothing, all;
+  std::vector<double> position, posture, gestures, clothing, social, all;
   const geometry::PostureConfig posture_config;
   const geometry::GestureConfig gesture_config;
   const geometry::PositionConfig position_config;
   const color::ColorConfig color_config;
+  const geometry::StatureConfig stature_config;
+  const geometry::AttentionConfig attention_config;
   for (int run = 0; run < runs; ++run) {
     for (const Seen& s : seen) {
       geometry::CameraModel camera;
       camera.image_width = s.image->cols;
       camera.image_height = s.image->rows;
+      std::optional<geometry::Position> where;
       const double p = Time([&] {
         const auto profile = geometry::DefaultProfile(camera);
-        (void)geometry::EstimatePosition(s.person, profile, camera, position_config);
+        where = geometry::EstimatePosition(s.person, profile, camera, position_config);
       });
-      const double q =
-          Time([&] { (void)geometry::ClassifyPosture(s.person, s.image->rows, posture_config); });
+      geometry::Posture how = geometry::Posture::kUndefined;
+      const double q = Time([&] {
+        how = geometry::ClassifyPosture(s.person, s.image->rows, posture_config).posture;
+      });
       const double g = Time([&] { (void)geometry::ClassifyGestures(s.person, gesture_config); });
       const double c = Time([&] {
         (void)color::AnalyzeShirt(*s.image, s.person, color_config);
         (void)color::AnalyzeTrousers(*s.image, s.person, color_config);
       });
+      const double h = Time([&] {
+        (void)geometry::EstimateStature(s.person, camera, how, where, stature_config);
+        (void)geometry::EstimateAttention(s.person, attention_config);
+      });
       position.push_back(p);
       posture.push_back(q);
       gestures.push_back(g);
       clothing.push_back(c);
-      all.push_back(p + q + g + c);
+      social.push_back(h);
+      all.push_back(p + q + g + c + h);
     }
   }
-  return {static_cast<int>(seen.size()), Summarise(position), Summarise(posture),
-          Summarise(gestures),           Summarise(clothing), Summarise(all)};
+  return {
+      static_cast<int>(seen.size()), Summarise(position), Summarise(posture), Summarise(gestures),
+      Summarise(clothing),           Summarise(social),   Summarise(all)};
 }
 
 Summary TimeSmallPeopleLook(pose::MoveNetDetector& detector, const std::vector<cv::Mat>& frames,

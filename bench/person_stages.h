@@ -13,8 +13,10 @@
 namespace pmf::bench {
 
 struct PersonStageCosts {
-  int people = 0;                                      // people timed per run
-  Summary position, posture, gestures, clothing, all;  // [ms] per person
+  int people = 0;  // people timed per run
+  // social: body height + attention from the posture and position already
+  // computed (what FEATURE_SOCIAL adds to a frame that asks for both).
+  Summary position, posture, gestures, clothing, social, all;  // [ms] per person
 };
 
 // Detects the people of each image once, then times each stage `runs` times per person.

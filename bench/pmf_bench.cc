@@ -391,7 +391,8 @@ int Run(const Options& options) {
        {std::pair{"position", person.position}, std::pair{"posture", person.posture},
         std::pair{"gestures", person.gestures},
         std::pair{"clothing (shirt + trousers)", person.clothing},
-        std::pair{"all four", person.all}}) {
+        std::pair{"social cues (height + attention)", person.social},
+        std::pair{"all five", person.all}}) {
     std::printf("  %-44s %9.1f %8.1f %8.1f\n", name, 1000 * summary.median, 1000 * summary.p10,
                 1000 * summary.p90);
   }

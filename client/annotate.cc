@@ -82,7 +82,7 @@ void DrawSkeleton(cv::Mat& canvas, const core::Person& person, const cv::Scalar&
   }
 }
 
-// "#i 0.87 sitting 2.4 m" on a filled tag above the box's top-left corner
+// "#i 0.87 sitting 2.4 m h1.72 z2 @ wave" on a filled tag above the box's top-left corner
 // (inside the box when the box touches the top of the image).
 void DrawLabel(cv::Mat& canvas, int index, const AnnotatedPerson& person, const cv::Scalar& color,
                const Style& style) {
@@ -98,7 +98,20 @@ void DrawLabel(cv::Mat& canvas, int index, const AnnotatedPerson& person, const 
     length += std::snprintf(text + length, sizeof(text) - length, " %s", facts.posture.c_str());
   }
   if (facts.distance_m && length < 80) {
-    std::snprintf(text + length, sizeof(text) - length, " %.1f m", *facts.distance_m);
+    length += std::snprintf(text + length, sizeof(text) - length, " %.1f m", *facts.distance_m);
+  }
+  // "h1.72": body height; "@": looking at the camera (Hershey fonts have no eye glyph).
+  if (facts.height_m && length < 84) {
+    length += std::snprintf(text + length, sizeof(text) - length, " h%.2f", *facts.height_m);
+  }
+  if (facts.zone > 0 && length < 86) {
+    length += std::snprintf(text + length, sizeof(text) - length, " z%d", facts.zone);
+  }
+  if (facts.attending && length < 90) {
+    length += std::snprintf(text + length, sizeof(text) - length, " @");
+  }
+  if (facts.waving && length < 88) {
+    std::snprintf(text + length, sizeof(text) - length, " wave");
   }
   const core::Box& box = person.body.bbox;
   int baseline = 0;

@@ -42,6 +42,10 @@ struct ClothingOverlay {
 struct PersonFacts {
   std::string posture;               // "standing", "sitting", "lying", "undefined"
   std::optional<double> distance_m;  // [m]
+  std::optional<double> height_m;    // [m] body height (social cues)
+  bool attending = false;            // faces the camera (social cues): "@" on the tag
+  bool waving = false;               // waving (social cues, a tracked person): "wave" on the tag
+  int zone = 0;                      // engagement zone, 0 = unknown: "z1" on the tag
   // "pointing_left", "pointing_right", "call", "crossed", "undefined".
   std::string left_arm;
   std::string right_arm;

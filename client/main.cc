@@ -171,6 +171,17 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
       std::cout << "      trousers: " << DescribeClothing(person.trousers()) << "\n";
     }
     if (person.has_face()) std::cout << "      face: " << DescribeFace(person.face()) << "\n";
+    if (person.height() > 0.0f || person.has_attention() || person.zone() > 0) {
+      std::cout << "      social:";
+      if (person.zone() > 0) std::cout << " zone " << person.zone() << ",";
+      if (person.height() > 0.0f)
+        std::cout << " " << FormatNumber(person.height(), "%.2f") << " m tall";
+      if (person.has_attention()) {
+        std::cout << (person.attention().attending() ? " looking at the camera" : " looking away")
+                  << " (attention " << FormatNumber(person.attention().score(), "%.2f") << ")";
+      }
+      std::cout << "\n";
+    }
   }
 }
 

@@ -74,6 +74,10 @@ std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response) 
     person.body = BodyFromWire(wire);
     person.facts.posture = PostureWord(wire.posture());
     if (wire.has_position()) person.facts.distance_m = wire.position().distance();
+    if (wire.height() > 0.0f) person.facts.height_m = wire.height();
+    person.facts.attending = wire.has_attention() && wire.attention().attending();
+    person.facts.waving = wire.waving();
+    person.facts.zone = wire.zone();
     person.facts.left_arm = GestureWord(wire.left_arm());
     person.facts.right_arm = GestureWord(wire.right_arm());
     person.facts.shirt = ClothingFromWire(wire, /*shirt=*/true);

@@ -24,6 +24,7 @@ add_library(pmf_server_lib STATIC
   server.cc
   config_fields.cc
   server_config.cc
+  social_events.cc
   status_mapping.cc
   stream_trackers.cc
   target_store.cc

@@ -80,6 +80,7 @@ void VisitPose(ConfigFieldVisitor& v, pose::MoveNetConfig& pose,
 void VisitPersonStages(ConfigFieldVisitor& v, pipeline::PipelineConfig& p) {
   v.Double("camera.horizontal_fov_deg", p.horizontal_fov_deg);
   v.Text("camera.default_profile", p.default_profile);
+  v.Double("camera.height_m", p.camera_height_m);
 
   geometry::PositionConfig& position = p.position;
   v.Float("position.min_keypoint_score", position.min_keypoint_score);
@@ -111,6 +112,17 @@ void VisitPersonStages(ConfigFieldVisitor& v, pipeline::PipelineConfig& p) {
   v.Float("clothing.min_keypoint_score", color.min_keypoint_score);
   v.Bool("clothing.exclude_skin", color.exclude_skin);
   v.Float("clothing.min_garment_share", color.min_garment_share);
+
+  v.Float("social.stature_min_keypoint_score", p.stature.min_keypoint_score);
+  v.Double("social.min_stature_m", p.stature.min_stature_m);
+  v.Double("social.max_stature_m", p.stature.max_stature_m);
+  geometry::AttentionConfig& attention = p.attention;
+  v.Float("social.attention_min_keypoint_score", attention.min_keypoint_score);
+  v.Double("social.attention_frontal_yaw", attention.frontal_yaw);
+  v.Double("social.attention_yaw_band", attention.yaw_band);
+  v.Double("social.attention_level_pitch", attention.level_pitch);
+  v.Double("social.attention_pitch_band", attention.pitch_band);
+  v.Double("social.attention_min_score", attention.min_score);
 }
 
 void VisitFaces(ConfigFieldVisitor& v, identity::GalleryConfig& gallery,
@@ -159,6 +171,7 @@ void VisitTracking(ConfigFieldVisitor& v, StreamTrackersConfig& streams) {
   v.Double("tracking.operator_forget_full_weight", t.forget_operator.th_w);
   v.Double("tracking.vip_forget_full_weight", t.forget_vip.th_w);
   v.Int("tracking.color_fifo_size", t.color_fifo_size);
+  v.Int("tracking.stature_fifo_size", t.stature_fifo_size);
   v.Double("tracking.color_scale_de", t.color_scale_de);
   v.Double("tracking.process_noise_accel", t.process_noise_accel);
   v.Double("tracking.measurement_noise_m", t.measurement_noise_m);
@@ -166,6 +179,20 @@ void VisitTracking(ConfigFieldVisitor& v, StreamTrackersConfig& streams) {
   v.Double("tracking.v_max_mps", t.v_max_mps);
   v.Double("tracking.initial_velocity_std_mps", t.initial_velocity_std_mps);
   v.Double("tracking.idle_stream_expiry_s", streams.idle_expiry_s);
+  geometry::EngagementConfig& zones = streams.social.zones;
+  v.Double("social.zone_near_m", zones.near_m);
+  v.Double("social.zone_far_m", zones.far_m);
+  v.Double("social.zone_half_angle_deg", zones.half_angle_deg);
+  v.Double("social.zone_hysteresis_m", zones.hysteresis_m);
+  v.Double("social.zone_hysteresis_deg", zones.hysteresis_deg);
+  geometry::WavingConfig& waving = streams.social.waving;
+  v.Float("social.waving_min_keypoint_score", waving.min_keypoint_score);
+  v.Int64("social.waving_window_ms", waving.window_ms);
+  v.Int64("social.waving_min_span_ms", waving.min_span_ms);
+  v.Double("social.waving_sustained_share", waving.sustained_share);
+  v.Double("social.waving_raised_share", waving.raised_share);
+  v.Int("social.waving_min_reversals", waving.min_reversals);
+  v.Double("social.waving_min_swing", waving.min_swing);
   v.Int("tracking.max_streams", streams.max_streams);
 
   pipeline::ReuseConfig& reuse = streams.reuse;

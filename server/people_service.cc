@@ -48,6 +48,11 @@ core::Status ValidateCamera(const pmf::v1::AnalyzeRequest& request) {
     return absl::InvalidArgumentError(absl::StrCat("camera.horizontal_fov_deg = ", fov,
                                                    " must be in [0, 180) degrees (0 = default)"));
   }
+  const double height = request.camera().height_m();
+  if (!std::isfinite(height) || height < 0.0 || height > 10.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("camera.height_m = ", height, " must be in [0, 10] metres (0 = default)"));
+  }
   return absl::OkStatus();
 }
 
@@ -154,8 +159,6 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
                                       const pmf::v1::AnalyzeRequest& request,
                                       pmf::v1::AnalyzeResponse* response) {
   const auto call_start = std::chrono::steady_clock::now();
-  // Features whose stages do not exist yet (social cues) are accepted and
-  // validated; the response leaves those fields unset.
   if (const core::Status valid = ValidateRequest(request); !valid.ok()) {
     return ToGrpcStatus(valid);
   }
@@ -213,9 +216,16 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   decode_timing->set_stage("decode");
   decode_timing->set_milliseconds(decode_ms);
   ToProto(*analysis, response);
+  if (options->features.social) {
+    // A one-off person's zone; a tracked one's is the track's (with hysteresis).
+    for (pmf::v1::Person& person : *response->mutable_people()) {
+      person.set_zone(ZoneOf(person, trackers_.config().social.zones));
+    }
+  }
   if (!request.stream_id().empty() && WantsTracking(request)) {
     const auto track_start = std::chrono::steady_clock::now();
-    if (const core::Status tracked = TrackPeople(request, options->now_ms, response);
+    if (const core::Status tracked =
+            TrackPeople(request, options->now_ms, options->features.social, response);
         !tracked.ok()) {
       return ToGrpcStatus(tracked);
     }
@@ -237,7 +247,7 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
 }
 
 core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms,
-                                        pmf::v1::AnalyzeResponse* response) {
+                                        bool social, pmf::v1::AnalyzeResponse* response) {
   std::vector<tracking::Observation> observations;
   observations.reserve(static_cast<std::size_t>(response->people_size()));
   for (const pmf::v1::Person& person : response->people()) {
@@ -251,6 +261,16 @@ core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, 
           pmf::v1::Person* person = response->mutable_people(assignment.observation);
           person->set_track_id(assignment.track_id);
           person->set_track_score(static_cast<float>(assignment.scores.general));
+          // A tracked person's height is the track's, smoothed over frames.
+          if (const tracking::Track* track = stream.tracker.Find(assignment.track_id)) {
+            if (const auto stature = tracking::MedianStature(*track)) {
+              person->set_height(static_cast<float>(*stature));
+            }
+          }
+          if (social) {
+            stream.social.Observe(assignment.track_id, now_ms, trackers_.config().social, person,
+                                  response);
+          }
           stream.last_seen_as[assignment.track_id] = *person;
         }
         // Forgotten tracks take their last observation with them. One set of
@@ -259,6 +279,8 @@ core::Status PeopleService::TrackPeople(const pmf::v1::AnalyzeRequest& request, 
         for (const tracking::Track* track : stream.tracker.Tracks()) live.insert(track->id);
         std::erase_if(stream.last_seen_as,
                       [&](const auto& entry) { return !live.contains(entry.first); });
+        stream.social.ForgetGone([&](std::string_view id) { return live.contains(id); }, now_ms,
+                                 response);
         return absl::OkStatus();
       });
 }
@@ -370,6 +392,7 @@ grpc::Status PeopleService::ResetTracker(grpc::ServerContext* context,
                                        [&](StreamState& stream) -> core::Status {
                                          response->set_removed_tracks(stream.tracker.Reset());
                                          stream.last_seen_as.clear();
+                                         stream.social.Clear();
                                          return absl::OkStatus();
                                        }));
   });

@@ -78,8 +78,9 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
  private:
   grpc::Status DoAnalyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
                          pmf::v1::AnalyzeResponse* response);
-  // Tracks the analysed people of a stream and fills their track ids.
-  core::Status TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms,
+  // Tracks the analysed people of a stream and fills their track ids; with
+  // `social`, their zones, waving and the events of their changes.
+  core::Status TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms, bool social,
                            pmf::v1::AnalyzeResponse* response);
   // RESOURCE_EXHAUSTED saying whether the queue was full or the wait ran out.
   grpc::Status Busy(const InflightLimit::Slot& slot) const;

@@ -72,6 +72,20 @@ std::string Where(const pmf::v1::Person& person) {
   return std::string(metres) + " away to your " + side;
 }
 
+// "about 1.7 metres tall": to a decimetre, what the estimate is good for.
+std::string Height(const pmf::v1::Person& person) {
+  if (!(person.height() > 0.0f)) return "";
+  char words[40];
+  std::snprintf(words, sizeof(words), "about %.1f metres tall", person.height());
+  return words;
+}
+
+std::string Waving(const pmf::v1::Person& person) { return person.waving() ? "waving" : ""; }
+
+std::string Attending(const pmf::v1::Person& person) {
+  return person.has_attention() && person.attention().attending() ? "looking at you" : "";
+}
+
 int DominantFamily(const pmf::v1::Clothing& clothing) {
   return clothing.colors_size() > 0 ? clothing.colors(0).family()
                                     : pmf::v1::COLOR_FAMILY_UNSPECIFIED;
@@ -83,8 +97,8 @@ std::string DescribeInWords(const pmf::v1::Person& person) {
   const std::string name = person.has_face() ? person.face().name() : "";
   const std::string clothes = Clothes(person);
   std::vector<std::string> parts;
-  for (std::string part :
-       {clothes, PostureWord(person.posture()), Gestures(person), Where(person)}) {
+  for (std::string part : {clothes, Height(person), PostureWord(person.posture()), Waving(person),
+                           Gestures(person), Attending(person), Where(person)}) {
     if (!part.empty()) parts.push_back(std::move(part));
   }
   if (!name.empty()) {
@@ -117,6 +131,10 @@ bool MatchesQuery(const pmf::v1::FindPeopleRequest& query, const pmf::v1::Person
        DominantFamily(person.trousers()) != query.trousers_color_family())) {
     return false;
   }
+  if (query.attending() && !(person.has_attention() && person.attention().attending())) {
+    return false;
+  }
+  if (query.waving() && !person.waving()) return false;
   if (!query.name().empty() &&
       (!person.has_face() || !absl::EqualsIgnoreCase(person.face().name(), query.name()))) {
     return false;

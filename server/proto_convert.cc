@@ -203,6 +203,11 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   if (person.shirt) ToProto(*person.shirt, out->mutable_shirt());
   if (person.trousers) ToProto(*person.trousers, out->mutable_trousers());
   if (person.face) ToProto(*person.face, out->mutable_face());
+  if (person.stature) out->set_height(static_cast<float>(person.stature->stature_m));
+  if (person.attention) {
+    out->mutable_attention()->set_score(static_cast<float>(person.attention->score));
+    out->mutable_attention()->set_attending(person.attention->attending);
+  }
   if (person.face && person.face_age_ms) {
     pmf::v1::CarriedResult* carried = out->add_carried();
     carried->set_feature(pmf::v1::FEATURE_FACE);
@@ -234,8 +239,12 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
     const pmf::v1::AnalyzeRequest& request) {
   pipeline::AnalyzeOptions options;
   if (!request.features().empty()) {
-    options.features = {
-        .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
+    options.features = {.position = false,
+                        .posture = false,
+                        .gestures = false,
+                        .clothing = false,
+                        .face = false,
+                        .social = false};
     for (const int feature : request.features()) {
       switch (feature) {
         case pmf::v1::FEATURE_POSITION:
@@ -253,7 +262,10 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
         case pmf::v1::FEATURE_CLOTHING:
           options.features.clothing = true;
           break;
-        // Keypoints always come; the other stages are later issues' work.
+        case pmf::v1::FEATURE_SOCIAL:
+          options.features.social = true;
+          break;
+        // Keypoints always come; tracking is the server's (people_service.cc).
         default:
           break;
       }
@@ -262,6 +274,7 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
   if (request.has_camera()) {
     options.horizontal_fov_deg = request.camera().horizontal_fov_deg();
     options.calibration_profile = request.camera().calibration_profile();
+    options.camera_height_m = request.camera().height_m();
   }
   return options;
 }

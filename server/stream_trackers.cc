@@ -17,6 +17,7 @@ core::Status StreamTrackersConfig::Validate() const {
         absl::StrCat("tracking idle_expiry_s must be > 0, got ", idle_expiry_s));
   }
   if (const core::Status status = reuse.Validate(); !status.ok()) return status;
+  PMF_RETURN_IF_ERROR(social.Validate());
   if (max_streams < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("tracking max_streams must be >= 1, got ", max_streams));

@@ -16,6 +16,7 @@
 #include "pmf/pipeline/stream_memory.h"
 #include "pmf/tracking/tracker.h"
 #include "pmf/v1/people.pb.h"
+#include "server/social_events.h"
 
 namespace pmf::server {
 
@@ -30,6 +31,8 @@ struct StreamTrackersConfig {
   int max_streams = 64;
   // What a stream's frames may carry from the frame before (faces).
   pipeline::ReuseConfig reuse;
+  // Engagement zones and waving of the tracked people (social_events.h).
+  SocialConfig social;
   core::Status Validate() const;
 };
 
@@ -39,6 +42,7 @@ struct StreamState {
   tracking::Tracker tracker;
   std::map<std::string, pmf::v1::Person, std::less<>> last_seen_as;  // by track id
   std::int64_t last_used_ms = 0;                                     // [ms] server clock
+  SocialEvents social;                                               // zones and waving per track
   // The pipeline reads and writes it outside the stream's lock (it has its
   // own): shared, so a stream dropped meanwhile does not pull it away.
   std::shared_ptr<pipeline::StreamMemory> memory;

@@ -33,6 +33,9 @@ tracking::Observation ObservationFromPerson(const pmf::v1::Person& person) {
   }
   if (person.has_shirt()) observation.shirt_rgb = DominantRgb(person.shirt());
   if (person.has_trousers()) observation.trousers_rgb = DominantRgb(person.trousers());
+  if (person.height() > 0.0f && std::isfinite(person.height())) {
+    observation.stature_m = person.height();
+  }
   return observation;
 }
 

@@ -8,5 +8,8 @@ pmf_add_module(NAME geometry
        src/position.cc
        src/posture.cc
        src/gesture.cc
+       src/stature.cc
+       src/attention.cc
+       src/engagement.cc
   DEPS pmf::core
   PRIVATE_DEPS absl::strings)

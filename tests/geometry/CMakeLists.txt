@@ -9,7 +9,7 @@ target_compile_definitions(geometry_position_test PRIVATE
 
 # Posture and arm gestures from hand-built skeletons.
 pmf_add_test(NAME geometry_body_test
-  SRCS posture_test.cc gesture_test.cc
+  SRCS posture_test.cc gesture_test.cc stature_test.cc projected_skeleton.cc
   DEPS pmf::geometry)
 
 # `pmf calibrate` without gRPC: a fake Analyze returns projected skeletons.

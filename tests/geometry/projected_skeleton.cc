@@ -28,7 +28,12 @@ void DeriveNeck(core::Person& person) {
 
 core::Person Project(const CameraModel& camera, const BodyPlacement& placement,
                      const ProjectionOptions& options) {
-  core::Person person = ProjectAverageAdult(camera, placement);
+  return Project(camera, placement, AverageAdultKeypoints(), options);
+}
+
+core::Person Project(const CameraModel& camera, const BodyPlacement& placement, const Body& body,
+                     const ProjectionOptions& options) {
+  core::Person person = ProjectBody(camera, placement, body);
   person.score = options.score;
   for (std::size_t k = 0; k < core::kNumCocoKeypoints; ++k) {
     core::Keypoint& keypoint = person.keypoints[k];

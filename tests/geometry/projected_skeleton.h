@@ -26,6 +26,9 @@ CameraModel PepperCamera();
 
 core::Person Project(const CameraModel& camera, const BodyPlacement& placement,
                      const ProjectionOptions& options = {});
+// The same for another body (default_profile.h: AdultOfStature, or posed).
+core::Person Project(const CameraModel& camera, const BodyPlacement& placement, const Body& body,
+                     const ProjectionOptions& options = {});
 
 // Recomputes the neck from the shoulders, as the pose stage does.
 void DeriveNeck(core::Person& person);

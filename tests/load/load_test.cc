@@ -157,9 +157,16 @@ TEST(LoadTest, EightClientsMixedAndHostileCallsAndAbandonedStreams) {
   ASSERT_FALSE(photo.empty()) << "run scripts/setup";
   const auto dir = FreshDataDir();
   std::filesystem::create_directories(dir);
-  // The hostile "message over max_message_bytes" case is sized for the test limit.
+  // The hostile "message over max_message_bytes" case is sized for the test
+  // limit. A sanitizer build's server runs ~10x slower: on a shared 2-core
+  // machine 8 clients then wait past the default 2 s queue limit, and the
+  // busy answer (RESOURCE_EXHAUSTED, a proper status) would hide what this
+  // run checks there, that nothing crashes or leaks (both limits below the
+  // clients' 60 s deadline, so a stuck call still shows as the server's answer).
   std::ofstream(dir / "config.json")
-      << R"({"limits": {"max_message_bytes": )" << kTestMaxMessageBytes << "}}";
+      << R"({"limits": {"max_message_bytes": )" << kTestMaxMessageBytes
+      << (kSanitizedBuild ? R"(, "max_queue_wait_ms": 45000, "max_request_ms": 50000)" : "")
+      << "}}";
   const pid_t server =
       Spawn(PMF_SERVER_BINARY,
             {"--listen", "127.0.0.1:0", "--data-dir", (dir / "data").string(), "--config",

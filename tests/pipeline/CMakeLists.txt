@@ -14,3 +14,11 @@ pmf_add_test(NAME pipeline_people_test
   LABELS model)
 target_compile_definitions(pipeline_people_test PRIVATE
   PMF_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/people.txt")
+
+# Attention of people in real photos (labels/attention.txt).
+pmf_add_test(NAME pipeline_attention_test
+  SRCS attention_photos_test.cc
+  DEPS pmf::pipeline opencv_imgcodecs
+  LABELS model)
+target_compile_definitions(pipeline_attention_test PRIVATE
+  PMF_ATTENTION_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/attention.txt")

@@ -119,6 +119,14 @@ TEST_F(RealModelServerTest, FeaturesPickTheStagesThatRun) {
   for (const pmf::v1::Person& person : without.people()) EXPECT_FALSE(person.has_face());
 }
 
+// The people of `response` from the image's left to its right.
+std::vector<pmf::v1::Person> LeftToRight(const pmf::v1::AnalyzeResponse& response) {
+  std::vector<pmf::v1::Person> people(response.people().begin(), response.people().end());
+  std::sort(people.begin(), people.end(),
+            [](const auto& a, const auto& b) { return a.bbox().x() < b.bbox().x(); });
+  return people;
+}
+
 // sample1.jpg, labels in tests/pipeline/labels/people.txt: three women at a
 // bar, the left one sitting (legs hidden) in a black top, the right one in a
 // black uniform shirt.
@@ -129,9 +137,7 @@ TEST_F(RealModelServerTest, AllFeaturesByDefaultDescribeThePeople) {
   const grpc::Status status = Analyze(running_, request, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   ExpectPeopleInPhoto(response);
-  std::vector<pmf::v1::Person> people(response.people().begin(), response.people().end());
-  std::sort(people.begin(), people.end(),
-            [](const auto& a, const auto& b) { return a.bbox().x() < b.bbox().x(); });
+  const std::vector<pmf::v1::Person> people = LeftToRight(response);
   for (const pmf::v1::Person& person : people) {
     ASSERT_TRUE(person.has_position());
     // A group shot at arm's length: between half a metre and a few metres.
@@ -152,8 +158,39 @@ TEST_F(RealModelServerTest, AllFeaturesByDefaultDescribeThePeople) {
   EXPECT_EQ(people.back().shirt().colors(0).family(), pmf::v1::COLOR_FAMILY_BLACK);
   std::vector<std::string> stages;
   for (const auto& timing : response.timings()) stages.push_back(timing.stage());
-  EXPECT_THAT(stages, ::testing::IsSupersetOf(
-                          {"decode", "pose", "position", "posture", "gestures", "clothing"}));
+  EXPECT_THAT(stages, ::testing::IsSupersetOf({"decode", "pose", "position", "posture", "gestures",
+                                               "clothing", "social"}));
+  // Social cues (tests/pipeline/labels/attention.txt): the left woman looks
+  // into the camera, the middle one has her eyes down.
+  ASSERT_TRUE(people.front().has_attention());
+  EXPECT_TRUE(people.front().attention().attending());
+  ASSERT_TRUE(people[1].has_attention());
+  EXPECT_FALSE(people[1].attention().attending());
+}
+
+// FEATURE_SOCIAL alone: attention and the posture-dependent height come
+// without the other stages' fields; a bad camera height is refused.
+TEST_F(RealModelServerTest, SocialCuesComeAloneAndABadCameraHeightIsRefused) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image(photo_);
+  request.add_features(pmf::v1::FEATURE_SOCIAL);
+  pmf::v1::AnalyzeResponse response;
+  ASSERT_TRUE(Analyze(running_, request, &response).ok());
+  ExpectPeopleInPhoto(response);
+  const std::vector<pmf::v1::Person> people = LeftToRight(response);
+  for (const pmf::v1::Person& person : people) {
+    EXPECT_TRUE(person.has_attention());
+    EXPECT_EQ(person.posture(), pmf::v1::POSTURE_UNSPECIFIED) << "not asked for";
+    EXPECT_FALSE(person.has_position());
+  }
+  // The left and middle women sit at a table that hides their legs: no
+  // height rather than a guess (the right one leans, posture unknown).
+  EXPECT_EQ(people[0].height(), 0.0f);
+  EXPECT_EQ(people[1].height(), 0.0f);
+  request.mutable_camera()->set_height_m(-1.0);
+  const grpc::Status refused = Analyze(running_, request, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("camera.height_m"));
 }
 
 TEST_F(RealModelServerTest, UnknownCalibrationProfileIsNotFoundAndTheServerGoesOn) {

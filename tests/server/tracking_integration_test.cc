@@ -130,6 +130,21 @@ TEST_F(TrackingServerTest, RolesQueriesDescriptionsAndReset) {
     ASSERT_TRUE(running_.People()->FindPeople(&context, lying, &found).ok());
   }
   EXPECT_EQ(found.people_size(), 0);
+  // Who looks at the robot? Not the left woman (turned to her right) nor the
+  // middle one (looking down): tests/pipeline/labels/attention.txt.
+  pmf::v1::FindPeopleRequest attending;
+  attending.set_stream_id("sofa");
+  attending.set_attending(true);
+  {
+    grpc::ClientContext context;
+    found.Clear();
+    ASSERT_TRUE(running_.People()->FindPeople(&context, attending, &found).ok());
+  }
+  for (const pmf::v1::TrackedPerson& person : found.people()) {
+    EXPECT_TRUE(person.last_seen_as().attention().attending());
+    EXPECT_GT(person.last_seen_as().keypoints(0).x(), 1200.0f)  // nose: the right woman's
+        << "the left and middle women look away";
+  }
 
   pmf::v1::DescribePersonRequest describe;
   describe.set_stream_id("sofa");
@@ -167,7 +182,8 @@ TEST_F(TrackingServerTest, StreamAnalyzeTracksWalkersInARealVideo) {
   grpc::ClientContext context;
   auto stream = running_.People()->StreamAnalyze(&context);
   std::map<std::string, int> frames_per_track;
-  int frames = 0, people = 0;
+  int frames = 0, people = 0, zone_entries_expected = 0;
+  std::map<std::string, int> events_by_kind;
   cv::Mat frame;
   for (int i = 0; i < 80 && video.read(frame); ++i) {
     std::vector<unsigned char> jpeg;
@@ -182,8 +198,17 @@ TEST_F(TrackingServerTest, StreamAnalyzeTracksWalkersInARealVideo) {
     ++frames;
     for (const pmf::v1::Person& person : response.people()) {
       ASSERT_FALSE(person.track_id().empty());
+      // A new track enters the zone it appears in, with this frame's time.
+      if (!frames_per_track.contains(person.track_id()) && person.zone() > 0) {
+        ++zone_entries_expected;
+      }
       ++frames_per_track[person.track_id()];
       ++people;
+    }
+    for (const pmf::v1::SocialEvent& event : response.events()) {
+      EXPECT_EQ(TimeUtil::TimestampToMilliseconds(event.timestamp()), 100 * i);
+      EXPECT_TRUE(frames_per_track.contains(event.track_id()));
+      ++events_by_kind[pmf::v1::SocialEventKind_Name(event.kind())];
     }
   }
   stream->WritesDone();
@@ -197,6 +222,12 @@ TEST_F(TrackingServerTest, StreamAnalyzeTracksWalkersInARealVideo) {
   EXPECT_GT(people, 80) << "several walkers per frame";
   // Tracks last: far fewer tracks than detections.
   EXPECT_LT(static_cast<double>(frames_per_track.size()), people / 4.0);
+  // Walkers seen from a first floor, all far away: each new track enters
+  // zone 3 and nobody waves at the camera.
+  for (const auto& [kind, count] : events_by_kind) std::printf("  %s: %d\n", kind.c_str(), count);
+  EXPECT_GE(events_by_kind["SOCIAL_EVENT_ENTERED_ZONE"], zone_entries_expected);
+  EXPECT_GT(zone_entries_expected, 0);
+  EXPECT_EQ(events_by_kind["SOCIAL_EVENT_STARTED_WAVING"], 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The tracker over frames: identities kept, new people, forgetting (per
 // role), Reset, SetRole, time going backwards.
 #include <algorithm>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -131,6 +132,42 @@ TEST(TrackerTest, FaceLabelsAreCounted) {
   EXPECT_EQ(track.faces.at("alice").weight, 2.0);
   EXPECT_EQ(track.faces.at("alice").last_ms, 100);
   EXPECT_EQ(track.faces.at("alice-2").weight, 1.0);
+}
+
+TEST(TrackerTest, TheTracksHeightIsTheMedianOfItsLastFrames) {
+  TrackerConfig config;
+  config.stature_fifo_size = 4;
+  Tracker tracker{config};
+  std::string id;
+  std::int64_t now_ms = 0;
+  // One frame measured 2.5 m (a raised arm read as the head, say): the
+  // median ignores it; frames without a height leave the memory alone.
+  for (const std::optional<double> stature :
+       {std::optional(1.70), std::optional(2.50), std::optional<double>(), std::optional(1.72),
+        std::optional(1.71)}) {
+    Observation o = Seen(2.0, 0.0);
+    o.stature_m = stature;
+    std::vector<Observation> frame = {o};
+    id = tracker.Update(frame, now_ms)[0].track_id;
+    now_ms += 100;
+  }
+  const Track& track = *tracker.Find(id);
+  EXPECT_EQ(track.statures.size(), 4u);
+  EXPECT_DOUBLE_EQ(MedianStature(track).value(), (1.71 + 1.72) / 2.0);
+  // Beyond stature_fifo_size the oldest goes: 2.50, 1.72, 1.71, 1.69 -> 1.715.
+  Observation o = Seen(2.0, 0.0);
+  o.stature_m = 1.69;
+  std::vector<Observation> frame = {o};
+  tracker.Update(frame, now_ms);
+  EXPECT_DOUBLE_EQ(MedianStature(*tracker.Find(id)).value(), (1.71 + 1.72) / 2.0);
+  EXPECT_EQ(tracker.Find(id)->statures.front(), 2.50);
+}
+
+TEST(TrackerTest, ATrackWithoutHeightsHasNone) {
+  Tracker tracker{TrackerConfig{}};
+  std::vector<Observation> frame = {Seen(2.0, 0.0)};
+  const std::string id = tracker.Update(frame, 0)[0].track_id;
+  EXPECT_FALSE(MedianStature(*tracker.Find(id)).has_value());
 }
 
 TEST(TrackerTest, OneOffSightingForgottenAfterThreeSeconds) {

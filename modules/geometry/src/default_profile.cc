@@ -96,6 +96,22 @@ double AverageAdultLimbLengthM(Limb limb) {
 }
 
 core::Person ProjectAverageAdult(const CameraModel& camera, const BodyPlacement& placement) {
+  return ProjectBody(camera, placement, AverageAdultKeypoints());
+}
+
+Body AdultOfStature(double stature_m) {
+  Body body = AverageAdultKeypoints();
+  const double scale = stature_m / kAverageAdultStatureM;
+  for (BodyPoint& point : body) {
+    point.left *= scale;
+    point.up *= scale;
+    point.forward *= scale;
+  }
+  return body;
+}
+
+core::Person ProjectBody(const CameraModel& camera, const BodyPlacement& placement,
+                         const Body& body) {
   const double f = camera.FocalLengthPx();
   const double cx = camera.CentreXPx();
   const double cy = camera.CentreYPx();
@@ -107,7 +123,7 @@ core::Person ProjectAverageAdult(const CameraModel& camera, const BodyPlacement&
   core::Person person;
   person.score = 1.0f;
   for (std::size_t k = 0; k < core::kNumCocoKeypoints; ++k) {
-    const BodyPoint& p = AverageAdultKeypoints()[k];
+    const BodyPoint& p = body[k];
     const double x = placement.x_m + p.forward * forward_x + p.left * left_x;
     const double y = placement.y_m + p.forward * forward_y + p.left * left_y;
     if (x <= 0.0) continue;  // behind the camera: not seen

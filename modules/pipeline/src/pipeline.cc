@@ -23,6 +23,14 @@ core::Status ValidateFov(double fov_deg, std::string_view field) {
   return absl::OkStatus();
 }
 
+core::Status ValidateCameraHeight(double height_m, std::string_view field) {
+  if (!std::isfinite(height_m) || height_m <= 0.0 || height_m > 10.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(std::string(field), " = ", height_m, " must be in (0, 10] metres"));
+  }
+  return absl::OkStatus();
+}
+
 // The per-person stages' cost bound (PipelineConfig::max_people_per_frame).
 core::Status CheckPeopleCount(std::size_t people, int max_people) {
   if (max_people > 0 && people > static_cast<std::size_t>(max_people)) {
@@ -110,7 +118,10 @@ core::Status PipelineConfig::Validate() const {
   PMF_RETURN_IF_ERROR(gestures.Validate());
   PMF_RETURN_IF_ERROR(color.Validate());
   PMF_RETURN_IF_ERROR(face.Validate());
+  PMF_RETURN_IF_ERROR(stature.Validate());
+  PMF_RETURN_IF_ERROR(attention.Validate());
   PMF_RETURN_IF_ERROR(ValidateFov(horizontal_fov_deg, "horizontal_fov_deg"));
+  PMF_RETURN_IF_ERROR(ValidateCameraHeight(camera_height_m, "camera.height_m"));
   if (max_people_per_frame < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_people_per_frame must be >= 0 (0 = no cap), got ", max_people_per_frame));
@@ -169,6 +180,9 @@ core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> P
       options.horizontal_fov_deg == 0.0 ? config_.horizontal_fov_deg : options.horizontal_fov_deg;
   PMF_RETURN_IF_ERROR(ValidateFov(fov_deg, "camera.horizontal_fov_deg"));
   camera.horizontal_fov_rad = geometry::DegToRad(fov_deg);
+  camera.height_m =
+      options.camera_height_m == 0.0 ? config_.camera_height_m : options.camera_height_m;
+  PMF_RETURN_IF_ERROR(ValidateCameraHeight(camera.height_m, "camera.height_m"));
 
   const std::string& name =
       options.calibration_profile.empty() ? config_.default_profile : options.calibration_profile;
@@ -194,11 +208,11 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
   // A named profile or field of view is checked even when position is not
   // requested: a typo gets its NOT_FOUND / INVALID_ARGUMENT either way.
   std::optional<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> camera;
-  if (options.features.position || !options.calibration_profile.empty() ||
-      options.horizontal_fov_deg != 0.0) {
+  if (options.features.position || options.features.social ||
+      !options.calibration_profile.empty() || options.horizontal_fov_deg != 0.0 ||
+      options.camera_height_m != 0.0) {
     PMF_ASSIGN_OR_RETURN(camera, CameraFor(bgr, options));
   }
-  if (!options.features.position) camera.reset();
 
   const auto pose_start = Clock::now();
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
@@ -220,7 +234,7 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
 
   auto& people = analysis.people;
   auto& timings = analysis.timings;
-  if (camera) {
+  if (camera && options.features.position) {
     PMF_RETURN_IF_ERROR(TimeStage("position", people, timings, [&](PersonAnalysis& p) {
       p.position =
           geometry::EstimatePosition(p.body, camera->second, camera->first, config_.position);
@@ -246,6 +260,19 @@ core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const Analyz
           PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
           return absl::OkStatus();
         }));
+  }
+  if (options.features.social) {
+    PMF_RETURN_IF_ERROR(TimeStage("social", people, timings, [&](PersonAnalysis& p) {
+      // The height's method depends on the posture; a request without
+      // FEATURE_POSTURE still gets its height, the posture stays unsent.
+      const geometry::Posture posture =
+          p.posture ? p.posture->posture
+                    : geometry::ClassifyPosture(p.body, bgr.rows, config_.posture).posture;
+      p.stature =
+          geometry::EstimateStature(p.body, camera->first, posture, p.position, config_.stature);
+      p.attention = geometry::EstimateAttention(p.body, config_.attention);
+      return absl::OkStatus();
+    }));
   }
   // Without its models or gallery (FaceStatus says why, the server logs it at
   // start) the face stage is skipped and the other stages still answer.

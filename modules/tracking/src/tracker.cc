@@ -43,6 +43,15 @@ void PushColor(const std::optional<cv::Vec3b>& rgb, int fifo_size, std::vector<c
 
 }  // namespace
 
+std::optional<double> MedianStature(const Track& track) {
+  if (track.statures.empty()) return std::nullopt;
+  std::vector<double> sorted = track.statures;
+  const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+  std::nth_element(sorted.begin(), middle, sorted.end());
+  if (sorted.size() % 2 == 1) return *middle;
+  return (*middle + *std::max_element(sorted.begin(), middle)) / 2.0;
+}
+
 const ForgetConfig& TrackerConfig::forget(Role role) const {
   switch (role) {
     case Role::kOperator:
@@ -68,6 +77,11 @@ core::Status TrackerConfig::Validate() const {
   }
   if (association != Association::kGreedy && association != Association::kHungarian) {
     return absl::InvalidArgumentError("tracker association is neither greedy nor Hungarian");
+  }
+  if (stature_fifo_size < 1 || stature_fifo_size > kMaxColorFifoSize) {
+    return absl::InvalidArgumentError(absl::StrCat("tracker stature_fifo_size must be in [1, ",
+                                                   kMaxColorFifoSize, "], got ",
+                                                   stature_fifo_size));
   }
   if (color_fifo_size < 1 || color_fifo_size > kMaxColorFifoSize) {
     return absl::InvalidArgumentError(absl::StrCat("tracker color_fifo_size must be in [1, ",
@@ -193,6 +207,13 @@ void Tracker::UpdateTrack(const Observation& observation, const Scores& scores, 
   }
   PushColor(observation.shirt_rgb, config_.color_fifo_size, &track->shirt_colors);
   PushColor(observation.trousers_rgb, config_.color_fifo_size, &track->trousers_colors);
+  if (observation.stature_m) {
+    track->statures.push_back(*observation.stature_m);
+    const auto keep = static_cast<std::size_t>(config_.stature_fifo_size);
+    if (track->statures.size() > keep) {
+      track->statures.erase(track->statures.begin(), track->statures.end() - keep);
+    }
+  }
   if (observation.face_label && !observation.face_label->empty()) {
     FaceLabel& face = track->faces[*observation.face_label];
     face.weight += 1.0;

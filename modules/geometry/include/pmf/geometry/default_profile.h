@@ -60,6 +60,15 @@ struct BodyPlacement {
 // point, as the pose stage derives it. Box = extent of the scored keypoints.
 core::Person ProjectAverageAdult(const CameraModel& camera, const BodyPlacement& placement);
 
+// The same for any body given as points of the person's own frame (e.g. a
+// taller adult: AverageAdultKeypoints scaled, or a seated one).
+using Body = std::array<BodyPoint, core::kNumKeypoints>;
+core::Person ProjectBody(const CameraModel& camera, const BodyPlacement& placement,
+                         const Body& body);
+
+// The average adult's proportions at another stature [m].
+Body AdultOfStature(double stature_m);
+
 // [m] The default profile's distances: 1..8 m, as the original table.
 inline constexpr std::array<double, 8> kDefaultProfileDistancesM = {1, 2, 3, 4, 5, 6, 7, 8};
 

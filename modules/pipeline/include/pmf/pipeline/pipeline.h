@@ -20,12 +20,14 @@
 #include "pmf/color/dominant_colors.h"
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
+#include "pmf/geometry/attention.h"
 #include "pmf/geometry/calibration_profile.h"
 #include "pmf/geometry/camera.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
+#include "pmf/geometry/stature.h"
 #include "pmf/identity/gallery.h"
 #include "pmf/pipeline/face_stage.h"
 #include "pmf/pipeline/stream_memory.h"
@@ -41,7 +43,12 @@ struct PipelineConfig {
   geometry::PostureConfig posture;
   geometry::GestureConfig gestures;
   color::ColorConfig color;
-  FaceStageConfig face;  // runs only when the pipeline is given a gallery
+  FaceStageConfig face;                 // runs only when the pipeline is given a gallery
+  geometry::StatureConfig stature;      // social cues: body height
+  geometry::AttentionConfig attention;  // social cues: facing the camera
+  // [m] height of the camera's optical centre above the floor when a request
+  // names none (Pepper's head camera); the body height uses it.
+  double camera_height_m = geometry::kPepperCameraHeightM;
   // [deg] horizontal field of view of the camera when a request names none
   // (Pepper's head camera, reference.md 3.2).
   double horizontal_fov_deg = geometry::kPepperHorizontalFovDeg;
@@ -67,12 +74,14 @@ struct Features {
   bool gestures = true;
   bool clothing = true;
   bool face = true;
+  bool social = true;  // body height and attention (needs posture: run if not asked)
 };
 
 struct AnalyzeOptions {
   Features features;
   double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
   std::string calibration_profile;  // empty = PipelineConfig::default_profile
+  double camera_height_m = 0.0;     // [m] 0 = PipelineConfig::camera_height_m
   std::int64_t now_ms = 0;  // [ms] Unix epoch of the frame, for the gallery's first/last seen
   // The stream's memory of its previous frame (outlives the call); null for
   // a one-off image. Results still valid there are carried unless
@@ -85,7 +94,8 @@ struct AnalyzeOptions {
 };
 
 struct StageTiming {
-  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing", "face"
+  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing",
+  // "social", "face"
   std::string stage;
   double milliseconds = 0;  // [ms] wall time of that stage for this frame, all people
 };
@@ -100,6 +110,8 @@ struct PersonAnalysis {
   std::optional<color::ClothingColors> shirt;
   std::optional<color::ClothingColors> trousers;
   std::optional<FaceResult> face;
+  std::optional<geometry::StatureEstimate> stature;  // unset: not asked, or not measurable
+  std::optional<geometry::Attention> attention;      // unset: not asked, or no head seen
   // Set when `face` was carried from an earlier frame of the stream (not
   // embedded on this one): [ms] since it was computed.
   std::optional<double> face_age_ms;

@@ -40,6 +40,7 @@ struct Observation {
   // Dominant colour of each clothing region, 8-bit sRGB (R, G, B).
   std::optional<cv::Vec3b> shirt_rgb;
   std::optional<cv::Vec3b> trousers_rgb;
+  std::optional<double> stature_m;  // [m] body height of this frame (geometry/stature.h)
 };
 
 // Forgetting (eq. 4) parameters of one role.
@@ -58,6 +59,11 @@ struct TrackerConfig {
   double match_threshold = 0.2;
   enum class Association { kGreedy /* paper */, kHungarian } association = Association::kGreedy;
   int color_fifo_size = 20;  // dominant colours remembered per region (original 20)
+  // Body heights remembered per track; the track's height is their median:
+  // one frame's height moves with MoveNet's keypoint noise (2 px of noise on
+  // a head at 3 m is ~2 %) and with a slouch or a step, the median over ~1.5 s
+  // at 10 Hz does not.
+  int stature_fifo_size = 15;
   // Colour score = exp(-dE / color_scale_de), dE = CIEDE2000 between the
   // observation and the track's mean colour (circular mean of hue).
   double color_scale_de = 10.0;
@@ -112,7 +118,12 @@ struct Track {
   std::map<std::string, FaceLabel, std::less<>> faces;
   std::vector<color::Hsv> shirt_colors;     // FIFO, oldest first
   std::vector<color::Hsv> trousers_colors;  // FIFO, oldest first
+  std::vector<double> statures;             // [m] FIFO, oldest first
 };
+
+// [m] The median of the track's remembered body heights; nullopt when none
+// was measured.
+std::optional<double> MedianStature(const Track& track);
 
 // observation -> the track it updated (or created).
 struct Assignment {

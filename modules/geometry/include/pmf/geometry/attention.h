@@ -1,0 +1,50 @@
+// Whether a person faces the robot's camera, from the head keypoints alone
+// (nose, eyes, ears: what MoveNet gives every person, at any size).
+//
+// Two cues, each 1 when the head is turned to the camera and falling to 0:
+//   frontal: yaw. The nose's offset from the mid-eye point in half eye
+//     distances, |n - m| / (e / 2): 0 facing the camera, ~1 at 45 degrees
+//     (the nose over one eye), large in profile. 1 up to `frontal_yaw`,
+//     0 from frontal_yaw + yaw_band.
+//   level: pitch. The mid-ear row below the mid-eye row in eye distances:
+//     the ears sit ~2 cm below the pupils (default_profile.h), so a level
+//     head shows them a little lower (+0.2 to +0.5 on the labelled photos);
+//     a head bowed to a phone or a table lifts them to the eyes' row and
+//     above. 1 from `level_pitch` + pitch_band up, 0 at level_pitch and below.
+// score = frontal * level, attending = score >= `min_score`. A head without
+// both eyes and the nose seen (a back, a profile) scores 0; without ears the
+// level cue is 1 (not known, not held against the person).
+// The eyes' own direction is not seen at this resolution: a face turned to
+// the camera whose eyes look down at a ball still counts as attending.
+// Constants fitted on tests/pipeline/labels/attention.txt (44 people in 12
+// real photos; no held-out set): 39 right, docs/social.md.
+#pragma once
+
+#include <optional>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/geometry/limbs.h"
+
+namespace pmf::geometry {
+
+struct Attention {
+  double score = 0.0;  // [0, 1]
+  bool attending = false;
+};
+
+struct AttentionConfig {
+  float min_keypoint_score = kDefaultMinKeypointScore;
+  double frontal_yaw = 0.6;   // [half eye distances] nose offset still fully frontal
+  double yaw_band = 1.0;      // [half eye distances] from fully frontal to turned away
+  double level_pitch = -0.2;  // [eye distances] ears this far above the eyes: bowed
+  double pitch_band = 0.2;    // [eye distances] from bowed to level
+  double min_score = 0.5;     // attending from this score on
+  core::Status Validate() const;
+};
+
+// nullopt when the person shows no head keypoint at all (nothing to judge).
+std::optional<Attention> EstimateAttention(const core::Person& person,
+                                           const AttentionConfig& config);
+
+}  // namespace pmf::geometry

@@ -1,0 +1,52 @@
+// Engagement zones and waving of a stream's tracked people, and the events
+// their changes make (AnalyzeResponse.events): per track, the zone with
+// hysteresis and the recent frames waving is judged on (geometry/
+// engagement.h). Lives in the stream's state, used under its lock.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+
+#include "pmf/geometry/engagement.h"
+#include "pmf/v1/people_service.pb.h"
+
+namespace pmf::server {
+
+struct SocialConfig {
+  geometry::EngagementConfig zones;
+  geometry::WavingConfig waving;
+  core::Status Validate() const;
+};
+
+class SocialEvents {
+ public:
+  // Updates the track seen as `person` at `t_ms` (the frame's time): sets
+  // person->zone (kept when the frame has no position) and person->waving,
+  // and appends an event per change: LEFT_ZONE of the old zone before
+  // ENTERED_ZONE of the new one, STARTED / STOPPED_WAVING.
+  void Observe(const std::string& track_id, std::int64_t t_ms, const SocialConfig& config,
+               pmf::v1::Person* person, pmf::v1::AnalyzeResponse* response);
+
+  // Tracks the tracker forgot: LEFT_ZONE (and STOPPED_WAVING) each, at `t_ms`.
+  void ForgetGone(const std::function<bool(std::string_view)>& alive, std::int64_t t_ms,
+                  pmf::v1::AnalyzeResponse* response);
+
+  void Clear() { tracks_.clear(); }
+
+ private:
+  struct TrackState {
+    int zone = 0;  // 0 = never placed
+    bool waving = false;
+    std::deque<geometry::ArmFrame> frames;  // oldest first, within the waving window
+  };
+  std::unordered_map<std::string, TrackState> tracks_;
+};
+
+// The zone of a person seen once (no track, no hysteresis); 0 without a position.
+int ZoneOf(const pmf::v1::Person& person, const geometry::EngagementConfig& config);
+
+}  // namespace pmf::server
