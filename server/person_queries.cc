@@ -23,13 +23,20 @@ std::string Dominant(const pmf::v1::Clothing& clothing) {
   return clothing.colors_size() > 0 ? clothing.colors(0).name() : "";
 }
 
+// "a" or "an" before a colour name ("an olive drab shirt").
+std::string Article(const std::string& word) {
+  return !word.empty() && std::string_view("aeiou").find(word.front()) != std::string_view::npos
+             ? "an "
+             : "a ";
+}
+
 std::string Clothes(const pmf::v1::Person& person) {
   const std::string shirt = person.has_shirt() ? Dominant(person.shirt()) : "";
   const std::string trousers = person.has_trousers() ? Dominant(person.trousers()) : "";
   if (!shirt.empty() && !trousers.empty()) {
-    return "in a " + shirt + " shirt and " + trousers + " trousers";
+    return "in " + Article(shirt) + shirt + " shirt and " + trousers + " trousers";
   }
-  if (!shirt.empty()) return "in a " + shirt + " shirt";
+  if (!shirt.empty()) return "in " + Article(shirt) + shirt + " shirt";
   if (!trousers.empty()) return "in " + trousers + " trousers";
   return "";
 }

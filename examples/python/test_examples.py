@@ -120,6 +120,16 @@ class ExamplesTest(unittest.TestCase):
         lines = self.run_example("go_to_caller.py", *photos)
         self.assertEqual(lines, [f"{p.name}: nobody is calling" for p in photos])
 
+    def test_lists_who_wants_to_talk(self):
+        for photo, count in LABELS["talk"]:
+            lines = self.run_example("who_wants_to_talk.py", DATA / photo)
+            noun = "person wants" if count == "1" else "people want"
+            self.assertIn(f"{count} {noun} to talk:", lines)
+            listed = [line for line in lines if line.startswith("  zone ")]
+            self.assertEqual(len(listed), int(count), lines)
+            for line in listed:
+                self.assertIn("looking at you", line)
+
     def test_follows_the_registered_target_then_stops(self):
         tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "tests" / "pmf-record-turn"))
         recorded = self.work / "recorded"

@@ -48,6 +48,30 @@ TEST(DescribeInWordsTest, LeavesOutWhatIsUnknown) {
   EXPECT_EQ(DescribeInWords(person), "a person, standing, 1.0 metres ahead");
 }
 
+TEST(DescribeInWordsTest, SaysTheSocialCuesAndTheRightArticle) {
+  pmf::v1::Person person = WomanOnTheLeft();
+  person.mutable_shirt()->mutable_colors(0)->set_name("olive drab");
+  person.set_height(1.68f);
+  person.set_waving(true);
+  person.mutable_attention()->set_attending(true);
+  EXPECT_EQ(DescribeInWords(person),
+            "a person in an olive drab shirt and dark blue trousers, about 1.7 metres tall, "
+            "sitting, waving, looking at you, 2.3 metres ahead slightly to your left");
+}
+
+TEST(MatchesQueryTest, AttendingAndWavingMustMatchWhenAsked) {
+  pmf::v1::Person person = WomanOnTheLeft();
+  pmf::v1::FindPeopleRequest query;
+  query.set_attending(true);
+  EXPECT_FALSE(MatchesQuery(query, person)) << "no attention computed";
+  person.mutable_attention()->set_attending(true);
+  EXPECT_TRUE(MatchesQuery(query, person));
+  query.set_waving(true);
+  EXPECT_FALSE(MatchesQuery(query, person));
+  person.set_waving(true);
+  EXPECT_TRUE(MatchesQuery(query, person));
+}
+
 TEST(MatchesQueryTest, EverySetFieldMustMatch) {
   const pmf::v1::Person person = WomanOnTheLeft();
   pmf::v1::FindPeopleRequest query;

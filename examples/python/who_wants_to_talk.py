@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Who wants to talk to me? (social cues)
+
+    who_wants_to_talk.py IMAGE... [--server ADDR] [--max-zone Z]
+
+Each IMAGE (a camera frame, in order) goes through one StreamAnalyze stream.
+After the last frame, the people who face the robot (Person.attention), or
+wave at it (Person.waving), within engagement zone --max-zone (default 2:
+nearer than 2.5 m, within 45 degrees of the camera's axis) are listed,
+nearest first, with the server's sentence for each:
+
+    2 people want to talk:
+      zone 1: a person in a black shirt, ..., looking at you, 1.4 metres ahead
+    frame3.jpg: SOCIAL_EVENT_ENTERED_ZONE 1 (track 3f2a)
+
+The zone and waving events of every frame are printed as they come.
+"""
+
+import argparse
+import pathlib
+import sys
+import uuid
+
+import grpc
+
+import pmf_robot
+from pmf_robot import people_service_pb2
+
+
+def frames(images, stream_id):
+    for index, image in enumerate(images):
+        request = people_service_pb2.AnalyzeRequest(image=pmf_robot.read_image(image),
+                                                    stream_id=stream_id)
+        request.timestamp.FromMilliseconds(100 * index)  # 10 frames a second of recorded time
+        yield request
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    pmf_robot.add_server_arguments(parser)
+    parser.add_argument("--max-zone", type=int, default=2, choices=(1, 2, 3),
+                        help="farthest engagement zone that counts (default 2)")
+    parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG), in order")
+    args = parser.parse_args()
+    stub = pmf_robot.people_stub(pmf_robot.connect(args))
+    options = pmf_robot.call_options(args)
+    stream_id = f"who-wants-to-talk-{uuid.uuid4()}"
+    try:
+        last = None
+        for image, response in zip(args.images, stub.StreamAnalyze(frames(args.images, stream_id),
+                                                                   **options)):
+            for event in response.events:
+                kind = people_service_pb2.SocialEventKind.Name(event.kind)
+                print(f"{pathlib.Path(image).name}: {kind} {event.zone} "
+                      f"(track {event.track_id[:4]})")
+            last = response
+        keen = [p for p in last.people
+                if 0 < p.zone <= args.max_zone and (p.attention.attending or p.waving)]
+        keen.sort(key=lambda p: p.position.distance)
+        noun = "person wants" if len(keen) == 1 else "people want"
+        print(f"{len(keen)} {noun} to talk:")
+        for person in keen:
+            sentence = stub.DescribePerson(people_service_pb2.DescribePersonRequest(
+                stream_id=stream_id, track_id=person.track_id), **options).sentence
+            print(f"  zone {person.zone}: {sentence}")
+        stub.ResetTracker(people_service_pb2.ResetTrackerRequest(stream_id=stream_id), **options)
+    except grpc.RpcError as error:
+        pmf_robot.call_failed(error)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
