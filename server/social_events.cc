@@ -1,5 +1,7 @@
 #include "server/social_events.h"
 
+#include <algorithm>
+
 #include <google/protobuf/util/time_util.h>
 
 #include "absl/strings/str_cat.h"
@@ -71,11 +73,10 @@ void SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   person->set_zone(state.zone);
 
   state.frames.push_back(FrameOf(*person, t_ms));
-  while (!state.frames.empty() && state.frames.front().t_ms < t_ms - config.waving.window_ms) {
-    state.frames.pop_front();
-  }
-  const std::vector<geometry::ArmFrame> frames(state.frames.begin(), state.frames.end());
-  const bool waving = geometry::IsWaving(frames, config.waving);
+  std::erase_if(state.frames, [&](const geometry::ArmFrame& frame) {
+    return frame.t_ms < t_ms - config.waving.window_ms;
+  });
+  const bool waving = geometry::IsWaving(state.frames, config.waving);
   if (waving != state.waving) {
     AddEvent(waving ? pmf::v1::SOCIAL_EVENT_STARTED_WAVING : pmf::v1::SOCIAL_EVENT_STOPPED_WAVING,
              track_id, state.zone, t_ms, response);

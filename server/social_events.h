@@ -5,11 +5,11 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "pmf/geometry/engagement.h"
 #include "pmf/v1/people_service.pb.h"
@@ -41,7 +41,9 @@ class SocialEvents {
   struct TrackState {
     int zone = 0;  // 0 = never placed
     bool waving = false;
-    std::deque<geometry::ArmFrame> frames;  // oldest first, within the waving window
+    // Oldest first, within the waving window: about 20 at 10 Hz, so dropping
+    // from the front is cheap, and IsWaving reads them in place.
+    std::vector<geometry::ArmFrame> frames;
   };
   std::unordered_map<std::string, TrackState> tracks_;
 };
