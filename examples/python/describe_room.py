@@ -38,12 +38,6 @@ def side(bearing_rad):
     return "In front of me"
 
 
-def frames(images, stream_id):
-    for image in images:
-        yield people_service_pb2.AnalyzeRequest(image=pmf_robot.read_image(image),
-                                                stream_id=stream_id)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     pmf_robot.add_server_arguments(parser)
@@ -53,7 +47,7 @@ def main():
     options = pmf_robot.call_options(args)
     stream_id = f"describe-room-{uuid.uuid4()}"  # a tracker of our own
     try:
-        for _ in stub.StreamAnalyze(frames(args.images, stream_id), **options):
+        for _ in stub.StreamAnalyze(pmf_robot.stream_requests(args.images, stream_id), **options):
             pass  # the tracker keeps what we need; the answers are read below
         tracked = stub.ListTrackedPeople(
             people_service_pb2.ListTrackedPeopleRequest(stream_id=stream_id), **options).people
@@ -61,8 +55,7 @@ def main():
         people = sorted(tracked, key=lambda p: -p.last_seen_as.position.bearing)
         print(f"I see {len(people)} {'person' if len(people) == 1 else 'people'}.")
         for person in people:
-            sentence = stub.DescribePerson(people_service_pb2.DescribePersonRequest(
-                stream_id=stream_id, track_id=person.track_id), **options).sentence
+            sentence = pmf_robot.describe(stub, options, stream_id, person.track_id)
             print(f"{side(person.last_seen_as.position.bearing)}: {sentence}")
         stub.ResetTracker(people_service_pb2.ResetTrackerRequest(stream_id=stream_id), **options)
     except grpc.RpcError as error:

@@ -24,7 +24,8 @@ from pmf.v1 import common_pb2, following_pb2, following_pb2_grpc  # noqa: E402
 from pmf.v1 import people_pb2, people_service_pb2, people_service_pb2_grpc  # noqa: E402
 
 __all__ = ["common_pb2", "following_pb2", "people_pb2", "people_service_pb2", "connect",
-           "call_options", "people_stub", "following_stub", "read_image", "add_server_arguments",
+           "call_options", "people_stub", "following_stub", "read_image", "stream_requests",
+           "describe", "add_server_arguments",
            "fail", "call_failed"]
 
 DEFAULT_SERVER = "127.0.0.1:50051"
@@ -79,6 +80,25 @@ def read_image(path):
         return pathlib.Path(path).read_bytes()
     except OSError as error:
         fail(f"cannot read {path}: {error.strerror}")
+
+
+def stream_requests(images, stream_id, frame_ms=None):
+    """AnalyzeRequests of one stream, one per image file, in order.
+
+    frame_ms: recorded time between frames [ms], sent as timestamps from 0;
+    None leaves them unset (the server's clock is the frame's time).
+    """
+    for index, image in enumerate(images):
+        request = people_service_pb2.AnalyzeRequest(image=read_image(image), stream_id=stream_id)
+        if frame_ms is not None:
+            request.timestamp.FromMilliseconds(frame_ms * index)
+        yield request
+
+
+def describe(stub, options, stream_id, track_id):
+    """The server's sentence about one tracked person (DescribePerson)."""
+    return stub.DescribePerson(people_service_pb2.DescribePersonRequest(
+        stream_id=stream_id, track_id=track_id), **options).sentence
 
 
 def fail(message, code=1):

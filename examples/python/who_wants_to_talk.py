@@ -27,12 +27,7 @@ import pmf_robot
 from pmf_robot import people_service_pb2
 
 
-def frames(images, stream_id):
-    for index, image in enumerate(images):
-        request = people_service_pb2.AnalyzeRequest(image=pmf_robot.read_image(image),
-                                                    stream_id=stream_id)
-        request.timestamp.FromMilliseconds(100 * index)  # 10 frames a second of recorded time
-        yield request
+FRAME_MS = 100  # [ms] recorded time between frames: 10 frames a second
 
 
 def main():
@@ -47,8 +42,8 @@ def main():
     stream_id = f"who-wants-to-talk-{uuid.uuid4()}"
     try:
         last = None
-        for image, response in zip(args.images, stub.StreamAnalyze(frames(args.images, stream_id),
-                                                                   **options)):
+        requests = pmf_robot.stream_requests(args.images, stream_id, FRAME_MS)
+        for image, response in zip(args.images, stub.StreamAnalyze(requests, **options)):
             for event in response.events:
                 kind = people_service_pb2.SocialEventKind.Name(event.kind)
                 print(f"{pathlib.Path(image).name}: {kind} {event.zone} "
@@ -60,8 +55,7 @@ def main():
         noun = "person wants" if len(keen) == 1 else "people want"
         print(f"{len(keen)} {noun} to talk:")
         for person in keen:
-            sentence = stub.DescribePerson(people_service_pb2.DescribePersonRequest(
-                stream_id=stream_id, track_id=person.track_id), **options).sentence
+            sentence = pmf_robot.describe(stub, options, stream_id, person.track_id)
             print(f"  zone {person.zone}: {sentence}")
         stub.ResetTracker(people_service_pb2.ResetTrackerRequest(stream_id=stream_id), **options)
     except grpc.RpcError as error:
