@@ -110,16 +110,11 @@ int EngagementZone(double distance_m, double bearing_rad, int previous,
                    const EngagementConfig& config) {
   const double off_axis_deg = std::abs(bearing_rad) * 180.0 / std::numbers::pi;
   // A boundary moves outward for the zone inside it, so staying in is easier
-  // than getting in.
+  // than getting in; a person not placed before meets the boundary itself.
   auto inside = [&](int zone, double limit_m) {
-    const bool was_in = previous != 0 && previous <= zone;
-    const double distance_limit = limit_m + (was_in ? config.hysteresis_m : -config.hysteresis_m);
-    const double angle_limit =
-        config.half_angle_deg + (was_in ? config.hysteresis_deg : -config.hysteresis_deg);
-    if (previous == 0) {
-      return distance_m < limit_m && off_axis_deg <= config.half_angle_deg;
-    }
-    return distance_m < distance_limit && off_axis_deg <= angle_limit;
+    const double side = previous == 0 ? 0.0 : (previous <= zone ? 1.0 : -1.0);
+    return distance_m < limit_m + side * config.hysteresis_m &&
+           off_axis_deg <= config.half_angle_deg + side * config.hysteresis_deg;
   };
   if (inside(1, config.near_m)) return 1;
   if (inside(2, config.far_m)) return 2;
