@@ -1,11 +1,15 @@
 // Attention (geometry/attention.h) of the people in real photos through the
 // whole pipeline with the real pose model, against labels/attention.txt:
-// prints the confusion table and each person's score; asserts the measured
-// accuracy (39 of 44 when the constants were set) does not fall below 85 %.
-// The bar is 90 %: not reached by head keypoints alone (docs/social.md).
+// prints each person's score and a confusion table per set of photos, and
+// asserts that no set falls below a floor a little under what was measured:
+// the set the constants were chosen on 39/44 (88.6 %), the held-out set
+// 12/17 (70.6 %), all 51/61 (83.6 %). The bar is 90 %: not reached by
+// head keypoints alone (docs/social.md says why).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,7 +23,10 @@
 namespace pmf::pipeline {
 namespace {
 
-constexpr double kMinAccuracy = 0.85;
+// [share right] per set: one person fewer right than measured still passes
+// each floor (two for "all"), one more fails it.
+const std::map<std::string, double> kMinAccuracy = {
+    {"fitted", 0.85}, {"held-out", 0.65}, {"all", 0.80}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;
@@ -31,19 +38,41 @@ struct Looker {
 };
 struct Photo {
   std::string file;
+  std::string set;  // "fitted" (the constants were chosen on it) or "held-out"
   std::vector<Looker> people;
+};
+
+// The confusion table of one set of photos.
+struct Tally {
+  int cells[2][3] = {};  // [looking, looking away][attending, not attending, not found]
+  void Add(bool looking, int column) { ++cells[looking ? 0 : 1][column]; }
+  int Right() const { return cells[0][0] + cells[1][1]; }
+  int Total() const {
+    int total = 0;
+    for (const auto& row : cells) total += row[0] + row[1] + row[2];
+    return total;
+  }
+  double Accuracy() const { return Total() == 0 ? 0.0 : static_cast<double>(Right()) / Total(); }
+  void Print(const std::string& set) const {
+    std::printf("attention, %s: %d/%d right (%.1f %%)\n%-22s%12s%16s%12s\n", set.c_str(), Right(),
+                Total(), 100.0 * Accuracy(), "", "attending", "not attending", "not found");
+    std::printf("%-22s%12d%16d%12d\n%-22s%12d%16d%12d\n", "looking at the camera", cells[0][0],
+                cells[0][1], cells[0][2], "looking away", cells[1][0], cells[1][1], cells[1][2]);
+  }
 };
 
 std::vector<Photo> LoadLabels(const std::string& path) {
   std::ifstream in(path);
   std::vector<Photo> photos;
-  std::string line;
+  std::string line, set = "fitted";
   while (std::getline(in, line)) {
     std::istringstream words(line);
     std::string kind;
     if (!(words >> kind) || kind[0] == '#') continue;
-    if (kind == "image") {
-      photos.push_back({});
+    if (kind == "set") {
+      words >> set;
+    } else if (kind == "image") {
+      photos.push_back({.set = set});
       words >> photos.back().file;
     } else if (kind == "person" && !photos.empty()) {
       Looker looker;
@@ -69,43 +98,50 @@ TEST(AttentionPhotosTest, PeopleLookingAtTheCameraAreAttending) {
                       .clothing = false,
                       .face = false,
                       .social = true};
-  int cells[2][3] = {};  // [looking][attending, not attending, not found]
-  int right = 0, scored = 0;
+  std::map<std::string, Tally> tallies;  // per set, and "all"
   for (const Photo& photo : photos) {
     const cv::Mat image = cv::imread((core::DataDir() / photo.file).string());
     ASSERT_FALSE(image.empty()) << photo.file << ": run scripts/setup";
     auto analysis = (*pipeline)->Analyze(image, options);
     ASSERT_TRUE(analysis.ok()) << analysis.status();
     const double tolerance = kMatchTolerance * std::max(image.cols, image.rows);
+    std::vector<bool> labelled(analysis->people.size(), false);
     for (const Looker& looker : photo.people) {
-      const PersonAnalysis* found = nullptr;
+      int found = -1;
       double nearest = tolerance;
-      for (const PersonAnalysis& person : analysis->people) {
-        const core::Keypoint& nose = person.body.at(core::KeypointId::kNose);
+      for (std::size_t i = 0; i < analysis->people.size(); ++i) {
+        const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
         const double d = std::hypot(nose.x - looker.nose.x, nose.y - looker.nose.y);
         if (d <= nearest) {
           nearest = d;
-          found = &person;
+          found = static_cast<int>(i);
         }
       }
-      const int column =
-          found == nullptr ? 2 : (found->attention && found->attention->attending ? 0 : 1);
-      ++cells[looker.looking ? 0 : 1][column];
+      const std::optional<geometry::Attention>& attention =
+          found < 0 ? std::nullopt : analysis->people[found].attention;
+      if (found >= 0) labelled[found] = true;
+      const int column = found < 0 ? 2 : (attention && attention->attending ? 0 : 1);
+      tallies[photo.set].Add(looker.looking, column);
+      tallies["all"].Add(looker.looking, column);
       const bool correct = column != 2 && (column == 0) == looker.looking;
-      right += correct;
-      ++scored;
-      std::printf("  %-24s (%4.0f, %4.0f) %-3s score %.2f%s %s\n", photo.file.c_str(),
-                  looker.nose.x, looker.nose.y, looker.looking ? "yes" : "no",
-                  found && found->attention ? found->attention->score : 0.0,
-                  correct ? "" : "  <- wrong", looker.note.c_str());
+      std::printf("  %-8s %-26s (%4.0f, %4.0f) %-3s score %.2f%s %s\n", photo.set.c_str(),
+                  photo.file.c_str(), looker.nose.x, looker.nose.y, looker.looking ? "yes" : "no",
+                  attention ? attention->score : 0.0, correct ? "" : "  <- wrong",
+                  looker.note.c_str());
+    }
+    // For whoever adds labels: the people found that no label names.
+    for (std::size_t i = 0; i < analysis->people.size(); ++i) {
+      if (labelled[i]) continue;
+      const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
+      const std::optional<geometry::Attention>& attention = analysis->people[i].attention;
+      std::printf("  %-8s %-26s (%4.0f, %4.0f) not labelled, score %.2f\n", photo.set.c_str(),
+                  photo.file.c_str(), nose.x, nose.y, attention ? attention->score : 0.0);
     }
   }
-  const double accuracy = static_cast<double>(right) / scored;
-  std::printf("attention: %d/%d right (%.1f %%)\n%-22s%12s%16s%12s\n", right, scored,
-              100.0 * accuracy, "", "attending", "not attending", "not found");
-  std::printf("%-22s%12d%16d%12d\n%-22s%12d%16d%12d\n", "looking at the camera", cells[0][0],
-              cells[0][1], cells[0][2], "looking away", cells[1][0], cells[1][1], cells[1][2]);
-  EXPECT_GE(accuracy, kMinAccuracy);
+  for (const auto& [set, tally] : tallies) tally.Print(set);
+  for (const auto& [set, floor] : kMinAccuracy) {
+    EXPECT_GE(tallies[set].Accuracy(), floor) << set;
+  }
 }
 
 }  // namespace

@@ -16,8 +16,10 @@
 // level cue is 1 (not known, not held against the person).
 // The eyes' own direction is not seen at this resolution: a face turned to
 // the camera whose eyes look down at a ball still counts as attending.
-// Constants fitted on tests/pipeline/labels/attention.txt (44 people in 12
-// real photos; no held-out set): 39 right, docs/social.md.
+// Constants fitted on the "fitted" set of tests/pipeline/labels/attention.txt
+// (44 people in 12 real photos, 39 right); on the held-out set 12 of 17 right:
+// a face turned to within ~30 degrees whose eyes look elsewhere still counts
+// as attending (docs/social.md).
 #pragma once
 
 #include <optional>
