@@ -165,6 +165,7 @@ TEST(GalleryTest, WithoutAutoLearnUnknownFacesAreNotStored) {
 TEST(GalleryTest, AFullGalleryMatchesButLearnsNobodyNew) {
   GalleryConfig config = ConfigAt(FreshDir("full"));
   config.max_identities = 2;
+  config.forget_strangers_when_full = false;
   auto gallery = OpenOrDie(config);
   ASSERT_NE(gallery, nullptr);
   ASSERT_TRUE(gallery->Learn(RandomEmbedding(1), "Ada", "", 0).ok());
@@ -189,6 +190,58 @@ TEST(GalleryTest, AFullGalleryMatchesButLearnsNobodyNew) {
   // Forgetting one makes room again.
   ASSERT_TRUE(gallery->Forget(named->id).ok());
   EXPECT_TRUE(gallery->Learn(RandomEmbedding(4), "Bea", "", 0).ok());
+}
+
+TEST(GalleryTest, AFullGalleryForgetsTheStrangerSeenLongestAgo) {
+  const std::filesystem::path dir = FreshDir("forget_strangers");
+  GalleryConfig config = ConfigAt(dir);
+  config.max_identities = 3;
+  auto gallery = OpenOrDie(config);
+  ASSERT_NE(gallery, nullptr);
+  const auto ada = gallery->Learn(RandomEmbedding(1), "Ada", "", /*now_ms=*/0);
+  ASSERT_TRUE(ada.ok()) << ada.status();
+  bool learned_now = false;
+  const auto old_stranger = ObserveOk(*gallery, RandomEmbedding(2), 1000, &learned_now);
+  const auto recent_stranger = ObserveOk(*gallery, RandomEmbedding(3), 2000, &learned_now);
+  ASSERT_TRUE(old_stranger && recent_stranger);
+  // Seen again later than the other: now the recent one is the older.
+  ASSERT_TRUE(ObserveOk(*gallery, RandomEmbedding(2), 3000, &learned_now).has_value());
+
+  // A new stranger takes the place of the one seen longest ago.
+  const auto newcomer = ObserveOk(*gallery, RandomEmbedding(4), 4000, &learned_now);
+  ASSERT_TRUE(newcomer.has_value());
+  EXPECT_TRUE(learned_now);
+  EXPECT_EQ(gallery->size(), 3u);
+  EXPECT_EQ(gallery->Get(recent_stranger->identity.id).status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_TRUE(gallery->Get(old_stranger->identity.id).ok());
+  EXPECT_FALSE(gallery->Find(RandomEmbedding(3)).has_value()) << "its face is forgotten";
+
+  // A name also makes room by forgetting a stranger; named people are kept.
+  const auto bea = gallery->Learn(RandomEmbedding(5), "Bea", "", 6000);
+  ASSERT_TRUE(bea.ok()) << bea.status();
+  const auto cy = gallery->Learn(RandomEmbedding(6), "Cy", "", 7000);
+  ASSERT_TRUE(cy.ok()) << cy.status();
+  EXPECT_EQ(gallery->size(), 3u);
+  EXPECT_TRUE(gallery->Get(ada->id).ok());
+
+  // Full of names: a stranger stays unknown and a new name is refused.
+  EXPECT_FALSE(ObserveOk(*gallery, RandomEmbedding(7), 8000, &learned_now).has_value());
+  const auto refused = gallery->Learn(RandomEmbedding(8), "Dee", "", 9000);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("all are named"), std::string_view::npos)
+      << refused.status();
+
+  // What was forgotten stays forgotten after a restart.
+  gallery.reset();
+  auto reopened = OpenOrDie(config);
+  ASSERT_NE(reopened, nullptr);
+  const auto listed = reopened->List();
+  ASSERT_TRUE(listed.ok());
+  std::vector<std::string> names;
+  for (const Identity& identity : *listed) names.push_back(identity.name);
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"Ada", "Bea", "Cy"}));
 }
 
 TEST(GalleryTest, NearestIdentityWinsWhateverTheOrder) {

@@ -119,7 +119,9 @@ core::StatusOr<std::optional<Match>> Gallery::Observe(const Embedding& e,
             .status());
     return MakeMatch(nearest->identity, nearest->distance);
   }
-  if (!auto_learn() || Full()) return std::optional<Match>();
+  if (!auto_learn()) return std::optional<Match>();
+  PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
+  if (!room) return std::optional<Match>();
   PMF_ASSIGN_OR_RETURN(Identity created,
                        CreateLocked(e, /*name=*/"", /*auto_learned=*/true, thumbnail_jpeg, now_ms));
   if (learned_now != nullptr) *learned_now = true;
@@ -135,10 +137,14 @@ core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view nam
   if (nearest && nearest->distance <= config_.match_threshold) {
     return UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, &name);
   }
-  if (Full()) {
+  PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
+  if (!room) {
     return absl::ResourceExhaustedError(
         absl::StrCat("the face gallery holds ", identities_.size(), " identities, its limit (",
-                     "faces.max_identities); forget some (ForgetFace) or raise the limit"));
+                     "faces.max_identities), and ",
+                     config_.forget_strangers_when_full ? "all are named"
+                                                        : "faces.forget_strangers_when_full is off",
+                     "; forget some (ForgetFace) or raise the limit"));
   }
   return CreateLocked(e, name, /*auto_learned=*/false, thumbnail_jpeg, now_ms);
 }
@@ -235,6 +241,24 @@ core::StatusOr<Identity> Gallery::UpdateLocked(std::size_t identity, float dista
 
 bool Gallery::Full() const {
   return identities_.size() >= static_cast<std::size_t>(config_.max_identities);
+}
+
+core::StatusOr<bool> Gallery::MakeRoomLocked() {
+  // A loop: a gallery opened after the limit was lowered may be over it.
+  while (Full()) {
+    if (!config_.forget_strangers_when_full) return false;
+    std::optional<std::size_t> oldest;
+    for (std::size_t i = 0; i < identities_.size(); ++i) {
+      if (!identities_[i].name.empty()) continue;
+      if (!oldest || identities_[i].last_seen_ms < identities_[*oldest].last_seen_ms) oldest = i;
+    }
+    if (!oldest) return false;
+    PMF_RETURN_IF_ERROR(store_->Delete(identities_[*oldest].id));
+    EraseLocked(*oldest);
+    // As Forget: no copy of the stranger's face stays in the WAL.
+    PMF_RETURN_IF_ERROR(store_->TruncateWal());
+  }
+  return true;
 }
 
 core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_view name,

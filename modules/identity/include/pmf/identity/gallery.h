@@ -77,11 +77,20 @@ struct GalleryConfig {
   float min_new_embedding_distance = 0.1f;
   // Unknown faces become new unnamed identities (SetAutoLearn changes it).
   bool auto_learn = true;
-  // Identities the gallery holds at most. A full gallery still matches and
-  // updates; it stops auto-learning strangers (they stay unknown) and Learn
-  // of a new face is RESOURCE_EXHAUSTED. Bounds memory and the time of a
+  // Identities the gallery holds at most. Bounds memory and the time of a
   // Find, which scans every embedding: 2000 x 20 x 512 B = 20 MB, ~2 ms.
+  // A full gallery still matches and updates; what a new face does then is
+  // forget_strangers_when_full's.
   int max_identities = 2000;
+  // A new face (an auto-learned stranger or a Learn name) in a full gallery
+  // takes the place of the unnamed identity seen longest ago, forgotten as
+  // Forget forgets; named identities are never forgotten this way. A robot in
+  // a public place meets thousands of strangers: without this the gallery
+  // fills in days and then learns nobody, not even whom it is asked to.
+  // Off: a full gallery stops auto-learning and Learn of a new face is
+  // RESOURCE_EXHAUSTED. Either way, a gallery of only named identities is
+  // full for good (Learn says so) until ForgetFace makes room.
+  bool forget_strangers_when_full = true;
   core::Status Validate() const;
 };
 
@@ -100,7 +109,8 @@ class Gallery {
 
   // One observed face. A match adds the embedding (up to the cap, unless it
   // is a near-duplicate), updates last_seen and is returned. No match:
-  // with auto-learn and room (max_identities) a new unnamed identity
+  // with auto-learn and room (max_identities, after forgetting the oldest
+  // stranger when forget_strangers_when_full) a new unnamed identity
   // (auto_learned, distance 0, confidence 1; *learned_now = true), else
   // nullopt. `thumbnail_jpeg` (may
   // be empty) is stored with the embedding. `learned_now` may be null.
@@ -110,8 +120,8 @@ class Gallery {
 
   // Names the face: a matching identity gets the name and the embedding,
   // else a new named identity. InvalidArgument as Observe, and for a name
-  // ValidateName rejects; ResourceExhausted when a new identity is needed
-  // and the gallery holds max_identities.
+  // ValidateName rejects; ResourceExhausted when a new identity is needed,
+  // the gallery holds max_identities and no stranger can make room.
   core::StatusOr<Identity> Learn(const Embedding& e, std::string_view name,
                                  std::string_view thumbnail_jpeg, std::int64_t now_ms);
 
@@ -151,6 +161,10 @@ class Gallery {
   // Holds max_identities (or more, opened after the limit was lowered).
   // Call with mutex_ held.
   bool Full() const;
+  // Room for one more identity: true when not Full(), or after forgetting
+  // the unnamed identity seen longest ago (forget_strangers_when_full).
+  // false when full of named identities or with the option off.
+  core::StatusOr<bool> MakeRoomLocked();
   void AppendEmbeddingLocked(std::size_t identity, const Embedding& e);
   void EraseLocked(std::size_t identity);
   std::optional<std::size_t> IndexLocked(std::string_view id) const;
