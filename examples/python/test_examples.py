@@ -111,11 +111,13 @@ class ExamplesTest(unittest.TestCase):
             lines = self.run_example("go_to_caller.py", DATA / photo)
             bearings = [float(m.group(1)) for m in
                         (re.search(r"calling: .* at ([+-]\d+) deg", line) for line in lines) if m]
-            self.assertTrue(bearings, lines)
-            # Bearing > 0 is the robot's (the image's) left.
-            on_side = [b for b in bearings if (b < 0) == (side == "right")]
-            self.assertTrue(on_side, f"no caller on the {side}: {lines}")
-            self.assertRegex(lines[-1], r"turn [+-]\d+ deg, then drive \d+\.\d\d m")
+            # One caller, on that side (bearing > 0 is the robot's, the image's,
+            # left), and the robot turns toward her.
+            self.assertEqual(len(bearings), 1, lines)
+            self.assertEqual(bearings[0] < 0, side == "right", f"no caller on the {side}: {lines}")
+            turn = re.search(r"turn ([+-]\d+) deg, then drive \d+\.\d\d m", lines[-1])
+            self.assertTrue(turn, lines)
+            self.assertEqual(float(turn.group(1)) < 0, side == "right", lines)
         photos = [DATA / photo for photo in LABELS["nobody"][0]]
         lines = self.run_example("go_to_caller.py", *photos)
         self.assertEqual(lines, [f"{p.name}: nobody is calling" for p in photos])

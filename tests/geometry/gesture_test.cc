@@ -123,6 +123,21 @@ TEST(GestureTest, HandsHeldAtShoulderHeightDoNotCall) {
   EXPECT_EQ(Classify(p).right_arm, Gesture::kUndefined);
 }
 
+TEST(GestureTest, AHandAtTheMouthDoesNotCall) {
+  // face-api sample2.jpg's left woman, a finger at her lips: forearm up, the
+  // wrist above the shoulder line but below the eyes, beside the chin.
+  core::Person p = Facing();
+  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.14, 0.20, -0.04, 0.09);
+  EXPECT_EQ(Classify(p).right_arm, Gesture::kUndefined);
+}
+
+TEST(GestureTest, AHandRaisedBesideTheChinCalls) {
+  // The same height, out to the side by a forearm: a raised hand.
+  core::Person p = Facing();
+  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.24, 0.20, -0.25, 0.09);
+  EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
+}
+
 TEST(GestureTest, HangingForearmDoesNotCall) {
   // Vertical forearm hanging below the elbow, elbow raised to the side.
   core::Person p = Facing();

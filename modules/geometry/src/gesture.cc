@@ -51,21 +51,55 @@ Gesture Pointing(const Arm& arm, const GestureConfig& config) {
   return Gesture::kUndefined;
 }
 
+// [shoulder widths, or upper arms when longer] A wrist below the eyes and
+// nearer the nose than this is a hand at the face, not a raised hand: a
+// finger at the lips, a hand at the chin, a phone at the ear. Measured on
+// face-api sample2.jpg: the left woman's finger at her lips puts the wrist
+// 0.40 shoulder widths from the nose; a hand raised to call beside the head is
+// out by a forearm (~0.8 shoulder widths).
+constexpr double kHandAtFaceReach = 0.5;
+
+bool HandAtFace(const Arm& arm, const core::Person& person, float min_score) {
+  if (!Visible(person, KeypointId::kNose, min_score)) return false;
+  const core::Keypoint& nose = person.at(KeypointId::kNose);
+  double eye_y = nose.y;
+  int eyes = 0;
+  double eye_sum = 0.0;
+  for (const KeypointId eye : {KeypointId::kLeftEye, KeypointId::kRightEye}) {
+    if (Visible(person, eye, min_score)) {
+      eye_sum += person.at(eye).y;
+      ++eyes;
+    }
+  }
+  if (eyes > 0) eye_y = eye_sum / eyes;
+  if (arm.wrist.y <= eye_y) return false;  // at or above the eyes: raised
+  double scale = Distance(arm.shoulder, arm.elbow);
+  if (Visible(person, KeypointId::kLeftShoulder, min_score) &&
+      Visible(person, KeypointId::kRightShoulder, min_score)) {
+    scale = std::max(scale, Distance(person.at(KeypointId::kLeftShoulder),
+                                     person.at(KeypointId::kRightShoulder)));
+  }
+  return Distance(arm.wrist, nose) < kHandAtFaceReach * scale;
+}
+
 // Original: forearm mostly vertical and the wrist above the shoulder, or the
 // elbow above the nose (else the arm's ear). pmf also needs the hand above the
 // elbow (a hanging forearm is vertical too) and clearly above the shoulder, by
 // a fifth of the upper arm: hands holding a ball or a phone at chest height
-// reach the shoulder line within keypoint noise (opencv basketball1.png).
+// reach the shoulder line within keypoint noise (opencv basketball1.png); and
+// the hand away from the face (HandAtFace).
 bool Calling(const Arm& arm, const core::Person& person, const ArmIds& ids, float min_score) {
   const double forearm_dx = arm.wrist.x - arm.elbow.x;
   const double forearm_dy = arm.wrist.y - arm.elbow.y;
   if (std::abs(forearm_dy) <= std::abs(forearm_dx) || forearm_dy >= 0.0) return false;
   const double margin = 0.2 * Distance(arm.shoulder, arm.elbow);
-  if (arm.wrist.y < arm.shoulder.y - margin) return true;
-  if (Visible(person, KeypointId::kNose, min_score)) {
-    return arm.elbow.y < person.at(KeypointId::kNose).y;
+  bool raised = arm.wrist.y < arm.shoulder.y - margin;
+  if (!raised && Visible(person, KeypointId::kNose, min_score)) {
+    raised = arm.elbow.y < person.at(KeypointId::kNose).y;
+  } else if (!raised) {
+    raised = Visible(person, ids.ear, min_score) && arm.elbow.y < person.at(ids.ear).y;
   }
-  return Visible(person, ids.ear, min_score) && arm.elbow.y < person.at(ids.ear).y;
+  return raised && !HandAtFace(arm, person, min_score);
 }
 
 // Original: both wrists past their own shoulders toward the body midline. A
