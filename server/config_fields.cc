@@ -194,6 +194,7 @@ void VisitTracking(ConfigFieldVisitor& v, StreamTrackersConfig& streams) {
   v.Double("social.waving_raised_share", waving.raised_share);
   v.Int("social.waving_min_reversals", waving.min_reversals);
   v.Double("social.waving_min_swing", waving.min_swing);
+  v.Int64("social.attention_window_ms", streams.social.attention_window_ms);
   v.Int("tracking.max_streams", streams.max_streams);
 
   pipeline::ReuseConfig& reuse = streams.reuse;

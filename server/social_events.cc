@@ -37,6 +37,9 @@ geometry::ArmFrame FrameOf(const pmf::v1::Person& person, std::int64_t t_ms) {
   return frame;
 }
 
+// [ms] Longer would answer "is she looking at me" with what she did seconds ago.
+constexpr std::int64_t kMaxAttentionWindowMs = 10'000;
+
 }  // namespace
 
 core::Status SocialConfig::Validate() const {
@@ -45,6 +48,11 @@ core::Status SocialConfig::Validate() const {
   }
   if (const core::Status status = waving.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("social: ", status.message()));
+  }
+  if (attention_window_ms < 0 || attention_window_ms > kMaxAttentionWindowMs) {
+    return absl::InvalidArgumentError(absl::StrCat("social.attention_window_ms must be in [0, ",
+                                                   kMaxAttentionWindowMs, "], got ",
+                                                   attention_window_ms));
   }
   return absl::OkStatus();
 }
@@ -83,6 +91,24 @@ void SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
     state.waving = waving;
   }
   person->set_waving(waving);
+
+  if (person->has_attention()) {
+    state.looks.push_back({t_ms, person->attention().score(), person->attention().attending()});
+    // The window (t - window, t]: 5 frames of 0.5 s at 10 Hz; 0 keeps this frame's alone.
+    const std::int64_t window_ms = std::max<std::int64_t>(config.attention_window_ms, 1);
+    std::erase_if(state.looks,
+                  [&](const TrackState::Look& look) { return t_ms - look.t_ms >= window_ms; });
+    double score_sum = 0.0;
+    std::size_t attending = 0;
+    for (const TrackState::Look& look : state.looks) {
+      score_sum += look.score;
+      attending += look.attending ? 1 : 0;
+    }
+    if (2 * attending != state.looks.size()) state.attending = 2 * attending > state.looks.size();
+    person->mutable_attention()->set_score(
+        static_cast<float>(score_sum / static_cast<double>(state.looks.size())));
+    person->mutable_attention()->set_attending(state.attending);
+  }
 }
 
 void SocialEvents::ForgetGone(const std::function<bool(std::string_view)>& alive, std::int64_t t_ms,

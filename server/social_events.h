@@ -19,6 +19,12 @@ namespace pmf::server {
 struct SocialConfig {
   geometry::EngagementConfig zones;
   geometry::WavingConfig waving;
+  // [ms] A tracked person's attention is that of the track's frames of this
+  // long: the score their mean, attending when more than half of them were
+  // (exactly half keeps the answer before). One frame's attention moves with
+  // keypoint noise and a blink of a head turn; 0.5 s is 5 frames at 10 Hz, so
+  // a turn to the robot shows after 3. 0 = each frame's own.
+  std::int64_t attention_window_ms = 500;
   core::Status Validate() const;
 };
 
@@ -26,7 +32,8 @@ class SocialEvents {
  public:
   // Updates the track seen as `person` at `t_ms` (the frame's time): sets
   // person->zone (kept when the frame has no position) and person->waving,
-  // and appends an event per change: LEFT_ZONE of the old zone before
+  // smooths person->attention over the track (left unset when this frame has
+  // none), and appends an event per change: LEFT_ZONE of the old zone before
   // ENTERED_ZONE of the new one, STARTED / STOPPED_WAVING.
   void Observe(const std::string& track_id, std::int64_t t_ms, const SocialConfig& config,
                pmf::v1::Person* person, pmf::v1::AnalyzeResponse* response);
@@ -44,6 +51,14 @@ class SocialEvents {
     // Oldest first, within the waving window: about 20 at 10 Hz, so dropping
     // from the front is cheap, and IsWaving reads them in place.
     std::vector<geometry::ArmFrame> frames;
+    // The frames' attention within attention_window_ms, oldest first.
+    struct Look {
+      std::int64_t t_ms;
+      float score;
+      bool attending;
+    };
+    std::vector<Look> looks;
+    bool attending = false;
   };
   std::unordered_map<std::string, TrackState> tracks_;
 };

@@ -193,6 +193,62 @@ TEST(SocialEventsTest, AForgottenTrackLeavesItsZoneAndStopsWaving) {
   EXPECT_EQ(TimeUtil::TimestampToMilliseconds(response.events(1).timestamp()), 5000);
 }
 
+// Attending or not per frame through a track: what the track answers.
+std::vector<bool> TrackAttention(const std::vector<bool>& frames, const SocialConfig& config,
+                                 std::vector<float>* scores = nullptr) {
+  SocialEvents social;
+  std::vector<bool> answers;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    pmf::v1::Person person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    person.mutable_attention()->set_score(frames[i] ? 0.9f : 0.1f);
+    person.mutable_attention()->set_attending(frames[i]);
+    pmf::v1::AnalyzeResponse response;
+    social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, &person, &response);
+    answers.push_back(person.attention().attending());
+    if (scores != nullptr) scores->push_back(person.attention().score());
+  }
+  return answers;
+}
+
+TEST(SocialEventsTest, AttentionOnATrackIgnoresAGlanceAndFollowsATurn) {
+  // 1 s facing the robot with one frame's glance away (frame 5), 1 s turned
+  // away, 1 s facing it again; 10 Hz, the default 0.5 s window (5 frames).
+  std::vector<bool> frames(30, true);
+  frames[5] = false;
+  for (int i = 10; i < 20; ++i) frames[i] = false;
+  std::vector<float> scores;
+  const std::vector<bool> answers = TrackAttention(frames, SocialConfig{}, &scores);
+  std::vector<bool> expected(30, true);
+  // Turned away from frame 10: the third frame of it (12) is the majority of
+  // the window; turned back at 20: again from the third frame (22).
+  for (int i = 12; i < 22; ++i) expected[i] = false;
+  EXPECT_EQ(answers, expected);
+  EXPECT_NEAR(scores[5], (4 * 0.9f + 0.1f) / 5, 1e-6) << "the window's mean score";
+  EXPECT_NEAR(scores[29], 0.9f, 1e-6);
+
+  // A window of 0: every frame answers for itself.
+  SocialConfig per_frame;
+  per_frame.attention_window_ms = 0;
+  EXPECT_EQ(TrackAttention(frames, per_frame), frames);
+
+  // A frame without attention (no head seen) stays without.
+  SocialEvents social;
+  pmf::v1::Person person = Frame(2.0, Arm::kDown, 0.0);
+  pmf::v1::AnalyzeResponse response;
+  social.Observe("ada", 0, SocialConfig{}, &person, &response);
+  EXPECT_FALSE(person.has_attention());
+}
+
+TEST(SocialEventsTest, ATieInTheWindowKeepsTheAnswerBefore) {
+  // A 0.4 s window holds 4 frames: 2 attending and 2 not is a tie.
+  SocialConfig config;
+  config.attention_window_ms = 400;
+  EXPECT_EQ(TrackAttention({true, true, false, false}, config),
+            (std::vector<bool>{true, true, true, true}));
+  EXPECT_EQ(TrackAttention({false, false, true, true}, config),
+            (std::vector<bool>{false, false, false, false}));
+}
+
 TEST(SocialEventsTest, ZonesFollowTheConfiguredRadiiAndAngle) {
   const geometry::EngagementConfig zones;
   EXPECT_EQ(geometry::EngagementZone(1.0, 0.0, 0, zones), 1);
