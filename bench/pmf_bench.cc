@@ -47,6 +47,7 @@
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/server.h"
 #include "serving.h"
+#include "social_stage.h"
 #include "tracker_stage.h"
 #if PMF_BENCH_IDENTIFY
 #include "identify_stage.h"
@@ -321,6 +322,7 @@ int Run(const Options& options) {
   // Issue 5's target: one Update with 20 observations against 200 live tracks <= 1 ms.
   const Summary tracker_update =
       TimeTrackerUpdate(/*observations=*/20, /*live_tracks=*/200, options.runs * 10);
+  const Summary social_events = TimeSocialEvents(/*people=*/20, options.runs * 10);
   // frame_images are CameraFrames: already 640x480.
   const std::vector<cv::Mat>& detector_frames = frame_images;
   std::vector<std::pair<std::string, Summary>> detector_rows;
@@ -392,7 +394,8 @@ int Run(const Options& options) {
         std::pair{"gestures", person.gestures},
         std::pair{"clothing (shirt + trousers)", person.clothing},
         std::pair{"social cues (height + attention)", person.social},
-        std::pair{"all five", person.all}}) {
+        std::pair{"all five", person.all},
+        std::pair{"social on a stream (zone, waving, attention)", social_events}}) {
     std::printf("  %-44s %9.1f %8.1f %8.1f\n", name, 1000 * summary.median, 1000 * summary.p10,
                 1000 * summary.p90);
   }
@@ -406,6 +409,9 @@ int Run(const Options& options) {
   }
   std::printf("ratio per-person stages / 2 ms target (median): %.2f\n", person.all.median / 2.0);
   std::printf("ratio tracker Update / 1 ms target (median): %.2f\n", tracker_update.median);
+  // Issue 10: what the social cues add per person per frame, <= 0.5 ms.
+  std::printf("ratio social cues, frame + stream, per person / 0.5 ms target (median): %.4f\n",
+              (person.social.median + social_events.median) / 0.5);
   std::printf("ratio Analyze / pose stage (640x480 medians): %.2f\n",
               analyze.median / pose_frames.median);
   std::printf("frames per second at the Analyze median: %.1f\n", 1000.0 / analyze.median);
