@@ -394,11 +394,13 @@ int Run(const Options& options) {
         std::pair{"gestures", person.gestures},
         std::pair{"clothing (shirt + trousers)", person.clothing},
         std::pair{"social cues (height + attention)", person.social},
-        std::pair{"all five", person.all},
-        std::pair{"social on a stream (zone, waving, attention)", social_events}}) {
+        std::pair{"all five", person.all}}) {
     std::printf("  %-44s %9.1f %8.1f %8.1f\n", name, 1000 * summary.median, 1000 * summary.p10,
                 1000 * summary.p90);
   }
+  std::printf("per tracked person, 20 tracks at 10 Hz            median_us   p10_us   p90_us\n");
+  std::printf("  %-44s %9.1f %8.1f %8.1f\n", "social on a stream (zone, waving, attention)",
+              1000 * social_events.median, 1000 * social_events.p10, 1000 * social_events.p90);
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
   PrintFaceCosts(*face_costs, options.face_backend);
   if (!PrintIdentifyCosts(1)) return 1;
@@ -409,7 +411,8 @@ int Run(const Options& options) {
   }
   std::printf("ratio per-person stages / 2 ms target (median): %.2f\n", person.all.median / 2.0);
   std::printf("ratio tracker Update / 1 ms target (median): %.2f\n", tracker_update.median);
-  // Issue 10: what the social cues add per person per frame, <= 0.5 ms.
+  // Issue 10: what the social cues add per person per frame, <= 0.5 ms (the
+  // sum of two medians: an estimate of the median of the sum).
   std::printf("ratio social cues, frame + stream, per person / 0.5 ms target (median): %.4f\n",
               (person.social.median + social_events.median) / 0.5);
   std::printf("ratio Analyze / pose stage (640x480 medians): %.2f\n",

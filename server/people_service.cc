@@ -185,6 +185,7 @@ grpc::Status PeopleService::DoAnalyze(const grpc::ServerContext& context,
   if (!options.ok()) return ToGrpcStatus(options.status());
   options->now_ms =
       request.has_timestamp() ? TimeUtil::TimestampToMilliseconds(request.timestamp()) : NowMs();
+  options->gallery_now_ms = NowMs();
   std::shared_ptr<pipeline::StreamMemory> memory;
   if (!request.stream_id().empty()) {
     const core::Status found = trackers_.With(request.stream_id(), /*create=*/true, NowMs(),

@@ -138,6 +138,13 @@ TEST(GestureTest, AHandRaisedBesideTheChinCalls) {
   EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
 }
 
+TEST(GestureTest, AHandByTheEarOnARaisedElbowCalls) {
+  // The elbow above the shoulder, the wrist beside the ear below the eyes.
+  core::Person p = Facing();
+  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.10, 0.15, -0.07, 0.06);
+  EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
+}
+
 TEST(GestureTest, HangingForearmDoesNotCall) {
   // Vertical forearm hanging below the elbow, elbow raised to the side.
   core::Person p = Facing();

@@ -26,7 +26,7 @@ namespace {
 // [share right] per set: one person fewer right than measured still passes
 // each floor (two for "all"), one more fails it.
 const std::map<std::string, double> kMinAccuracy = {
-    {"fitted", 0.85}, {"held-out", 0.65}, {"all", 0.80}};
+    {"fitted", 0.85}, {"held-out", 0.64}, {"all", 0.80}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;

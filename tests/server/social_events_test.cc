@@ -231,12 +231,25 @@ TEST(SocialEventsTest, AttentionOnATrackIgnoresAGlanceAndFollowsATurn) {
   per_frame.attention_window_ms = 0;
   EXPECT_EQ(TrackAttention(frames, per_frame), frames);
 
-  // A frame without attention (no head seen) stays without.
+  // A frame without attention (no head seen) mid-track stays without, and
+  // the frames after it answer from the frames that had one.
   SocialEvents social;
-  pmf::v1::Person person = Frame(2.0, Arm::kDown, 0.0);
-  pmf::v1::AnalyzeResponse response;
-  social.Observe("ada", 0, SocialConfig{}, &person, &response);
-  EXPECT_FALSE(person.has_attention());
+  std::vector<bool> gap_answers;
+  for (int i = 0; i < 8; ++i) {
+    pmf::v1::Person person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    const bool looking = i < 3;  // 3 frames facing the robot, then away
+    if (i != 3) {
+      person.mutable_attention()->set_score(looking ? 0.9f : 0.1f);
+      person.mutable_attention()->set_attending(looking);
+    }
+    pmf::v1::AnalyzeResponse response;
+    social.Observe("ada", i * kFrameMs, SocialConfig{}, &person, &response);
+    EXPECT_EQ(person.has_attention(), i != 3) << "frame " << i;
+    gap_answers.push_back(person.attention().attending());
+  }
+  // Frame 5's window (frames 1-5) holds 2 attending, 2 not and frame 3's
+  // nothing: a tie, still attending; frame 6's (2-6) 1 of 4: not.
+  EXPECT_EQ(gap_answers, (std::vector<bool>{true, true, true, false, true, true, false, false}));
 }
 
 TEST(SocialEventsTest, ATieInTheWindowKeepsTheAnswerBefore) {

@@ -60,6 +60,10 @@ Gesture Pointing(const Arm& arm, const GestureConfig& config) {
 constexpr double kHandAtFaceReach = 0.5;
 
 bool HandAtFace(const Arm& arm, const core::Person& person, float min_score) {
+  // A hand brought to the face hangs from an elbow below the shoulder; an
+  // elbow raised with the hand by the ear is a call (and so, then, is a
+  // bottle tipped up to the mouth with the elbow high).
+  if (arm.elbow.y <= arm.shoulder.y) return false;
   if (!Visible(person, KeypointId::kNose, min_score)) return false;
   const core::Keypoint& nose = person.at(KeypointId::kNose);
   double eye_y = nose.y;

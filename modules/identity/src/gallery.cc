@@ -255,8 +255,10 @@ core::StatusOr<bool> Gallery::MakeRoomLocked() {
     if (!oldest) return false;
     PMF_RETURN_IF_ERROR(store_->Delete(identities_[*oldest].id));
     EraseLocked(*oldest);
-    // As Forget: no copy of the stranger's face stays in the WAL.
-    PMF_RETURN_IF_ERROR(store_->TruncateWal());
+    // As Forget: no copy of the stranger's face stays in the WAL. Best
+    // effort: the rows are gone either way, and a failed checkpoint must not
+    // fail the Analyze that met a new face (the next one truncates it).
+    (void)store_->TruncateWal();
   }
   return true;
 }

@@ -77,7 +77,9 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   for (std::size_t i = 0; i < carry.size(); ++i) {
     if (carry[i]) carry_values[i] = carry[i]->value;
   }
-  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, options.now_ms, carry_values));
+  const std::int64_t gallery_now_ms =
+      options.gallery_now_ms != 0 ? options.gallery_now_ms : options.now_ms;
+  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, gallery_now_ms, carry_values));
   // When each person's face result was computed: on this frame, or (carried)
   // when the result Run was given was.
   std::vector<std::int64_t> computed_ms(analysis.people.size(), options.now_ms);

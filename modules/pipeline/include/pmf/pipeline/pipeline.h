@@ -82,7 +82,14 @@ struct AnalyzeOptions {
   double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
   std::string calibration_profile;  // empty = PipelineConfig::default_profile
   double camera_height_m = 0.0;     // [m] 0 = PipelineConfig::camera_height_m
-  std::int64_t now_ms = 0;  // [ms] Unix epoch of the frame, for the gallery's first/last seen
+  // [ms] Unix epoch of the frame: the stream memory's clock, and the
+  // gallery's first/last seen unless gallery_now_ms is set.
+  std::int64_t now_ms = 0;
+  // [ms] The server's own clock for the gallery's first/last seen; 0 =
+  // now_ms. The gallery outlives streams and forgets the stranger seen
+  // longest ago when full: a client's timestamps (a replayed video, robot
+  // time from 0) must not decide that.
+  std::int64_t gallery_now_ms = 0;
   // The stream's memory of its previous frame (outlives the call); null for
   // a one-off image. Results still valid there are carried unless
   // `recompute_all`; the memory learns this frame either way.
