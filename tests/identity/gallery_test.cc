@@ -244,6 +244,51 @@ TEST(GalleryTest, AFullGalleryForgetsTheStrangerSeenLongestAgo) {
   EXPECT_EQ(names, (std::vector<std::string>{"Ada", "Bea", "Cy"}));
 }
 
+TEST(GalleryTest, AGalleryOverALoweredLimitForgetsTheOldestStrangersAtOnce) {
+  const std::filesystem::path dir = FreshDir("lowered_limit");
+  GalleryConfig config = ConfigAt(dir);
+  std::vector<std::string> strangers;  // oldest first
+  {
+    auto gallery = OpenOrDie(config);
+    ASSERT_NE(gallery, nullptr);
+    ASSERT_TRUE(gallery->Learn(RandomEmbedding(1), "Ada", "", 0).ok());
+    for (int i = 0; i < 5; ++i) {
+      const auto match = ObserveOk(*gallery, RandomEmbedding(10 + i), 1000 * (i + 1));
+      ASSERT_TRUE(match.has_value());
+      strangers.push_back(match->identity.id);
+    }
+  }
+  config.max_identities = 3;
+  auto gallery = OpenOrDie(config);
+  ASSERT_NE(gallery, nullptr);
+  EXPECT_EQ(gallery->size(), 6u) << "opening does not forget anyone";
+  bool learned_now = false;
+  ASSERT_TRUE(ObserveOk(*gallery, RandomEmbedding(20), 9000, &learned_now).has_value());
+  EXPECT_TRUE(learned_now);
+  // 6 identities, room for 3 with the newcomer: the 4 oldest strangers go.
+  EXPECT_EQ(gallery->size(), 3u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(gallery->Get(strangers[i]).status().code(), absl::StatusCode::kNotFound) << i;
+  }
+  EXPECT_TRUE(gallery->Get(strangers[4]).ok());
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FALSE(gallery->Find(RandomEmbedding(10 + i)).has_value()) << i;
+  }
+  EXPECT_TRUE(gallery->Find(RandomEmbedding(10 + 4)).has_value());
+  EXPECT_TRUE(gallery->Find(RandomEmbedding(1)).has_value()) << "Ada is kept";
+  EXPECT_TRUE(gallery->Find(RandomEmbedding(20)).has_value());
+
+  // Too few strangers to make room (2 named + 1 stranger, limit 2): nobody
+  // is forgotten and the newcomer stays unknown.
+  config.max_identities = 2;
+  gallery.reset();
+  gallery = OpenOrDie(config);
+  ASSERT_NE(gallery, nullptr);
+  ASSERT_TRUE(gallery->Rename(strangers[4], "Bea").ok());
+  EXPECT_FALSE(ObserveOk(*gallery, RandomEmbedding(30), 10000, &learned_now).has_value());
+  EXPECT_EQ(gallery->size(), 3u);
+}
+
 TEST(GalleryTest, NearestIdentityWinsWhateverTheOrder) {
   // Two identities 0.7 apart; a query 0.28 from A and 0.42 from B matches
   // both within 0.6 and must pick A (the original took the last match).

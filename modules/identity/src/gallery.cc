@@ -244,23 +244,36 @@ bool Gallery::Full() const {
 }
 
 core::StatusOr<bool> Gallery::MakeRoomLocked() {
-  // A loop: a gallery opened after the limit was lowered may be over it.
-  while (Full()) {
-    if (!config_.forget_strangers_when_full) return false;
-    std::optional<std::size_t> oldest;
-    for (std::size_t i = 0; i < identities_.size(); ++i) {
-      if (!identities_[i].name.empty()) continue;
-      if (!oldest || identities_[i].last_seen_ms < identities_[*oldest].last_seen_ms) oldest = i;
-    }
-    if (!oldest) return false;
-    PMF_RETURN_IF_ERROR(store_->Delete(identities_[*oldest].id));
-    EraseLocked(*oldest);
-    // As Forget: no copy of the stranger's face stays in the WAL. Best
-    // effort: the rows are gone either way, and a failed checkpoint must not
-    // fail the Analyze that met a new face (the next one truncates it).
-    (void)store_->TruncateWal();
+  if (!Full()) return true;
+  if (!config_.forget_strangers_when_full) return false;
+  // Usually one; more when the gallery was opened after the limit was lowered.
+  const std::size_t excess =
+      identities_.size() - static_cast<std::size_t>(config_.max_identities) + 1;
+  std::vector<std::size_t> strangers;
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    if (identities_[i].name.empty()) strangers.push_back(i);
   }
-  return true;
+  // Forgetting fewer than that would make no room: then forget nobody.
+  if (strangers.size() < excess) return false;
+  const std::size_t count = excess;
+  std::partial_sort(strangers.begin(), strangers.begin() + static_cast<std::ptrdiff_t>(count),
+                    strangers.end(), [&](std::size_t a, std::size_t b) {
+                      return identities_[a].last_seen_ms < identities_[b].last_seen_ms;
+                    });
+  std::vector<bool> forgotten(identities_.size(), false);
+  core::Status deleted = absl::OkStatus();
+  for (std::size_t k = 0; k < count && deleted.ok(); ++k) {
+    deleted = store_->Delete(identities_[strangers[k]].id);
+    if (deleted.ok()) forgotten[strangers[k]] = true;
+  }
+  // What the file no longer has, memory must not keep, failure or not.
+  EraseLocked(forgotten);
+  PMF_RETURN_IF_ERROR(deleted);
+  // As Forget: no copy of the strangers' faces stays in the WAL. Best
+  // effort: the rows are gone either way, and a failed checkpoint must not
+  // fail the Analyze that met a new face (the next one truncates it).
+  (void)store_->TruncateWal();
+  return !Full();
 }
 
 core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_view name,
@@ -294,25 +307,43 @@ void Gallery::AppendEmbeddingLocked(std::size_t identity, const Embedding& e) {
 // Keeps creation order: later identities move down one index, and the
 // embedding rows are compacted in place.
 void Gallery::EraseLocked(std::size_t identity) {
-  index_by_id_.erase(identities_[identity].id);
-  identities_.erase(identities_.begin() + static_cast<std::ptrdiff_t>(identity));
-  stored_last_seen_ms_.erase(stored_last_seen_ms_.begin() + static_cast<std::ptrdiff_t>(identity));
-  for (auto& [id, index] : index_by_id_) {
-    if (index > identity) --index;
-  }
+  std::vector<bool> erased(identities_.size(), false);
+  erased[identity] = true;
+  EraseLocked(erased);
+}
+
+void Gallery::EraseLocked(const std::vector<bool>& erased) {
+  // One pass over each array, whatever the number erased: old index -> new.
+  std::vector<std::size_t> new_index(identities_.size());
   std::size_t kept = 0;
-  for (std::size_t r = 0; r < owners_.size(); ++r) {
-    if (owners_[r] == identity) continue;
-    if (kept != r) {
-      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
-                  kEmbeddingSize,
-                  vectors_.begin() + static_cast<std::ptrdiff_t>(kept * kEmbeddingSize));
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    if (erased[i]) {
+      index_by_id_.erase(identities_[i].id);
+      continue;
     }
-    owners_[kept] = owners_[r] > identity ? owners_[r] - 1 : owners_[r];
+    new_index[i] = kept;
+    if (kept != i) {
+      identities_[kept] = std::move(identities_[i]);
+      stored_last_seen_ms_[kept] = stored_last_seen_ms_[i];
+    }
     ++kept;
   }
-  owners_.resize(kept);
-  vectors_.resize(kept * kEmbeddingSize);
+  identities_.resize(kept);
+  stored_last_seen_ms_.resize(kept);
+  for (auto& [id, index] : index_by_id_) index = new_index[index];
+  std::size_t rows = 0;
+  for (std::size_t r = 0; r < owners_.size(); ++r) {
+    if (erased[owners_[r]]) continue;
+    if (rows != r) {
+      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
+                  kEmbeddingSize,
+                  vectors_.begin() + static_cast<std::ptrdiff_t>(rows * kEmbeddingSize));
+    }
+    owners_[rows] = new_index[owners_[r]];
+    ++rows;
+  }
+  owners_.resize(rows);
+  vectors_.resize(rows * kEmbeddingSize);
 }
 
 std::optional<std::size_t> Gallery::IndexLocked(std::string_view id) const {

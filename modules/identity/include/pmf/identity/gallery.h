@@ -162,11 +162,14 @@ class Gallery {
   // Call with mutex_ held.
   bool Full() const;
   // Room for one more identity: true when not Full(), or after forgetting
-  // the unnamed identity seen longest ago (forget_strangers_when_full).
-  // false when full of named identities or with the option off.
+  // the unnamed identities seen longest ago (forget_strangers_when_full): one,
+  // or as many as the limit needs after it was lowered, in one pass.
+  // false, forgetting nobody, when too few are unnamed or with the option off.
   core::StatusOr<bool> MakeRoomLocked();
   void AppendEmbeddingLocked(std::size_t identity, const Embedding& e);
   void EraseLocked(std::size_t identity);
+  // Every identity i with erased[i] (erased.size() == identities_.size()).
+  void EraseLocked(const std::vector<bool>& erased);
   std::optional<std::size_t> IndexLocked(std::string_view id) const;
 
   const GalleryConfig config_;
