@@ -123,26 +123,26 @@ TEST(GestureTest, HandsHeldAtShoulderHeightDoNotCall) {
   EXPECT_EQ(Classify(p).right_arm, Gesture::kUndefined);
 }
 
-TEST(GestureTest, AHandAtTheMouthDoesNotCall) {
-  // face-api sample2.jpg's left woman, a finger at her lips: forearm up, the
-  // wrist above the shoulder line but below the eyes, beside the chin.
-  core::Person p = Facing();
-  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.14, 0.20, -0.04, 0.09);
-  EXPECT_EQ(Classify(p).right_arm, Gesture::kUndefined);
-}
-
-TEST(GestureTest, AHandRaisedBesideTheChinCalls) {
-  // The same height, out to the side by a forearm: a raised hand.
-  core::Person p = Facing();
-  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.24, 0.20, -0.25, 0.09);
-  EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
-}
-
-TEST(GestureTest, AHandByTheEarOnARaisedElbowCalls) {
-  // The elbow above the shoulder, the wrist beside the ear below the eyes.
-  core::Person p = Facing();
-  PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, -0.10, 0.15, -0.07, 0.06);
-  EXPECT_EQ(Classify(p).right_arm, Gesture::kCall);
+TEST(GestureTest, AHandAtTheFaceIsNoCallButOneRaisedBesideTheHeadIs) {
+  struct Case {
+    const char* what;
+    double elbow_dx, elbow_fy, wrist_dx, wrist_fy;  // [statures] as PlaceArm
+    Gesture expected;
+  };
+  for (const Case& c : {
+           // face-api sample2.jpg's left woman, a finger at her lips: forearm
+           // up, the wrist above the shoulder line, below the eyes, by the chin.
+           Case{"a hand at the mouth", -0.14, 0.20, -0.04, 0.09, Gesture::kUndefined},
+           // The same height, out to the side by a forearm.
+           Case{"a hand raised beside the chin", -0.24, 0.20, -0.25, 0.09, Gesture::kCall},
+           // The elbow above the shoulder, the wrist by the ear below the eyes.
+           Case{"a hand by the ear on a raised elbow", -0.10, 0.15, -0.07, 0.06, Gesture::kCall},
+       }) {
+    core::Person p = Facing();
+    PlaceArm(p, KeypointId::kRightElbow, KeypointId::kRightWrist, c.elbow_dx, c.elbow_fy,
+             c.wrist_dx, c.wrist_fy);
+    EXPECT_EQ(Classify(p).right_arm, c.expected) << c.what;
+  }
 }
 
 TEST(GestureTest, HangingForearmDoesNotCall) {
