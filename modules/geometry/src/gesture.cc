@@ -97,12 +97,13 @@ bool Calling(const Arm& arm, const core::Person& person, const ArmIds& ids, floa
   const double forearm_dy = arm.wrist.y - arm.elbow.y;
   if (std::abs(forearm_dy) <= std::abs(forearm_dx) || forearm_dy >= 0.0) return false;
   const double margin = 0.2 * Distance(arm.shoulder, arm.elbow);
-  bool raised = arm.wrist.y < arm.shoulder.y - margin;
-  if (!raised && Visible(person, KeypointId::kNose, min_score)) {
-    raised = arm.elbow.y < person.at(KeypointId::kNose).y;
-  } else if (!raised) {
-    raised = Visible(person, ids.ear, min_score) && arm.elbow.y < person.at(ids.ear).y;
-  }
+  const auto elbow_above_head = [&] {
+    if (Visible(person, KeypointId::kNose, min_score)) {
+      return arm.elbow.y < person.at(KeypointId::kNose).y;
+    }
+    return Visible(person, ids.ear, min_score) && arm.elbow.y < person.at(ids.ear).y;
+  };
+  const bool raised = arm.wrist.y < arm.shoulder.y - margin || elbow_above_head();
   return raised && !HandAtFace(arm, person, min_score);
 }
 

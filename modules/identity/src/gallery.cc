@@ -255,14 +255,13 @@ core::StatusOr<bool> Gallery::MakeRoomLocked() {
   }
   // Forgetting fewer than that would make no room: then forget nobody.
   if (strangers.size() < excess) return false;
-  const std::size_t count = excess;
-  std::partial_sort(strangers.begin(), strangers.begin() + static_cast<std::ptrdiff_t>(count),
+  std::partial_sort(strangers.begin(), strangers.begin() + static_cast<std::ptrdiff_t>(excess),
                     strangers.end(), [&](std::size_t a, std::size_t b) {
                       return identities_[a].last_seen_ms < identities_[b].last_seen_ms;
                     });
   std::vector<bool> forgotten(identities_.size(), false);
   core::Status deleted = absl::OkStatus();
-  for (std::size_t k = 0; k < count && deleted.ok(); ++k) {
+  for (std::size_t k = 0; k < excess && deleted.ok(); ++k) {
     deleted = store_->Delete(identities_[strangers[k]].id);
     if (deleted.ok()) forgotten[strangers[k]] = true;
   }
