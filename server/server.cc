@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/data_dir.h"
+#include "server/listen_port.h"
 
 namespace pmf::server {
 namespace {
@@ -46,6 +47,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   PMF_ASSIGN_OR_RETURN(const std::shared_ptr<grpc::ServerCredentials> credentials,
                        ServerCredentialsFor(options.config.access));
   const TokenCheck token(token_text);
+  // Before the networks load: a port in use is said at once, not seconds later.
+  PMF_RETURN_IF_ERROR(CheckListenPortFree(options.listen_address));
   PMF_RETURN_IF_ERROR(EnsurePrivateDir(options.data_dir));
   PMF_ASSIGN_OR_RETURN(DataDirLock data_dir_lock, DataDirLock::Acquire(options.data_dir));
 
@@ -93,6 +96,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   grpc::ServerBuilder builder;
+  // gRPC's default (SO_REUSEPORT on Linux) lets a second server share the
+  // port and take half of the calls; with it off, binding a port in use fails.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen_address, credentials, &server->port_);
   if (token.required()) builder.SetOption(std::make_unique<WithoutReflection>());
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.config.max_message_bytes));
@@ -101,7 +107,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   server->grpc_server_ = builder.BuildAndStart();
   if (server->grpc_server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(
-        absl::StrCat("cannot listen on ", options.listen_address, " (address in use or invalid?)"));
+        absl::StrCat("cannot listen on ", options.listen_address,
+                     " (in use by another process, or not an address of this machine)"));
   }
   PublishHealth(*server->grpc_server_, pipeline_status.ok(), following_ok);
   return server;

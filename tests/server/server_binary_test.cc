@@ -1,6 +1,8 @@
 // pmf-server as a process: flags, --port-file, data dir creation, and a clean
 // exit (status 0) on SIGTERM and SIGINT. Runs without the pose model.
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -130,6 +132,45 @@ TEST_F(ServerBinaryTest, AnInvalidValueStopsStartUpWithOneLineNamingIt) {
       << run.output;
   EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "data" / ".lock")) << "it must stop before serving";
+}
+
+// Issue 18: gRPC's default SO_REUSEPORT let a second pmf-server serve the
+// same port, the kernel splitting the calls between two galleries.
+TEST_F(ServerBinaryTest, ASecondServerOnAPortInUseRefusesToStartAndTheFirstServesOn) {
+  const int port = StartServing();
+  ASSERT_GT(port, 0);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  const auto started = std::chrono::steady_clock::now();
+  const CliRun second =
+      RunProgram(PMF_SERVER_BINARY, {"--listen", address, "--data-dir",
+                                     (dir_ / "other-data").string(), "--config", config_.string()});
+  const auto took = std::chrono::steady_clock::now() - started;
+  EXPECT_EQ(second.exit_code, 1) << second.output;
+  EXPECT_NE(second.output.find(address + " is already in use"), std::string::npos)
+      << second.output;
+  EXPECT_LT(took, 10s) << "refused only after loading the models";
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "other-data" / ".lock"));
+  EXPECT_EQ(CheckHealth(port), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+// The other way round: a process that asks for SO_REUSEPORT, as gRPC does,
+// cannot bind the port of a running pmf-server and take some of its calls.
+TEST_F(ServerBinaryTest, NoOtherSocketCanShareThePortOfARunningServer) {
+  const int port = StartServing();
+  ASSERT_GT(port, 0);
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  const int on = 1;
+  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on)), 0);
+  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_REUSEPORT, &on, sizeof(on)), 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  const int bound = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+  const int error = errno;
+  ::close(fd);
+  EXPECT_NE(bound, 0) << "a second socket bound the server's port";
+  EXPECT_EQ(error, EADDRINUSE);
 }
 
 TEST_F(ServerBinaryTest, UnknownFlagExitsWithUsageError) {
