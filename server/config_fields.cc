@@ -132,6 +132,7 @@ void VisitFaces(ConfigFieldVisitor& v, identity::GalleryConfig& gallery,
   v.Int("faces.max_embeddings_per_identity", gallery.max_embeddings_per_identity);
   v.Int("faces.max_identities", gallery.max_identities);
   v.Float("faces.min_new_embedding_distance", gallery.min_new_embedding_distance);
+  v.Float("faces.max_learn_distance", gallery.max_learn_distance);
   v.Bool("faces.forget_strangers_when_full", gallery.forget_strangers_when_full);
 
   face::FaceDetectorConfig& detector = face.detector;

@@ -91,7 +91,11 @@ TEST(FaceEmbedderJohnsTest, SamePersonWithinAndOthersBeyondTheThreshold) {
             << " different-person pairs: min " << different_spread.min << " median "
             << different_spread.median << " max " << different_spread.max
             << "\nerrors at 0.6: " << false_rejects << " same-person pairs above, " << false_accepts
-            << " different-person pairs at or below\n";
+            << " different-person pairs at or below\n"
+            // The gallery's default match threshold (faces.match_threshold)
+            // is stricter than dlib's: what that costs on these chips.
+            << "same-person pairs above 0.5: "
+            << std::count_if(same.begin(), same.end(), [](float d) { return d > 0.5f; }) << "\n";
   EXPECT_EQ(same.size(), 5u * 55u);           // 5 people x C(11, 2)
   EXPECT_EQ(different.size(), 1485u - 275u);  // C(55, 2) - same
   EXPECT_EQ(false_rejects, 0);

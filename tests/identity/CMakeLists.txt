@@ -4,5 +4,6 @@
 pmf_add_test(NAME identity_test
   SRCS embedding_test.cc identity_test.cc gallery_store_test.cc gallery_test.cc
        gallery_durability_test.cc gallery_forget_test.cc gallery_concurrency_test.cc
+       gallery_frame_test.cc
        test_faces.cc
   DEPS pmf::identity SQLite::SQLite3)

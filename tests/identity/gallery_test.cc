@@ -105,8 +105,8 @@ TEST(GalleryTest, KnownFaceMatchesAndAddsADifferentView) {
   EXPECT_FALSE(learned_now);
   EXPECT_EQ(again->identity.id, first->identity.id);
   EXPECT_NEAR(again->distance, 0.3f, kDistanceTolerance);
-  // confidence = 1 - 0.3 / 0.6.
-  EXPECT_NEAR(again->confidence, 0.5f, kDistanceTolerance);
+  // confidence = 1 - 0.3 / 0.5.
+  EXPECT_NEAR(again->confidence, 0.4f, kDistanceTolerance);
   EXPECT_EQ(again->identity.embeddings, 2);
   EXPECT_EQ(again->identity.first_seen_ms, 1000);
   EXPECT_EQ(again->identity.last_seen_ms, 2000);

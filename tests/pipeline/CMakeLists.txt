@@ -22,3 +22,11 @@ pmf_add_test(NAME pipeline_attention_test
   LABELS model)
 target_compile_definitions(pipeline_attention_test PRIVATE
   PMF_ATTENTION_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/attention.txt")
+
+# Auto-learned face identities over real group photos (labels/faces.txt).
+pmf_add_test(NAME pipeline_face_identity_test
+  SRCS face_identity_photos_test.cc
+  DEPS pmf::pipeline opencv_imgcodecs
+  LABELS model)
+target_compile_definitions(pipeline_face_identity_test PRIVATE
+  PMF_FACE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/faces.txt")

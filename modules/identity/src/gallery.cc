@@ -48,6 +48,12 @@ core::Status GalleryConfig::Validate() const {
         absl::StrCat("min_new_embedding_distance must be in [0, match_threshold), got ",
                      min_new_embedding_distance));
   }
+  if (!std::isfinite(max_learn_distance) || max_learn_distance <= min_new_embedding_distance ||
+      max_learn_distance > match_threshold) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_learn_distance must be in (min_new_embedding_distance, match_threshold], got ",
+        max_learn_distance));
+  }
   if (max_identities < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_identities must be >= 1, got ", max_identities));
@@ -110,22 +116,52 @@ core::StatusOr<std::optional<Match>> Gallery::Observe(const Embedding& e,
                                                       std::string_view thumbnail_jpeg,
                                                       std::int64_t now_ms, bool* learned_now) {
   if (learned_now != nullptr) *learned_now = false;
-  PMF_RETURN_IF_ERROR(CheckFace(e, thumbnail_jpeg));
-  std::unique_lock lock(mutex_);
-  const std::optional<Nearest> nearest = NearestLocked(e);
-  if (nearest && nearest->distance <= config_.match_threshold) {
-    PMF_RETURN_IF_ERROR(
-        UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, nullptr)
-            .status());
-    return MakeMatch(nearest->identity, nearest->distance);
+  const Sighting face{e, thumbnail_jpeg, /*may_learn=*/true};
+  PMF_ASSIGN_OR_RETURN(std::vector<Sighted> sighted,
+                       ObserveFrame(std::span(&face, 1), /*taken_ids=*/{}, now_ms));
+  if (learned_now != nullptr) *learned_now = sighted.front().learned_now;
+  return std::move(sighted.front().match);
+}
+
+core::StatusOr<std::vector<Gallery::Sighted>> Gallery::ObserveFrame(
+    std::span<const Sighting> faces, std::span<const std::string> taken_ids, std::int64_t now_ms) {
+  // A face that only matches may be non-finite, as for Find: it matches
+  // nobody (every distance is NaN).
+  for (const Sighting& face : faces) {
+    if (face.may_learn) PMF_RETURN_IF_ERROR(CheckFace(face.embedding, face.thumbnail_jpeg));
   }
-  if (!auto_learn()) return std::optional<Match>();
-  PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
-  if (!room) return std::optional<Match>();
-  PMF_ASSIGN_OR_RETURN(Identity created,
-                       CreateLocked(e, /*name=*/"", /*auto_learned=*/true, thumbnail_jpeg, now_ms));
-  if (learned_now != nullptr) *learned_now = true;
-  return Match{std::move(created), /*distance=*/0.0f, /*confidence=*/1.0f};
+  std::vector<Sighted> sighted(faces.size());
+  if (faces.empty()) return sighted;
+  std::unique_lock lock(mutex_);
+  std::vector<bool> taken(identities_.size(), false);
+  for (const std::string& id : taken_ids) {
+    if (const std::optional<std::size_t> index = IndexLocked(id)) taken[*index] = true;
+  }
+  const std::vector<std::optional<FaceAssignment>> assigned =
+      AssignFacesOneToOne(CandidatesLocked(faces, taken), faces.size());
+  // Matches first: learning a stranger below may forget an old one, which
+  // renumbers identities_.
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (!assigned[f]) continue;
+    const auto [identity, distance] = *assigned[f];
+    if (faces[f].may_learn) {
+      PMF_RETURN_IF_ERROR(UpdateLocked(identity, distance, faces[f].embedding,
+                                       faces[f].thumbnail_jpeg, now_ms, nullptr)
+                              .status());
+    }
+    sighted[f].match = MakeMatch(identity, distance);
+  }
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (assigned[f] || !faces[f].may_learn || !auto_learn()) continue;
+    PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
+    if (!room) break;
+    PMF_ASSIGN_OR_RETURN(Identity created,
+                         CreateLocked(faces[f].embedding, /*name=*/"", /*auto_learned=*/true,
+                                      faces[f].thumbnail_jpeg, now_ms));
+    sighted[f].match = Match{std::move(created), /*distance=*/0.0f, /*confidence=*/1.0f};
+    sighted[f].learned_now = true;
+  }
+  return sighted;
 }
 
 core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view name,
@@ -209,6 +245,31 @@ std::optional<Gallery::Nearest> Gallery::NearestLocked(const Embedding& e) const
   return Nearest{owners_[best_row], std::sqrt(best)};
 }
 
+std::vector<FaceCandidate> Gallery::CandidatesLocked(std::span<const Sighting> faces,
+                                                     const std::vector<bool>& taken) const {
+  // nearest[f * n + i]: squared distance of face f to identity i's nearest
+  // embedding; one pass over the embedding matrix for all faces.
+  const std::size_t n = identities_.size();
+  std::vector<float> nearest(faces.size() * n, std::numeric_limits<float>::infinity());
+  const float* row = vectors_.data();
+  for (std::size_t r = 0; r < owners_.size(); ++r, row += kEmbeddingSize) {
+    const std::size_t owner = owners_[r];
+    if (taken[owner]) continue;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      float& best = nearest[f * n + owner];
+      best = std::min(best, SquaredDistance(faces[f].embedding.data(), row));
+    }
+  }
+  std::vector<FaceCandidate> candidates;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const float distance = std::sqrt(nearest[f * n + i]);
+      if (distance <= config_.match_threshold) candidates.push_back({f, i, distance});
+    }
+  }
+  return candidates;
+}
+
 Match Gallery::MakeMatch(std::size_t identity, float distance) const {
   const float confidence = std::clamp(1.0f - distance / config_.match_threshold, 0.0f, 1.0f);
   return Match{identities_[identity], distance, confidence};
@@ -224,8 +285,12 @@ core::StatusOr<Identity> Gallery::UpdateLocked(std::size_t identity, float dista
   updated.last_seen_ms = std::max(updated.last_seen_ms, now_ms);
   // `distance` is to the nearest embedding overall, which is this identity's
   // nearest one: the near-duplicate test needs no second scan.
-  const bool store_embedding = updated.embeddings < config_.max_embeddings_per_identity &&
-                               distance >= config_.min_new_embedding_distance;
+  // A borderline match (beyond max_learn_distance) is reported, not learned
+  // from; LearnFace (a name given) is taken at its word.
+  const bool store_embedding =
+      updated.embeddings < config_.max_embeddings_per_identity &&
+      distance >= config_.min_new_embedding_distance &&
+      (new_name != nullptr || distance <= config_.max_learn_distance);
   if (!store_embedding && new_name == nullptr &&
       updated.last_seen_ms - stored_last_seen_ms_[identity] < kLastSeenWriteIntervalMs) {
     identities_[identity] = updated;  // only last_seen moved; written later

@@ -111,7 +111,28 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     for (std::size_t i = 0; i < people.size() && i < carry.size(); ++i) embed[i] = !carry[i];
   }
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people, embed));
+  // The faces embedded on this frame go to the gallery together, so that two
+  // of them never get one identity, nor one a carried person already has.
+  std::vector<identity::Gallery::Sighting> sightings;
+  std::vector<std::string> thumbnails;  // owned here, viewed by sightings
+  std::vector<std::string> carried_ids;
+  for (const Seen& face : seen) {
+    if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
+      if (!(*earlier)->identity_id.empty()) carried_ids.push_back((*earlier)->identity_id);
+      continue;
+    }
+    // Only a face that passes the gate may teach the gallery anything.
+    thumbnails.push_back(face.quality.usable ? Thumbnail(face.observation.chip) : std::string());
+  }
+  std::size_t next = 0;
+  for (const Seen& face : seen) {
+    if (carry_of(face.box.person_index) != nullptr) continue;
+    sightings.push_back({face.observation.embedding, thumbnails[next++], face.quality.usable});
+  }
+  PMF_ASSIGN_OR_RETURN(const std::vector<identity::Gallery::Sighted> sighted,
+                       gallery_->ObserveFrame(sightings, carried_ids, now_ms));
   std::vector<std::pair<int, FaceResult>> results;
+  next = 0;
   for (const Seen& face : seen) {
     if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
       FaceResult result = **earlier;
@@ -122,17 +143,8 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     FaceResult result;
     result.box = face.box.box;
     result.usable = face.quality.usable;
-    if (face.quality.usable) {
-      // Only a face that passes the gate may teach the gallery anything.
-      bool learned_now = false;
-      PMF_ASSIGN_OR_RETURN(
-          const std::optional<identity::Match> match,
-          gallery_->Observe(face.observation.embedding, Thumbnail(face.observation.chip), now_ms,
-                            &learned_now));
-      if (match) SetMatch(*match, learned_now, &result);
-    } else if (const auto match = gallery_->Find(face.observation.embedding)) {
-      SetMatch(*match, /*learned_now=*/false, &result);
-    }
+    const identity::Gallery::Sighted& who = sighted[next++];
+    if (who.match) SetMatch(*who.match, who.learned_now, &result);
     results.emplace_back(face.box.person_index, std::move(result));
   }
   return results;

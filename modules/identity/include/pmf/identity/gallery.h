@@ -25,12 +25,14 @@
 #include <memory>
 #include <optional>
 #include <shared_mutex>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "pmf/core/status.h"
 #include "pmf/identity/embedding.h"
+#include "pmf/identity/frame_assignment.h"
 #include "pmf/identity/gallery_store.h"
 #include "pmf/identity/identity.h"
 
@@ -59,10 +61,18 @@ inline constexpr std::int64_t kLastSeenWriteIntervalMs = 10'000;
 struct GalleryConfig {
   // SQLite file, e.g. <data-dir>/faces.db; parent directories are created.
   std::filesystem::path path;
-  // L2 distance at or below which a face matches: face_recognition's default
-  // tolerance, dlib's threshold for its 128-D ResNet descriptor
-  // (reference.md 3.6; dlib reports 99.38% on LFW at 0.6).
-  float match_threshold = 0.6f;
+  // L2 distance at or below which a face matches. Stricter than
+  // face_recognition's and dlib's 0.6 (reference.md 3.6; 99.38% on LFW),
+  // which holds for large, well-lit, frontal faces but not for a robot's
+  // group shots: over the usable faces of 19 real group photos
+  // (tests/pipeline/labels/faces.txt) 11 of 209 different-person pairs of the
+  // half the value was chosen on lie within 0.6, the nearest at 0.546, none
+  // within 0.5; the other half has 2 of 136 within 0.6 and 1 within 0.5
+  // (0.462). At 0.6 the gallery gave 5 and 8 of its identities to two
+  // people; at 0.5, none. The cost, on dlib's johns chips: 5 of 275
+  // same-person pairs lie above 0.5 (max 0.557), and an identity with
+  // several stored views is matched by its nearest one.
+  float match_threshold = 0.5f;
   // Repeated sightings add embeddings up to this many per identity. Several
   // views (frontal, turned, other light) make a person recognisable from more
   // angles; 20 leaves room for those while bounding memory and Find time:
@@ -75,6 +85,16 @@ struct GalleryConfig {
   // A sixth of the match threshold: far enough from it that a new view still
   // counts as new.
   float min_new_embedding_distance = 0.1f;
+  // A match teaches its identity a new embedding only when at most this far
+  // from it; a farther match within match_threshold is still reported but
+  // leaves the identity as it was. A borderline embedding absorbed pulls an
+  // identity toward the neighbours it almost matched, and each one makes the
+  // next false match easier: on face-api sample2 an auto-learned stranger
+  // matched two women (0.55 and 0.59 under the old 0.6 threshold) and then
+  // people of three other photos. 0.05 inside the threshold: dlib's johns
+  // same-person pairs have a median of 0.32 (docs/faces.md), so a person's
+  // new views are still learned.
+  float max_learn_distance = 0.45f;
   // Unknown faces become new unnamed identities (SetAutoLearn changes it).
   bool auto_learn = true;
   // Identities the gallery holds at most. Bounds memory and the time of a
@@ -103,12 +123,26 @@ class Gallery {
   Gallery(const Gallery&) = delete;
   Gallery& operator=(const Gallery&) = delete;
 
+  // One face of a frame for ObserveFrame.
+  struct Sighting {
+    Embedding embedding;
+    std::string_view thumbnail_jpeg;  // stored with the embedding; may be empty
+    // The face passed the quality gate: it may teach the gallery (a new
+    // embedding, a new identity). false: it is only matched, as Find.
+    bool may_learn = true;
+  };
+  struct Sighted {
+    std::optional<Match> match;  // nullopt: nobody, and not learned
+    bool learned_now = false;    // this call created match->identity
+  };
+
   // Nearest identity over all stored embeddings; nullopt when the gallery is
   // empty, the nearest is beyond match_threshold or `e` is not finite.
   std::optional<Match> Find(const Embedding& e) const;
 
   // One observed face. A match adds the embedding (up to the cap, unless it
-  // is a near-duplicate), updates last_seen and is returned. No match:
+  // is a near-duplicate or beyond max_learn_distance), updates last_seen and
+  // is returned. No match:
   // with auto-learn and room (max_identities, after forgetting the oldest
   // stranger when forget_strangers_when_full) a new unnamed identity
   // (auto_learned, distance 0, confidence 1; *learned_now = true), else
@@ -117,6 +151,17 @@ class Gallery {
   // InvalidArgument for a non-finite embedding or an oversized thumbnail.
   core::StatusOr<std::optional<Match>> Observe(const Embedding& e, std::string_view thumbnail_jpeg,
                                                std::int64_t now_ms, bool* learned_now);
+
+  // The faces of one frame at once, one Sighted per face: as Observe each,
+  // except that two faces never get the same identity (AssignFacesOneToOne),
+  // nor any face an identity of `taken_ids` (identities a stream carries for
+  // other people of the frame). A face whose match went to a nearer face
+  // matches its next nearest, or is a stranger: auto-learned when it may
+  // learn. InvalidArgument as Observe for a face that may learn, before
+  // anything changes; a face that may not and is not finite matches nobody.
+  core::StatusOr<std::vector<Sighted>> ObserveFrame(std::span<const Sighting> faces,
+                                                    std::span<const std::string> taken_ids,
+                                                    std::int64_t now_ms);
 
   // Names the face: a matching identity gets the name and the embedding,
   // else a new named identity. InvalidArgument as Observe, and for a name
@@ -151,6 +196,10 @@ class Gallery {
   Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store);
   core::Status LoadLocked();
   std::optional<Nearest> NearestLocked(const Embedding& e) const;
+  // Every (face, identity) pair within match_threshold, identities with
+  // taken[i] left out; the distance is to the identity's nearest embedding.
+  std::vector<FaceCandidate> CandidatesLocked(std::span<const Sighting> faces,
+                                              const std::vector<bool>& taken) const;
   Match MakeMatch(std::size_t identity, float distance) const;
   core::StatusOr<Identity> UpdateLocked(std::size_t identity, float distance, const Embedding& e,
                                         std::string_view thumbnail_jpeg, std::int64_t now_ms,

@@ -29,14 +29,15 @@ struct ReuseConfig {
   // then the face is embedded again (a wrong match does not live longer).
   std::int64_t face_recheck_ms = 1000;
   // Only a clear match is carried: at most this L2 distance to its identity
-  // (learned on the spot: 0). A borderline one (here 0.5-0.6, the match
-  // threshold 0.6) is looked at again every frame, as without reuse: on a
-  // pan across face-api sample2 a woman entering at the frame's edge matched
-  // a neighbour at 0.55, and carrying that for a second put the fast and
+  // (learned on the spot: 0), the gallery's max_learn_distance. A borderline
+  // one (here 0.45-0.5, the match threshold 0.5) is looked at again every
+  // frame, as without reuse: on a pan across face-api sample2 a woman
+  // entering at the frame's edge matched a neighbour at 0.55 (under the
+  // former 0.6 threshold), and carrying that for a second put the fast and
   // full modes' identities apart on 9 of 140 faces (tests/server/
   // speed_integration_test.cc). Same-person pairs of dlib's johns: median
   // 0.32.
-  float max_carried_distance = 0.5f;
+  float max_carried_distance = 0.45f;
   // Intersection over union of a person's boxes on consecutive frames for
   // them to count as the same person. A walker at 10 fps keeps ~0.8.
   double min_overlap = 0.5;
