@@ -43,11 +43,12 @@ def main():
     pmf_robot.add_server_arguments(parser)
     parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG), in order")
     args = parser.parse_args()
+    images = pmf_robot.read_images(args.images)  # a bad path stops here, not mid-stream
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
     options = pmf_robot.call_options(args)
     stream_id = f"describe-room-{uuid.uuid4()}"  # a tracker of our own
     try:
-        for _ in stub.StreamAnalyze(pmf_robot.stream_requests(args.images, stream_id), **options):
+        for _ in stub.StreamAnalyze(pmf_robot.stream_requests(images, stream_id), **options):
             pass  # the tracker keeps what we need; the answers are read below
         tracked = stub.ListTrackedPeople(
             people_service_pb2.ListTrackedPeopleRequest(stream_id=stream_id), **options).people

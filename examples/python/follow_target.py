@@ -44,9 +44,12 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 def depth_of(frame):
     """<stem>.depth.png next to `frame` as a DepthSource (16-bit millimetres)."""
     path = frame.with_name(frame.stem + ".depth.png")
+    if not path.is_file():
+        pmf_robot.fail(f"cannot read {path}: no such file (the depth of {frame.name})")
     depth = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if depth is None or depth.dtype.name != "uint16" or depth.ndim != 2:
-        pmf_robot.fail(f"{path}: no 16-bit one-channel depth PNG next to {frame.name}")
+        pmf_robot.fail(f"cannot read {path}: not a 16-bit one-channel depth PNG "
+                       f"(the depth of {frame.name})")
     height, width = depth.shape
     return following_pb2.DepthSource(depth=following_pb2.DepthImage(
         width=width, height=height, format=following_pb2.DEPTH_FORMAT_UINT16_MM,
@@ -54,39 +57,61 @@ def depth_of(frame):
 
 
 def colour_frames(directory):
-    frames = sorted(p for p in pathlib.Path(directory).iterdir()
+    """The colour frames of a turn directory, in name order."""
+    try:
+        entries = list(pathlib.Path(directory).iterdir())
+    except OSError as error:
+        pmf_robot.fail(f"cannot read {directory}: {error.strerror or error}")
+    frames = sorted(p for p in entries
                     if p.suffix.lower() in IMAGE_SUFFIXES and not p.name.endswith(".depth.png"))
     if not frames:
-        pmf_robot.fail(f"{directory}: no colour frames (*.png, *.jpg)")
+        pmf_robot.fail(f"cannot read {directory}: no colour frames (*.png, *.jpg) in it")
     return frames
 
 
-def register(stub, options, name, turn_dir):
-    def frames():
-        for index, frame in enumerate(colour_frames(turn_dir)):
-            yield following_pb2.TargetFrame(
-                model_name=name if index == 0 else "",
-                image=common_pb2.ImageData(encoded=pmf_robot.read_image(frame)),
-                depth=depth_of(frame))
-    model = stub.CreateTargetModel(frames(), **options)
+def image_and_depth(frame):
+    """A frame's encoded image and its depth, both checked."""
+    return common_pb2.ImageData(encoded=pmf_robot.read_image(frame)), depth_of(frame)
+
+
+# Every file is read and checked in the main thread before a stream starts:
+# sys.exit in the thread that feeds a gRPC request stream ends that thread
+# only, and the call would wait for its deadline.
+
+def turn_frames(name, turn_dir):
+    """The TargetFrames of a recorded turn, every file read."""
+    frames = []
+    for index, frame in enumerate(colour_frames(turn_dir)):
+        image, depth = image_and_depth(frame)
+        frames.append(following_pb2.TargetFrame(model_name=name if index == 0 else "",
+                                                image=image, depth=depth))
+    return frames
+
+
+def follow_frames(frames, cycle_s):
+    """The FollowFrames of FRAME..., one every cycle_s of recorded time; model_id set later."""
+    requests = []
+    for index, frame in enumerate(frames):
+        image, depth = image_and_depth(frame)
+        request = following_pb2.FollowFrame(image=image, depth=depth)
+        seconds = index * cycle_s
+        request.timestamp.seconds = int(seconds)
+        request.timestamp.nanos = int(round((seconds - int(seconds)) * 1e9))
+        requests.append(request)
+    return requests
+
+
+def register(stub, options, frames):
+    model = stub.CreateTargetModel(iter(frames), **options)
     print(f"registered {model.name}: model {model.model_id} ({model.num_model_images} model "
           f"images of {model.num_frames_received} frames, {model.num_representatives} "
           f"representatives)")
     return model.model_id
 
 
-def follow(stub, options, model_id, frames, cycle_s):
-    def requests():
-        for index, frame in enumerate(frames):
-            request = following_pb2.FollowFrame(
-                model_id=model_id if index == 0 else "",
-                image=common_pb2.ImageData(encoded=pmf_robot.read_image(frame)),
-                depth=depth_of(frame))
-            seconds = index * cycle_s
-            request.timestamp.seconds = int(seconds)
-            request.timestamp.nanos = int(round((seconds - int(seconds)) * 1e9))
-            yield request
-    for index, command in enumerate(stub.Follow(requests(), **options)):
+def follow(stub, options, model_id, requests, cycle_s):
+    requests[0].model_id = model_id
+    for index, command in enumerate(stub.Follow(iter(requests), **options)):
         state = following_pb2.TargetState.Name(command.state).replace("TARGET_STATE_", "")
         target = command.target_position
         where = (f"target ({target.x:.2f}, {target.y:+.2f}) m  score {command.score:.2f}"
@@ -108,15 +133,16 @@ def main():
     args = parser.parse_args()
     if args.cycle <= 0:
         pmf_robot.fail("--cycle must be > 0", code=2)
+    turn = turn_frames(*args.register) if args.register else None
+    requests = follow_frames([pathlib.Path(f) for f in args.frames], args.cycle)
     stub = pmf_robot.following_stub(pmf_robot.connect(args))
     # Registering sends a whole turn: give it more than one call's deadline.
     options = pmf_robot.call_options(args)
     try:
-        model_id = args.model or register(stub, {**options, "timeout": 10 * args.timeout},
-                                          *args.register)
-        if args.frames:
-            follow(stub, {**options, "timeout": 10 * args.timeout}, model_id,
-                   [pathlib.Path(f) for f in args.frames], args.cycle)
+        model_id = args.model or register(stub, {**options, "timeout": 10 * args.timeout}, turn)
+        if requests:
+            follow(stub, {**options, "timeout": 10 * args.timeout}, model_id, requests,
+                   args.cycle)
     except grpc.RpcError as error:
         pmf_robot.call_failed(error)
     return 0

@@ -48,12 +48,12 @@ def main():
                         help="[m] stop this far before the caller (default 0.5)")
     parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG)")
     args = parser.parse_args()
+    images = pmf_robot.read_images(args.images)  # every frame checked before the first call
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
     options = pmf_robot.call_options(args)
-    for image in args.images:
-        name = pathlib.Path(image).name
-        request = people_service_pb2.AnalyzeRequest(image=pmf_robot.read_image(image),
-                                                    features=FEATURES)
+    for path, image in zip(args.images, images):
+        name = pathlib.Path(path).name
+        request = people_service_pb2.AnalyzeRequest(image=image, features=FEATURES)
         try:
             response = stub.Analyze(request, **options)
         except grpc.RpcError as error:

@@ -29,9 +29,20 @@ from pmf_robot import common_pb2, people_service_pb2
 REGREET_AFTER_FRAMES = 600  # ~1 min at 10 Hz: greet the same guest again after this
 
 
-def learn(stub, options, name, photo):
+def guests(learn_args):
+    """(name, photo path, photo bytes) of each --learn NAME=PHOTO, every photo read."""
+    found = []
+    for item in learn_args:
+        name, sep, photo = item.partition("=")
+        if not sep or not name or not photo:
+            pmf_robot.fail(f"--learn takes NAME=PHOTO, not {item!r}", code=2)
+        found.append((name, photo, pmf_robot.read_image(photo)))
+    return found
+
+
+def learn(stub, options, name, photo, image):
     request = people_service_pb2.LearnFaceRequest(
-        name=name, image=common_pb2.ImageData(encoded=pmf_robot.read_image(photo)))
+        name=name, image=common_pb2.ImageData(encoded=image))
     try:
         identity = stub.LearnFace(request, **options)
     except grpc.RpcError as error:
@@ -60,18 +71,18 @@ def main():
                         help="learn the face in PHOTO as NAME before greeting")
     parser.add_argument("images", nargs="*", help="camera frames (JPEG or PNG)")
     args = parser.parse_args()
+    # Every photo and frame is read before the first call: a bad path stops here.
+    to_learn = guests(args.learn)
+    images = pmf_robot.read_images(args.images)
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
     options = pmf_robot.call_options(args)
-    for item in args.learn:
-        name, sep, photo = item.partition("=")
-        if not sep or not name or not photo:
-            pmf_robot.fail(f"--learn takes NAME=PHOTO, not {item!r}", code=2)
-        learn(stub, options, name, photo)
+    for name, photo, image in to_learn:
+        learn(stub, options, name, photo, image)
 
     last_greeted = {}  # identity id -> frame index
-    for index, image in enumerate(args.images):
+    for index, (path, image) in enumerate(zip(args.images, images)):
         request = people_service_pb2.AnalyzeRequest(
-            image=pmf_robot.read_image(image), features=[common_pb2.FEATURE_FACE])
+            image=image, features=[common_pb2.FEATURE_FACE])
         try:
             response = stub.Analyze(request, **options)
         except grpc.RpcError as error:
@@ -82,7 +93,7 @@ def main():
                 continue  # greeted a moment ago
             if identity:
                 last_greeted[identity] = index
-            print(f"{pathlib.Path(image).name}: {line}")
+            print(f"{pathlib.Path(path).name}: {line}")
     return 0
 
 

@@ -24,7 +24,8 @@ from pmf.v1 import common_pb2, following_pb2, following_pb2_grpc  # noqa: E402
 from pmf.v1 import people_pb2, people_service_pb2, people_service_pb2_grpc  # noqa: E402
 
 __all__ = ["common_pb2", "following_pb2", "people_pb2", "people_service_pb2", "connect",
-           "call_options", "people_stub", "following_stub", "read_image", "stream_requests",
+           "call_options", "people_stub", "following_stub", "read_image", "read_images",
+           "stream_requests",
            "describe", "add_server_arguments",
            "fail", "call_failed"]
 
@@ -74,22 +75,40 @@ def following_stub(channel):
     return following_pb2_grpc.PersonFollowingStub(channel)
 
 
+JPEG_MAGIC = b"\xff\xd8\xff"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
 def read_image(path):
-    """The bytes of a JPEG or PNG file (the server decodes them)."""
+    """The bytes of a JPEG or PNG file (the server decodes them).
+
+    A file that cannot be read or is no JPEG or PNG ends the example with one
+    line naming it. Call it in the main thread, before streaming: sys.exit in
+    the thread that feeds a gRPC request stream ends that thread only, and the
+    call then waits for its deadline.
+    """
     try:
-        return pathlib.Path(path).read_bytes()
+        data = pathlib.Path(path).read_bytes()
     except OSError as error:
-        fail(f"cannot read {path}: {error.strerror}")
+        fail(f"cannot read {path}: {error.strerror or error}")
+    if not data.startswith((JPEG_MAGIC, PNG_MAGIC)):
+        fail(f"cannot read {path}: not a JPEG or PNG image")
+    return data
+
+
+def read_images(paths):
+    """read_image of every path, all before the first call."""
+    return [read_image(path) for path in paths]
 
 
 def stream_requests(images, stream_id, frame_ms=None):
-    """AnalyzeRequests of one stream, one per image file, in order.
+    """AnalyzeRequests of one stream, one per image (bytes from read_images), in order.
 
     frame_ms: recorded time between frames [ms], sent as timestamps from 0;
     None leaves them unset (the server's clock is the frame's time).
     """
     for index, image in enumerate(images):
-        request = people_service_pb2.AnalyzeRequest(image=read_image(image), stream_id=stream_id)
+        request = people_service_pb2.AnalyzeRequest(image=image, stream_id=stream_id)
         if frame_ms is not None:
             request.timestamp.FromMilliseconds(frame_ms * index)
         yield request

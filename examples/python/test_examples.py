@@ -20,9 +20,11 @@ import shlex
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import cv2
+import numpy
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -31,6 +33,9 @@ from python_interop_test import PmfServer, cache_root  # noqa: E402
 
 STARTUP_TIMEOUT_S = 120.0  # [s] the server loads its models before serving
 EXAMPLE_TIMEOUT_S = 300.0  # [s] one example run; registering a turn takes ~15 s here
+# [s] A bad input path must end an example at once (Python, gRPC and OpenCV
+# load in ~1 s); waiting out a call's deadline (30 s by default) is a hang.
+BAD_INPUT_TIMEOUT_S = 5.0
 
 
 def load_labels():
@@ -77,6 +82,84 @@ class ExamplesTest(unittest.TestCase):
                          f"{script} failed:\n{result.stderr}\nserver:\n{self.server.log_tail()}")
         print(f"$ {script} ...\n{result.stdout}", end="")
         return result.stdout.splitlines()
+
+    def run_bad_input(self, bad_path, script, *args):
+        """Runs an example given a bad file or folder: it must fail at once, saying why in one line."""
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.environ.get("PMF_PYTHON_DIR", str(REPO / "build" / "python"))
+        command = [sys.executable, str(HERE / script), "--server", self.address, *map(str, args)]
+        start = time.monotonic()
+        try:
+            result = subprocess.run(command, capture_output=True, text=True, env=env,
+                                    timeout=BAD_INPUT_TIMEOUT_S, check=False)
+        except subprocess.TimeoutExpired:
+            self.fail(f"{shlex.join(command)}: still running after {BAD_INPUT_TIMEOUT_S:g} s")
+        elapsed = time.monotonic() - start
+        lines = result.stderr.strip().splitlines()
+        print(f"$ {script} ... {bad_path.name}: exit {result.returncode} in {elapsed:.1f} s: "
+              f"{result.stderr.strip()}")
+        self.assertNotEqual(result.returncode, 0, shlex.join(command))
+        self.assertEqual(len(lines), 1, f"{shlex.join(command)}: one line, got:\n{result.stderr}")
+        self.assertTrue(lines[0].startswith(f"{script}: cannot read {bad_path}"), lines[0])
+        self.assertEqual(result.stdout, "", "nothing done before the input was checked")
+
+    def bad_images(self):
+        """A missing file, a folder where a file should be (root reads a mode-000 file, so
+        that is the unreadable file here), and a text file that is no image."""
+        bad = self.work / "bad"
+        (bad / "folder.jpg").mkdir(parents=True, exist_ok=True)
+        (bad / "notes.jpg").write_text("not an image\n")
+        return [bad / "missing.jpg", bad / "folder.jpg", bad / "notes.jpg"]
+
+    def test_a_bad_image_path_stops_each_example_at_once(self):
+        good = DATA / "face-api" / "sample1.jpg"
+        for bad in self.bad_images():
+            with self.subTest(bad=bad.name):
+                self.run_bad_input(bad, "describe_room.py", good, bad)
+                self.run_bad_input(bad, "who_wants_to_talk.py", good, bad)
+                self.run_bad_input(bad, "go_to_caller.py", good, bad)
+                self.run_bad_input(bad, "greet_guests.py", good, bad)
+                self.run_bad_input(bad, "greet_guests.py", "--learn", f"Ada={bad}", good)
+
+    def turn_dir(self, name, colour=True, depth="16-bit"):
+        """A one-frame turn folder: frame.png (a real photo, or text) and its frame.depth.png
+        (16-bit millimetres, 8-bit, or none)."""
+        folder = self.work / "turns" / name
+        folder.mkdir(parents=True, exist_ok=True)
+        photo = cv2.imread(str(DATA / "opencv" / "basketball1.png"))
+        self.assertIsNotNone(photo, "run scripts/setup")
+        if colour:
+            cv2.imwrite(str(folder / "frame.png"), photo)
+        else:
+            (folder / "frame.png").write_text("not an image\n")
+        height, width = photo.shape[:2]
+        if depth == "16-bit":
+            cv2.imwrite(str(folder / "frame.depth.png"),
+                        numpy.full((height, width), 1000, numpy.uint16))
+        elif depth == "8-bit":
+            cv2.imwrite(str(folder / "frame.depth.png"), numpy.full((height, width), 1, numpy.uint8))
+        return folder
+
+    def test_a_bad_turn_or_frame_stops_follow_target_at_once(self):
+        good = self.turn_dir("good")
+        turns = self.work / "turns"
+        (turns / "empty").mkdir(parents=True, exist_ok=True)
+        not_an_image = self.turn_dir("not-an-image", colour=False)
+        no_depth = self.turn_dir("no-depth", depth=None)
+        eight_bit = self.turn_dir("8-bit-depth", depth="8-bit")
+        # (TURN_DIR, the file or folder the message must name)
+        cases = [(turns / "missing", turns / "missing"), (turns / "empty", turns / "empty"),
+                 (not_an_image, not_an_image / "frame.png"),
+                 (no_depth, no_depth / "frame.depth.png"),
+                 (eight_bit, eight_bit / "frame.depth.png")]
+        for turn, named in cases:
+            with self.subTest(turn=turn.name):
+                self.run_bad_input(named, "follow_target.py", "--register", "floral shirt", turn)
+        for bad in self.bad_images():
+            with self.subTest(frame=bad.name):
+                self.run_bad_input(bad, "follow_target.py", "--register", "floral shirt", good,
+                                   good / "frame.png", bad)
+                self.run_bad_input(bad, "follow_target.py", "--model", "any", bad)
 
     def test_greets_the_learned_guest_by_name(self):
         for photo, x, y, w, h, name in LABELS["greet"]:

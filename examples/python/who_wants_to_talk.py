@@ -37,12 +37,13 @@ def main():
                         help="farthest engagement zone that counts (default 2)")
     parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG), in order")
     args = parser.parse_args()
+    images = pmf_robot.read_images(args.images)  # a bad path stops here, not mid-stream
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
     options = pmf_robot.call_options(args)
     stream_id = f"who-wants-to-talk-{uuid.uuid4()}"
     try:
         last = None
-        requests = pmf_robot.stream_requests(args.images, stream_id, FRAME_MS)
+        requests = pmf_robot.stream_requests(images, stream_id, FRAME_MS)
         for image, response in zip(args.images, stub.StreamAnalyze(requests, **options)):
             for event in response.events:
                 kind = people_service_pb2.SocialEventKind.Name(event.kind)
