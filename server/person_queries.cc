@@ -13,9 +13,12 @@ namespace pmf::server {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-// [deg] Within this of the optical axis a person is "ahead"; up to the wide
-// limit "ahead slightly to your left/right"; beyond, "to your left/right".
-// Pepper's camera sees +-28.6 deg, so "to your left" is the image's edge.
+// The robot says the sentence, so every side and "me" is the robot's: "on my
+// left" is bearing > 0, the image's left (README conventions).
+// [deg] Within this of the optical axis a person is "ahead of me"; up to the
+// wide limit "ahead of me, slightly on my left/right"; beyond, "away on my
+// left/right". Pepper's camera sees +-28.6 deg, so "away on my left" is the
+// image's edge.
 constexpr double kAheadDeg = 8.0;
 constexpr double kSlightlyDeg = 20.0;
 
@@ -60,9 +63,9 @@ bool EitherArm(const pmf::v1::Person& person, pmf::v1::Gesture gesture) {
 
 // Pointing names the image side, which is the robot's side (README conventions).
 std::string Gestures(const pmf::v1::Person& person) {
-  if (EitherArm(person, pmf::v1::GESTURE_CALL)) return "calling you";
-  if (EitherArm(person, pmf::v1::GESTURE_POINTING_LEFT)) return "pointing to your left";
-  if (EitherArm(person, pmf::v1::GESTURE_POINTING_RIGHT)) return "pointing to your right";
+  if (EitherArm(person, pmf::v1::GESTURE_CALL)) return "calling me";
+  if (EitherArm(person, pmf::v1::GESTURE_POINTING_LEFT)) return "pointing to my left";
+  if (EitherArm(person, pmf::v1::GESTURE_POINTING_RIGHT)) return "pointing to my right";
   if (EitherArm(person, pmf::v1::GESTURE_CROSSED)) return "with arms crossed";
   return "";
 }
@@ -74,9 +77,9 @@ std::string Where(const pmf::v1::Person& person) {
   const double bearing_deg = person.position().bearing() * kRadToDeg;
   const char* side = bearing_deg > 0 ? "left" : "right";  // bearing > 0 = robot's left
   const double off_axis = std::abs(bearing_deg);
-  if (off_axis < kAheadDeg) return std::string(metres) + " ahead";
-  if (off_axis < kSlightlyDeg) return std::string(metres) + " ahead slightly to your " + side;
-  return std::string(metres) + " away to your " + side;
+  if (off_axis < kAheadDeg) return std::string(metres) + " ahead of me";
+  if (off_axis < kSlightlyDeg) return std::string(metres) + " ahead of me, slightly on my " + side;
+  return std::string(metres) + " away on my " + side;
 }
 
 // "about 1.7 metres tall": to a decimetre, what the estimate is good for.
@@ -90,7 +93,7 @@ std::string Height(const pmf::v1::Person& person) {
 std::string Waving(const pmf::v1::Person& person) { return person.waving() ? "waving" : ""; }
 
 std::string Attending(const pmf::v1::Person& person) {
-  return person.has_attention() && person.attention().attending() ? "looking at you" : "";
+  return person.has_attention() && person.attention().attending() ? "looking at me" : "";
 }
 
 int DominantFamily(const pmf::v1::Clothing& clothing) {

@@ -10,9 +10,10 @@
 
 namespace pmf::server {
 
-// One sentence a robot can say, e.g. "Ada, in a dark blue shirt and black
-// trousers, sitting, 2.3 metres ahead slightly to your left". Parts the
-// person lacks are left out; with nothing known: "a person".
+// One sentence a robot can say, from the robot's point of view, e.g. "Ada, in
+// a dark blue shirt and black trousers, sitting, looking at me, 2.3 metres
+// ahead of me, slightly on my left". Parts the person lacks are left out;
+// with nothing known: "a person".
 std::string DescribeInWords(const pmf::v1::Person& person);
 
 // Every set field of `query` matches (posture; gesture on either arm; the

@@ -10,10 +10,12 @@ as the robot sees them:
 
     I see 3 people.
     On my left: a person in a black shirt and maroon trousers, sitting, 2.1 metres
-    ahead slightly to your left
+    ahead of me, slightly on my left
 
-Positions are the robot frame's (x forward, y left, metres; bearing > 0 on
-the robot's left), from one camera parallel to the ground.
+The robot speaks, so everything is said from its point of view: "me" is the
+robot and "my left" is the robot's (the image's) left. Positions are the
+robot frame's (x forward, y left, metres; bearing > 0 on the robot's left),
+from one camera parallel to the ground.
 """
 
 import argparse
@@ -26,16 +28,19 @@ import grpc
 import pmf_robot
 from pmf_robot import people_service_pb2
 
-AHEAD_DEG = 10.0  # [deg] people within this bearing of the optical axis are "in front of me"
+# [deg] People within this bearing of the optical axis are "ahead of me": the
+# server's own limit for its sentence's "ahead of me" (docs/api.md, DescribePerson).
+AHEAD_DEG = 8.0
 
 
 def side(bearing_rad):
+    """Where the person is, from the robot's point of view (bearing > 0: its left)."""
     degrees = math.degrees(bearing_rad)
-    if degrees > AHEAD_DEG:
+    if degrees >= AHEAD_DEG:
         return "On my left"
-    if degrees < -AHEAD_DEG:
+    if degrees <= -AHEAD_DEG:
         return "On my right"
-    return "In front of me"
+    return "Ahead of me"
 
 
 def main():

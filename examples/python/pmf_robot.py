@@ -115,7 +115,8 @@ def stream_requests(images, stream_id, frame_ms=None):
 
 
 def describe(stub, options, stream_id, track_id):
-    """The server's sentence about one tracked person (DescribePerson)."""
+    """The server's sentence about one tracked person (DescribePerson), from the
+    robot's point of view ("looking at me", "on my left")."""
     return stub.DescribePerson(people_service_pb2.DescribePersonRequest(
         stream_id=stream_id, track_id=track_id), **options).sentence
 

@@ -188,6 +188,20 @@ class ExamplesTest(unittest.TestCase):
             for words, sentence in ((leftmost, people[0]), (rightmost, people[-1])):
                 for word in words.split(","):
                     self.assertIn(word, sentence)
+            for line in people:
+                self.assert_the_robots_point_of_view(line)
+
+    def assert_the_robots_point_of_view(self, line):
+        """The robot speaks: it is "me", never "you", and the side its line starts
+        with is the side its sentence names."""
+        self.assertNotRegex(line, r"\byou", "one point of view, the robot's")
+        prefix, sentence = line.split(": ", 1)
+        said = {"On my left": "on my left", "On my right": "on my right"}.get(prefix)
+        if said is None:
+            self.assertEqual(prefix, "Ahead of me", line)
+            self.assertNotRegex(sentence, r"on my (left|right)", line)
+        else:
+            self.assertIn(said, sentence, line)
 
     def test_goes_to_the_person_who_calls(self):
         for photo, side in LABELS["caller"]:
@@ -213,7 +227,8 @@ class ExamplesTest(unittest.TestCase):
             listed = [line for line in lines if line.startswith("  zone ")]
             self.assertEqual(len(listed), int(count), lines)
             for line in listed:
-                self.assertIn("looking at you", line)
+                self.assertIn("looking at me", line)
+                self.assertNotRegex(line, r"\byou", "one point of view, the robot's")
 
     def test_follows_the_registered_target_then_stops(self):
         tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "tests" / "pmf-record-turn"))

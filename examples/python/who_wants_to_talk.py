@@ -10,7 +10,7 @@ nearer than 2.5 m, within 45 degrees of the camera's axis) are listed,
 nearest first, with the server's sentence for each:
 
     2 people want to talk:
-      zone 1: a person in a black shirt, ..., looking at you, 1.4 metres ahead
+      zone 1: a person in a black shirt, ..., looking at me, 1.4 metres ahead of me
     frame3.jpg: SOCIAL_EVENT_ENTERED_ZONE 1 (track 3f2a)
 
 The zone and waving events of every frame are printed as they come.

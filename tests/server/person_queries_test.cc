@@ -26,8 +26,8 @@ pmf::v1::Person WomanOnTheLeft() {
 
 TEST(DescribeInWordsTest, SaysWhatWasMeasured) {
   EXPECT_EQ(DescribeInWords(WomanOnTheLeft()),
-            "a person in a red shirt and dark blue trousers, sitting, 2.3 metres ahead "
-            "slightly to your left");
+            "a person in a red shirt and dark blue trousers, sitting, 2.3 metres ahead of me, "
+            "slightly on my left");
 }
 
 TEST(DescribeInWordsTest, NamesAKnownFaceAndGestures) {
@@ -36,8 +36,8 @@ TEST(DescribeInWordsTest, NamesAKnownFaceAndGestures) {
   person.set_right_arm(pmf::v1::GESTURE_CALL);
   person.mutable_position()->set_bearing(-40.0 * kDegToRad);
   EXPECT_EQ(DescribeInWords(person),
-            "Ada, in a red shirt and dark blue trousers, sitting, calling you, 2.3 metres away "
-            "to your right");
+            "Ada, in a red shirt and dark blue trousers, sitting, calling me, 2.3 metres away "
+            "on my right");
 }
 
 TEST(DescribeInWordsTest, LeavesOutWhatIsUnknown) {
@@ -45,7 +45,7 @@ TEST(DescribeInWordsTest, LeavesOutWhatIsUnknown) {
   pmf::v1::Person person;
   person.set_posture(pmf::v1::POSTURE_STANDING);
   person.mutable_position()->set_distance(1.04);
-  EXPECT_EQ(DescribeInWords(person), "a person, standing, 1.0 metres ahead");
+  EXPECT_EQ(DescribeInWords(person), "a person, standing, 1.0 metres ahead of me");
 }
 
 TEST(DescribeInWordsTest, SaysTheSocialCuesAndTheRightArticle) {
@@ -56,7 +56,39 @@ TEST(DescribeInWordsTest, SaysTheSocialCuesAndTheRightArticle) {
   person.mutable_attention()->set_attending(true);
   EXPECT_EQ(DescribeInWords(person),
             "a person in an olive drab shirt and dark blue trousers, about 1.7 metres tall, "
-            "sitting, waving, looking at you, 2.3 metres ahead slightly to your left");
+            "sitting, waving, looking at me, 2.3 metres ahead of me, slightly on my left");
+}
+
+// The robot says the sentence: every side is the robot's ("my left" is
+// bearing > 0, the image's left) and the robot is "me", never "you".
+TEST(DescribeInWordsTest, SpeaksFromTheRobotsPointOfViewOnly) {
+  struct Case {
+    double bearing_deg;
+    pmf::v1::Gesture gesture;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {/*bearing_deg=*/40.0, pmf::v1::GESTURE_POINTING_LEFT,
+       "pointing to my left, looking at me, 2.3 metres away on my left"},
+      {/*bearing_deg=*/12.0, pmf::v1::GESTURE_POINTING_RIGHT,
+       "pointing to my right, looking at me, 2.3 metres ahead of me, slightly on my left"},
+      {/*bearing_deg=*/0.0, pmf::v1::GESTURE_CALL,
+       "calling me, looking at me, 2.3 metres ahead of me"},
+      {/*bearing_deg=*/-12.0, pmf::v1::GESTURE_CROSSED,
+       "with arms crossed, looking at me, 2.3 metres ahead of me, slightly on my right"},
+      {/*bearing_deg=*/-40.0, pmf::v1::GESTURE_UNSPECIFIED,
+       "looking at me, 2.3 metres away on my right"},
+  };
+  for (const Case& c : cases) {
+    pmf::v1::Person person;
+    person.mutable_position()->set_distance(2.3);
+    person.mutable_position()->set_bearing(c.bearing_deg * kDegToRad);
+    person.set_left_arm(c.gesture);
+    person.mutable_attention()->set_attending(true);
+    const std::string sentence = DescribeInWords(person);
+    EXPECT_EQ(sentence, std::string("a person, ") + c.expected) << c.bearing_deg << " deg";
+    EXPECT_EQ(sentence.find("you"), std::string::npos) << sentence;
+  }
 }
 
 TEST(MatchesQueryTest, AttendingAndWavingMustMatchWhenAsked) {
