@@ -9,8 +9,9 @@ and DescribePerson turn each tracked person into a sentence, left to right
 as the robot sees them:
 
     I see 3 people.
-    On my left: a person in a black shirt and maroon trousers, sitting, 2.1 metres
-    ahead of me, slightly on my left
+    On my left: a person in a black shirt and maroon trousers, sitting, looking at
+    me, 2.1 metres ahead of me, slightly on my left
+    Ahead of me: a person in a black shirt and dark gray trousers, 2.5 metres ahead of me
 
 The robot speaks, so everything is said from its point of view: "me" is the
 robot and "my left" is the robot's (the image's) left. Positions are the
