@@ -67,8 +67,10 @@ if(PMF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-# After tests/: the identify rows time the synthetic turns of tests/identify.
+# After tests/: the identify rows time the synthetic turns of tests/identify,
+# and pmf-record-turn's demonstration turn is one.
 add_subdirectory(bench)
+add_subdirectory(tools)
 if(PMF_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()

@@ -5,9 +5,16 @@
     follow_target.py --model ID FRAME... [--cycle S]
 
 --register sends a recorded 360-degree turn of the target at ~1 m
-(CreateTargetModel; TURN_DIR holds colour frames *.png / *.jpg in name order,
-each with <stem>.depth.png: 16-bit depth in millimetres) and prints the new
-model's id; --model uses a model registered before (`pmf target list`).
+(CreateTargetModel) and prints the new model's id; --model uses a model
+registered before (`pmf target list`). TURN_DIR holds colour frames
+(*.png / *.jpg, in name order), each with <stem>.depth.png: a 16-bit
+one-channel PNG of the depth in millimetres (0 = none), registered pixel for
+pixel to the frame. build/bin/pmf-record-turn makes one from a stereo rig's
+recording ("Recording a turn" in docs/following.md also covers depth
+cameras); on a machine without a recording, a demonstration turn:
+
+    build/bin/pmf-record-turn demo /tmp/demo
+    follow_target.py --register "floral shirt" /tmp/demo/turn /tmp/demo/scene/basketball1.png
 Each FRAME (with its <stem>.depth.png) then goes through one Follow stream,
 one frame every --cycle seconds of recorded time (the paper's 0.5 s), and
 each answer is printed, as the wheelchair's base would receive it:

@@ -8,7 +8,7 @@ labels.txt, what a person sees in the photos.
 
 Environment (ctest sets them; the defaults suit a run by hand):
   PMF_SERVER_BIN       pmf-server              (default <repo>/build/bin/pmf-server)
-  PMF_RECORD_TURN_BIN  pmf-record-turn         (default <repo>/build/tests/pmf-record-turn)
+  PMF_RECORD_TURN_BIN  pmf-record-turn         (default <repo>/build/bin/pmf-record-turn)
   PMF_PYTHON_DIR       the generated stubs     (default <repo>/build/python)
   PMF_CACHE_DIR        the data, as in scripts/setup
 """
@@ -230,10 +230,72 @@ class ExamplesTest(unittest.TestCase):
                 self.assertIn("looking at me", line)
                 self.assertNotRegex(line, r"\byou", "one point of view, the robot's")
 
-    def test_follows_the_registered_target_then_stops(self):
-        tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "tests" / "pmf-record-turn"))
+    def record_turn(self, *args):
+        """pmf-record-turn's exit code, stdout and stderr."""
+        tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "bin" / "pmf-record-turn"))
+        result = subprocess.run([tool, *map(str, args)], capture_output=True, text=True,
+                                timeout=120, check=False)
+        return result.returncode, result.stdout, result.stderr
+
+    def recorded(self):
+        """The demonstration turn (pmf-record-turn demo), made once."""
         recorded = self.work / "recorded"
-        subprocess.run([tool, str(recorded)], check=True, capture_output=True, timeout=120)
+        if not (recorded / "stereo" / "calibration.yml").exists():
+            code, _, stderr = self.record_turn("demo", recorded)
+            self.assertEqual(code, 0, stderr)
+        return recorded
+
+    def test_record_turn_prints_its_usage_and_rejects_bad_arguments(self):
+        code, stdout, stderr = self.record_turn("--help")
+        self.assertEqual((code, stderr), (0, ""))
+        self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
+        self.assertFalse((HERE / "--help").exists(), "--help is no output folder")
+        code, stdout, _ = self.record_turn("demo", "--help")
+        self.assertEqual(code, 0)
+        self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
+        missing = self.work / "no-such-folder"
+        (self.work / "not-yaml.yml").write_text("not a calibration\n")
+        for args, message in (
+                ((), "which command?"),
+                ((self.work / "out",), f"unknown command '{self.work / 'out'}'"),
+                (("demo",), "demo takes OUT_DIR"),
+                (("stereo", "--fast"), "unknown option '--fast'"),
+                (("calibrate", "--board", "9by6", missing, missing, "c.yml"), "--board takes"),
+                (("stereo", missing / "c.yml", missing, missing, self.work / "t"),
+                 f"stereo calibration file {missing / 'c.yml'} not found"),
+                (("stereo", self.work / "not-yaml.yml", missing, missing, self.work / "t"),
+                 f"stereo calibration {self.work / 'not-yaml.yml'} is not OpenCV FileStorage YAML"),
+                (("stereo", self.recorded() / "stereo" / "calibration.yml", missing, missing,
+                  self.work / "t"), f"cannot read {missing}: No such file or directory"),
+                (("demo", self.work / "not-yaml.yml"), "cannot make folder")):
+            with self.subTest(args=args):
+                code, stdout, stderr = self.record_turn(*args)
+                self.assertNotEqual(code, 0, stderr)
+                self.assertEqual(stdout, "")
+                self.assertTrue(stderr.startswith(f"pmf-record-turn: {message}"), stderr)
+                self.assertEqual(len(stderr.splitlines()), 1, f"one line: {stderr}")
+
+    def test_registers_a_turn_made_from_a_stereo_pair(self):
+        # The documented route (docs/following.md, "Recording a turn"): a stereo
+        # recording -> pmf-record-turn stereo -> follow_target.py --register.
+        stereo = self.recorded() / "stereo"
+        turn = self.work / "from-stereo"
+        code, stdout, stderr = self.record_turn("stereo", stereo / "calibration.yml",
+                                                stereo / "left", stereo / "right", turn)
+        self.assertEqual(code, 0, stderr)
+        self.assertRegex(stdout, rf"^36 frames in {re.escape(str(turn))}, \d+ % of the pixels")
+        depth = cv2.imread(str(turn / "frame100.depth.png"), cv2.IMREAD_UNCHANGED)
+        self.assertEqual((depth.dtype.name, depth.ndim), ("uint16", 2))
+        # The shirt is 1 m away (1000 mm) in the middle of the first frame, facing the camera.
+        centre = depth[200:280, 280:360]
+        self.assertAlmostEqual(float(numpy.median(centre[centre > 0])), 1000.0, delta=30.0)
+        lines = self.run_example("follow_target.py", "--register", "shirt from stereo", turn)
+        match = re.match(r"^registered shirt from stereo: model [0-9a-f-]{36} \((\d+) model", lines[0])
+        self.assertTrue(match, lines)
+        self.assertGreaterEqual(int(match.group(1)), 10, "most of the turn's front half is kept")
+
+    def test_follows_the_registered_target_then_stops(self):
+        recorded = self.recorded()
         for photo, side in LABELS["target"]:
             scene = recorded / "scene" / (pathlib.Path(photo).stem + ".png")
             gone = recorded / "scene" / "messi5.png"

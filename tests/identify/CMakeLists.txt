@@ -25,8 +25,3 @@ pmf_add_test(NAME identify_photos_test
   SRCS acceptance_test.cc occlusion_test.cc photo_test.cc photo_fixtures.cc
   DEPS pmf_identify_testing
   LABELS model)
-
-# A recorded turn and scene on disk, for the Python examples' test.
-add_executable(pmf-record-turn record_turn_tool.cc)
-target_link_libraries(pmf-record-turn PRIVATE pmf_identify_testing pmf::core pmf_warnings)
-set_target_properties(pmf-record-turn PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

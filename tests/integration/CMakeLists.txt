@@ -15,7 +15,7 @@ set_tests_properties(integration.python_interop PROPERTIES
 # --- The robot-behaviour examples (examples/python/test_examples.py) --------
 # Each example run as a subprocess against the real server on real photos,
 # its printout checked against examples/python/labels.txt. The wheelchair
-# example's recorded turn comes from pmf-record-turn (tests/identify).
+# example's recorded turn comes from pmf-record-turn demo (tools/).
 if(TARGET pmf_python_stubs)
   add_test(NAME integration.python_examples
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/python/test_examples.py)
