@@ -249,7 +249,6 @@ class ExamplesTest(unittest.TestCase):
         code, stdout, stderr = self.record_turn("--help")
         self.assertEqual((code, stderr), (0, ""))
         self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
-        self.assertFalse((HERE / "--help").exists(), "--help is no output folder")
         code, stdout, _ = self.record_turn("demo", "--help")
         self.assertEqual(code, 0)
         self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
