@@ -9,11 +9,14 @@ and DescribePerson turn each tracked person into a sentence, left to right
 as the robot sees them:
 
     I see 3 people.
-    On my left: a person in a black shirt and maroon trousers, sitting, 2.1 metres
-    ahead slightly to your left
+    On my left: a person in a black shirt and maroon trousers, sitting, looking at
+    me, 2.1 metres ahead of me, slightly on my left
+    Ahead of me: a person in a black shirt and dark gray trousers, 2.5 metres ahead of me
 
-Positions are the robot frame's (x forward, y left, metres; bearing > 0 on
-the robot's left), from one camera parallel to the ground.
+The robot speaks, so everything is said from its point of view: "me" is the
+robot and "my left" is the robot's (the image's) left. Positions are the
+robot frame's (x forward, y left, metres; bearing > 0 on the robot's left),
+from one camera parallel to the ground.
 """
 
 import argparse
@@ -26,16 +29,19 @@ import grpc
 import pmf_robot
 from pmf_robot import people_service_pb2
 
-AHEAD_DEG = 10.0  # [deg] people within this bearing of the optical axis are "in front of me"
+# [deg] People within this bearing of the optical axis are "ahead of me": the
+# server's own limit for its sentence's "ahead of me" (docs/api.md, DescribePerson).
+AHEAD_DEG = 8.0
 
 
 def side(bearing_rad):
+    """Where the person is, from the robot's point of view (bearing > 0: its left)."""
     degrees = math.degrees(bearing_rad)
-    if degrees > AHEAD_DEG:
+    if degrees >= AHEAD_DEG:
         return "On my left"
-    if degrees < -AHEAD_DEG:
+    if degrees <= -AHEAD_DEG:
         return "On my right"
-    return "In front of me"
+    return "Ahead of me"
 
 
 def main():
@@ -43,11 +49,12 @@ def main():
     pmf_robot.add_server_arguments(parser)
     parser.add_argument("images", nargs="+", help="camera frames (JPEG or PNG), in order")
     args = parser.parse_args()
+    images = pmf_robot.read_images(args.images)  # a bad path stops here, not mid-stream
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
     options = pmf_robot.call_options(args)
     stream_id = f"describe-room-{uuid.uuid4()}"  # a tracker of our own
     try:
-        for _ in stub.StreamAnalyze(pmf_robot.stream_requests(args.images, stream_id), **options):
+        for _ in stub.StreamAnalyze(pmf_robot.stream_requests(images, stream_id), **options):
             pass  # the tracker keeps what we need; the answers are read below
         tracked = stub.ListTrackedPeople(
             people_service_pb2.ListTrackedPeopleRequest(stream_id=stream_id), **options).people

@@ -8,7 +8,7 @@ labels.txt, what a person sees in the photos.
 
 Environment (ctest sets them; the defaults suit a run by hand):
   PMF_SERVER_BIN       pmf-server              (default <repo>/build/bin/pmf-server)
-  PMF_RECORD_TURN_BIN  pmf-record-turn         (default <repo>/build/tests/pmf-record-turn)
+  PMF_RECORD_TURN_BIN  pmf-record-turn         (default <repo>/build/bin/pmf-record-turn)
   PMF_PYTHON_DIR       the generated stubs     (default <repo>/build/python)
   PMF_CACHE_DIR        the data, as in scripts/setup
 """
@@ -20,9 +20,11 @@ import shlex
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 import cv2
+import numpy
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -31,6 +33,9 @@ from python_interop_test import PmfServer, cache_root  # noqa: E402
 
 STARTUP_TIMEOUT_S = 120.0  # [s] the server loads its models before serving
 EXAMPLE_TIMEOUT_S = 300.0  # [s] one example run; registering a turn takes ~15 s here
+# [s] A bad input path must end an example at once (Python, gRPC and OpenCV
+# load in ~1 s); waiting out a call's deadline (30 s by default) is a hang.
+BAD_INPUT_TIMEOUT_S = 5.0
 
 
 def load_labels():
@@ -78,6 +83,84 @@ class ExamplesTest(unittest.TestCase):
         print(f"$ {script} ...\n{result.stdout}", end="")
         return result.stdout.splitlines()
 
+    def run_bad_input(self, bad_path, script, *args):
+        """Runs an example given a bad file or folder: it must fail at once, saying why in one line."""
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.environ.get("PMF_PYTHON_DIR", str(REPO / "build" / "python"))
+        command = [sys.executable, str(HERE / script), "--server", self.address, *map(str, args)]
+        start = time.monotonic()
+        try:
+            result = subprocess.run(command, capture_output=True, text=True, env=env,
+                                    timeout=BAD_INPUT_TIMEOUT_S, check=False)
+        except subprocess.TimeoutExpired:
+            self.fail(f"{shlex.join(command)}: still running after {BAD_INPUT_TIMEOUT_S:g} s")
+        elapsed = time.monotonic() - start
+        lines = result.stderr.strip().splitlines()
+        print(f"$ {script} ... {bad_path.name}: exit {result.returncode} in {elapsed:.1f} s: "
+              f"{result.stderr.strip()}")
+        self.assertNotEqual(result.returncode, 0, shlex.join(command))
+        self.assertEqual(len(lines), 1, f"{shlex.join(command)}: one line, got:\n{result.stderr}")
+        self.assertTrue(lines[0].startswith(f"{script}: cannot read {bad_path}"), lines[0])
+        self.assertEqual(result.stdout, "", "nothing done before the input was checked")
+
+    def bad_images(self):
+        """A missing file, a folder where a file should be (root reads a mode-000 file, so
+        that is the unreadable file here), and a text file that is no image."""
+        bad = self.work / "bad"
+        (bad / "folder.jpg").mkdir(parents=True, exist_ok=True)
+        (bad / "notes.jpg").write_text("not an image\n")
+        return [bad / "missing.jpg", bad / "folder.jpg", bad / "notes.jpg"]
+
+    def test_a_bad_image_path_stops_each_example_at_once(self):
+        good = DATA / "face-api" / "sample1.jpg"
+        for bad in self.bad_images():
+            with self.subTest(bad=bad.name):
+                self.run_bad_input(bad, "describe_room.py", good, bad)
+                self.run_bad_input(bad, "who_wants_to_talk.py", good, bad)
+                self.run_bad_input(bad, "go_to_caller.py", good, bad)
+                self.run_bad_input(bad, "greet_guests.py", good, bad)
+                self.run_bad_input(bad, "greet_guests.py", "--learn", f"Ada={bad}", good)
+
+    def turn_dir(self, name, colour=True, depth="16-bit"):
+        """A one-frame turn folder: frame.png (a real photo, or text) and its frame.depth.png
+        (16-bit millimetres, 8-bit, or none)."""
+        folder = self.work / "turns" / name
+        folder.mkdir(parents=True, exist_ok=True)
+        photo = cv2.imread(str(DATA / "opencv" / "basketball1.png"))
+        self.assertIsNotNone(photo, "run scripts/setup")
+        if colour:
+            cv2.imwrite(str(folder / "frame.png"), photo)
+        else:
+            (folder / "frame.png").write_text("not an image\n")
+        height, width = photo.shape[:2]
+        if depth == "16-bit":
+            cv2.imwrite(str(folder / "frame.depth.png"),
+                        numpy.full((height, width), 1000, numpy.uint16))
+        elif depth == "8-bit":
+            cv2.imwrite(str(folder / "frame.depth.png"), numpy.full((height, width), 1, numpy.uint8))
+        return folder
+
+    def test_a_bad_turn_or_frame_stops_follow_target_at_once(self):
+        good = self.turn_dir("good")
+        turns = self.work / "turns"
+        (turns / "empty").mkdir(parents=True, exist_ok=True)
+        not_an_image = self.turn_dir("not-an-image", colour=False)
+        no_depth = self.turn_dir("no-depth", depth=None)
+        eight_bit = self.turn_dir("8-bit-depth", depth="8-bit")
+        # (TURN_DIR, the file or folder the message must name)
+        cases = [(turns / "missing", turns / "missing"), (turns / "empty", turns / "empty"),
+                 (not_an_image, not_an_image / "frame.png"),
+                 (no_depth, no_depth / "frame.depth.png"),
+                 (eight_bit, eight_bit / "frame.depth.png")]
+        for turn, named in cases:
+            with self.subTest(turn=turn.name):
+                self.run_bad_input(named, "follow_target.py", "--register", "floral shirt", turn)
+        for bad in self.bad_images():
+            with self.subTest(frame=bad.name):
+                self.run_bad_input(bad, "follow_target.py", "--register", "floral shirt", good,
+                                   good / "frame.png", bad)
+                self.run_bad_input(bad, "follow_target.py", "--model", "any", bad)
+
     def test_greets_the_learned_guest_by_name(self):
         for photo, x, y, w, h, name in LABELS["greet"]:
             image = cv2.imread(str(DATA / photo))
@@ -105,6 +188,20 @@ class ExamplesTest(unittest.TestCase):
             for words, sentence in ((leftmost, people[0]), (rightmost, people[-1])):
                 for word in words.split(","):
                     self.assertIn(word, sentence)
+            for line in people:
+                self.assert_the_robots_point_of_view(line)
+
+    def assert_the_robots_point_of_view(self, line):
+        """The robot speaks: it is "me", never "you", and the side its line starts
+        with is the side its sentence names."""
+        self.assertNotRegex(line, r"\byou", "one point of view, the robot's")
+        prefix, sentence = line.split(": ", 1)
+        said = {"On my left": "on my left", "On my right": "on my right"}.get(prefix)
+        if said is None:
+            self.assertEqual(prefix, "Ahead of me", line)
+            self.assertNotRegex(sentence, r"on my (left|right)", line)
+        else:
+            self.assertIn(said, sentence, line)
 
     def test_goes_to_the_person_who_calls(self):
         for photo, side in LABELS["caller"]:
@@ -130,12 +227,74 @@ class ExamplesTest(unittest.TestCase):
             listed = [line for line in lines if line.startswith("  zone ")]
             self.assertEqual(len(listed), int(count), lines)
             for line in listed:
-                self.assertIn("looking at you", line)
+                self.assertIn("looking at me", line)
+                self.assertNotRegex(line, r"\byou", "one point of view, the robot's")
+
+    def record_turn(self, *args):
+        """pmf-record-turn's exit code, stdout and stderr."""
+        tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "bin" / "pmf-record-turn"))
+        result = subprocess.run([tool, *map(str, args)], capture_output=True, text=True,
+                                timeout=120, check=False)
+        return result.returncode, result.stdout, result.stderr
+
+    def recorded(self):
+        """The demonstration turn (pmf-record-turn demo), made once."""
+        recorded = self.work / "recorded"
+        if not (recorded / "stereo" / "calibration.yml").exists():
+            code, _, stderr = self.record_turn("demo", recorded)
+            self.assertEqual(code, 0, stderr)
+        return recorded
+
+    def test_record_turn_prints_its_usage_and_rejects_bad_arguments(self):
+        code, stdout, stderr = self.record_turn("--help")
+        self.assertEqual((code, stderr), (0, ""))
+        self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
+        code, stdout, _ = self.record_turn("demo", "--help")
+        self.assertEqual(code, 0)
+        self.assertTrue(stdout.startswith("usage: pmf-record-turn"), stdout)
+        missing = self.work / "no-such-folder"
+        (self.work / "not-yaml.yml").write_text("not a calibration\n")
+        for args, message in (
+                ((), "which command?"),
+                ((self.work / "out",), f"unknown command '{self.work / 'out'}'"),
+                (("demo",), "demo takes OUT_DIR"),
+                (("stereo", "--fast"), "unknown option '--fast'"),
+                (("calibrate", "--board", "9by6", missing, missing, "c.yml"), "--board takes"),
+                (("stereo", missing / "c.yml", missing, missing, self.work / "t"),
+                 f"stereo calibration file {missing / 'c.yml'} not found"),
+                (("stereo", self.work / "not-yaml.yml", missing, missing, self.work / "t"),
+                 f"stereo calibration {self.work / 'not-yaml.yml'} is not OpenCV FileStorage YAML"),
+                (("stereo", self.recorded() / "stereo" / "calibration.yml", missing, missing,
+                  self.work / "t"), f"cannot read {missing}: No such file or directory"),
+                (("demo", self.work / "not-yaml.yml"), "cannot make folder")):
+            with self.subTest(args=args):
+                code, stdout, stderr = self.record_turn(*args)
+                self.assertNotEqual(code, 0, stderr)
+                self.assertEqual(stdout, "")
+                self.assertTrue(stderr.startswith(f"pmf-record-turn: {message}"), stderr)
+                self.assertEqual(len(stderr.splitlines()), 1, f"one line: {stderr}")
+
+    def test_registers_a_turn_made_from_a_stereo_pair(self):
+        # The documented route (docs/following.md, "Recording a turn"): a stereo
+        # recording -> pmf-record-turn stereo -> follow_target.py --register.
+        stereo = self.recorded() / "stereo"
+        turn = self.work / "from-stereo"
+        code, stdout, stderr = self.record_turn("stereo", stereo / "calibration.yml",
+                                                stereo / "left", stereo / "right", turn)
+        self.assertEqual(code, 0, stderr)
+        self.assertRegex(stdout, rf"^36 frames in {re.escape(str(turn))}, \d+ % of the pixels")
+        depth = cv2.imread(str(turn / "frame100.depth.png"), cv2.IMREAD_UNCHANGED)
+        self.assertEqual((depth.dtype.name, depth.ndim), ("uint16", 2))
+        # The shirt is 1 m away (1000 mm) in the middle of the first frame, facing the camera.
+        centre = depth[200:280, 280:360]
+        self.assertAlmostEqual(float(numpy.median(centre[centre > 0])), 1000.0, delta=30.0)
+        lines = self.run_example("follow_target.py", "--register", "shirt from stereo", turn)
+        match = re.match(r"^registered shirt from stereo: model [0-9a-f-]{36} \((\d+) model", lines[0])
+        self.assertTrue(match, lines)
+        self.assertGreaterEqual(int(match.group(1)), 10, "most of the turn's front half is kept")
 
     def test_follows_the_registered_target_then_stops(self):
-        tool = os.environ.get("PMF_RECORD_TURN_BIN", str(REPO / "build" / "tests" / "pmf-record-turn"))
-        recorded = self.work / "recorded"
-        subprocess.run([tool, str(recorded)], check=True, capture_output=True, timeout=120)
+        recorded = self.recorded()
         for photo, side in LABELS["target"]:
             scene = recorded / "scene" / (pathlib.Path(photo).stem + ".png")
             gone = recorded / "scene" / "messi5.png"
