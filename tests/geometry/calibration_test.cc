@@ -1,6 +1,7 @@
 #include "pmf/geometry/calibration.h"
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -78,6 +79,35 @@ TEST(BuildProfileTest, RejectsBadInput) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(BuildProfile({{3.0, core::Person()}}, 640, 1.0).status().code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+// The profile: left_thigh 69 px at 2.6 m and 99 px at 3 m.
+TEST(LimbsNotShrinkingWithDistanceTest, FindsALimbLongerFartherAway) {
+  auto profile = CalibrationProfile::Create(640, DegToRad(57.2), {2.0, 2.6, 3.0, 4.0});
+  ASSERT_TRUE(profile.ok()) << profile.status();
+  for (auto [d, px] : {std::pair{0, 120.0}, {1, 92.0}, {2, 80.0}, {3, 60.0}}) {
+    ASSERT_TRUE(profile->SetLength(Limb::kRightThigh, d, px).ok());
+  }
+  ASSERT_TRUE(profile->SetLength(Limb::kLeftThigh, 0, 110.0).ok());
+  ASSERT_TRUE(profile->SetLength(Limb::kLeftThigh, 1, 69.0).ok());
+  ASSERT_TRUE(profile->SetLength(Limb::kLeftThigh, 2, 99.0).ok());
+  // Not measured at 4 m; 8 m would be the next: equal length does not shrink either.
+  ASSERT_TRUE(profile->SetLength(Limb::kLeftCalf, 0, 100.0).ok());
+  ASSERT_TRUE(profile->SetLength(Limb::kLeftCalf, 3, 100.0).ok());
+
+  const std::vector<LimbGrowth> growths = LimbsNotShrinkingWithDistance(*profile);
+  ASSERT_EQ(growths.size(), 2u);
+  EXPECT_EQ(growths[0].limb, Limb::kLeftThigh);
+  EXPECT_DOUBLE_EQ(growths[0].near_m, 2.6);
+  EXPECT_DOUBLE_EQ(growths[0].near_px, 69.0);
+  EXPECT_DOUBLE_EQ(growths[0].far_m, 3.0);
+  EXPECT_DOUBLE_EQ(growths[0].far_px, 99.0);
+  EXPECT_EQ(growths[1].limb, Limb::kLeftCalf);
+  EXPECT_DOUBLE_EQ(growths[1].near_m, 2.0);
+  EXPECT_DOUBLE_EQ(growths[1].far_m, 4.0);
+  EXPECT_TRUE(LimbsNotShrinkingWithDistance(*BuildProfile(SkeletonsAtEachMetre(), 640,
+                                                          DegToRad(57.2)))
+                  .empty());
 }
 
 TEST(LargestPersonIndexTest, PicksTheLargestBox) {

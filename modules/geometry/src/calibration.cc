@@ -78,6 +78,26 @@ core::StatusOr<CalibrationProfile> BuildProfile(const std::vector<CalibrationSam
   return profile;
 }
 
+std::vector<LimbGrowth> LimbsNotShrinkingWithDistance(const CalibrationProfile& profile) {
+  std::vector<LimbGrowth> growths;
+  const std::vector<double>& distances = profile.distances_m();
+  for (Limb limb : AllLimbs()) {
+    std::optional<std::size_t> previous;  // the last distance index the limb is measured at
+    for (std::size_t d = 0; d < distances.size(); ++d) {
+      const std::optional<double> length = profile.length_px(limb, d);
+      if (!length) continue;
+      if (previous) {
+        const double near_px = *profile.length_px(limb, *previous);
+        if (*length >= near_px) {
+          growths.push_back({limb, distances[*previous], near_px, distances[d], *length});
+        }
+      }
+      previous = d;
+    }
+  }
+  return growths;
+}
+
 std::optional<std::size_t> LargestPersonIndex(std::span<const core::Person> people) {
   std::optional<std::size_t> best;
   double best_area = -1.0;

@@ -32,6 +32,22 @@ core::StatusOr<CalibrationProfile> BuildProfile(
     const std::vector<CalibrationSample>& samples, int image_width, double horizontal_fov_rad,
     float min_keypoint_score = kDefaultMinKeypointScore);
 
+// A limb that is not shorter at a farther calibrated distance. A pinhole
+// images a limb of length L at distance d f*L/d px long, so this is a
+// measurement error: a misplaced or occluded keypoint, a limb cut by the image
+// edge, or distances given in the wrong order.
+struct LimbGrowth {
+  Limb limb = Limb::kRightFlank;
+  double near_m = 0.0;   // [m] the nearer of two consecutive distances the limb is measured at
+  double near_px = 0.0;  // [px] its length there
+  double far_m = 0.0;    // [m] the farther one
+  double far_px = 0.0;   // [px] its length there, >= near_px
+};
+
+// Every pair of consecutive measured distances of a limb (by limb, then by
+// distance) over which the limb does not shrink.
+std::vector<LimbGrowth> LimbsNotShrinkingWithDistance(const CalibrationProfile& profile);
+
 // Index of the person with the largest box area (the one standing in front
 // of the camera); nullopt for no people.
 std::optional<std::size_t> LargestPersonIndex(std::span<const core::Person> people);
