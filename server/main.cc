@@ -25,6 +25,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "pmf/geometry/camera.h"
 #include "server/data_dir.h"
 #include "server/server.h"
 #include "server/server_config.h"
@@ -160,6 +161,28 @@ int WaitForStopSignal() {
 }
 
 // --wipe: 0 when everything was erased (or there was nothing), 1 otherwise.
+// The camera settings distances depend on, one line each, so that a missing
+// or wrong calibration profile shows in the log before a wrong distance does:
+// every loaded profile (name, file, the image width and field of view it was
+// made for), the default one, and the field of view a request without one gets.
+void LogCameraConfig(const pmf::server::ServerConfig& config) {
+  const pmf::pipeline::PipelineConfig& pipeline = config.pipeline;
+  for (const auto& [name, profile] : pipeline.profiles) {
+    const auto file = config.calibration_profile_files.find(name);
+    spdlog::info("calibration profile \"{}\": {}, made for {} px wide images at {:g} deg", name,
+                 file == config.calibration_profile_files.end() ? "(no file)" : file->second.string(),
+                 profile.image_width(), pmf::geometry::RadToDeg(profile.horizontal_fov_rad()));
+  }
+  if (pipeline.profiles.empty()) spdlog::info("calibration profiles: none loaded");
+  if (pipeline.default_profile.empty()) {
+    spdlog::info("default calibration profile: none, the average adult (docs/calibration.md)");
+  } else {
+    spdlog::info("default calibration profile: \"{}\"", pipeline.default_profile);
+  }
+  spdlog::info("horizontal field of view: {:g} deg (when a request gives none)",
+               pipeline.horizontal_fov_deg);
+}
+
 int Wipe(const pmf::server::ServerOptions& options) {
   auto erased = pmf::server::WipeDataDir(options.data_dir, options.config.gallery);
   if (!erased.ok()) {
@@ -217,6 +240,7 @@ int main(int argc, char** argv) {
   }
   spdlog::info("serving pmf.v1 on port {} (listen {}), data dir {}", (*server)->port(),
                options.listen_address, options.data_dir.string());
+  LogCameraConfig(options.config);
   if (flags->port_file && !WritePortFile(*flags->port_file, (*server)->port())) {
     spdlog::critical("cannot write the port file {}", flags->port_file->string());
     return 1;
