@@ -22,14 +22,25 @@ using geometry::testing::PepperCamera;
 using geometry::testing::Project;
 using ::testing::HasSubstr;
 
-// "at2.5.jpg" shows the average adult 2.5 m away, plus a small bystander.
+// "at2.5.jpg" shows the average adult 2.5 m away, plus a small bystander;
+// "alone_at2.5.jpg" the adult alone; "longthigh_at3.jpg" the adult with the
+// left knee misplaced 60 % too far from the hip, as a detector may put it.
 core::StatusOr<AnalyzedImage> FakeAnalyze(const std::string& path) {
   if (path == "missing.jpg") return absl::NotFoundError("cannot read missing.jpg");
   if (path == "empty.jpg") return AnalyzedImage{640, 480, {}};
   const double distance = std::stod(path.substr(path.find("at") + 2));
   AnalyzedImage image{path.find("wide") != std::string::npos ? 1280 : 640, 480, {}};
-  image.people.push_back(Project(PepperCamera(), FacingCameraAt(distance + 4.0, 0.3)));
-  image.people.push_back(Project(PepperCamera(), FacingCameraAt(distance, 0.0)));
+  if (path.find("alone") == std::string::npos) {
+    image.people.push_back(Project(PepperCamera(), FacingCameraAt(distance + 4.0, 0.3)));
+  }
+  core::Person adult = Project(PepperCamera(), FacingCameraAt(distance, 0.0));
+  if (path.find("longthigh") != std::string::npos) {
+    const core::Keypoint& hip = adult.at(core::KeypointId::kLeftHip);
+    core::Keypoint& knee = adult.at(core::KeypointId::kLeftKnee);
+    knee.x = hip.x + 1.6f * (knee.x - hip.x);
+    knee.y = hip.y + 1.6f * (knee.y - hip.y);
+  }
+  image.people.push_back(adult);
   return image;
 }
 
@@ -64,10 +75,13 @@ TEST(CalibrateCommandTest, RejectsBadCommandLines) {
   EXPECT_THAT(error({"--out", "p.txt", "--hfov", "200", "a.jpg=2"}), HasSubstr("--hfov"));
   EXPECT_THAT(error({"--out", "p.txt", "--bogus", "a.jpg=2"}), HasSubstr("unknown option"));
   EXPECT_THAT(error({"--out"}), HasSubstr("--out needs"));
+  EXPECT_THAT(error({"--out", "p.txt", "--pick", "tallest", "a.jpg=2"}), HasSubstr("--pick"));
+  EXPECT_THAT(error({"--out", "p.txt", "--force=yes", "a.jpg=2"}), HasSubstr("no value"));
 }
 
 TEST(CalibrateCommandTest, BuildsAProfileFromTheLargestPersonOfEachImage) {
   CalibrateOptions options;
+  options.pick = PersonPick::kLargest;
   for (double d : {2.0, 3.0, 3.0, 5.0, 8.0}) {
     options.images.push_back({"at" + std::to_string(d) + ".jpg", d});
   }
@@ -77,6 +91,8 @@ TEST(CalibrateCommandTest, BuildsAProfileFromTheLargestPersonOfEachImage) {
   EXPECT_EQ(profile->image_width(), 640);
   EXPECT_EQ(profile->distances_m(), (std::vector<double>{2, 3, 5, 8}));
   EXPECT_THAT(log.str(), HasSubstr("2 people, measured #1"));
+  // Every image placed back at its distance with the new profile.
+  EXPECT_THAT(log.str(), HasSubstr("at3.000000.jpg: given 3.00 m, estimated 3.00 m, error +0.00 m"));
   const auto position =
       geometry::EstimatePosition(Project(PepperCamera(), FacingCameraAt(4.0, 0.1)), *profile,
                                  PepperCamera(), geometry::PositionConfig());
@@ -84,8 +100,42 @@ TEST(CalibrateCommandTest, BuildsAProfileFromTheLargestPersonOfEachImage) {
   EXPECT_NEAR(position->distance, 4.0, 0.03 * 4.0);
 }
 
+TEST(CalibrateCommandTest, SeveralPeopleAreRefusedUnlessPicked) {
+  CalibrateOptions options;
+  options.images = {{"at2.jpg", 2.0}, {"at3.jpg", 3.0}};
+  std::ostringstream log;
+  const auto refused = Calibrate(options, FakeAnalyze, log);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.status().message()),
+              HasSubstr("at2.jpg: 2 people in view; calibration measures one person"));
+  // The bystander is smaller and off to the side: both picks take the adult.
+  for (PersonPick pick : {PersonPick::kLargest, PersonPick::kCentre}) {
+    options.pick = pick;
+    EXPECT_TRUE(Calibrate(options, FakeAnalyze, log).ok());
+    EXPECT_THAT(log.str(), HasSubstr("at3.jpg (3 m): 2 people, measured #1"));
+  }
+}
+
+// The profile had left_thigh 69 px at 2.6 m and 99 px at 3 m and
+// placed 2.6 m at 0.84 m: such a limb is left out, the rest still calibrates.
+TEST(CalibrateCommandTest, ALimbLongerFartherAwayIsLeftOut) {
+  CalibrateOptions options;
+  options.images = {{"alone_at2.jpg", 2.0}, {"longthigh_alone_at3.jpg", 3.0}, {"alone_at4.jpg", 4.0}};
+  std::ostringstream log;
+  const auto profile = Calibrate(options, FakeAnalyze, log);
+  ASSERT_TRUE(profile.ok()) << profile.status();
+  EXPECT_FALSE(profile->HasLimb(geometry::Limb::kLeftThigh));
+  EXPECT_TRUE(profile->HasLimb(geometry::Limb::kRightThigh));
+  EXPECT_THAT(log.str(), ::testing::ContainsRegex(
+                             "warning: left_thigh is [0-9.]+ px at 2 m but [0-9.]+ px at 3 m; a limb "
+                             "shrinks with distance \\(length x distance is constant\\), so one of "
+                             "them is a bad measurement: left out of the profile"));
+  EXPECT_THAT(log.str(), HasSubstr("longthigh_alone_at3.jpg: given 3.00 m, estimated 3.00 m"));
+}
+
 TEST(CalibrateCommandTest, ImagesOfDifferentWidthsAreAnError) {
   CalibrateOptions options;
+  options.pick = PersonPick::kLargest;
   options.images = {{"at2.jpg", 2.0}, {"wide_at3.jpg", 3.0}};
   std::ostringstream log;
   const auto profile = Calibrate(options, FakeAnalyze, log);
@@ -97,6 +147,7 @@ TEST(CalibrateCommandTest, ImagesOfDifferentWidthsAreAnError) {
 TEST(CalibrateCommandTest, AnImageWithoutAPersonOrUnreadableIsAnError) {
   std::ostringstream log;
   CalibrateOptions options;
+  options.pick = PersonPick::kLargest;
   options.images = {{"at2.jpg", 2.0}, {"empty.jpg", 3.0}};
   EXPECT_THAT(std::string(Calibrate(options, FakeAnalyze, log).status().message()),
               HasSubstr("empty.jpg: no person detected"));
@@ -107,8 +158,9 @@ TEST(CalibrateCommandTest, AnImageWithoutAPersonOrUnreadableIsAnError) {
 TEST(CalibrateCommandTest, CommandWritesAProfileThatLoadsBack) {
   const std::string out = ::testing::TempDir() + "/calibrated_profile.txt";
   std::remove(out.c_str());
-  std::vector<std::string> args = {"pmf",  "calibrate", "--out",     out,        "--hfov",
-                                   "57.2", "at2.jpg=2", "at4.jpg=4", "at6.jpg=6"};
+  std::vector<std::string> args = {"pmf",       "calibrate", "--out",     out,
+                                   "--hfov",    "57.2",      "--pick",    "largest",
+                                   "at2.jpg=2", "at4.jpg=4", "at6.jpg=6"};
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
   std::string server_seen;

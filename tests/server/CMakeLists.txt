@@ -103,3 +103,13 @@ pmf_add_test(NAME server_limits_test
   SRCS limits_integration_test.cc
   DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
   LABELS integration)
+
+# `pmf calibrate` (the real CLI) on real photos made into bad calibrations,
+# against the real pmf-server binary, which then logs the profile it loads.
+pmf_add_test(NAME server_calibrate_cli_test
+  SRCS calibrate_cli_test.cc
+  DEPS pmf::server_lib pmf::geometry opencv_imgcodecs opencv_imgproc
+  LABELS integration)
+target_compile_definitions(server_calibrate_cli_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_calibrate_cli_test pmf-server pmf)
