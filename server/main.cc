@@ -1,10 +1,11 @@
 // pmf-server --listen ADDR --data-dir DIR [--config FILE] [--port-file FILE]
-// pmf-server --wipe [--data-dir DIR] [--config FILE]
+// pmf-server --wipe [--yes] [--data-dir DIR] [--config FILE]
 // pmf-server --print-config [--config FILE]
 //
 // Serves pmf.v1 over gRPC until SIGTERM or SIGINT, then shuts down cleanly:
 // health goes NOT_SERVING and calls in flight get a grace period. --wipe
-// erases the data dir's biometric files instead (server/data_dir.h) and exits.
+// erases the data dir's biometric files instead (server/data_dir.h) and exits,
+// after a y/N question on a terminal; without one it needs --yes.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -37,6 +38,7 @@ constexpr std::chrono::milliseconds kShutdownGrace(5000);
 
 constexpr char kUsage[] =
     "usage: pmf-server [--listen ADDR] [--data-dir DIR] [--config FILE] [--port-file FILE]\n"
+    "       pmf-server --wipe [--yes] [--data-dir DIR] [--config FILE]\n"
     "       pmf-server --print-config [--config FILE]\n"
     "  --listen ADDR     host:port to serve on (default 127.0.0.1:50051; port 0 = any)\n"
     "  --data-dir DIR    learned faces and models (default $XDG_DATA_HOME/pmf or\n"
@@ -45,7 +47,8 @@ constexpr char kUsage[] =
     "  --port-file FILE  write the bound port there once serving (for --listen ...:0)\n"
     "  --wipe            erase every learned face and target model in the data dir\n"
     "                    (overwritten, then removed) and exit; refused while a server\n"
-    "                    uses the dir\n"
+    "                    uses the dir. Asks y/N first when stdin is a terminal\n"
+    "  --yes             --wipe without asking (needed when stdin is not a terminal)\n"
     "  --print-config    print the effective config (every key, defaults included) as\n"
     "                    a config file on stdout and exit; --config of that output gives\n"
     "                    the same config\n";
@@ -56,6 +59,7 @@ struct Flags {
   std::optional<std::filesystem::path> config;
   std::optional<std::filesystem::path> port_file;
   bool wipe = false;
+  bool yes = false;  // --wipe without the question
   bool print_config = false;
 };
 
@@ -82,6 +86,10 @@ std::optional<Flags> ParseFlags(int argc, char** argv) {
     }
     if (arg == "--wipe") {
       flags.wipe = true;
+      continue;
+    }
+    if (arg == "--yes") {
+      flags.yes = true;
       continue;
     }
     if (arg == "--print-config") {
@@ -113,7 +121,36 @@ std::optional<Flags> ParseFlags(int argc, char** argv) {
       return std::nullopt;
     }
   }
+  if (flags.yes && !flags.wipe) {
+    std::fprintf(stderr, "pmf-server: --yes only applies to --wipe\n");
+    return std::nullopt;
+  }
   return flags;
+}
+
+// Erasing biometric data cannot be undone: on a terminal the user answers
+// y/N; a script (no terminal) must say --yes, so a stray --wipe in a service
+// file or a copied command line erases nothing.
+bool ConfirmWipe(const std::filesystem::path& data_dir, bool yes) {
+  if (yes) return true;
+  if (::isatty(STDIN_FILENO) != 1) {
+    std::fprintf(stderr,
+                 "pmf-server: --wipe erases every learned face and target model in %s; "
+                 "stdin is not a terminal to ask, so add --yes to confirm\n",
+                 data_dir.c_str());
+    return false;
+  }
+  std::fprintf(stderr, "Erase every learned face and target model in %s? [y/N] ", data_dir.c_str());
+  std::fflush(stderr);
+  std::string answer;
+  for (int c = std::getchar(); c != EOF && c != '\n'; c = std::getchar()) {
+    answer += static_cast<char>(c);
+  }
+  if (answer == "y" || answer == "Y" || answer == "yes" || answer == "YES" || answer == "Yes") {
+    return true;
+  }
+  std::fprintf(stderr, "pmf-server: not wiped\n");
+  return false;
 }
 
 // Written to a temporary name and renamed, so a reader never sees half a number.
@@ -167,7 +204,8 @@ int Wipe(const pmf::server::ServerOptions& options) {
     return 1;
   }
   for (const std::filesystem::path& file : *erased) spdlog::info("erased {}", file.string());
-  spdlog::info("wiped {}: {} files erased", options.data_dir.string(), erased->size());
+  spdlog::info("wiped {}: {} erased", options.data_dir.string(),
+               erased->size() == 1 ? "1 file" : std::to_string(erased->size()) + " files");
   return 0;
 }
 
@@ -204,7 +242,7 @@ int main(int argc, char** argv) {
     std::fputs("\n", stdout);
     return 0;
   }
-  if (flags->wipe) return Wipe(options);
+  if (flags->wipe) return ConfirmWipe(options.data_dir, flags->yes) ? Wipe(options) : 1;
 
   if (!InstallStopHandlers()) {
     spdlog::critical("cannot install SIGTERM/SIGINT handlers: {}", std::strerror(errno));

@@ -456,7 +456,7 @@ TEST(FacesProcessTest, BiometricFilesArePrivateAndWipeLeavesNoTrace) {
   ASSERT_NE(AllBytesUnder(data).find(ada.identity_id()), std::string::npos)
       << "the gallery files hold Ada's id, so the scan below can see one";
 
-  EXPECT_NE(RunToExit({"--wipe", "--data-dir", data.string()}), 0)
+  EXPECT_NE(RunToExit({"--wipe", "--yes", "--data-dir", data.string()}), 0)
       << "a wipe under a running server is refused";
   {
     grpc::ClientContext context;
@@ -468,13 +468,14 @@ TEST(FacesProcessTest, BiometricFilesArePrivateAndWipeLeavesNoTrace) {
   kill(pid, SIGTERM);
   ASSERT_TRUE(WaitForExit(pid, 15s).has_value());
 
-  EXPECT_EQ(RunToExit({"--wipe", "--data-dir", data.string()}), 0);
+  EXPECT_EQ(RunToExit({"--wipe", "--yes", "--data-dir", data.string()}), 0);
   EXPECT_FALSE(std::filesystem::exists(data / "faces.db"));
   EXPECT_FALSE(std::filesystem::exists(data / "faces.db-wal"));
   const std::string left = AllBytesUnder(data);
   EXPECT_EQ(left.find(ada.identity_id()), std::string::npos);
   EXPECT_EQ(left.find("Ada"), std::string::npos);
-  EXPECT_EQ(RunToExit({"--wipe", "--data-dir", data.string()}), 0) << "wiping twice is fine";
+  EXPECT_EQ(RunToExit({"--wipe", "--yes", "--data-dir", data.string()}), 0)
+      << "wiping twice is fine";
 
   std::tie(pid, port) = StartServerProcess(dir);
   ASSERT_GT(port, 0);

@@ -1,5 +1,6 @@
 // pmf-server as a process: flags, --port-file, data dir creation, and a clean
 // exit (status 0) on SIGTERM and SIGINT. Runs without the pose model.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,6 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -130,6 +133,93 @@ TEST_F(ServerBinaryTest, AnInvalidValueStopsStartUpWithOneLineNamingIt) {
       << run.output;
   EXPECT_EQ(std::count(run.output.begin(), run.output.end(), '\n'), 1) << run.output;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "data" / ".lock")) << "it must stop before serving";
+}
+
+// `pmf-server ARGS` with stdin from /dev/null, as from a script or service.
+CliRun RunWithoutTerminal(const std::vector<std::string>& args) {
+  std::string command = PMF_SERVER_BINARY;
+  for (const std::string& arg : args) command += " '" + arg + "'";
+  CliRun run;
+  FILE* pipe = ::popen((command + " </dev/null 2>&1").c_str(), "r");
+  if (pipe == nullptr) return run;
+  char chunk[4096];
+  std::size_t n;
+  while ((n = std::fread(chunk, 1, sizeof(chunk), pipe)) > 0) run.output.append(chunk, n);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  return run;
+}
+
+// `pmf-server ARGS` on a pseudo-terminal, as a person at a shell runs it:
+// `typed` is written to it, everything it printed is returned.
+CliRun RunOnTerminal(const std::vector<std::string>& args, const std::string& typed) {
+  CliRun run;
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) return run;
+  const std::string terminal = ::ptsname(master);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setsid();
+    const int slave = ::open(terminal.c_str(), O_RDWR);
+    ::dup2(slave, 0);
+    ::dup2(slave, 1);
+    ::dup2(slave, 2);
+    std::vector<char*> argv{const_cast<char*>(PMF_SERVER_BINARY)};
+    for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+    argv.push_back(nullptr);
+    ::execv(PMF_SERVER_BINARY, argv.data());
+    ::_exit(127);
+  }
+  if (::write(master, typed.data(), typed.size()) != static_cast<ssize_t>(typed.size())) return run;
+  char chunk[4096];
+  ssize_t n;
+  // Reads until the child closes the terminal (EIO on Linux once it exits).
+  while ((n = ::read(master, chunk, sizeof(chunk))) > 0) run.output.append(chunk, n);
+  ::close(master);
+  run.exit_code = WaitForExit(pid, 30s).value_or(-1);
+  return run;
+}
+
+TEST_F(ServerBinaryTest, WipeAsksOnATerminalAndNeedsYesWithoutOne) {
+  const std::filesystem::path data = dir_ / "data";
+  std::filesystem::create_directories(data);
+  std::ofstream(data / "faces.db") << "embeddings";
+  const std::vector<std::string> wipe = {"--wipe", "--data-dir", data.string()};
+
+  const CliRun scripted = RunWithoutTerminal(wipe);
+  EXPECT_EQ(scripted.exit_code, 1) << scripted.output;
+  EXPECT_NE(scripted.output.find("add --yes"), std::string::npos) << scripted.output;
+  EXPECT_EQ(std::count(scripted.output.begin(), scripted.output.end(), '\n'), 1) << scripted.output;
+  EXPECT_TRUE(std::filesystem::exists(data / "faces.db")) << "refused: nothing erased";
+
+  const CliRun declined = RunOnTerminal(wipe, "n\n");
+  EXPECT_EQ(declined.exit_code, 1) << declined.output;
+  EXPECT_NE(declined.output.find("[y/N]"), std::string::npos) << declined.output;
+  EXPECT_NE(declined.output.find("not wiped"), std::string::npos) << declined.output;
+  EXPECT_TRUE(std::filesystem::exists(data / "faces.db")) << "declined: nothing erased";
+
+  const CliRun confirmed = RunOnTerminal(wipe, "y\n");
+  EXPECT_EQ(confirmed.exit_code, 0) << confirmed.output;
+  EXPECT_NE(confirmed.output.find("1 file erased"), std::string::npos) << confirmed.output;
+  EXPECT_FALSE(std::filesystem::exists(data / "faces.db"));
+
+  std::ofstream(data / "faces.db") << "embeddings";
+  std::vector<std::string> with_yes = wipe;
+  with_yes.push_back("--yes");
+  const CliRun forced = RunWithoutTerminal(with_yes);
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_FALSE(std::filesystem::exists(data / "faces.db"));
+}
+
+TEST_F(ServerBinaryTest, HelpListsEveryMode) {
+  const CliRun help = RunProgram(PMF_SERVER_BINARY, {"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("pmf-server --wipe [--yes] [--data-dir DIR]"), std::string::npos)
+      << help.output;
+  EXPECT_NE(help.output.find("pmf-server --print-config"), std::string::npos);
+  const CliRun stray = RunProgram(PMF_SERVER_BINARY, {"--yes"});
+  EXPECT_EQ(stray.exit_code, 2) << stray.output;
+  EXPECT_NE(stray.output.find("--yes only applies to --wipe"), std::string::npos);
 }
 
 TEST_F(ServerBinaryTest, UnknownFlagExitsWithUsageError) {
