@@ -17,8 +17,17 @@ target_link_libraries(pmf_client_calibrate
   PUBLIC pmf::core pmf::geometry
   PRIVATE pmf_warnings)
 
-add_executable(pmf main.cc client_rpc.cc faces_command.cc target_command.cc video_command.cc
-  wire_people.cc)
+# Analyze's proto people as the drawing's plain values: `pmf` and the tests
+# that draw what the real server found.
+add_library(pmf_client_wire STATIC wire_people.cc)
+add_library(pmf::client_wire ALIAS pmf_client_wire)
+target_include_directories(pmf_client_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(pmf_client_wire PUBLIC cxx_std_20)
+target_link_libraries(pmf_client_wire
+  PUBLIC pmf::client_annotate pmf::proto pmf::core
+  PRIVATE pmf_warnings)
+
+add_executable(pmf main.cc client_rpc.cc faces_command.cc target_command.cc video_command.cc)
 target_link_libraries(pmf PRIVATE
-  pmf::client_annotate pmf::client_calibrate pmf::proto pmf::core opencv_core opencv_imgcodecs
-  opencv_videoio pmf_warnings)
+  pmf::client_annotate pmf::client_calibrate pmf::client_wire pmf::proto pmf::core opencv_core
+  opencv_imgcodecs opencv_videoio pmf_warnings)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace pmf::client {
 
@@ -30,6 +31,23 @@ bool TakeValue(const Args& args, int count, int* i, const CliArg& arg, std::stri
   if (*i + 1 >= count) return false;
   out = args[++*i];
   return true;
+}
+
+// True when any argument after the subcommand is --help or -h: every
+// subcommand answers it with its usage on stdout, whatever else was typed.
+inline bool WantsHelp(int argc, char** argv) {
+  for (int i = 2; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--help" || arg == "-h") return true;
+  }
+  return false;
+}
+
+// "1 embedding", "3 embeddings": `plural` when it is not singular + "s".
+inline std::string Counted(long count, std::string_view singular, std::string_view plural = {}) {
+  std::string word(count == 1 ? singular : plural.empty() ? singular : plural);
+  if (count != 1 && plural.empty()) word += "s";
+  return std::to_string(count) + " " + word;
 }
 
 // Where every networked subcommand connects, and how long it waits.

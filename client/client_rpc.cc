@@ -1,7 +1,11 @@
 #include "client_rpc.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +116,22 @@ std::string CodeName(grpc::StatusCode code) {
   // clang-format on
   const auto index = static_cast<std::size_t>(code);
   return index < std::size(kNames) ? std::string(kNames[index]) : "code " + std::to_string(index);
+}
+
+SilencedStderr::SilencedStderr() {
+  std::fflush(stderr);
+  const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (null < 0) return;
+  saved_ = ::dup(STDERR_FILENO);
+  if (saved_ >= 0) ::dup2(null, STDERR_FILENO);
+  ::close(null);
+}
+
+SilencedStderr::~SilencedStderr() {
+  if (saved_ < 0) return;
+  std::fflush(stderr);
+  ::dup2(saved_, STDERR_FILENO);
+  ::close(saved_);
 }
 
 // Reads a whole file; nullopt and `error` set when it cannot.

@@ -31,6 +31,21 @@ std::string CodeName(grpc::StatusCode code);
 // "cannot reach ..." for UNAVAILABLE, else "CODE: message".
 std::string DescribeFailure(const std::string& server, const grpc::Status& status);
 
+// While alive, whatever the process writes to stderr (fd 2) goes nowhere:
+// OpenCV's backends, GStreamer, libpng and libjpeg print their own warnings
+// there ("libpng warning: ...", "[ WARN:0] global ... cap_gstreamer.cpp"), and
+// an error must stay one line of ours. The CLI is single-threaded where used.
+class SilencedStderr {
+ public:
+  SilencedStderr();
+  ~SilencedStderr();
+  SilencedStderr(const SilencedStderr&) = delete;
+  SilencedStderr& operator=(const SilencedStderr&) = delete;
+
+ private:
+  int saved_ = -1;  // dup of the real fd 2; -1 when nothing was redirected
+};
+
 // Reads a whole file; nullopt and `error` set when it cannot.
 std::optional<std::string> ReadFile(const std::string& path, std::string& error);
 

@@ -2,14 +2,18 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/time_util.h>
 
 #include "cli_args.h"
 #include "client_rpc.h"
+#include "id_prefix.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "wire_people.h"
 
 namespace pmf::client {
 namespace {
@@ -17,16 +21,21 @@ namespace {
 using google::protobuf::util::TimeUtil;
 
 constexpr std::string_view kFacesUsage =
-    "usage: pmf faces learn NAME IMAGE    learn the one face in IMAGE as NAME\n"
-    "       pmf faces list                 every identity the server knows\n"
+    "usage: pmf faces learn NAME IMAGE [--box X,Y,W,H]   learn the one face in IMAGE as NAME\n"
+    "       pmf faces list [--json]        every identity the server knows\n"
     "       pmf faces rename ID NAME\n"
     "       pmf faces forget ID            delete every embedding and crop of ID\n"
     "       pmf faces auto-learn on|off    learn unknown faces during Analyze\n"
+    "  ID                 an identity id, or any unique start of one (\"3f2b\")\n"
+    "  --box X,Y,W,H      learn the face in this box [px] when IMAGE shows several\n"
+    "  --json             list: one FaceIdentity per line as JSON (proto field names)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --timeout SECONDS  deadline of each call (default 30)\n";
 
 struct FacesOptions {
-  std::vector<std::string> words;  // subcommand and its arguments
+  std::vector<std::string> words;                // subcommand and its arguments
+  std::optional<pmf::v1::BoundingBox> face_box;  // learn --box
+  bool json = false;                             // list --json
   ConnectionOptions connection;
 };
 
@@ -36,8 +45,15 @@ std::string ParseFacesArgs(int argc, char** argv, FacesOptions& options) {
     const CliArg parsed = SplitArg(argv[i]);
     const std::string& arg = parsed.name;
     auto value = [&](std::string& out) { return TakeValue(argv, argc, &i, parsed, out); };
+    std::string text;
     if (const auto error = ParseConnectionOption(arg, value, options.connection)) {
       if (!error->empty()) return *error;
+    } else if (arg == "--box") {
+      if (!value(text)) return "--box needs X,Y,W,H";
+      options.face_box = ParseBox(text);
+      if (!options.face_box) return "--box needs X,Y,W,H with W, H > 0, got '" + text + "'";
+    } else if (arg == "--json" && !parsed.inline_value) {
+      options.json = true;
     } else if (arg.rfind("--", 0) == 0) {
       return "unknown option '" + arg + "'";
     } else {
@@ -47,6 +63,8 @@ std::string ParseFacesArgs(int argc, char** argv, FacesOptions& options) {
   if (options.words.empty()) return "faces needs a subcommand";
   const std::string& verb = options.words.front();
   const std::size_t args = options.words.size() - 1;
+  if (options.face_box && verb != "learn") return "--box is for 'faces learn'";
+  if (options.json && verb != "list") return "--json is for 'faces list'";
   if ((verb == "learn" && args == 2) || (verb == "list" && args == 0) ||
       (verb == "rename" && args == 2) || (verb == "forget" && args == 1) ||
       (verb == "auto-learn" && args == 1 &&
@@ -63,7 +81,7 @@ std::string Time(const google::protobuf::Timestamp& t) {
 // "3f2b...  Ada  5 embeddings  named  created ...  last seen ..."
 void PrintIdentity(const pmf::v1::FaceIdentity& face) {
   std::cout << face.identity_id() << "  " << (face.name().empty() ? "(unnamed)" : face.name())
-            << "  " << face.num_embeddings() << " embeddings  "
+            << "  " << Counted(face.num_embeddings(), "embedding") << "  "
             << (face.auto_learned() ? "auto-learned" : "learned") << "  created "
             << Time(face.created()) << "  last seen " << Time(face.last_seen()) << "\n";
 }
@@ -104,6 +122,7 @@ class FacesClient {
     pmf::v1::LearnFaceRequest request;
     request.set_name(name);
     request.mutable_image()->set_encoded(*bytes);
+    if (options_.face_box) *request.mutable_face_bbox() = *options_.face_box;
     pmf::v1::FaceIdentity face;
     if (!Call(&pmf::v1::PeopleManagement::Stub::LearnFace, request, &face)) return kExitFailure;
     PrintIdentity(face);
@@ -116,15 +135,18 @@ class FacesClient {
               &response)) {
       return kExitFailure;
     }
+    if (options_.json) return PrintJsonLines(response);
     for (const auto& face : response.faces()) PrintIdentity(face);
     std::cout << response.faces_size() << (response.faces_size() == 1 ? " identity" : " identities")
               << "\n";
     return 0;
   }
 
-  int Rename(const std::string& id, const std::string& name) {
+  int Rename(const std::string& given, const std::string& name) {
+    const std::optional<std::string> id = FullId(given);
+    if (!id) return kExitFailure;
     pmf::v1::RenameFaceRequest request;
-    request.set_identity_id(id);
+    request.set_identity_id(*id);
     request.set_name(name);
     pmf::v1::FaceIdentity face;
     if (!Call(&pmf::v1::PeopleManagement::Stub::RenameFace, request, &face)) return kExitFailure;
@@ -132,15 +154,50 @@ class FacesClient {
     return 0;
   }
 
-  int Forget(const std::string& id) {
+  int Forget(const std::string& given) {
+    const std::optional<std::string> id = FullId(given);
+    if (!id) return kExitFailure;
     pmf::v1::ForgetFaceRequest request;
-    request.set_identity_id(id);
+    request.set_identity_id(*id);
     pmf::v1::ForgetFaceResponse response;
     if (!Call(&pmf::v1::PeopleManagement::Stub::ForgetFace, request, &response)) {
       return kExitFailure;
     }
-    std::cout << "forgot " << id << ": " << response.removed_embeddings() << " embeddings, "
-              << response.removed_crops() << " crops deleted\n";
+    std::cout << "forgot " << *id << ": " << Counted(response.removed_embeddings(), "embedding")
+              << ", " << Counted(response.removed_crops(), "crop") << " deleted\n";
+    return 0;
+  }
+
+  // The identity `given` is the id or unique id prefix of; nullopt (after
+  // printing why) when the list fails or several ids start with it.
+  std::optional<std::string> FullId(const std::string& given) {
+    pmf::v1::ListFacesResponse response;
+    if (!Call(&pmf::v1::PeopleManagement::Stub::ListFaces, pmf::v1::ListFacesRequest{},
+              &response)) {
+      return std::nullopt;
+    }
+    std::vector<std::string> ids;
+    for (const auto& face : response.faces()) ids.push_back(face.identity_id());
+    const ResolvedId resolved = ResolveIdPrefix(given, ids, "identities");
+    if (!resolved.error.empty()) {
+      PrintError(resolved.error);
+      return std::nullopt;
+    }
+    return resolved.id;
+  }
+
+  int PrintJsonLines(const pmf::v1::ListFacesResponse& response) {
+    google::protobuf::util::JsonPrintOptions json_options;
+    json_options.preserve_proto_field_names = true;
+    for (const auto& face : response.faces()) {
+      std::string json;
+      const auto status = google::protobuf::util::MessageToJsonString(face, &json, json_options);
+      if (!status.ok()) {
+        PrintError("cannot print an identity as JSON: " + status.ToString());
+        return kExitFailure;
+      }
+      std::cout << json << "\n";
+    }
     return 0;
   }
 
@@ -162,7 +219,7 @@ class FacesClient {
 }  // namespace
 
 int RunFacesCommand(int argc, char** argv) {
-  if (argc >= 3 && (std::string_view(argv[2]) == "--help" || std::string_view(argv[2]) == "-h")) {
+  if (WantsHelp(argc, argv)) {
     std::cout << kFacesUsage;
     return 0;
   }

@@ -1,5 +1,6 @@
 // pmf: the command-line client of pmf-server.
-//   pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]
+//   pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--no-clothing]
+//               [--profile NAME] [--hfov DEG] [--timeout SECONDS]
 //   pmf health [--server ADDR] [--timeout SECONDS]
 //   pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...
 //   pmf faces ... (faces_command.h), pmf video FILE ... (video_command.h)
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -44,18 +46,24 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::string_view kUsage =
-    "usage: pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--timeout SECONDS]\n"
+    "usage: pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--no-clothing]\n"
+    "                   [--profile NAME] [--hfov DEG] [--timeout SECONDS]\n"
     "       pmf health [--server ADDR] [--timeout SECONDS]\n"
     "       pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...\n"
     "         (pmf calibrate --help)\n"
     "       pmf faces learn NAME IMAGE | list | rename ID NAME | forget ID | auto-learn on|off\n"
     "         (pmf faces --help)\n"
-    "       pmf video FILE [--stream-id ID] [--annotate OUT] [--max-frames N] (pmf video --help)\n"
+    "       pmf video FILE [--json] [--tracks-csv FILE] [--annotate OUT] [--start S] [--every N]\n"
+    "                 [--max-frames N] [--stream-id ID]   (pmf video --help)\n"
     "       pmf target create NAME DIR | list | delete ID   (pmf target --help)\n"
     "       pmf identify MODEL_ID IMAGE --depth DEPTH.png [--box X,Y,W,H]...\n"
+    "         (pmf identify --help)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --json             one AnalyzeResponse per image as JSON (proto field names)\n"
     "  --annotate DIR     write DIR/<stem>.annotated.jpg with skeletons, boxes and labels\n"
+    "  --no-clothing      leave the clothing regions and colour swatches out of --annotate\n"
+    "  --profile NAME     the server's calibration profile NAME for the position stage\n"
+    "  --hfov DEG         the camera's horizontal field of view (default: the server's)\n"
     "  --timeout SECONDS  deadline of each call (default 30)\n";
 
 struct CliOptions {
@@ -64,7 +72,22 @@ struct CliOptions {
   ConnectionOptions connection;
   bool json = false;
   std::optional<fs::path> annotate_dir;
+  AnnotateOptions drawing;
+  // AnalyzeRequest.camera: set only when --profile or --hfov is given, so the
+  // server's defaults apply otherwise.
+  std::optional<pmf::v1::CameraInfo> camera;
 };
+
+// --hfov's value: a number of degrees in (0, 180), as the server accepts.
+std::string ParseFieldOfView(const std::string& text, pmf::v1::CameraInfo& camera) {
+  char* end = nullptr;
+  const double degrees = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(degrees > 0 && degrees < 180)) {
+    return "--hfov needs degrees between 0 and 180, got '" + text + "'";
+  }
+  camera.set_horizontal_fov_deg(degrees);
+  return "";
+}
 
 // Parses argv into `options`; returns an error message, empty on success.
 std::string ParseArgs(int argc, char** argv, CliOptions& options) {
@@ -85,6 +108,18 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
       options.annotate_dir = text;
     } else if (arg == "--json" && !parsed.inline_value) {
       options.json = true;
+    } else if (arg == "--no-clothing" && !parsed.inline_value) {
+      options.drawing.draw_clothing = false;
+    } else if (arg == "--profile") {
+      if (!value(text) || text.empty()) return "--profile needs a calibration profile name";
+      if (!options.camera) options.camera.emplace();
+      options.camera->set_calibration_profile(text);
+    } else if (arg == "--hfov") {
+      if (!value(text)) return "--hfov needs degrees";
+      if (!options.camera) options.camera.emplace();
+      if (std::string error = ParseFieldOfView(text, *options.camera); !error.empty()) {
+        return error;
+      }
     } else if (arg.rfind("--", 0) == 0 || (arg.size() > 1 && arg[0] == '-')) {
       return "unknown option '" + arg + "'";
     } else {
@@ -95,8 +130,12 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
   if (options.command == "health" && !options.images.empty()) {
     return "health takes no arguments, got '" + options.images.front() + "'";
   }
-  if (options.command == "health" && (options.json || options.annotate_dir)) {
-    return "--json and --annotate only apply to analyze";
+  if (options.command == "health" &&
+      (options.json || options.annotate_dir || options.camera || !options.drawing.draw_clothing)) {
+    return "--json, --annotate, --no-clothing, --profile and --hfov only apply to analyze";
+  }
+  if (!options.drawing.draw_clothing && !options.annotate_dir) {
+    return "--no-clothing needs --annotate DIR";
   }
   return "";
 }
@@ -161,7 +200,7 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
     }
     const std::string left = GestureWord(person.left_arm());
     const std::string right = GestureWord(person.right_arm());
-    if ((!left.empty() && left != "undefined") || (!right.empty() && right != "undefined")) {
+    if ((!left.empty() && left != "none") || (!right.empty() && right != "none")) {
       std::cout << " | left arm " << left << ", right arm " << right;
     }
     std::cout << "\n";
@@ -201,11 +240,14 @@ bool PrintJson(const pmf::v1::AnalyzeResponse& response, std::string& error) {
 // Decodes the same bytes the server saw, draws, writes DIR/<stem>.annotated.jpg.
 bool WriteAnnotated(const std::string& image, const std::string& bytes,
                     const pmf::v1::AnalyzeResponse& response, const fs::path& dir,
-                    std::string& error) {
+                    const AnnotateOptions& drawing, std::string& error) {
   try {
     const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8UC1,
                           const_cast<char*>(bytes.data()));
-    const cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
+    const cv::Mat decoded = [&] {
+      SilencedStderr quiet;  // libjpeg's "Corrupt JPEG data: ..." of a damaged file
+      return cv::imdecode(encoded, cv::IMREAD_COLOR);
+    }();
     if (decoded.empty()) {
       error = "cannot decode " + image + " locally to annotate it";
       return false;
@@ -217,7 +259,7 @@ bool WriteAnnotated(const std::string& image, const std::string& bytes,
       return false;
     }
     const fs::path out = dir / (fs::path(image).stem().string() + ".annotated.jpg");
-    if (!cv::imwrite(out.string(), Annotate(decoded, ToDomain(response)))) {
+    if (!cv::imwrite(out.string(), Annotate(decoded, ToDomain(response), drawing))) {
       error = "cannot write " + out.string();
       return false;
     }
@@ -242,6 +284,7 @@ int RunAnalyze(const CliOptions& options) {
     }
     pmf::v1::AnalyzeRequest request;
     request.set_image(*bytes);
+    if (options.camera) *request.mutable_camera() = *options.camera;
     pmf::v1::AnalyzeResponse response;
     grpc::ClientContext context;
     SetDeadline(context, options.connection.timeout_s);
@@ -264,7 +307,7 @@ int RunAnalyze(const CliOptions& options) {
       PrintSummary(image, response);
     }
     if (options.annotate_dir &&
-        !WriteAnnotated(image, *bytes, response, *options.annotate_dir, error)) {
+        !WriteAnnotated(image, *bytes, response, *options.annotate_dir, options.drawing, error)) {
       PrintError(error);
       exit_code = kExitFailure;
     }
@@ -326,8 +369,11 @@ AnalyzeImageFn MakeCalibrationAnalyzer(const std::string& server, double timeout
 
 int main(int argc, char** argv) {
   namespace client = pmf::client;
+  const bool analyze_or_health = argc >= 2 && (std::string_view(argv[1]) == "analyze" ||
+                                               std::string_view(argv[1]) == "health");
   if (argc >= 2 && (std::string_view(argv[1]) == "-h" || std::string_view(argv[1]) == "--help" ||
-                    std::string_view(argv[1]) == "help")) {
+                    std::string_view(argv[1]) == "help" ||
+                    (analyze_or_health && client::WantsHelp(argc, argv)))) {
     std::cout << client::kUsage;
     return 0;
   }

@@ -14,8 +14,10 @@
 
 #include "cli_args.h"
 #include "client_rpc.h"
+#include "id_prefix.h"
 #include "pmf/v1/following.grpc.pb.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "wire_people.h"
 
 namespace pmf::client {
 namespace {
@@ -26,7 +28,7 @@ using google::protobuf::util::TimeUtil;
 constexpr std::string_view kTargetUsage =
     "usage: pmf target create NAME DIR   a recorded 360-degree turn -> a target model\n"
     "       pmf target list              every target model the server has\n"
-    "       pmf target delete ID\n"
+    "       pmf target delete ID     ID: a model id, or any unique start of one\n"
     "  DIR: colour frames (*.png, *.jpg) in name order, each with <stem>.depth.png\n"
     "       (16-bit PNG, millimetres, 0 = no depth) registered to it\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
@@ -71,25 +73,17 @@ std::string ParseWords(int argc, char** argv, Words& out) {
   return "";
 }
 
-std::optional<pmf::v1::BoundingBox> ParseBox(const std::string& text) {
-  float x, y, w, h;
-  char tail;
-  if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &x, &y, &w, &h, &tail) != 4 || !(w > 0) ||
-      !(h > 0)) {
-    return std::nullopt;
-  }
-  pmf::v1::BoundingBox box;
-  box.set_x(x);
-  box.set_y(y);
-  box.set_width(w);
-  box.set_height(h);
-  return box;
-}
-
 // 16-bit PNG [mm] -> DepthImage UINT16_MM; an error message when it is not one.
 std::string ReadDepth(const fs::path& path, pmf::v1::DepthImage* out) {
-  const cv::Mat mm = cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
-  if (mm.empty()) return "cannot read depth " + path.string();
+  const cv::Mat mm = [&] {
+    SilencedStderr quiet;  // libpng's "libpng error: ..." of a damaged file
+    return cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
+  }();
+  if (mm.empty()) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return "cannot read depth " + path.string() + ": no such file";
+    return "cannot read depth " + path.string() + ": not a PNG OpenCV can decode";
+  }
   if (mm.type() != CV_16UC1) return path.string() + " is not a 16-bit single-channel PNG";
   out->set_width(mm.cols);
   out->set_height(mm.rows);
@@ -117,9 +111,10 @@ std::vector<fs::path> TurnFrames(const fs::path& dir, std::string& error) {
 }
 
 void PrintModel(const pmf::v1::TargetModel& model) {
-  std::cout << model.model_id() << "  " << model.name() << "  " << model.num_model_images()
-            << " model images of " << model.num_frames_received() << " frames  "
-            << model.num_representatives() << " representatives  created "
+  std::cout << model.model_id() << "  " << model.name() << "  "
+            << Counted(model.num_model_images(), "model image") << " of "
+            << Counted(model.num_frames_received(), "frame") << "  "
+            << Counted(model.num_representatives(), "representative") << "  created "
             << TimeUtil::ToString(model.created()) << "\n";
 }
 
@@ -169,12 +164,13 @@ class TargetClient {
     const grpc::Status status = stub_->ListTargetModels(&context, {}, &response);
     if (!status.ok()) return Fail(DescribeFailure(options_.connection.server, status));
     for (const auto& model : response.models()) PrintModel(model);
-    std::cout << response.models_size() << (response.models_size() == 1 ? " model" : " models")
-              << "\n";
+    std::cout << Counted(response.models_size(), "model") << "\n";
     return 0;
   }
 
-  int Delete(const std::string& id) {
+  int Delete(const std::string& given) {
+    std::string id;
+    if (!FullId(given, id)) return kExitFailure;
     grpc::ClientContext context;
     SetDeadline(context, options_.connection.timeout_s);
     pmf::v1::DeleteTargetModelRequest request;
@@ -227,6 +223,28 @@ class TargetClient {
     return kExitFailure;
   }
 
+  // `id` = the model `given` is the id or unique id prefix of; false (after
+  // printing why) when the list fails or several ids start with it.
+  bool FullId(const std::string& given, std::string& id) {
+    grpc::ClientContext context;
+    SetDeadline(context, options_.connection.timeout_s);
+    pmf::v1::ListTargetModelsResponse response;
+    const grpc::Status status = stub_->ListTargetModels(&context, {}, &response);
+    if (!status.ok()) {
+      PrintError(DescribeFailure(options_.connection.server, status));
+      return false;
+    }
+    std::vector<std::string> ids;
+    for (const auto& model : response.models()) ids.push_back(model.model_id());
+    const ResolvedId resolved = ResolveIdPrefix(given, ids, "models");
+    if (!resolved.error.empty()) {
+      PrintError(resolved.error);
+      return false;
+    }
+    id = resolved.id;
+    return true;
+  }
+
   // Candidates = the people Analyze finds (pose only) in the same image.
   bool AddPeopleFromAnalyze(const std::string& image, pmf::v1::IdentifyRequest* request) {
     auto people = pmf::v1::PeopleManagement::NewStub(channel_);
@@ -254,36 +272,47 @@ class TargetClient {
   std::unique_ptr<pmf::v1::PersonFollowing::Stub> stub_;
 };
 
-int Usage(std::string_view usage, const std::string& error) {
-  if (!error.empty()) PrintError(error);
-  std::cerr << usage;
+// One line, like every other error; the usage itself is what --help prints.
+int Usage(std::string_view command, const std::string& error) {
+  PrintError(error + " (see pmf " + std::string(command) + " --help)");
   return kExitUsage;
 }
 
 }  // namespace
 
 int RunTargetCommand(int argc, char** argv) {
+  if (WantsHelp(argc, argv)) {
+    std::cout << kTargetUsage;
+    return 0;
+  }
   Words options;
   std::string error = ParseWords(argc, argv, options);
   if (error.empty() && !options.boxes.empty()) error = "--box is for pmf identify";
   if (error.empty() && options.words.empty()) error = "target needs a subcommand";
-  if (!error.empty()) return Usage(kTargetUsage, error);
+  if (!error.empty()) return Usage("target", error);
   const std::string& verb = options.words.front();
   const std::size_t args = options.words.size() - 1;
   TargetClient client(options);
   if (verb == "create" && args == 2) return client.Create(options.words[1], options.words[2]);
   if (verb == "list" && args == 0) return client.List();
   if (verb == "delete" && args == 1) return client.Delete(options.words[1]);
-  if (verb == "--help" || verb == "help") return Usage(kTargetUsage, "");
-  return Usage(kTargetUsage, "bad arguments for 'target " + verb + "'");
+  if (verb == "help") {
+    std::cout << kTargetUsage;
+    return 0;
+  }
+  return Usage("target", "bad arguments for 'target " + verb + "'");
 }
 
 int RunIdentifyCommand(int argc, char** argv) {
+  if (WantsHelp(argc, argv)) {
+    std::cout << kIdentifyUsage;
+    return 0;
+  }
   Words options;
   std::string error = ParseWords(argc, argv, options);
   if (error.empty() && options.words.size() != 2) error = "identify needs MODEL_ID and IMAGE";
   if (error.empty() && options.depth.empty()) error = "identify needs --depth DEPTH.png";
-  if (!error.empty()) return Usage(kIdentifyUsage, error);
+  if (!error.empty()) return Usage("identify", error);
   TargetClient client(options);
   return client.Identify(options.words[0], options.words[1]);
 }

@@ -1,6 +1,8 @@
-// `pmf video FILE`: every frame of a video through one StreamAnalyze call, so
-// the server's tracker follows the people; a progress bar on the terminal,
-// track ids and colours drawn on an output video, a summary of the tracks.
+// `pmf video FILE`: the frames of a video (all, or from --start every Nth)
+// through one StreamAnalyze call on a stream of its own, so the server's
+// tracker follows the people; a progress bar on the terminal, per-frame JSON
+// lines or a CSV of the tracks, track ids, colours and trails drawn on an
+// output video, a summary of the tracks.
 #pragma once
 
 namespace pmf::client {

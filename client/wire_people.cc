@@ -1,5 +1,6 @@
 #include "wire_people.h"
 
+#include <cstdio>
 #include <optional>
 
 namespace pmf::client {
@@ -44,10 +45,25 @@ std::string GestureWord(pmf::v1::Gesture gesture) {
     case pmf::v1::GESTURE_CROSSED:
       return "crossed";
     case pmf::v1::GESTURE_UNDEFINED:
-      return "undefined";
+      return "none";
     default:
       return "";
   }
+}
+
+std::optional<pmf::v1::BoundingBox> ParseBox(const std::string& text) {
+  float x, y, w, h;
+  char tail;
+  if (std::sscanf(text.c_str(), "%f,%f,%f,%f%c", &x, &y, &w, &h, &tail) != 4 || !(w > 0) ||
+      !(h > 0)) {
+    return std::nullopt;
+  }
+  pmf::v1::BoundingBox box;
+  box.set_x(x);
+  box.set_y(y);
+  box.set_width(w);
+  box.set_height(h);
+  return box;
 }
 
 namespace {
@@ -62,6 +78,14 @@ std::optional<ClothingOverlay> ClothingFromWire(const pmf::v1::Person& wire, boo
     overlay.swatches.emplace_back(color.rgb().b(), color.rgb().g(), color.rgb().r());
   }
   return overlay;
+}
+
+// "Ada"; "?8d4b" for an unnamed identity (the start of its id); "" when the
+// face matched nobody or there is none.
+std::string FaceTag(const pmf::v1::Person& wire) {
+  if (!wire.has_face() || wire.face().identity_id().empty()) return "";
+  if (!wire.face().name().empty()) return wire.face().name();
+  return "?" + wire.face().identity_id().substr(0, 4);
 }
 
 }  // namespace
@@ -83,6 +107,7 @@ std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response) 
     person.facts.shirt = ClothingFromWire(wire, /*shirt=*/true);
     person.facts.trousers = ClothingFromWire(wire, /*shirt=*/false);
     person.facts.track_id = wire.track_id();
+    person.facts.face = FaceTag(wire);
     people.push_back(std::move(person));
   }
   return people;

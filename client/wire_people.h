@@ -3,6 +3,7 @@
 // `pmf video`.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,11 @@ namespace pmf::client {
 core::Person BodyFromWire(const pmf::v1::Person& wire);
 // "standing", "sitting", "lying", "undefined"; "" when not computed.
 std::string PostureWord(pmf::v1::Posture posture);
-// "pointing_left", "pointing_right", "call", "crossed", "undefined"; "" when not computed.
+// "pointing_left", "pointing_right", "call", "crossed", "none" (the arm does
+// nothing: GESTURE_UNDEFINED); "" when not computed.
 std::string GestureWord(pmf::v1::Gesture gesture);
+// "X,Y,W,H" [px] -> a box; nullopt unless four numbers with W, H > 0.
+std::optional<pmf::v1::BoundingBox> ParseBox(const std::string& text);
 // Every person of the response with what Analyze said about them.
 std::vector<AnnotatedPerson> ToDomain(const pmf::v1::AnalyzeResponse& response);
 

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <set>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "id_prefix.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -117,12 +122,99 @@ TEST(AnnotateTest, PointingLeftDrawsTheArrowTheOtherWay) {
 
 TEST(AnnotateTest, ClothingSwatchesShowTheColoursNextToTheRegion) {
   const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
-  AnnotatedPerson person = PointingPerson("undefined");
+  AnnotatedPerson person = PointingPerson("none");
   const cv::Scalar red(0, 0, 255);  // BGR
   person.facts.shirt = ClothingOverlay{{/*x=*/110, /*y=*/60, /*width=*/50, /*height=*/40}, {red}};
   const cv::Mat drawn = Annotate(black, {person});
   // First swatch: a square just right of the region's top-right corner.
   EXPECT_EQ(drawn.at<cv::Vec3b>(/*row=*/64, /*col=*/167), cv::Vec3b(0, 0, 255));
+}
+
+TEST(AnnotateTest, NoClothingLeavesTheSwatchesOut) {
+  const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
+  AnnotatedPerson person = PointingPerson("none");
+  person.facts.shirt =
+      ClothingOverlay{{/*x=*/110, /*y=*/60, /*width=*/50, /*height=*/40}, {cv::Scalar(0, 0, 255)}};
+  const cv::Mat drawn = Annotate(black, {person}, {.draw_clothing = false});
+  EXPECT_EQ(drawn.at<cv::Vec3b>(/*row=*/64, /*col=*/167), cv::Vec3b(0, 0, 0));
+}
+
+TEST(AnnotateTest, DrawsTheTrackTrailInTheTracksColour) {
+  const cv::Mat black(200, 300, CV_8UC3, cv::Scalar::all(0));
+  AnnotatedPerson person = PointingPerson("none");
+  person.facts.track_id = "3f2b0000-0000-4000-8000-000000000000";
+  person.facts.trail = {{/*x=*/20, /*y=*/190}, {/*x=*/80, /*y=*/190}};
+  const cv::Mat drawn = Annotate(black, {person});
+  const cv::Scalar color = TrackColor(person.facts.track_id);
+  const cv::Vec3d expected(color[0], color[1], color[2]);
+  // Anti-aliased: within 20 % of the colour.
+  EXPECT_LE(cv::norm(cv::Vec3d(drawn.at<cv::Vec3b>(/*row=*/190, /*col=*/50)) - expected),
+            0.2 * cv::norm(expected))
+      << drawn.at<cv::Vec3b>(190, 50);
+}
+
+// Five people shoulder to shoulder in a 200x150 thumbnail: every tag inside
+// the image, none on another or on the legend.
+TEST(AnnotateTest, LabelsOfACrowdStayInsideAndApart) {
+  std::vector<AnnotatedPerson> crowd;
+  for (int i = 0; i < 5; ++i) {
+    AnnotatedPerson person;
+    person.body.score = 0.8f;
+    person.body.bbox = {/*x=*/-5.0f + 40 * i, /*y=*/-4, /*width=*/45, /*height=*/160};
+    person.facts.posture = "standing";
+    person.facts.distance_m = 2.0 + i;
+    person.facts.zone = 2;
+    person.facts.attending = i % 2 == 0;
+    person.facts.face = i == 0 ? "Ada" : "?8d4b";
+    crowd.push_back(person);
+  }
+  const cv::Size thumbnail(200, 150);
+  const LabelLayout layout = LayOutLabels(thumbnail, crowd);
+  ASSERT_EQ(layout.tags.size(), crowd.size());
+  EXPECT_EQ(layout.tags[0].text.substr(0, 6), "#0 Ada");
+  const cv::Rect image(0, 0, thumbnail.width, thumbnail.height);
+  std::vector<cv::Rect> rects;
+  for (const auto& tag : layout.tags) rects.push_back(tag.rect);
+  ASSERT_FALSE(layout.legend.empty()) << "z2, @ and ?8d4b are used";
+  rects.push_back(layout.legend_rect);
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    EXPECT_EQ(rects[i] & image, rects[i]) << "rect " << i << " leaves the image";
+    for (std::size_t j = i + 1; j < rects.size(); ++j) {
+      EXPECT_EQ((rects[i] & rects[j]).area(), 0) << "rects " << i << " and " << j << " overlap";
+    }
+  }
+}
+
+TEST(AnnotateTest, FontFollowsTheBoxAndTheLegendOnlyNamesUsedTags) {
+  AnnotatedPerson near, far;
+  near.body.bbox = {/*x=*/100, /*y=*/100, /*width=*/400, /*height=*/900};
+  far.body.bbox = {/*x=*/1200, /*y=*/400, /*width=*/60, /*height=*/150};
+  far.facts.height_m = 1.72;
+  const LabelLayout layout = LayOutLabels({1920, 1280}, {near, far});
+  EXPECT_GT(layout.tags[0].font_scale, layout.tags[1].font_scale);
+  ASSERT_EQ(layout.legend.size(), 1u);
+  EXPECT_EQ(layout.legend[0], "h1.72 body height [m]");
+  EXPECT_TRUE(LayOutLabels({1920, 1280}, {near}).legend.empty());
+}
+
+TEST(IdPrefixTest, AUniquePrefixNamesItsIdAndAnAmbiguousOneListsTheMatches) {
+  const std::vector<std::string> ids = {"3f2b0000-aaaa", "3fa00000-bbbb", "9c000000-cccc"};
+  EXPECT_EQ(ResolveIdPrefix("9c", ids, "models").id, "9c000000-cccc");
+  EXPECT_EQ(ResolveIdPrefix("3f2b0000-aaaa", ids, "models").id, "3f2b0000-aaaa");
+  const ResolvedId ambiguous = ResolveIdPrefix("3f", ids, "identities");
+  EXPECT_TRUE(ambiguous.id.empty());
+  EXPECT_EQ(ambiguous.error,
+            "'3f' is the start of 2 identities: 3f2b0000-aaaa 3fa00000-bbbb; give more of the id");
+  // Unknown: passed on as typed, for the server's NOT_FOUND.
+  EXPECT_EQ(ResolveIdPrefix("77", ids, "models").id, "77");
+  EXPECT_TRUE(ResolveIdPrefix("77", ids, "models").error.empty());
+}
+
+TEST(CountedTest, SingularForOne) {
+  EXPECT_EQ(Counted(1, "embedding"), "1 embedding");
+  EXPECT_EQ(Counted(0, "embedding"), "0 embeddings");
+  EXPECT_EQ(Counted(3, "person", "people"), "3 people");
+  EXPECT_EQ(Counted(1, "person", "people"), "1 person");
 }
 
 }  // namespace

@@ -31,7 +31,7 @@ add_dependencies(server_faces_test pmf-server)
 # `pmf faces ...` and `pmf analyze` (the real CLI) against the real pmf-server binary.
 pmf_add_test(NAME server_faces_cli_test
   SRCS faces_cli_test.cc
-  DEPS pmf::server_lib opencv_imgcodecs
+  DEPS pmf::server_lib pmf::client_wire opencv_imgcodecs opencv_imgproc
   LABELS integration)
 target_compile_definitions(server_faces_cli_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")

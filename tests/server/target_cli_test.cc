@@ -90,8 +90,10 @@ TEST(TargetCliTest, CreateListIdentifyAndDeleteAModel) {
   EXPECT_THAT(identified.output, ::testing::ContainsRegex("candidate 1 [^\n]*<- target"));
   EXPECT_THAT(identified.output,
               ::testing::Not(::testing::ContainsRegex("candidate 0 [^\n]*<- target")));
-  const CliRun deleted = Pmf({"target", "delete", id[1].str(), server});
+  // A unique start of the id is enough.
+  const CliRun deleted = Pmf({"target", "delete", id[1].str().substr(0, 6), server});
   EXPECT_EQ(deleted.exit_code, 0) << deleted.output;
+  EXPECT_THAT(deleted.output, HasSubstr("deleted " + id[1].str()));
   const CliRun again = Pmf({"target", "delete", id[1].str(), server});
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_THAT(again.output, HasSubstr("NOT_FOUND"));
@@ -103,6 +105,24 @@ TEST(TargetCliTest, CreateListIdentifyAndDeleteAModel) {
   kill(pid, SIGTERM);
   WaitForExit(pid, 15s);
   std::filesystem::remove_all(dir);
+}
+
+// Every subcommand answers --help (also after other arguments) with its usage
+// on stdout and exit 0.
+TEST(TargetCliTest, EverySubcommandAnswersHelp) {
+  const std::vector<std::vector<std::string>> commands = {
+      {"analyze", "--help"},        {"health", "--help"},   {"faces", "--help"},
+      {"faces", "learn", "--help"}, {"video", "--help"},    {"target", "--help"},
+      {"target", "delete", "-h"},   {"identify", "--help"}, {"calibrate", "--help"}};
+  for (const auto& args : commands) {
+    const CliRun run = RunProgram(PMF_CLIENT_BINARY, args, /*with_stderr=*/false);
+    EXPECT_EQ(run.exit_code, 0) << args[0] << " " << args[1] << ": " << run.output;
+    EXPECT_THAT(run.output, ::testing::StartsWith("usage: pmf")) << args[0];
+  }
+  // A usage error is one line on stderr, pointing at --help.
+  const CliRun bad = Pmf({"target", "delete"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.output, "pmf: bad arguments for 'target delete' (see pmf target --help)\n");
 }
 
 }  // namespace
