@@ -169,6 +169,22 @@ std::string DescribeFace(const pmf::v1::Face& face) {
          FormatNumber(face.confidence(), "%.2f") + ")";
 }
 
+// "zone 2, 1.72 m tall, looking at the camera (attention 0.61)"; "" when the
+// social stage said nothing.
+std::string DescribeSocial(const pmf::v1::Person& person) {
+  std::vector<std::string> parts;
+  if (person.zone() > 0) parts.push_back("zone " + std::to_string(person.zone()));
+  if (person.height() > 0.0f) parts.push_back(FormatNumber(person.height(), "%.2f") + " m tall");
+  if (person.has_attention()) {
+    parts.push_back(
+        std::string(person.attention().attending() ? "looking at the camera" : "looking away") +
+        " (attention " + FormatNumber(person.attention().score(), "%.2f") + ")");
+  }
+  std::string text;
+  for (const std::string& part : parts) text += (text.empty() ? "" : ", ") + part;
+  return text;
+}
+
 // "sample1.jpg: 3 people (1920x1280; decode 9.1 ms, pose 21.3 ms)" then one line per person.
 void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& response) {
   const int count = response.people_size();
@@ -210,16 +226,8 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
       std::cout << "      trousers: " << DescribeClothing(person.trousers()) << "\n";
     }
     if (person.has_face()) std::cout << "      face: " << DescribeFace(person.face()) << "\n";
-    if (person.height() > 0.0f || person.has_attention() || person.zone() > 0) {
-      std::cout << "      social:";
-      if (person.zone() > 0) std::cout << " zone " << person.zone() << ",";
-      if (person.height() > 0.0f)
-        std::cout << " " << FormatNumber(person.height(), "%.2f") << " m tall";
-      if (person.has_attention()) {
-        std::cout << (person.attention().attending() ? " looking at the camera" : " looking away")
-                  << " (attention " << FormatNumber(person.attention().score(), "%.2f") << ")";
-      }
-      std::cout << "\n";
+    if (const std::string social = DescribeSocial(person); !social.empty()) {
+      std::cout << "      social: " << social << "\n";
     }
   }
 }

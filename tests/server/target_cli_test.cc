@@ -78,6 +78,7 @@ TEST(TargetCliTest, CreateListIdentifyAndDeleteAModel) {
   std::smatch id;
   ASSERT_TRUE(std::regex_search(created.output, id, std::regex("^([0-9a-f-]{36})  floral shirt")))
       << created.output;
+  std::printf("%s", created.output.c_str());
   EXPECT_THAT(created.output, HasSubstr("model images of 36 frames"));
   const CliRun listed = Pmf({"target", "list", server});
   EXPECT_THAT(listed.output, HasSubstr(id[1].str()));
