@@ -25,6 +25,8 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/paths.h"
 #include "pmf/v1/people_service.grpc.pb.h"
+#include "first_frames.h"
+#include "server_process.h"
 
 namespace pmf::bench {
 namespace {
@@ -61,91 +63,6 @@ std::vector<std::string> VideoJpegs(int count) {
   }
   return jpegs;
 }
-
-// A pmf-server child process on a free loopback port.
-class ServerProcess {
- public:
-  static std::unique_ptr<ServerProcess> Start(const std::string& binary, const std::string& config,
-                                              const fs::path& data_dir) {
-    fs::remove_all(data_dir);
-    fs::create_directories(data_dir);
-    const fs::path port_file = data_dir / "port";
-    const auto start = Clock::now();
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      // The server's log would interleave with the table.
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, STDERR_FILENO);
-      ::dup2(null, STDOUT_FILENO);
-      std::vector<std::string> args = {binary,   "--listen",    "127.0.0.1:0", "--data-dir",
-                                       data_dir, "--port-file", port_file};
-      if (!config.empty()) args.insert(args.end(), {"--config", config});
-      std::vector<char*> argv;
-      for (std::string& arg : args) argv.push_back(arg.data());
-      argv.push_back(nullptr);
-      ::execv(binary.c_str(), argv.data());
-      ::_exit(127);
-    }
-    auto server = std::unique_ptr<ServerProcess>(new ServerProcess(pid));
-    if (!server->WaitUntilServing(port_file, start)) return nullptr;
-    return server;
-  }
-
-  ~ServerProcess() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-  }
-
-  std::shared_ptr<grpc::Channel> NewChannel() const {
-    // A channel per client, as separate robots' behaviours would have.
-    grpc::ChannelArguments args;
-    args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
-    return grpc::CreateCustomChannel("127.0.0.1:" + std::to_string(port_),
-                                     grpc::InsecureChannelCredentials(), args);
-  }
-  double startup_ms() const { return startup_ms_; }
-
-  // [MB] of /proc/<pid>/status: "VmHWM" (peak resident) or "VmRSS".
-  double ResidentMb(const std::string& field) const {
-    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
-    std::string line;
-    while (std::getline(status, line)) {
-      if (line.rfind(field + ":", 0) == 0) return std::stod(line.substr(field.size() + 1)) / 1024;
-    }
-    return 0;
-  }
-
- private:
-  explicit ServerProcess(pid_t pid) : pid_(pid) {}
-
-  bool WaitUntilServing(const fs::path& port_file, Clock::time_point start) {
-    const auto deadline = start + std::chrono::seconds(60);
-    while (Clock::now() < deadline) {
-      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return false;  // it died
-      std::ifstream in(port_file);
-      if (in >> port_ && port_ > 0) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    auto health = grpc::health::v1::Health::NewStub(NewChannel());
-    while (Clock::now() < deadline) {
-      grpc::ClientContext context;
-      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(1));
-      grpc::health::v1::HealthCheckResponse response;
-      if (health->Check(&context, {}, &response).ok() &&
-          response.status() == grpc::health::v1::HealthCheckResponse::SERVING) {
-        startup_ms_ = MillisecondsSince(start);
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return false;
-  }
-
-  pid_t pid_;
-  int port_ = 0;
-  double startup_ms_ = 0;
-};
 
 struct StreamRun {
   std::vector<double> latency_ms;                       // per frame, client-measured
@@ -402,6 +319,11 @@ int RunServingScenarios(const ServingOptions& options) {
   std::printf("ratio stream fps (fast) / 30 fps target: %.2f\n", one_fast / 30.0);
   std::printf("ratio peak memory / 600 MB target: %.2f\n", server->ResidentMb("VmHWM") / 600.0);
   std::printf("ratio start-up / 3 s target (median): %.2f\n", Summarise(startups).median / 3000.0);
+  server.reset();  // the first-frame rows want the machine to themselves
+  if (!PrintFirstFrameRows(binary, options.server_config, photos.front())) {
+    std::fprintf(stderr, "pmf-bench: a first-frame scenario failed\n");
+    return 1;
+  }
   return 0;
 }
 

@@ -18,6 +18,7 @@ add_library(pmf_server_lib STATIC
   depth_convert.cc
   follow_session.cc
   following_service.cc
+  keep_warm.cc
   listen_port.cc
   people_service.cc
   person_queries.cc

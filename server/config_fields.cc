@@ -133,6 +133,7 @@ void VisitFaces(ConfigFieldVisitor& v, identity::GalleryConfig& gallery,
   v.Int("faces.max_identities", gallery.max_identities);
   v.Float("faces.min_new_embedding_distance", gallery.min_new_embedding_distance);
   v.Float("faces.max_learn_distance", gallery.max_learn_distance);
+  v.Float("faces.tracked_match_threshold", gallery.tracked_match_threshold);
   v.Bool("faces.forget_strangers_when_full", gallery.forget_strangers_when_full);
 
   face::FaceDetectorConfig& detector = face.detector;
@@ -289,6 +290,7 @@ void VisitAccess(ConfigFieldVisitor& v, AccessConfig& access) {
 void VisitConfigFields(ConfigFieldVisitor& visitor, ServerConfig& config) {
   VisitLimits(visitor, config);
   VisitPose(visitor, config.pipeline.pose, config.pipeline.small_people);
+  visitor.Int("pose.keep_warm_idle_ms", config.keep_warm_idle_ms);
   VisitPersonStages(visitor, config.pipeline);
   VisitFaces(visitor, config.gallery, config.pipeline.face);
   VisitTracking(visitor, config.tracking);

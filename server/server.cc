@@ -1,5 +1,6 @@
 #include "server/server.h"
 
+#include <chrono>
 #include <system_error>
 #include <utility>
 
@@ -78,6 +79,17 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
       spdlog::warn("target model file {} is damaged or has no model; skipped", file);
     }
   }
+  if (pipeline.ok()) {
+    const auto start = std::chrono::steady_clock::now();
+    if (const core::Status warmed = (*pipeline)->WarmUp(); !warmed.ok()) {
+      spdlog::warn("the warm-up frame failed (the first request will be slow): {}",
+                   warmed.ToString());
+    } else {
+      spdlog::info("pipeline warmed up in {:.0f} ms", std::chrono::duration<double, std::milli>(
+                                                           std::chrono::steady_clock::now() - start)
+                                                           .count());
+    }
+  }
   const bool following_ok = targets.ok() && pipeline_status.ok();
   // The people service owns the pipeline; following borrows it to find people.
   pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;
@@ -110,6 +122,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
         absl::StrCat("cannot listen on ", options.listen_address,
                      " (in use by another process, or not an address of this machine)"));
   }
+  server->keep_warm_ = std::make_unique<KeepWarm>(
+      shared_pipeline, std::chrono::milliseconds(options.config.keep_warm_idle_ms));
   PublishHealth(*server->grpc_server_, pipeline_status.ok(), following_ok);
   return server;
 }
@@ -126,6 +140,7 @@ Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 void Server::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_ || grpc_server_ == nullptr) return;
   shut_down_ = true;
+  keep_warm_.reset();
   if (auto* health = grpc_server_->GetHealthCheckService()) health->Shutdown();
   grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
   grpc_server_->Wait();

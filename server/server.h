@@ -12,6 +12,7 @@
 #include "pmf/core/status.h"
 #include "server/data_dir.h"
 #include "server/following_service.h"
+#include "server/keep_warm.h"
 #include "server/people_service.h"
 #include "server/server_config.h"
 
@@ -27,8 +28,9 @@ struct ServerOptions {
 
 class Server {
  public:
-  // Validates the config, creates the data dir, loads the pipeline and starts
-  // listening. A pipeline that fails to load does not stop the server (see
+  // Validates the config, checks the port, creates the data dir, loads the
+  // pipeline, runs it once on a synthetic frame (Pipeline::WarmUp) and starts
+  // listening: health says SERVING only with a warm pipeline. A pipeline that fails to load does not stop the server (see
   // PeopleService); a bad config, data dir or address does.
   static core::StatusOr<std::unique_ptr<Server>> Start(const ServerOptions& options);
   ~Server();
@@ -54,6 +56,8 @@ class Server {
   std::unique_ptr<FollowingService> following_;
   core::Status pipeline_status_;
   std::unique_ptr<grpc::Server> grpc_server_;
+  // Stopped before the services go (declared after them).
+  std::unique_ptr<KeepWarm> keep_warm_;
   int port_ = 0;
   bool shut_down_ = false;
 };

@@ -414,6 +414,10 @@ core::Status ServerConfig::Validate() const {
         absl::StrCat("limits.max_queued_analyses (", max_queued_analyses,
                      ") and limits.max_queue_wait_ms (", max_queue_wait_ms, ") must be >= 0"));
   }
+  if (keep_warm_idle_ms < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("pose.keep_warm_idle_ms is ",
+                                                   keep_warm_idle_ms, "; it must be >= 0 (0 = off)"));
+  }
   if (max_request_ms < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("limits.max_request_ms is ", max_request_ms, "; it must be >= 0 (0 = none)"));

@@ -38,6 +38,10 @@ struct ServerConfig {
   // it the call is RESOURCE_EXHAUSTED naming this limit. 10 s is ~300 frames'
   // work here: only a stuck or overloaded server gets near it. 0 = none.
   int max_request_ms = 10000;
+  // [ms] idle time after which a synthetic frame keeps the pipeline warm
+  // (server/keep_warm.h); 0 = never. One frame per 5 s idle costs ~1 % of
+  // a core; the server also warms the pipeline once before it serves.
+  int keep_warm_idle_ms = 5000;
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;

@@ -167,6 +167,28 @@ TEST(GalleryFrameTest, TheDefaultThresholdMatchesWithinHalfAUnitOnly) {
   EXPECT_FALSE(gallery->Find(AtDistance(face, 0.55f, 21)).has_value());
 }
 
+// On a stream, the identity the same person had a moment ago matches up to
+// tracked_match_threshold (0.6); for anybody else the match threshold holds.
+TEST(GalleryFrameTest, AnExpectedIdentityMatchesUpToTheTrackedThreshold) {
+  auto gallery = OpenFresh("expected");
+  ASSERT_NE(gallery, nullptr);
+  const Embedding face = RandomEmbedding(22);
+  const std::string id = Learned(*gallery, face);
+  const Embedding turned = AtDistance(face, 0.55f, 23);
+  const std::vector<Gallery::Sighting> tracked = {{turned, "", true, id}};
+  auto sighted = gallery->ObserveFrame(tracked, {}, 7);
+  ASSERT_TRUE(sighted.ok() && (*sighted)[0].match);
+  EXPECT_EQ((*sighted)[0].match->identity.id, id);
+  EXPECT_EQ((*sighted)[0].match->identity.embeddings, 1) << "0.55 is not learned from";
+  const std::vector<Gallery::Sighting> too_far = {{AtDistance(face, 0.65f, 24), "", true, id}};
+  sighted = gallery->ObserveFrame(too_far, {}, 8);
+  ASSERT_TRUE(sighted.ok() && (*sighted)[0].match);
+  EXPECT_TRUE((*sighted)[0].learned_now) << "beyond 0.6 even continuity is not enough";
+  const auto unexpected = Frame(*gallery, {AtDistance(face, 0.55f, 25)});
+  ASSERT_TRUE(unexpected[0].match);
+  EXPECT_NE(unexpected[0].match->identity.id, id);
+}
+
 TEST(GalleryFrameTest, MaxLearnDistanceMustLieBetweenTheOtherTwo) {
   GalleryConfig config;
   config.path = "faces.db";

@@ -86,6 +86,24 @@ int PersonAt(const FrameAnalysis& analysis, cv::Point2f nose, cv::Size size) {
   return found;
 }
 
+// The label group ("same3", "maybe1") detected person `index` of `file`
+// belongs to, or "" when no label names them.
+std::string GroupOf(const Labels& labels, const std::string& file, const FrameAnalysis& analysis,
+                    int index, cv::Size size) {
+  int group = 0;
+  for (const auto* pairs : {&labels.same, &labels.maybe}) {
+    for (const auto& [a, b] : *pairs) {
+      ++group;
+      for (const Nose& nose : {a, b}) {
+        if (nose.file == file && PersonAt(analysis, nose.at, size) == index) {
+          return (pairs == &labels.same ? "same" : "maybe") + std::to_string(group);
+        }
+      }
+    }
+  }
+  return "";
+}
+
 struct Figures {
   int faces = 0;           // identified faces, both passes
   int twice_in_photo = 0;  // photos where one identity named two faces
@@ -138,19 +156,12 @@ TEST(FaceIdentityPhotosTest, AStrangerIdentityStaysWithOnePerson) {
       auto analysis = (*pipeline)->Analyze(image, options);
       ASSERT_TRUE(analysis.ok()) << analysis.status();
       if (pass == 1) {  // the labels' groups, by detected person
-        int group = 0;
-        for (const auto* pairs : {&labels.same, &labels.maybe}) {
-          for (const auto& [a, b] : *pairs) {
-            ++group;
-            for (const Nose& nose : {a, b}) {
-              if (nose.file != file) continue;
-              const int i = PersonAt(*analysis, nose.at, image.size());
-              const std::string name =
-                  (pairs == &labels.same ? "same" : "maybe") + std::to_string(group);
-              if (i >= 0) group_of[file + "#" + std::to_string(i)] = name;
-              half_of_group[name] = half;
-            }
-          }
+        for (std::size_t i = 0; i < analysis->people.size(); ++i) {
+          const std::string group =
+              GroupOf(labels, file, *analysis, static_cast<int>(i), image.size());
+          if (group.empty()) continue;
+          group_of[file + "#" + std::to_string(i)] = group;
+          half_of_group[group] = half;
         }
       }
       std::map<std::string, int> named;  // identity -> faces it names in this photo
@@ -247,18 +258,9 @@ TEST(FaceIdentityPhotosTest, PrintsSameAndDifferentPersonDistances) {
       auto observed = (*embedder)->EmbedAll(image, one);
       if (!observed.ok() || observed->empty()) continue;
       if (!face::AssessQuality(observed->front(), box.confidence, {}).usable) continue;
-      std::string person = file + "#" + std::to_string(box.person_index);
-      int group = 0;
-      for (const auto* pairs : {&labels.same, &labels.maybe}) {
-        for (const auto& [a, b] : *pairs) {
-          ++group;
-          for (const Nose& nose : {a, b}) {
-            if (nose.file == file && PersonAt(*analysis, nose.at, image.size()) == box.person_index) {
-              person = (pairs == &labels.same ? "same" : "maybe") + std::to_string(group);
-            }
-          }
-        }
-      }
+      const std::string group = GroupOf(labels, file, *analysis, box.person_index, image.size());
+      const std::string person =
+          group.empty() ? file + "#" + std::to_string(box.person_index) : group;
       seen.push_back(Seen{half, person, observed->front().embedding});
     }
   }

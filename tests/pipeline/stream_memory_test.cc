@@ -102,5 +102,23 @@ TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Past its re-check a carried identity is not carried, but a fresh look may
+// still expect it (identity::Gallery::Sighting::expected_id); a stream that
+// paused expects nothing.
+TEST(StreamMemoryTest, AContinuingPersonsIdentityIsExpectedAfterItsRecheck) {
+  StreamMemory memory;  // face_recheck_ms 1000, max_frame_gap_ms 1000
+  FaceResult borderline = Known("ada");
+  borderline.distance = 0.48f;  // beyond max_carried_distance: never carried
+  Remember(memory, {At(0, 0), At(300, 0), At(600, 0)}, {borderline, Known("ben"), std::nullopt},
+           1000);
+  EXPECT_FALSE(memory.FacesToCarry({At(5, 0)}, 1100)[0].has_value());
+  const auto expected = memory.PreviousIdentities({At(305, 0), At(5, 0), At(605, 0)}, 1100);
+  ASSERT_EQ(expected.size(), 3u);
+  EXPECT_EQ(expected[0], "ben");
+  EXPECT_EQ(expected[1], "ada");
+  EXPECT_EQ(expected[2], "") << "no face there before";
+  EXPECT_EQ(memory.PreviousIdentities({At(5, 0)}, 2500)[0], "") << "the stream paused";
+}
+
 }  // namespace
 }  // namespace pmf::pipeline

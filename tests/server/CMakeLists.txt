@@ -113,3 +113,9 @@ pmf_add_test(NAME server_calibrate_cli_test
 target_compile_definitions(server_calibrate_cli_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
 add_dependencies(server_calibrate_cli_test pmf-server pmf)
+
+# Keeping the pipeline warm between requests (real pose model).
+pmf_add_test(NAME server_keep_warm_test
+  SRCS keep_warm_test.cc
+  DEPS pmf::server_lib
+  LABELS model)

@@ -16,12 +16,13 @@ struct CliRun {
 };
 
 // `BINARY ARGS` through the shell; arguments are quoted with single quotes.
-// `with_stderr` = false keeps only stdout (stderr is dropped).
+// `with_stderr` = false keeps only stdout (stderr is dropped). Standard
+// input is /dev/null, as from a script: nothing a test runs waits for a key.
 inline CliRun RunProgram(const std::string& binary, const std::vector<std::string>& args,
                          bool with_stderr = true) {
   std::string command = binary;
   for (const std::string& arg : args) command += " '" + arg + "'";
-  command += with_stderr ? " 2>&1" : " 2>/dev/null";
+  command += with_stderr ? " </dev/null 2>&1" : " </dev/null 2>/dev/null";
   CliRun run;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return run;

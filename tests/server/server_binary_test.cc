@@ -178,17 +178,7 @@ TEST_F(ServerBinaryTest, NoOtherSocketCanShareThePortOfARunningServer) {
 
 // `pmf-server ARGS` with stdin from /dev/null, as from a script or service.
 CliRun RunWithoutTerminal(const std::vector<std::string>& args) {
-  std::string command = PMF_SERVER_BINARY;
-  for (const std::string& arg : args) command += " '" + arg + "'";
-  CliRun run;
-  FILE* pipe = ::popen((command + " </dev/null 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  char chunk[4096];
-  std::size_t n;
-  while ((n = std::fread(chunk, 1, sizeof(chunk), pipe)) > 0) run.output.append(chunk, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-  return run;
+  return RunProgram(PMF_SERVER_BINARY, args);
 }
 
 // `pmf-server ARGS` on a pseudo-terminal, as a person at a shell runs it:

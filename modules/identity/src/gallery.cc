@@ -54,6 +54,10 @@ core::Status GalleryConfig::Validate() const {
         "max_learn_distance must be in (min_new_embedding_distance, match_threshold], got ",
         max_learn_distance));
   }
+  if (!std::isfinite(tracked_match_threshold) || tracked_match_threshold < match_threshold) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "tracked_match_threshold must be >= match_threshold, got ", tracked_match_threshold));
+  }
   if (max_identities < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("max_identities must be >= 1, got ", max_identities));
@@ -262,9 +266,13 @@ std::vector<FaceCandidate> Gallery::CandidatesLocked(std::span<const Sighting> f
   }
   std::vector<FaceCandidate> candidates;
   for (std::size_t f = 0; f < faces.size(); ++f) {
+    const std::optional<std::size_t> expected =
+        faces[f].expected_id.empty() ? std::nullopt : IndexLocked(faces[f].expected_id);
     for (std::size_t i = 0; i < n; ++i) {
       const float distance = std::sqrt(nearest[f * n + i]);
-      if (distance <= config_.match_threshold) candidates.push_back({f, i, distance});
+      const float limit =
+          expected == i ? config_.tracked_match_threshold : config_.match_threshold;
+      if (distance <= limit) candidates.push_back({f, i, distance});
     }
   }
   return candidates;

@@ -99,7 +99,7 @@ core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
 
 core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
-    std::span<const std::optional<FaceResult>> carry) {
+    std::span<const std::optional<FaceResult>> carry, std::span<const std::string> expected) {
   auto carry_of = [&](int person) -> const std::optional<FaceResult>* {
     const auto index = static_cast<std::size_t>(person);
     if (person < 0 || index >= carry.size() || !carry[index]) return nullptr;
@@ -127,7 +127,13 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
   std::size_t next = 0;
   for (const Seen& face : seen) {
     if (carry_of(face.box.person_index) != nullptr) continue;
-    sightings.push_back({face.observation.embedding, thumbnails[next++], face.quality.usable});
+    const auto person = static_cast<std::size_t>(face.box.person_index);
+    // A view of `expected`'s string, not of a copy the conditional would make.
+    const std::string_view expected_id = face.box.person_index >= 0 && person < expected.size()
+                                             ? std::string_view(expected[person])
+                                             : std::string_view();
+    sightings.push_back(
+        {face.observation.embedding, thumbnails[next++], face.quality.usable, expected_id});
   }
   PMF_ASSIGN_OR_RETURN(const std::vector<identity::Gallery::Sighted> sighted,
                        gallery_->ObserveFrame(sightings, carried_ids, now_ms));

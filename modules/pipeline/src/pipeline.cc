@@ -70,8 +70,11 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   bodies.reserve(analysis.people.size());
   for (const PersonAnalysis& p : analysis.people) bodies.push_back(p.body);
   std::vector<std::optional<Carried<FaceResult>>> carry;
-  if (options.memory != nullptr && !options.recompute_all) {
-    carry = options.memory->FacesToCarry(bodies, options.now_ms);
+  std::vector<std::string> expected;
+  if (options.memory != nullptr) {
+    if (!options.recompute_all) carry = options.memory->FacesToCarry(bodies, options.now_ms);
+    // Not a result carried: what a fresh look may expect, in both modes.
+    expected = options.memory->PreviousIdentities(bodies, options.now_ms);
   }
   std::vector<std::optional<FaceResult>> carry_values(carry.size());
   for (std::size_t i = 0; i < carry.size(); ++i) {
@@ -79,7 +82,7 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   }
   const std::int64_t gallery_now_ms =
       options.gallery_now_ms != 0 ? options.gallery_now_ms : options.now_ms;
-  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, gallery_now_ms, carry_values));
+  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, gallery_now_ms, carry_values, expected));
   // When each person's face result was computed: on this frame, or (carried)
   // when the result Run was given was.
   std::vector<std::int64_t> computed_ms(analysis.people.size(), options.now_ms);
@@ -149,7 +152,23 @@ core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(const PipelineConfig&
 
 Pipeline::Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose,
                    core::StatusOr<std::unique_ptr<FaceStage>> face)
-    : config_(std::move(config)), pose_(std::move(pose)), face_(std::move(face)) {}
+    : config_(std::move(config)),
+      pose_(std::move(pose)),
+      face_(std::move(face)),
+      last_analysis_end_(std::chrono::steady_clock::now().time_since_epoch().count()) {}
+
+core::Status Pipeline::WarmUp() {
+  // Pepper's frame size; mid-grey with no person in it, so the stages after
+  // pose see nobody and the gallery is never asked.
+  const cv::Mat frame(480, 640, CV_8UC3, cv::Scalar::all(128));
+  return Analyze(frame, AnalyzeOptions{}).status();
+}
+
+std::chrono::steady_clock::duration Pipeline::IdleFor() const {
+  const std::chrono::steady_clock::time_point end{
+      std::chrono::steady_clock::duration(last_analysis_end_.load(std::memory_order_relaxed))};
+  return std::chrono::steady_clock::now() - end;
+}
 
 core::Status Pipeline::FaceStatus() const { return face_.status(); }
 
@@ -200,6 +219,14 @@ core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> P
 }
 
 core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const AnalyzeOptions& options) {
+  core::StatusOr<FrameAnalysis> analysis = AnalyzeFrame(bgr, options);
+  last_analysis_end_.store(std::chrono::steady_clock::now().time_since_epoch().count(),
+                           std::memory_order_relaxed);
+  return analysis;
+}
+
+core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
+                                                     const AnalyzeOptions& options) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     return absl::InvalidArgumentError("Analyze needs a non-empty 8-bit 3-channel BGR image");
   }

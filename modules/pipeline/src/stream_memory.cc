@@ -86,6 +86,21 @@ std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
   return carried;
 }
 
+std::vector<std::string> StreamMemory::PreviousIdentities(const std::vector<core::Person>& people,
+                                                          std::int64_t now_ms) const {
+  std::vector<std::string> identities(people.size());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!previous_ms_ || now_ms < *previous_ms_ ||
+      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
+    return identities;
+  }
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    const std::optional<std::size_t> j = Continues(people, i);
+    if (j && previous_[*j].face) identities[i] = previous_[*j].face->value.identity_id;
+  }
+  return identities;
+}
+
 void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {
   const std::lock_guard<std::mutex> lock(mutex_);
   // Frames out of order (two unary calls racing on one stream): keep the newer.

@@ -95,6 +95,13 @@ struct GalleryConfig {
   // same-person pairs have a median of 0.32 (docs/faces.md), so a person's
   // new views are still learned.
   float max_learn_distance = 0.45f;
+  // A face a camera stream saw as identity X a moment ago, in the same place
+  // (pipeline::StreamMemory: boxes that clearly continue each other), matches
+  // X up to this distance instead of match_threshold: continuity is evidence
+  // that separate photos lack, so dlib's own 0.6 holds there. Without it a
+  // person turning their head on a stream whose identity has one stored view
+  // would, at the next re-check beyond 0.5, become a new stranger.
+  float tracked_match_threshold = 0.6f;
   // Unknown faces become new unnamed identities (SetAutoLearn changes it).
   bool auto_learn = true;
   // Identities the gallery holds at most. Bounds memory and the time of a
@@ -130,6 +137,9 @@ class Gallery {
     // The face passed the quality gate: it may teach the gallery (a new
     // embedding, a new identity). false: it is only matched, as Find.
     bool may_learn = true;
+    // The identity a stream saw this person as a moment ago (empty: none):
+    // matched up to tracked_match_threshold.
+    std::string_view expected_id;
   };
   struct Sighted {
     std::optional<Match> match;  // nullopt: nobody, and not learned
@@ -196,8 +206,9 @@ class Gallery {
   Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store);
   core::Status LoadLocked();
   std::optional<Nearest> NearestLocked(const Embedding& e) const;
-  // Every (face, identity) pair within match_threshold, identities with
-  // taken[i] left out; the distance is to the identity's nearest embedding.
+  // Every (face, identity) pair within match_threshold (a face's expected
+  // identity: tracked_match_threshold), identities with taken[i] left out;
+  // the distance is to the identity's nearest embedding.
   std::vector<FaceCandidate> CandidatesLocked(std::span<const Sighting> faces,
                                               const std::vector<bool>& taken) const;
   Match MakeMatch(std::size_t identity, float distance) const;

@@ -52,10 +52,13 @@ class FaceStage {
   // One result per face found, as (person index, result); thread-safe.
   // `carry` (empty, or one per person): a person with a result there whose
   // face is found again gets that result with this frame's box, without an
-  // embedding or a gallery match.
+  // embedding or a gallery match. `expected` (empty, or one per person): the
+  // identity a stream saw that person as a moment ago, for the gallery's
+  // tracked_match_threshold.
   core::StatusOr<std::vector<std::pair<int, FaceResult>>> Run(
       const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
-      std::span<const std::optional<FaceResult>> carry = {});
+      std::span<const std::optional<FaceResult>> carry = {},
+      std::span<const std::string> expected = {});
 
   // The face to learn: the one overlapping `hint` most, else the one usable
   // face. INVALID_ARGUMENT naming what was found when there is no usable face

@@ -4,6 +4,7 @@
 // result into a response.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -148,6 +149,16 @@ class Pipeline {
   // Names of the calibration profiles requests may use.
   std::vector<std::string> ProfileNames() const;
 
+  // Runs every stage once on a synthetic 640x480 frame with nobody in it,
+  // so that a request does not pay for what only a first run costs: the
+  // first real Analyze after start-up took 1.8x a warm one (pose 93 vs
+  // 52 ms on vtest.avi here), on another machine 27x (565-618 vs 21 ms).
+  // The networks' own first-run costs are paid when they are created; this
+  // covers the rest of the frame path. Touches no gallery. Thread-safe.
+  core::Status WarmUp();
+  // Since the last Analyze or WarmUp ended (since Create before any).
+  std::chrono::steady_clock::duration IdleFor() const;
+
   // LearnFace: the one usable face of `bgr` (or the one in `hint`) gets
   // `name`. FAILED_PRECONDITION when the face stage is not loaded.
   core::StatusOr<identity::Identity> LearnFace(const cv::Mat& bgr, std::string_view name,
@@ -163,9 +174,13 @@ class Pipeline {
   core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> CameraFor(
       const cv::Mat& bgr, const AnalyzeOptions& options) const;
 
+  core::StatusOr<FrameAnalysis> AnalyzeFrame(const cv::Mat& bgr, const AnalyzeOptions& options);
+
   PipelineConfig config_;
   std::unique_ptr<pose::MoveNetDetector> pose_;
   core::StatusOr<std::unique_ptr<FaceStage>> face_;
+  // steady_clock ticks when the last analysis ended.
+  std::atomic<std::chrono::steady_clock::rep> last_analysis_end_;
 };
 
 }  // namespace pmf::pipeline

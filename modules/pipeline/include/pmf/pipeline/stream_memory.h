@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pmf/core/person.h"
@@ -66,6 +67,12 @@ class StreamMemory {
   // carry, or nullopt to compute it. Thread-safe.
   std::vector<std::optional<Carried<FaceResult>>> FacesToCarry(
       const std::vector<core::Person>& people, std::int64_t now_ms) const;
+
+  // Per person of this frame, the identity their continuing person of the
+  // previous frame had (empty: none, or the stream paused): what the gallery
+  // may expect of a fresh look (identity::Sighting::expected_id). Thread-safe.
+  std::vector<std::string> PreviousIdentities(const std::vector<core::Person>& people,
+                                              std::int64_t now_ms) const;
 
   // This frame's people and their face results (fresh or carried, with the
   // time each was computed), for the next frame. Thread-safe.
