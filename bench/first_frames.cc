@@ -108,10 +108,10 @@ bool PrintFirstFrameRows(const std::string& server_binary, const std::string& se
   const auto server = ServerProcess::Start(server_binary, server_config, scratch / "idle");
   if (server == nullptr || !IdleRows(*server, jpeg, "keep-warm as configured")) return false;
   if (!server_config.empty()) return true;
-  const fs::path off = scratch / "keep-warm-off.json";
-  std::ofstream(off) << R"({"pose": {"keep_warm_idle_ms": 0}})";
-  const auto cold = ServerProcess::Start(server_binary, off.string(), scratch / "idle-off");
-  return cold != nullptr && IdleRows(*cold, jpeg, "keep-warm off");
+  const fs::path on = scratch / "keep-warm-on.json";
+  std::ofstream(on) << R"({"pose": {"keep_warm_idle_ms": 5000}})";
+  const auto kept_warm = ServerProcess::Start(server_binary, on.string(), scratch / "idle-on");
+  return kept_warm != nullptr && IdleRows(*kept_warm, jpeg, "keep-warm every 5 s");
 }
 
 }  // namespace pmf::bench

@@ -10,7 +10,7 @@ namespace pmf::bench {
 
 // Prints the rows and their ratios to the warm median; false when a server
 // did not start or a call failed. `server_config` empty: the defaults (then
-// the idle rows also run with pose.keep_warm_idle_ms = 0, for comparison).
+// the idle rows also run with pose.keep_warm_idle_ms = 5000, for comparison).
 bool PrintFirstFrameRows(const std::string& server_binary, const std::string& server_config,
                          const std::string& jpeg);
 

@@ -2,10 +2,11 @@
 // has ended for `idle`, a background thread runs Pipeline::WarmUp (one
 // synthetic frame, ~30-100 ms of one core here), so a robot that looks away
 // for a minute does not wait for a cold first frame. The issue-18 report saw
-// the first frame after 5-90 s idle take 2-6x a warm one; on the machine of
-// docs/speed.md's serving rows it did not (pmf-bench --serving prints both
-// with and without this). A warm-up frame may hold one pose network while a
-// request arrives: that request waits at most one warm-up.
+// the first frame after 5-90 s idle take 2-6x a warm one on another machine;
+// on this project's it did not (pmf-bench --serving prints both with and
+// without this), so it is off by default (pose.keep_warm_idle_ms). A warm-up
+// frame may hold one pose network while a request arrives: that request
+// waits at most one warm-up.
 #pragma once
 
 #include <chrono>

@@ -39,9 +39,11 @@ struct ServerConfig {
   // work here: only a stuck or overloaded server gets near it. 0 = none.
   int max_request_ms = 10000;
   // [ms] idle time after which a synthetic frame keeps the pipeline warm
-  // (server/keep_warm.h); 0 = never. One frame per 5 s idle costs ~1 % of
-  // a core; the server also warms the pipeline once before it serves.
-  int keep_warm_idle_ms = 5000;
+  // (server/keep_warm.h); 0 = never, the default: pmf-bench --serving found
+  // no slowdown after 5, 30 or 70 s idle on this project's machine (0.94-1.08x
+  // a warm Analyze), so the CPU it costs buys nothing there. The server warms
+  // the pipeline once before it serves either way.
+  int keep_warm_idle_ms = 0;
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;
