@@ -27,13 +27,10 @@ struct Call {
 };
 
 std::optional<Call> Analyze(pmf::v1::PeopleManagement::Stub& stub, const std::string& jpeg) {
-  pmf::v1::AnalyzeRequest request;
-  request.set_image(jpeg);
   pmf::v1::AnalyzeResponse response;
-  grpc::ClientContext context;
-  const auto start = Clock::now();
-  if (!stub.Analyze(&context, request, &response).ok()) return std::nullopt;
-  Call call{MillisecondsSince(start), 0};
+  const std::optional<double> latency_ms = TimedAnalyze(stub, jpeg, &response);
+  if (!latency_ms) return std::nullopt;
+  Call call{*latency_ms, 0};
   for (const auto& timing : response.timings()) {
     if (timing.stage() == "pose") call.pose_ms = timing.milliseconds();
   }

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,6 +21,7 @@
 
 #include "bench_stats.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "pmf/v1/people_service.grpc.pb.h"
 
 namespace pmf::bench {
 
@@ -109,5 +111,18 @@ class ServerProcess {
   int port_ = 0;
   double startup_ms_ = 0;
 };
+
+// One Analyze of `jpeg` into `response`: the client-measured latency [ms],
+// nullopt when the call failed.
+inline std::optional<double> TimedAnalyze(pmf::v1::PeopleManagement::Stub& stub,
+                                          const std::string& jpeg,
+                                          pmf::v1::AnalyzeResponse* response) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image(jpeg);
+  grpc::ClientContext context;
+  const auto start = Clock::now();
+  if (!stub.Analyze(&context, request, response).ok()) return std::nullopt;
+  return MillisecondsSince(start);
+}
 
 }  // namespace pmf::bench

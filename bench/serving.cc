@@ -169,13 +169,10 @@ std::optional<ColdRun> TimeColdAnalyze(Stub& stub, const std::vector<std::string
   for (int run = 0; run < runs; ++run) {
     for (const std::string& jpeg : jpegs) {
       if (!ForgetAllFaces(stub)) return std::nullopt;
-      pmf::v1::AnalyzeRequest request;
-      request.set_image(jpeg);
       pmf::v1::AnalyzeResponse response;
-      grpc::ClientContext context;
-      const auto start = Clock::now();
-      if (!stub.Analyze(&context, request, &response).ok()) return std::nullopt;
-      samples.push_back(MillisecondsSince(start));
+      const std::optional<double> latency_ms = TimedAnalyze(stub, jpeg, &response);
+      if (!latency_ms) return std::nullopt;
+      samples.push_back(*latency_ms);
       cold.people += response.people_size();
       for (const auto& person : response.people()) {
         cold.faces_learned += person.face().learned_now() ? 1 : 0;

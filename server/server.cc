@@ -39,6 +39,20 @@ void PublishHealth(grpc::Server& server, bool pipeline_ok, bool following_ok) {
   health->SetServingStatus(kFollowingServiceName, following_ok);
 }
 
+// One synthetic frame before the port opens (Pipeline::WarmUp); a failure
+// only costs the first request its speed, so it is logged, not fatal.
+void WarmUpBeforeServing(pipeline::Pipeline& pipeline) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const core::Status warmed = pipeline.WarmUp(); !warmed.ok()) {
+    spdlog::warn("the warm-up frame failed (the first request will be slow): {}",
+                 warmed.ToString());
+    return;
+  }
+  spdlog::info("pipeline warmed up in {:.0f} ms",
+               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                   .count());
+}
+
 }  // namespace
 
 core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
@@ -79,17 +93,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
       spdlog::warn("target model file {} is damaged or has no model; skipped", file);
     }
   }
-  if (pipeline.ok()) {
-    const auto start = std::chrono::steady_clock::now();
-    if (const core::Status warmed = (*pipeline)->WarmUp(); !warmed.ok()) {
-      spdlog::warn("the warm-up frame failed (the first request will be slow): {}",
-                   warmed.ToString());
-    } else {
-      spdlog::info("pipeline warmed up in {:.0f} ms", std::chrono::duration<double, std::milli>(
-                                                           std::chrono::steady_clock::now() - start)
-                                                           .count());
-    }
-  }
+  if (pipeline.ok()) WarmUpBeforeServing(**pipeline);
   const bool following_ok = targets.ok() && pipeline_status.ok();
   // The people service owns the pipeline; following borrows it to find people.
   pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;

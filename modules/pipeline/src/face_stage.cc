@@ -113,8 +113,16 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people, embed));
   // The faces embedded on this frame go to the gallery together, so that two
   // of them never get one identity, nor one a carried person already has.
+  auto expected_of = [&](int person) -> std::string_view {
+    const auto index = static_cast<std::size_t>(person);
+    // A view of the caller's string, never of a temporary copy.
+    return person < 0 || index >= expected.size() ? std::string_view()
+                                                  : std::string_view(expected[index]);
+  };
   std::vector<identity::Gallery::Sighting> sightings;
-  std::vector<std::string> thumbnails;  // owned here, viewed by sightings
+  // Owned here and viewed by sightings: reserved, so no view moves.
+  std::vector<std::string> thumbnails;
+  thumbnails.reserve(seen.size());
   std::vector<std::string> carried_ids;
   for (const Seen& face : seen) {
     if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
@@ -123,22 +131,13 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     }
     // Only a face that passes the gate may teach the gallery anything.
     thumbnails.push_back(face.quality.usable ? Thumbnail(face.observation.chip) : std::string());
-  }
-  std::size_t next = 0;
-  for (const Seen& face : seen) {
-    if (carry_of(face.box.person_index) != nullptr) continue;
-    const auto person = static_cast<std::size_t>(face.box.person_index);
-    // A view of `expected`'s string, not of a copy the conditional would make.
-    const std::string_view expected_id = face.box.person_index >= 0 && person < expected.size()
-                                             ? std::string_view(expected[person])
-                                             : std::string_view();
-    sightings.push_back(
-        {face.observation.embedding, thumbnails[next++], face.quality.usable, expected_id});
+    sightings.push_back({face.observation.embedding, thumbnails.back(), face.quality.usable,
+                         expected_of(face.box.person_index)});
   }
   PMF_ASSIGN_OR_RETURN(const std::vector<identity::Gallery::Sighted> sighted,
                        gallery_->ObserveFrame(sightings, carried_ids, now_ms));
   std::vector<std::pair<int, FaceResult>> results;
-  next = 0;
+  std::size_t next = 0;
   for (const Seen& face : seen) {
     if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
       FaceResult result = **earlier;

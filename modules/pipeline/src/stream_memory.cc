@@ -63,18 +63,25 @@ std::optional<std::size_t> StreamMemory::Continues(const std::vector<core::Perso
   return previous;
 }
 
+std::vector<std::optional<std::size_t>> StreamMemory::ContinuedLocked(
+    const std::vector<core::Person>& people, std::int64_t now_ms) const {
+  std::vector<std::optional<std::size_t>> continued(people.size());
+  if (!previous_ms_ || now_ms < *previous_ms_ ||
+      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
+    return continued;
+  }
+  for (std::size_t i = 0; i < people.size(); ++i) continued[i] = Continues(people, i);
+  return continued;
+}
+
 std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
     const std::vector<core::Person>& people, std::int64_t now_ms) const {
   std::vector<std::optional<Carried<FaceResult>>> carried(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!previous_ms_ || now_ms < *previous_ms_ ||
-      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
-    return carried;
-  }
+  const std::vector<std::optional<std::size_t>> continued = ContinuedLocked(people, now_ms);
   for (std::size_t i = 0; i < people.size(); ++i) {
-    const std::optional<std::size_t> j = Continues(people, i);
-    if (!j) continue;
-    const std::optional<Carried<FaceResult>>& face = previous_[*j].face;
+    if (!continued[i]) continue;
+    const std::optional<Carried<FaceResult>>& face = previous_[*continued[i]].face;
     // Only a settled answer is carried: a face that matched nobody is looked
     // at again on the next frame.
     if (!face || face->value.identity_id.empty()) continue;
@@ -90,13 +97,11 @@ std::vector<std::string> StreamMemory::PreviousIdentities(const std::vector<core
                                                           std::int64_t now_ms) const {
   std::vector<std::string> identities(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!previous_ms_ || now_ms < *previous_ms_ ||
-      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
-    return identities;
-  }
+  const std::vector<std::optional<std::size_t>> continued = ContinuedLocked(people, now_ms);
   for (std::size_t i = 0; i < people.size(); ++i) {
-    const std::optional<std::size_t> j = Continues(people, i);
-    if (j && previous_[*j].face) identities[i] = previous_[*j].face->value.identity_id;
+    if (continued[i] && previous_[*continued[i]].face) {
+      identities[i] = previous_[*continued[i]].face->value.identity_id;
+    }
   }
   return identities;
 }

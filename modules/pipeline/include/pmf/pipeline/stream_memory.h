@@ -88,6 +88,11 @@ class StreamMemory {
   // Index into previous_ of the person `box` continues, if unambiguous.
   std::optional<std::size_t> Continues(const std::vector<core::Person>& people,
                                        std::size_t person) const;
+  // Per person, Continues(); all nullopt when the stream paused (no previous
+  // frame, one out of order, or more than max_frame_gap_ms ago). Call with
+  // mutex_ held.
+  std::vector<std::optional<std::size_t>> ContinuedLocked(const std::vector<core::Person>& people,
+                                                          std::int64_t now_ms) const;
 
   const ReuseConfig config_;
   mutable std::mutex mutex_;
