@@ -197,7 +197,6 @@ int WaitForStopSignal() {
   return byte;
 }
 
-// --wipe: 0 when everything was erased (or there was nothing), 1 otherwise.
 // The camera settings distances depend on, one line each, so that a missing
 // or wrong calibration profile shows in the log before a wrong distance does:
 // every loaded profile (name, file, the image width and field of view it was
@@ -220,6 +219,7 @@ void LogCameraConfig(const pmf::server::ServerConfig& config) {
                pipeline.horizontal_fov_deg);
 }
 
+// --wipe: 0 when everything was erased (or there was nothing), 1 otherwise.
 int Wipe(const pmf::server::ServerOptions& options) {
   auto erased = pmf::server::WipeDataDir(options.data_dir, options.config.gallery);
   if (!erased.ok()) {
