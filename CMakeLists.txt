@@ -54,7 +54,8 @@ if(PMF_BUILD_FUZZERS)
 endif()
 
 # In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core nn pose geometry color face identity tracking identify follow pipeline)
+foreach(module core nn pose geometry color face identity tracking identify follow pipeline
+    following)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)

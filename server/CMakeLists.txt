@@ -16,7 +16,6 @@ add_library(pmf_server_lib STATIC
   access.cc
   data_dir.cc
   depth_convert.cc
-  follow_session.cc
   following_service.cc
   keep_warm.cc
   listen_port.cc
@@ -39,7 +38,7 @@ target_include_directories(pmf_server_lib
   PRIVATE ${PMF_SERVER_GEN_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

@@ -7,6 +7,8 @@
 #include <google/protobuf/util/time_util.h>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/following/follow_session.h"
+#include "server/depth_convert.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
 
@@ -28,7 +30,7 @@ void ToProto(const TargetModelInfo& info, pmf::v1::TargetModel* out) {
   *out->mutable_created() = TimeUtil::MillisecondsToTimestamp(info.created_ms);
 }
 
-void ToProto(const ScoredCandidate& candidate, int index, pmf::v1::CandidateScore* out) {
+void ToProto(const following::ScoredCandidate& candidate, int index, pmf::v1::CandidateScore* out) {
   out->set_candidate_index(index);
   out->set_score(candidate.score.score);
   out->set_matches(candidate.score.inliers);
@@ -62,10 +64,10 @@ core::StatusOr<std::vector<core::Box>> BoxesFromRequest(const pmf::v1::IdentifyR
 
 // A turn frame: the whole image, foreground by depth.
 core::StatusOr<identify::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFrame& frame,
-                                                       const FollowingConfig& config,
+                                                       const following::FollowingConfig& config,
                                                        const core::ImageLimits& limits) {
   PMF_ASSIGN_OR_RETURN(cv::Mat bgr, ImageFromImageData(frame.image(), limits));
-  PMF_ASSIGN_OR_RETURN(FrameDepth depth,
+  PMF_ASSIGN_OR_RETURN(follow::FrameDepth depth,
                        DepthFromSource(frame.depth(), bgr, config.stereo, limits));
   return identify::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
 }
@@ -73,7 +75,8 @@ core::StatusOr<identify::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFram
 }  // namespace
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store,
-                                   pipeline::Pipeline* pipeline, FollowingConfig config,
+                                   pipeline::Pipeline* pipeline,
+                                   following::FollowingConfig config,
                                    core::ImageLimits limits, TokenCheck access)
     : store_(std::move(store)),
       pipeline_(pipeline),
@@ -155,7 +158,7 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
     // One call, no previous frame: the representatives, then their neighbours.
     identify::Identifier identifier(*model, config_.identifier);
     auto result =
-        IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes, config_.person_depth);
+        following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes, config_.person_depth);
     if (!result.ok()) return ToGrpcStatus(result.status());
     for (std::size_t i = 0; i < result->candidates.size(); ++i) {
       ToProto(result->candidates[i], static_cast<int>(i), response->add_scores());
@@ -179,7 +182,7 @@ grpc::Status FollowingService::FollowStream(
     grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) {
   auto store = Store();
   if (!store.ok()) return ToGrpcStatus(store.status());
-  std::unique_ptr<FollowSession> session;
+  std::unique_ptr<following::FollowSession> session;
   pmf::v1::FollowFrame frame;
   for (int index = 0; !context->IsCancelled() && stream->Read(&frame); ++index) {
     auto fail = [&](const absl::Status& status) {
@@ -189,7 +192,7 @@ grpc::Status FollowingService::FollowStream(
     if (session == nullptr) {
       auto model = (*store)->Get(frame.model_id());
       if (!model.ok()) return fail(model.status());
-      auto created = FollowSession::Create(*model, pipeline_, config_);
+      auto created = following::FollowSession::Create(*model, pipeline_, config_);
       if (!created.ok()) return fail(created.status());
       session = *std::move(created);
     }

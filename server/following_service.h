@@ -1,6 +1,6 @@
 // pmf.v1.PersonFollowing: target models (TargetStore), Identify and the
-// Follow stream (FollowSession). Converts and delegates; the algorithms are
-// in modules/identify and modules/follow. Sync API, for the same reasons as
+// Follow stream (following::FollowSession). Converts and delegates; the
+// algorithms are in modules/following, modules/identify and modules/follow. Sync API, for the same reasons as
 // PeopleService.
 #pragma once
 
@@ -9,10 +9,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include "pmf/core/image.h"
+#include "pmf/following/following_config.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
 #include "server/access.h"
-#include "server/follow_session.h"
 #include "server/target_store.h"
 
 namespace pmf::server {
@@ -23,7 +23,7 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   // `pipeline` (outliving the service) null: Follow and the people search
   // answer FAILED_PRECONDITION. Every call must pass `access`.
   FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store, pipeline::Pipeline* pipeline,
-                   FollowingConfig config, core::ImageLimits limits, TokenCheck access = {});
+                   following::FollowingConfig config, core::ImageLimits limits, TokenCheck access = {});
 
   grpc::Status CreateTargetModel(grpc::ServerContext* context,
                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
@@ -48,7 +48,7 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
 
   core::StatusOr<std::unique_ptr<TargetStore>> store_;
   pipeline::Pipeline* pipeline_;
-  FollowingConfig config_;
+  following::FollowingConfig config_;
   core::ImageLimits limits_;
   TokenCheck access_;
 };

@@ -10,12 +10,14 @@
 
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
+#include "pmf/following/following_config.h"
 #include "pmf/pipeline/pipeline.h"
 #include "server/access.h"
-#include "server/follow_session.h"
 #include "server/stream_trackers.h"
 
 namespace pmf::server {
+
+using following::FollowingConfig;
 
 inline constexpr std::int64_t kDefaultMaxMessageBytes = 32 << 20;  // [byte] 32 MiB
 

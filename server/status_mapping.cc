@@ -63,12 +63,4 @@ grpc::Status InternalErrorFromException(std::string_view rpc, const char* what) 
                       std::string(rpc).append(" failed inside the server: ").append(what));
 }
 
-grpc::Status NotImplementedYet(std::string_view rpc, std::string_view area) {
-  return grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
-                      std::string(rpc)
-                          .append(" is not implemented yet; it comes with the ")
-                          .append(area)
-                          .append(" work"));
-}
-
 }  // namespace pmf::server

@@ -19,9 +19,6 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 // INTERNAL status for an exception that escaped an RPC handler; logs it.
 grpc::Status InternalErrorFromException(std::string_view rpc, const char* what);
 
-// UNIMPLEMENTED naming the RPC and the issue area that will bring it.
-grpc::Status NotImplementedYet(std::string_view rpc, std::string_view area);
-
 // Runs an RPC body so that nothing it throws can take the server down.
 template <typename Body>
 grpc::Status GuardRpc(std::string_view rpc, Body&& body) {

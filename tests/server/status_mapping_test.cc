@@ -64,12 +64,5 @@ TEST(GuardRpcTest, AnyOtherThrowBecomesInternal) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INTERNAL);
 }
 
-TEST(NotImplementedYetTest, NamesTheRpcAndTheArea) {
-  const grpc::Status status = NotImplementedYet("pmf.v1.PeopleManagement/FindPeople", "query");
-  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-  EXPECT_THAT(status.error_message(), HasSubstr("pmf.v1.PeopleManagement/FindPeople"));
-  EXPECT_THAT(status.error_message(), HasSubstr("query"));
-}
-
 }  // namespace
 }  // namespace pmf::server

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/config_checks.h"
 
 namespace pmf::follow {
 namespace {
@@ -14,14 +15,12 @@ namespace {
 // noise.
 constexpr double kMinTurnDistanceM = 0.3;
 
-core::Status CheckPositive(const std::string& name, double value) {
-  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat("follow ", name, " must be > 0, got ", value));
+core::Status CheckPositive(std::string_view name, double value) {
+  return core::CheckPositive("follow", name, value);
 }
 
-core::Status CheckNonNegative(const std::string& name, double value) {
-  if (std::isfinite(value) && value >= 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat("follow ", name, " must be >= 0, got ", value));
+core::Status CheckNonNegative(std::string_view name, double value) {
+  return core::CheckNonNegative("follow", name, value);
 }
 
 bool IsFinite(const TargetObservation& observation) {

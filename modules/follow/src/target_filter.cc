@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/config_checks.h"
 
 namespace pmf::follow {
 namespace {
@@ -17,10 +18,8 @@ using StateVector = TargetFilter::StateVector;
 using StateCovariance = TargetFilter::StateCovariance;
 using Gain = Eigen::Matrix<double, 4, 2>;
 
-core::Status CheckPositive(const std::string& name, double value) {
-  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat("target filter ", name, " must be > 0, got ", value));
+core::Status CheckPositive(std::string_view name, double value) {
+  return core::CheckPositive("target filter", name, value);
 }
 
 Eigen::Matrix2d Rotation(double theta_rad) {

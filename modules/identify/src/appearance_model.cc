@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/config_checks.h"
 #include "pmf/identify/representatives.h"
 #include "region.h"
 
@@ -15,10 +16,8 @@ namespace {
 // Far beyond any real use; a typo like 3e6 would make Build run for hours.
 constexpr int kMaxModelImages = 1000;
 
-core::Status CheckPositive(const std::string& name, double value) {
-  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat("appearance model ", name, " must be > 0, got ", value));
+core::Status CheckPositive(std::string_view name, double value) {
+  return core::CheckPositive("appearance model", name, value);
 }
 
 core::Status CheckDistances(const std::vector<double>& distances_m) {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/config_checks.h"
 #include "kalman.h"
 #include "pmf/core/uuid.h"
 #include "scores.h"
@@ -15,14 +16,12 @@ namespace {
 // Far beyond any real use; a typo like 2e9 would grow each track without bound.
 constexpr int kMaxColorFifoSize = 10000;
 
-core::Status CheckNonNegative(const std::string& name, double value) {
-  if (std::isfinite(value) && value >= 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat("tracker ", name, " must be >= 0, got ", value));
+core::Status CheckNonNegative(std::string_view name, double value) {
+  return core::CheckNonNegative("tracker", name, value);
 }
 
-core::Status CheckPositive(const std::string& name, double value) {
-  if (std::isfinite(value) && value > 0.0) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat("tracker ", name, " must be > 0, got ", value));
+core::Status CheckPositive(std::string_view name, double value) {
+  return core::CheckPositive("tracker", name, value);
 }
 
 core::Status CheckForget(const std::string& role, const ForgetConfig& forget) {

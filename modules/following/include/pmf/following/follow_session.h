@@ -18,23 +18,13 @@
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
 #include "pmf/follow/follow_controller.h"
+#include "pmf/follow/frame_depth.h"
 #include "pmf/follow/person_depth.h"
+#include "pmf/following/following_config.h"
 #include "pmf/identify/identifier.h"
 #include "pmf/pipeline/pipeline.h"
-#include "server/depth_convert.h"
 
-namespace pmf::server {
-
-// What the following service needs besides the models.
-struct FollowingConfig {
-  identify::AppearanceModelConfig model;
-  identify::IdentifierConfig identifier;
-  follow::StereoDepthConfig stereo;
-  follow::PersonDepthConfig person_depth;
-  follow::FollowConfig follow;
-  int max_turn_frames = 720;  // frames a CreateTargetModel stream may send (2 min at 6 fps)
-  core::Status Validate() const;
-};
+namespace pmf::following {
 
 // One candidate's score, with what the response reports about it.
 struct ScoredCandidate {
@@ -52,7 +42,8 @@ struct Identification {
 // Scores `boxes` of one frame. Candidates without usable depth score 0.
 core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifier,
                                                   const identify::AppearanceModel& model,
-                                                  const cv::Mat& bgr, const FrameDepth& depth,
+                                                  const cv::Mat& bgr,
+                                                  const follow::FrameDepth& depth,
                                                   std::span<const core::Box> boxes,
                                                   const follow::PersonDepthConfig& config);
 
@@ -69,7 +60,8 @@ class FollowSession {
       const FollowingConfig& config);
 
   // time_s: the frame's capture time [s] (any epoch, increasing).
-  core::StatusOr<FollowStep> Step(double time_s, const cv::Mat& bgr, const FrameDepth& depth,
+  core::StatusOr<FollowStep> Step(double time_s, const cv::Mat& bgr,
+                                  const follow::FrameDepth& depth,
                                   const follow::Odometry& odometry);
 
  private:
@@ -84,7 +76,8 @@ class FollowSession {
   std::unique_ptr<follow::FollowController> controller_;
 };
 
-// The people the pose stage finds in `bgr`: their boxes.
-core::StatusOr<std::vector<core::Box>> FindPeople(pipeline::Pipeline& pipeline, const cv::Mat& bgr);
+// The boxes of the people the pose stage finds in `bgr` (no other stage runs).
+core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
+                                                       const cv::Mat& bgr);
 
-}  // namespace pmf::server
+}  // namespace pmf::following

@@ -1,10 +1,10 @@
-#include "server/follow_session.h"
+#include "pmf/following/follow_session.h"
 
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 
-namespace pmf::server {
+namespace pmf::following {
 
 core::Status FollowingConfig::Validate() const {
   PMF_RETURN_IF_ERROR(model.Validate());
@@ -16,8 +16,8 @@ core::Status FollowingConfig::Validate() const {
   return absl::OkStatus();
 }
 
-core::StatusOr<std::vector<core::Box>> FindPeople(pipeline::Pipeline& pipeline,
-                                                  const cv::Mat& bgr) {
+core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
+                                                       const cv::Mat& bgr) {
   pipeline::AnalyzeOptions options;
   options.features = {
       .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
@@ -29,7 +29,8 @@ core::StatusOr<std::vector<core::Box>> FindPeople(pipeline::Pipeline& pipeline,
 
 core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifier,
                                                   const identify::AppearanceModel& model,
-                                                  const cv::Mat& bgr, const FrameDepth& depth,
+                                                  const cv::Mat& bgr,
+                                                  const follow::FrameDepth& depth,
                                                   std::span<const core::Box> boxes,
                                                   const follow::PersonDepthConfig& config) {
   Identification result;
@@ -86,9 +87,9 @@ FollowSession::FollowSession(std::shared_ptr<const identify::AppearanceModel> mo
       controller_(std::move(controller)) {}
 
 core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr,
-                                               const FrameDepth& depth,
+                                               const follow::FrameDepth& depth,
                                                const follow::Odometry& odometry) {
-  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes, FindPeople(*pipeline_, bgr));
+  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes, FindPeopleBoxes(*pipeline_, bgr));
   PMF_ASSIGN_OR_RETURN(
       const Identification identification,
       IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, config_.person_depth));
@@ -104,4 +105,4 @@ core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr
   return step;
 }
 
-}  // namespace pmf::server
+}  // namespace pmf::following

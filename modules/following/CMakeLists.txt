@@ -1,0 +1,8 @@
+# Following one person (paper 000, reference.md 3.8-3.9): per frame the
+# people the pose stage finds, their distance from depth, which of them is
+# the target (modules/identify) and the controller's command (modules/follow).
+# Composes those modules; knows nothing of gRPC.
+pmf_add_module(NAME following
+  SRCS src/follow_session.cc
+  DEPS pmf::core pmf::pipeline pmf::identify pmf::follow
+  PRIVATE_DEPS absl::strings)
