@@ -1,7 +1,7 @@
 # Stereo depth on OpenCV's aloe pair (ground-truth disparity) and the
-# chessboard pairs; a person's distance from depth.
+# chessboard pairs; depth from the bytes a robot sends; a person's distance from depth.
 pmf_add_test(NAME follow_depth_test
-  SRCS stereo_depth_test.cc stereo_calibration_test.cc person_depth_test.cc
+  SRCS stereo_depth_test.cc stereo_calibration_test.cc person_depth_test.cc frame_depth_test.cc
   DEPS pmf::follow opencv_imgcodecs)
 target_compile_definitions(follow_depth_test PRIVATE
   PMF_FOLLOW_LABELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/labels")
