@@ -74,8 +74,14 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
     spdlog::error("face gallery {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
                   gallery_config.path.string(), gallery.status().ToString());
   }
-  auto pipeline =
-      pipeline::Pipeline::Create(options.config.pipeline, gallery.ok() ? gallery->get() : nullptr);
+  std::unique_ptr<face::FaceEmbedder> face_embedder;
+  if (options.make_face_embedder) {
+    auto made = options.make_face_embedder(options.config.pipeline.face.embedder);
+    if (!made.ok()) return made.status();
+    face_embedder = *std::move(made);
+  }
+  auto pipeline = pipeline::Pipeline::Create(
+      options.config.pipeline, gallery.ok() ? gallery->get() : nullptr, std::move(face_embedder));
   const core::Status pipeline_status = pipeline.status();
   if (!pipeline_status.ok()) {
     spdlog::error("pose pipeline not loaded, Analyze will answer FAILED_PRECONDITION: {}",

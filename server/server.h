@@ -4,12 +4,14 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
 
 #include "pmf/core/status.h"
+#include "pmf/face/face_embedder.h"
 #include "server/data_dir.h"
 #include "server/following_service.h"
 #include "server/keep_warm.h"
@@ -24,6 +26,12 @@ struct ServerOptions {
   // Where learned faces and models will be kept; created when missing.
   std::filesystem::path data_dir;
   ServerConfig config;
+  // Builds the face stage's embedder; empty = dlib's ResNet from the
+  // config's model files. Tests give a fake (tests/face/fake_face_embedder.h)
+  // to serve the face RPCs without dlib's weights.
+  std::function<core::StatusOr<std::unique_ptr<face::FaceEmbedder>>(
+      const face::FaceEmbedderConfig&)>
+      make_face_embedder;
 };
 
 class Server {

@@ -28,6 +28,12 @@ pmf_add_test(NAME server_faces_test
 target_compile_definitions(server_faces_test PRIVATE PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>")
 add_dependencies(server_faces_test pmf-server)
 
+# The face RPCs with a fake face embedder: the real server and pose model, no dlib weights.
+pmf_add_test(NAME server_fake_embedder_faces_test
+  SRCS fake_embedder_faces_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
+  LABELS integration)
+
 # `pmf faces ...` and `pmf analyze` (the real CLI) against the real pmf-server binary.
 pmf_add_test(NAME server_faces_cli_test
   SRCS faces_cli_test.cc

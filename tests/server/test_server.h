@@ -84,14 +84,17 @@ inline std::filesystem::path FreshDataDir() {
 // Starts the server (the data dir does not exist yet: the server creates it).
 // With `data_dir` (a stopped server's, taken over with ReleaseDataDir) it
 // restarts on what that server left.
-inline core::StatusOr<InProcessServer> StartServer(ServerConfig config,
-                                                   std::filesystem::path data_dir = {}) {
+// `make_face_embedder` as ServerOptions' (empty: dlib's ResNet).
+inline core::StatusOr<InProcessServer> StartServer(
+    ServerConfig config, std::filesystem::path data_dir = {},
+    decltype(ServerOptions::make_face_embedder) make_face_embedder = {}) {
   InProcessServer running;
   running.data_dir = data_dir.empty() ? FreshDataDir() : std::move(data_dir);
   ServerOptions options;
   options.listen_address = "127.0.0.1:0";
   options.data_dir = running.data_dir;
   options.config = std::move(config);
+  options.make_face_embedder = std::move(make_face_embedder);
   PMF_ASSIGN_OR_RETURN(running.server, Server::Start(options));
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(-1);  // the client must not be the one refusing

@@ -77,7 +77,7 @@ void UseOneBlasThreadPerCall() {
 
 // The landmark model is shared (shape_predictor::operator() is const and
 // keeps no state); each network copy is used by one forward pass at a time.
-struct FaceEmbedder::Networks {
+struct ResNetFaceEmbedder::Networks {
   dlib::shape_predictor landmarks;
   // One of the two, by backend; index = copy.
   std::vector<std::unique_ptr<ResNet>> dlib_nets;
@@ -238,6 +238,18 @@ core::Status FaceEmbedderConfig::Validate() const {
 
 core::StatusOr<std::unique_ptr<FaceEmbedder>> FaceEmbedder::Create(
     const FaceEmbedderConfig& config) {
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<ResNetFaceEmbedder> embedder,
+                       ResNetFaceEmbedder::Create(config));
+  return std::unique_ptr<FaceEmbedder>(std::move(embedder));
+}
+
+core::StatusOr<FaceObservation> FaceEmbedder::Embed(const cv::Mat& bgr, const core::Box& face) {
+  PMF_ASSIGN_OR_RETURN(std::vector<FaceObservation> faces, EmbedAll(bgr, {&face, 1}));
+  return std::move(faces.front());
+}
+
+core::StatusOr<std::unique_ptr<ResNetFaceEmbedder>> ResNetFaceEmbedder::Create(
+    const FaceEmbedderConfig& config) {
   PMF_RETURN_IF_ERROR(config.Validate());
   FaceEmbedderConfig resolved = config;
   resolved.landmarks_model_path =
@@ -271,8 +283,8 @@ core::StatusOr<std::unique_ptr<FaceEmbedder>> FaceEmbedder::Create(
     if (resolved.workers > 1) UseOneBlasThreadPerCall();
   }
   for (std::size_t copy = 0; copy < networks->copies(); ++copy) networks->free.push_back(copy);
-  auto embedder =
-      std::unique_ptr<FaceEmbedder>(new FaceEmbedder(std::move(resolved), std::move(networks)));
+  auto embedder = std::unique_ptr<ResNetFaceEmbedder>(
+      new ResNetFaceEmbedder(std::move(resolved), std::move(networks)));
   // Warm-up: the first forward allocates each copy's buffers; keep that out of requests.
   const std::vector<cv::Mat> grey_chips(
       static_cast<std::size_t>(embedder->config_.workers),
@@ -281,24 +293,20 @@ core::StatusOr<std::unique_ptr<FaceEmbedder>> FaceEmbedder::Create(
   return embedder;
 }
 
-FaceEmbedder::FaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> networks)
+ResNetFaceEmbedder::ResNetFaceEmbedder(FaceEmbedderConfig config,
+                                       std::unique_ptr<Networks> networks)
     : config_(std::move(config)), networks_(std::move(networks)) {}
 
-FaceEmbedder::~FaceEmbedder() = default;
+ResNetFaceEmbedder::~ResNetFaceEmbedder() = default;
 
-std::string FaceEmbedder::ModelVersion() const {
+std::string ResNetFaceEmbedder::ModelVersion() const {
   return std::string(
              "dlib_face_recognition_resnet_model_v1 + shape_predictor_5_face_landmarks "
              "(Debian dlib 19.24+dfsg-1 models), run by ") +
          std::string(EmbeddingBackendName(config_.backend));
 }
 
-core::StatusOr<FaceObservation> FaceEmbedder::Embed(const cv::Mat& bgr, const core::Box& face) {
-  PMF_ASSIGN_OR_RETURN(std::vector<FaceObservation> faces, EmbedAll(bgr, {&face, 1}));
-  return std::move(faces.front());
-}
-
-core::StatusOr<std::vector<FaceObservation>> FaceEmbedder::EmbedAll(
+core::StatusOr<std::vector<FaceObservation>> ResNetFaceEmbedder::EmbedAll(
     const cv::Mat& bgr, std::span<const core::Box> faces) {
   PMF_RETURN_IF_ERROR(CheckBgrImage(bgr, "face embedding"));
   for (const core::Box& face : faces) PMF_RETURN_IF_ERROR(CheckBox(bgr, face));
@@ -328,7 +336,8 @@ core::StatusOr<std::vector<FaceObservation>> FaceEmbedder::EmbedAll(
   return observations;
 }
 
-core::StatusOr<std::vector<Embedding>> FaceEmbedder::EmbedChips(std::span<const cv::Mat> chips) {
+core::StatusOr<std::vector<Embedding>> ResNetFaceEmbedder::EmbedChips(
+    std::span<const cv::Mat> chips) {
   std::vector<Chip> inputs;
   inputs.reserve(chips.size());
   for (const cv::Mat& chip : chips) {

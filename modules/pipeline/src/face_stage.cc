@@ -38,12 +38,15 @@ core::Status FaceStageConfig::Validate() const {
   return quality.Validate();
 }
 
-core::StatusOr<std::unique_ptr<FaceStage>> FaceStage::Create(const FaceStageConfig& config,
-                                                             identity::Gallery* gallery) {
+core::StatusOr<std::unique_ptr<FaceStage>> FaceStage::Create(
+    const FaceStageConfig& config, identity::Gallery* gallery,
+    std::unique_ptr<face::FaceEmbedder> embedder) {
   PMF_RETURN_IF_ERROR(config.Validate());
   if (gallery == nullptr) return absl::InvalidArgumentError("the face stage needs a gallery");
   PMF_ASSIGN_OR_RETURN(auto detector, face::CreateFaceDetector(config.detector));
-  PMF_ASSIGN_OR_RETURN(auto embedder, face::FaceEmbedder::Create(config.embedder));
+  if (embedder == nullptr) {
+    PMF_ASSIGN_OR_RETURN(embedder, face::FaceEmbedder::Create(config.embedder));
+  }
   return std::unique_ptr<FaceStage>(
       new FaceStage(config, std::move(detector), std::move(embedder), gallery));
 }

@@ -138,15 +138,16 @@ core::Status PipelineConfig::Validate() const {
   return absl::OkStatus();
 }
 
-core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(const PipelineConfig& config,
-                                                           identity::Gallery* gallery) {
+core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(
+    const PipelineConfig& config, identity::Gallery* gallery,
+    std::unique_ptr<face::FaceEmbedder> face_embedder) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_ASSIGN_OR_RETURN(auto pose, pose::MoveNetDetector::Create(config.pose));
   core::StatusOr<std::unique_ptr<FaceStage>> face =
       gallery == nullptr
           ? core::StatusOr<std::unique_ptr<FaceStage>>(absl::FailedPreconditionError(
                 "the face stage has no gallery (the server opens <data-dir>/faces.db)"))
-          : FaceStage::Create(config.face, gallery);
+          : FaceStage::Create(config.face, gallery, std::move(face_embedder));
   return std::unique_ptr<Pipeline>(new Pipeline(config, std::move(pose), std::move(face)));
 }
 

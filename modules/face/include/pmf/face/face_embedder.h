@@ -73,33 +73,54 @@ struct FaceEmbedderConfig {
 
 inline constexpr int kMaxWorkers = 8;
 
+// What the face stage needs of an embedder: landmarks, chip and 128-D
+// embedding of a face box. An interface so that tests of what is built on it
+// (the face stage, the face RPCs) can run without dlib's model files.
 class FaceEmbedder {
  public:
+  // dlib's ResNet (ResNetFaceEmbedder) with `config`'s backend and files.
   static core::StatusOr<std::unique_ptr<FaceEmbedder>> Create(const FaceEmbedderConfig& config);
-  ~FaceEmbedder();
+  virtual ~FaceEmbedder() = default;
 
   // Landmarks, chip and embedding of the face in `face` (a detector box).
   // INVALID_ARGUMENT for an empty or non-BGR image or a box that does not
-  // overlap the image. Thread-safe: each forward pass takes one of the
-  // network copies (dlib nets keep their activations in the net object).
+  // overlap the image. Thread-safe.
   core::StatusOr<FaceObservation> Embed(const cv::Mat& bgr, const core::Box& face);
-  // The same for several faces of one image, split across the network
-  // copies and batched through each.
-  core::StatusOr<std::vector<FaceObservation>> EmbedAll(const cv::Mat& bgr,
-                                                        std::span<const core::Box> faces);
+  // The same for several faces of one image.
+  virtual core::StatusOr<std::vector<FaceObservation>> EmbedAll(
+      const cv::Mat& bgr, std::span<const core::Box> faces) = 0;
   // Embeddings of chips that are already aligned kChipSize x kChipSize BGR
   // images (dlib's examples/johns are), without landmarks: as dlib's own
   // example feeds its chips.
-  core::StatusOr<std::vector<Embedding>> EmbedChips(std::span<const cv::Mat> chips);
+  virtual core::StatusOr<std::vector<Embedding>> EmbedChips(std::span<const cv::Mat> chips) = 0;
+
+  // Names the model and its version, for AnalyzeResponse.model_versions.
+  virtual std::string ModelVersion() const = 0;
+  virtual const FaceEmbedderConfig& config() const = 0;
+};
+
+// dlib's face recognition ResNet, on XNNPACK or dlib's own forward pass.
+class ResNetFaceEmbedder final : public FaceEmbedder {
+ public:
+  static core::StatusOr<std::unique_ptr<ResNetFaceEmbedder>> Create(
+      const FaceEmbedderConfig& config);
+  ~ResNetFaceEmbedder() override;
+
+  // Each forward pass takes one of the network copies (dlib nets keep their
+  // activations in the net object); several faces are split across the
+  // copies and batched through each.
+  core::StatusOr<std::vector<FaceObservation>> EmbedAll(const cv::Mat& bgr,
+                                                        std::span<const core::Box> faces) override;
+  core::StatusOr<std::vector<Embedding>> EmbedChips(std::span<const cv::Mat> chips) override;
 
   // "dlib_face_recognition_resnet_model_v1 + shape_predictor_5_face_landmarks (Debian
   // dlib 19.24+dfsg-1)".
-  std::string ModelVersion() const;
-  const FaceEmbedderConfig& config() const { return config_; }
+  std::string ModelVersion() const override;
+  const FaceEmbedderConfig& config() const override { return config_; }
 
  private:
   struct Networks;  // dlib and XNNPACK types stay out of this header
-  FaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> networks);
+  ResNetFaceEmbedder(FaceEmbedderConfig config, std::unique_ptr<Networks> networks);
 
   FaceEmbedderConfig config_;
   std::unique_ptr<Networks> networks_;

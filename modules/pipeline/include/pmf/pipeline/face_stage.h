@@ -45,9 +45,11 @@ struct FaceResult {
 class FaceStage {
  public:
   // `gallery` outlives the stage; FAILED_PRECONDITION naming scripts/setup
-  // when a model file is missing.
-  static core::StatusOr<std::unique_ptr<FaceStage>> Create(const FaceStageConfig& config,
-                                                           identity::Gallery* gallery);
+  // when a model file is missing. `embedder` null: dlib's ResNet as
+  // `config.embedder` says (face::FaceEmbedder::Create).
+  static core::StatusOr<std::unique_ptr<FaceStage>> Create(
+      const FaceStageConfig& config, identity::Gallery* gallery,
+      std::unique_ptr<face::FaceEmbedder> embedder = nullptr);
 
   // One result per face found, as (person index, result); thread-safe.
   // `carry` (empty, or one per person): a person with a result there whose

@@ -138,8 +138,10 @@ class Pipeline {
  public:
   // With a `gallery` (outliving the pipeline) the face stage runs too; when
   // its models do not load, the rest works and FaceStatus() says why.
-  static core::StatusOr<std::unique_ptr<Pipeline>> Create(const PipelineConfig& config,
-                                                          identity::Gallery* gallery = nullptr);
+  // `face_embedder` null: dlib's ResNet as `config.face.embedder` says.
+  static core::StatusOr<std::unique_ptr<Pipeline>> Create(
+      const PipelineConfig& config, identity::Gallery* gallery = nullptr,
+      std::unique_ptr<face::FaceEmbedder> face_embedder = nullptr);
 
   // Thread-safe. `bgr` is 8-bit, 3 channels, non-empty. NOT_FOUND when
   // `options` names a calibration profile the pipeline does not have,
