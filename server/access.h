@@ -24,6 +24,14 @@ struct AccessConfig {
   // PEM files; both or neither. Neither = plaintext gRPC.
   std::filesystem::path tls_cert_file;
   std::filesystem::path tls_key_file;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("token_file", token_file);
+    f("tls_cert_file", tls_cert_file);
+    f("tls_key_file", tls_key_file);
+  }
   core::Status Validate() const;
 };
 

@@ -33,6 +33,17 @@ struct FollowingConfig {
   follow::PersonDepthConfig person_depth;
   follow::FollowConfig follow;
   int max_turn_frames = 720;  // frames a CreateTargetModel stream may send (2 min at 6 fps)
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    model.VisitFields(f);
+    f("max_turn_frames", max_turn_frames);
+    identifier.VisitFields(f);
+    follow.VisitFields(f);
+    f.Section("person_depth", person_depth);
+    f.Section("stereo", stereo);
+  }
   core::Status Validate() const;
 };
 

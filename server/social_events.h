@@ -25,6 +25,14 @@ struct SocialConfig {
   // keypoint noise and a blink of a head turn; 0.5 s is 5 frames at 10 Hz, so
   // a turn to the robot shows after 3. 0 = each frame's own.
   std::int64_t attention_window_ms = 500;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Prefix("zone_", zones);
+    f.Prefix("waving_", waving);
+    f("attention_window_ms", attention_window_ms);
+  }
   core::Status Validate() const;
 };
 

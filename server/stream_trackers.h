@@ -33,6 +33,16 @@ struct StreamTrackersConfig {
   pipeline::ReuseConfig reuse;
   // Engagement zones and waving of the tracked people (social_events.h).
   SocialConfig social;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Section("tracking", tracker);
+    f("tracking.idle_stream_expiry_s", idle_expiry_s);
+    f("tracking.max_streams", max_streams);
+    f.Section("reuse", reuse);
+    f.Section("social", social);
+  }
   core::Status Validate() const;
 };
 

@@ -47,23 +47,15 @@ core::Status FaceDetectorConfig::Validate() const {
 }
 
 std::string_view KindName(FaceDetectorConfig::Kind kind) {
-  switch (kind) {
-    case FaceDetectorConfig::Kind::kKeypoints:
-      return "keypoints";
-    case FaceDetectorConfig::Kind::kHog:
-      return "hog";
-    case FaceDetectorConfig::Kind::kCnn:
-      return "cnn";
-    case FaceDetectorConfig::Kind::kHaar:
-      return "haar";
+  for (const auto& [option, spelling] : FaceDetectorConfig::kKindNames) {
+    if (option == kind) return spelling;
   }
   return "unknown";
 }
 
 core::StatusOr<FaceDetectorConfig::Kind> ParseKind(std::string_view name) {
-  using Kind = FaceDetectorConfig::Kind;
-  for (const Kind kind : {Kind::kKeypoints, Kind::kHog, Kind::kCnn, Kind::kHaar}) {
-    if (name == KindName(kind)) return kind;
+  for (const auto& [kind, spelling] : FaceDetectorConfig::kKindNames) {
+    if (name == spelling) return kind;
   }
   return absl::InvalidArgumentError(
       "face detector must be \"keypoints\", \"hog\", \"cnn\" or \"haar\", got \"" +

@@ -212,14 +212,18 @@ float Distance(const Embedding& a, const Embedding& b) {
 }
 
 core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name) {
-  if (name == "xnnpack") return EmbeddingBackend::kXnnpack;
-  if (name == "dlib") return EmbeddingBackend::kDlib;
+  for (const auto& [backend, spelling] : kEmbeddingBackendNames) {
+    if (name == spelling) return backend;
+  }
   return absl::InvalidArgumentError("face embedding backend must be xnnpack or dlib, got \"" +
                                     std::string(name) + "\"");
 }
 
 std::string_view EmbeddingBackendName(EmbeddingBackend backend) {
-  return backend == EmbeddingBackend::kXnnpack ? "xnnpack" : "dlib";
+  for (const auto& [option, spelling] : kEmbeddingBackendNames) {
+    if (option == backend) return spelling;
+  }
+  return "unknown";
 }
 
 core::Status FaceEmbedderConfig::Validate() const {

@@ -82,19 +82,15 @@ core::Status MoveNetConfig::Validate() const {
 }
 
 std::string_view BackendName(MoveNetConfig::Backend backend) {
-  switch (backend) {
-    case MoveNetConfig::Backend::kXnnpack:
-      return "xnnpack";
-    case MoveNetConfig::Backend::kOpenCvDnn:
-      return "opencv";
+  for (const auto& [option, spelling] : MoveNetConfig::kBackendNames) {
+    if (option == backend) return spelling;
   }
   return "unknown";
 }
 
 core::StatusOr<MoveNetConfig::Backend> ParseBackend(std::string_view name) {
-  for (const auto backend :
-       {MoveNetConfig::Backend::kXnnpack, MoveNetConfig::Backend::kOpenCvDnn}) {
-    if (name == BackendName(backend)) return backend;
+  for (const auto& [backend, spelling] : MoveNetConfig::kBackendNames) {
+    if (name == spelling) return backend;
   }
   return absl::InvalidArgumentError("pose backend must be \"xnnpack\" or \"opencv\", got \"" +
                                     std::string(name) + "\"");

@@ -42,6 +42,19 @@ struct ColorConfig {
   bool exclude_skin = true;
   float min_garment_share = 0.25f;
 
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("clusters", clusters);
+    f("max_samples", max_samples);
+    f("max_iterations", max_iterations);
+    f("attempts", attempts);
+    f("merge_delta_e", merge_delta_e);
+    f("min_keypoint_score", min_keypoint_score);
+    f("exclude_skin", exclude_skin);
+    f("min_garment_share", min_garment_share);
+  }
   core::Status Validate() const;
 };
 

@@ -16,6 +16,13 @@ struct ImageLimits {
   std::int64_t max_pixels = 40'000'000;       // [px] width*height; ~ 8K x 5K
   int max_side = 16384;                       // [px] either dimension
   std::size_t max_encoded_bytes = 64u << 20;  // [byte]
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("max_pixels", max_pixels);
+    f("max_side", max_side);
+  }
   Status Validate() const;
 };
 

@@ -3,10 +3,12 @@
 // HOG detector, dlib's CNN (MMOD) detector, OpenCV's Haar cascade.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -27,6 +29,9 @@ struct FaceDetectorConfig {
   // kHog: the HOG detector's SVM score (> 0 = detected). kCnn: the MMOD
   // score (> 0 = detected). kHaar: 1 (the cascade gives no score).
   enum class Kind { kKeypoints /* default, cheapest */, kHog, kCnn, kHaar };
+  // As a config file spells them; KindName and ParseKind read this table.
+  static constexpr std::array<std::pair<Kind, std::string_view>, 4> kKindNames{
+      {{Kind::kKeypoints, "keypoints"}, {Kind::kHog, "hog"}, {Kind::kCnn, "cnn"}, {Kind::kHaar, "haar"}}};
   Kind kind = Kind::kKeypoints;
   // A head keypoint counts when its score exceeds this (reference.md 3.1,
   // original: confidence > 0.1). Also used to match detector boxes to people.
@@ -41,6 +46,18 @@ struct FaceDetectorConfig {
   std::string haar_cascade_path;
   double haar_scale_factor = 1.3;  // pyramid step (original)
   int haar_min_neighbors = 5;      // overlapping hits needed (original)
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("detector", kind, kKindNames);
+    f("detector_min_keypoint_score", min_keypoint_score);
+    f("detector_upsample", upsample);
+    f("haar_scale_factor", haar_scale_factor);
+    f("haar_min_neighbors", haar_min_neighbors);
+    f("cnn_model_path", cnn_model_path);
+    f("haar_cascade_path", haar_cascade_path);
+  }
   core::Status Validate() const;
 };
 

@@ -10,6 +10,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -44,6 +45,9 @@ struct FaceObservation {
 //   kXnnpack: pmf's XNNPACK graph of it (pmf/nn); the default, 2-3x faster.
 //   kDlib: dlib's own forward pass on OpenBLAS, the reference.
 enum class EmbeddingBackend { kXnnpack, kDlib };
+// As a config file spells them; the two functions below read this table.
+inline constexpr std::array<std::pair<EmbeddingBackend, std::string_view>, 2>
+    kEmbeddingBackendNames{{{EmbeddingBackend::kXnnpack, "xnnpack"}, {EmbeddingBackend::kDlib, "dlib"}}};
 // "xnnpack" / "dlib"; INVALID_ARGUMENT otherwise.
 core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name);
 std::string_view EmbeddingBackendName(EmbeddingBackend backend);
@@ -68,6 +72,17 @@ struct FaceEmbedderConfig {
   // one BLAS thread each 7.0 ms a chip; with two BLAS threads each 12.5 ms.
   // Each copy holds ~25 MB of weights and activations.
   int workers = 0;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("embedding_backend", backend, kEmbeddingBackendNames);
+    f("landmarks_model_path", landmarks_model_path);
+    f("embedding_model_path", embedding_model_path);
+    f("chip_padding", chip_padding);
+    f("embedding_batch_size", batch_size);
+    f("embedding_workers", workers);
+  }
   core::Status Validate() const;
 };
 

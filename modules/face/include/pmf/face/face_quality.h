@@ -33,6 +33,14 @@ struct QualityConfig {
   // median 6.6 (drift <= 0.34). 10 passes every sharp chip and sigma-1 blur
   // and rejects from about sigma 1.5 on.
   double min_sharpness = 10.0;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_face_px", min_face_px);
+    f("min_sharpness", min_sharpness);
+    f("min_detector_confidence", min_detector_confidence);
+  }
   core::Status Validate() const;
 };
 

@@ -145,6 +145,26 @@ struct FollowConfig {
   double cycle_s = 0.5;
   TargetFilterConfig filter;
 
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("desired_distance_m", desired_distance_m);
+    f("min_distance_m", min_distance_m);
+    f("max_linear_mps", max_linear_mps);
+    f("max_reverse_mps", max_reverse_mps);
+    f("max_linear_accel_mps2", max_linear_accel_mps2);
+    f("max_angular_radps", max_angular_radps);
+    f("max_angular_accel_radps2", max_angular_accel_radps2);
+    f("linear_gain_per_s", linear_gain_per_s);
+    f("angular_gain_per_s", angular_gain_per_s);
+    f("velocity_feedforward", velocity_feedforward);
+    f("min_score", min_score);
+    f("predict_for_s", predict_for_s);
+    f("forget_after_s", forget_after_s);
+    f("cycle_s", cycle_s);
+    f.Section("filter", filter);
+  }
   core::Status Validate() const;
 };
 

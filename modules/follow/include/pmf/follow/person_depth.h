@@ -53,6 +53,17 @@ struct PersonDepthConfig {
   // or small occluders (a hand, a chair back).
   double min_cluster_fraction = 0.25;
 
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("central_width_fraction", central_width_fraction);
+    f("central_height_fraction", central_height_fraction);
+    f("min_valid_pixels", min_valid_pixels);
+    f("min_valid_fraction", min_valid_fraction);
+    f("cluster_band_m", cluster_band_m);
+    f("min_cluster_fraction", min_cluster_fraction);
+  }
   core::Status Validate() const;
 };
 

@@ -10,7 +10,10 @@
 // images instead of letting OpenCV throw; cv::Exception never leaves here.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <string_view>
+#include <utility>
 
 #include <opencv2/core.hpp>
 
@@ -25,6 +28,9 @@ enum class SgbmMode {
   kEightPaths,  // MODE_HH: full 8-direction DP
   kThreeWay,    // MODE_SGBM_3WAY
 };
+// As a config file spells them.
+inline constexpr std::array<std::pair<SgbmMode, std::string_view>, 3> kSgbmModeNames{
+    {{SgbmMode::kFivePaths, "sgbm"}, {SgbmMode::kEightPaths, "hh"}, {SgbmMode::kThreeWay, "sgbm_3way"}}};
 
 // StereoSGBM parameters and the trusted depth range.
 struct StereoDepthConfig {
@@ -74,6 +80,25 @@ struct StereoDepthConfig {
   double min_depth_m = 0.5;
   double max_depth_m = 5.5;
 
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_disparity", min_disparity);
+    f("num_disparities", num_disparities);
+    f("block_size", block_size);
+    f("p1_per_block_pixel", p1_per_block_pixel);
+    f("p2_per_block_pixel", p2_per_block_pixel);
+    f("disp12_max_diff", disp12_max_diff);
+    f("pre_filter_cap", pre_filter_cap);
+    f("uniqueness_ratio", uniqueness_ratio);
+    f("speckle_window_size", speckle_window_size);
+    f("speckle_range", speckle_range);
+    f("mode", mode, kSgbmModeNames);
+    f("rectify_alpha", rectify_alpha);
+    f("min_depth_m", min_depth_m);
+    f("max_depth_m", max_depth_m);
+  }
   core::Status Validate() const;
 };
 

@@ -65,6 +65,16 @@ struct TargetFilterConfig {
   // filter, not the identifier, has lost it (e.g. after a long coast).
   int reinitialise_after_gated = 3;
 
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("process_noise_accel_mps2", process_noise_accel_mps2);
+    f("measurement_noise_m", measurement_noise_m);
+    f("initial_velocity_std_mps", initial_velocity_std_mps);
+    f("gate_mahalanobis_sq", gate_mahalanobis_sq);
+    f("reinitialise_after_gated", reinitialise_after_gated);
+  }
   core::Status Validate() const;
 };
 

@@ -42,6 +42,17 @@ struct AttentionConfig {
   double level_pitch = -0.2;  // [eye distances] ears this far above the eyes: bowed
   double pitch_band = 0.2;    // [eye distances] from bowed to level
   double min_score = 0.5;     // attending from this score on
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("frontal_yaw", frontal_yaw);
+    f("yaw_band", yaw_band);
+    f("level_pitch", level_pitch);
+    f("pitch_band", pitch_band);
+    f("min_score", min_score);
+  }
   core::Status Validate() const;
 };
 

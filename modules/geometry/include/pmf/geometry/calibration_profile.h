@@ -28,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pmf/core/status.h"
@@ -46,6 +47,10 @@ enum class DistanceInterpolation {
   // Linear in length, as paper 001 section 3.1 describes; kept to compare.
   kLength,
 };
+// As a config file spells them.
+inline constexpr std::array<std::pair<DistanceInterpolation, std::string_view>, 2>
+    kDistanceInterpolationNames{{{DistanceInterpolation::kInverseLength, "inverse_length"},
+                                 {DistanceInterpolation::kLength, "length"}}};
 
 class CalibrationProfile {
  public:

@@ -24,6 +24,16 @@ struct EngagementConfig {
   double half_angle_deg = 45.0;  // [deg] NAOqi's 90 degrees, either side
   double hysteresis_m = 0.1;     // [m]
   double hysteresis_deg = 3.0;   // [deg]
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("near_m", near_m);
+    f("far_m", far_m);
+    f("half_angle_deg", half_angle_deg);
+    f("hysteresis_m", hysteresis_m);
+    f("hysteresis_deg", hysteresis_deg);
+  }
   core::Status Validate() const;
 };
 
@@ -54,6 +64,18 @@ struct WavingConfig {
   double raised_share = 0.6;        // of the window's frames with the wrist up
   int min_reversals = 2;            // a wave goes out and back at least once
   double min_swing = 0.25;          // [forearm lengths] between turning points
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("window_ms", window_ms);
+    f("min_span_ms", min_span_ms);
+    f("sustained_share", sustained_share);
+    f("raised_share", raised_share);
+    f("min_reversals", min_reversals);
+    f("min_swing", min_swing);
+  }
   core::Status Validate() const;
 };
 

@@ -29,6 +29,13 @@ struct GestureConfig {
   // The original only compared x coordinates, so a bent arm resting on a
   // hip "pointed".
   double min_pointing_extension = 0.8;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("min_pointing_extension", min_pointing_extension);
+  }
   core::Status Validate() const;
 };
 

@@ -74,6 +74,18 @@ struct PositionConfig {
   // [px] Shorter limbs are ignored: below a pixel (e.g. a shoulder seen edge
   // on) the length says nothing about depth and 1/length blows up.
   double min_limb_length_px = 1.0;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("reference_distance_m", reference_distance_m);
+    f("interpolation", interpolation, kDistanceInterpolationNames);
+    f("neck_to_nose_with_body_limbs", neck_to_nose_with_body_limbs);
+    f("arms_with_body_limbs", arms_with_body_limbs);
+    f("agreement_band", agreement_band);
+    f("min_limb_length_px", min_limb_length_px);
+  }
   core::Status Validate() const;
 };
 

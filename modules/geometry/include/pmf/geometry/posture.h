@@ -53,6 +53,17 @@ struct PostureConfig {
   // below: MoveNet scores guessed (hidden) legs 0.1-0.2 and seen ones mostly
   // above 0.3 on the labelled photos, with overlap.
   float full_evidence_score = 0.3f;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("min_score", min_score);
+    f("min_margin", min_margin);
+    f("edge_margin", edge_margin);
+    f("trusted_edge_score", trusted_edge_score);
+    f("full_evidence_score", full_evidence_score);
+  }
   core::Status Validate() const;
 };
 

@@ -53,6 +53,14 @@ struct StatureConfig {
   // person on a chair, stairs or another floor (the floor assumption fails).
   double min_stature_m = 0.8;
   double max_stature_m = 2.3;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("stature_min_keypoint_score", min_keypoint_score);
+    f("min_stature_m", min_stature_m);
+    f("max_stature_m", max_stature_m);
+  }
   core::Status Validate() const;
 };
 

@@ -62,6 +62,21 @@ struct AppearanceModelConfig {
                                                2.75, 3.0,  3.25, 3.5,  3.75, 4.0};
   double model_distance_m = 1.0;  // [m] the turn is recorded at 1 m (paper 3.2 step 1)
   MatchConfig match;              // SIFT and matching, the same for building and identifying
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("model_images", model_images);
+    f("min_features", min_features);
+    f("threshold_fraction", threshold_fraction);
+    f("representatives", representatives);
+    f("foreground_depth_m", foreground_depth_m);
+    f("foreground_tolerance_m", foreground_tolerance_m);
+    f("min_threshold", min_threshold);
+    f("threshold_distances_m", threshold_distances_m);
+    f("model_distance_m", model_distance_m);
+    f.Section("sift", match);
+  }
   core::Status Validate() const;
 };
 

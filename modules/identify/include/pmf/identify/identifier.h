@@ -53,6 +53,13 @@ struct IdentifierConfig {
   // Neighbours tried on each side of the remembered or the best
   // representative image (paper 3.4.2: one each side, "three images").
   int neighbours = 1;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("use_memory", use_memory);
+    f("neighbours", neighbours);
+  }
   core::Status Validate() const;
 };
 

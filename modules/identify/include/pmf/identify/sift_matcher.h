@@ -35,6 +35,17 @@ struct MatchConfig {
   // projective). Not in the paper: 4 chance matches always fit some
   // homography, and this keeps chance "inliers" of other people near 0.
   bool plausible_homographies_only = true;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("max_features", max_features);
+    f("ratio", ratio);
+    f("ransac_reprojection_px", ransac_reprojection_px);
+    f("ransac_iterations", ransac_iterations);
+    f("ransac_confidence", ransac_confidence);
+    f("plausible_homographies_only", plausible_homographies_only);
+  }
   core::Status Validate() const;
 };
 

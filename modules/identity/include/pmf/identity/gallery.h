@@ -118,6 +118,19 @@ struct GalleryConfig {
   // RESOURCE_EXHAUSTED. Either way, a gallery of only named identities is
   // full for good (Learn says so) until ForgetFace makes room.
   bool forget_strangers_when_full = true;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("match_threshold", match_threshold);
+    f("auto_learn", auto_learn);
+    f("max_embeddings_per_identity", max_embeddings_per_identity);
+    f("max_identities", max_identities);
+    f("min_new_embedding_distance", min_new_embedding_distance);
+    f("max_learn_distance", max_learn_distance);
+    f("tracked_match_threshold", tracked_match_threshold);
+    f("forget_strangers_when_full", forget_strangers_when_full);
+  }
   core::Status Validate() const;
 };
 

@@ -28,6 +28,14 @@ struct FaceStageConfig {
   face::FaceDetectorConfig detector;  // default: head keypoints
   face::FaceEmbedderConfig embedder;  // default model paths under core::ModelsDir()/dlib
   face::QualityConfig quality;        // a face is learned only when it passes
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    detector.VisitFields(f);
+    quality.VisitFields(f);
+    embedder.VisitFields(f);
+  }
   core::Status Validate() const;
 };
 

@@ -65,6 +65,24 @@ struct PipelineConfig {
   // 64 is far above what one camera frame of a robot shows (vtest's busiest
   // frame has 9).
   int max_people_per_frame = 64;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("limits.max_people_per_frame", max_people_per_frame);
+    f.Section("pose", pose);
+    f.Prefix("pose.second_look_", small_people);
+    f("camera.horizontal_fov_deg", horizontal_fov_deg);
+    f("camera.default_profile", default_profile);
+    f("camera.height_m", camera_height_m);
+    f.Section("position", position);
+    f.Section("posture", posture);
+    f.Section("gestures", gestures);
+    f.Section("clothing", color);
+    f.Section("social", stature);
+    f.Prefix("social.attention_", attention);
+    f.Section("faces", face);
+  }
   core::Status Validate() const;
 };
 

@@ -49,6 +49,16 @@ struct ReuseConfig {
   // [ms] of stream time between frames beyond which nothing is carried (a
   // stream that paused may show other people in the same places).
   std::int64_t max_frame_gap_ms = 1000;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("face_recheck_ms", face_recheck_ms);
+    f("min_overlap", min_overlap);
+    f("min_overlap_ratio", min_overlap_ratio);
+    f("max_frame_gap_ms", max_frame_gap_ms);
+    f("max_carried_distance", max_carried_distance);
+  }
   core::Status Validate() const;
 };
 

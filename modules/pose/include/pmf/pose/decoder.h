@@ -28,6 +28,16 @@ struct DecoderConfig {
   // decoded person explains seeds a person at the centre-map cell whose
   // regressed nose lands nearest to it. 0 disables. Not in the original graph.
   float orphan_nose_score = 0.3f;  // [0, 1]
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_center_score", min_center_score);
+    f("keypoint_vote_threshold", keypoint_vote_threshold);
+    f("min_person_score", min_person_score);
+    f("max_people", max_people);
+    f("orphan_nose_score", orphan_nose_score);
+  }
   core::Status Validate() const;
 };
 

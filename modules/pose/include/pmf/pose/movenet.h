@@ -4,11 +4,13 @@
 // (decoder.h), so the number of people is not capped at the original graph's 6.
 #pragma once
 
+#include <array>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,6 +28,9 @@ struct MoveNetConfig {
   // dnn 27 ms. OpenCV dnn stays as the reference the XNNPACK heads are tested
   // against (tests/pose/xnnpack_network_test.cc).
   enum class Backend { kXnnpack, kOpenCvDnn };
+  // As a config file spells them; BackendName and ParseBackend read this table.
+  static constexpr std::array<std::pair<Backend, std::string_view>, 2> kBackendNames{
+      {{Backend::kXnnpack, "xnnpack"}, {Backend::kOpenCvDnn, "opencv"}}};
   Backend backend = Backend::kXnnpack;
   // The converted model: the ONNX file, run by OpenCV dnn; empty =
   // core::ModelsDir()/movenet_multipose_lightning.onnx.
@@ -48,6 +53,19 @@ struct MoveNetConfig {
   // turns on it.
   int instances = 0;
   DecoderConfig decoder;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("model_path", model_path);
+    f("input_width", input_width);
+    f("input_height", input_height);
+    f("num_threads", num_threads);
+    f("backend", backend, kBackendNames);
+    f("xnnpack_model_path", xnnpack_model_path);
+    f("instances", instances);
+    f.Section("decoder", decoder);
+  }
   core::Status Validate() const;
 };
 

@@ -34,6 +34,15 @@ struct SmallPeopleConfig {
   // The crop is this many box heights tall (and as wide as the network's
   // input aspect needs): context for the network's person centre.
   float context = 1.6f;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("max_people", max_people);
+    f("crops_per_pass", crops_per_pass);
+    f("max_input_height_px", max_input_height_px);
+    f("context", context);
+  }
   core::Status Validate() const;
 };
 

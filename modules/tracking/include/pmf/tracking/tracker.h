@@ -13,12 +13,14 @@
 // Not thread-safe: the server holds one tracker per stream behind a mutex.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +49,13 @@ struct Observation {
 struct ForgetConfig {
   double th_t_s = 30.0;  // [s] longest a track is kept without an update (original 30 s)
   double th_w = 10.0;    // [observations] weight from which the full th_t_s applies (original 10)
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("forget_after_s", th_t_s);
+    f("forget_full_weight", th_w);
+  }
 };
 
 struct TrackerConfig {
@@ -58,6 +67,9 @@ struct TrackerConfig {
   // starts a new one (original code: 0.2).
   double match_threshold = 0.2;
   enum class Association { kGreedy /* paper */, kHungarian } association = Association::kGreedy;
+  // As a config file spells them.
+  static constexpr std::array<std::pair<Association, std::string_view>, 2> kAssociationNames{
+      {{Association::kGreedy, "greedy"}, {Association::kHungarian, "hungarian"}}};
   int color_fifo_size = 20;  // dominant colours remembered per region (original 20)
   // Body heights remembered per track; the track's height is their median:
   // one frame's height moves with MoveNet's keypoint noise (2 px of noise on
@@ -87,6 +99,27 @@ struct TrackerConfig {
   ForgetConfig forget_operator{300.0, 10.0};
   ForgetConfig forget_vip{600.0, 10.0};
   const ForgetConfig& forget(Role role) const;
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("face_weight", face_weight);
+    f("color_weight", color_weight);
+    f("pose_weight", pose_weight);
+    f("match_threshold", match_threshold);
+    f("association", association, kAssociationNames);
+    f.Prefix("", forget_none);
+    f.Prefix("operator_", forget_operator);
+    f.Prefix("vip_", forget_vip);
+    f("color_fifo_size", color_fifo_size);
+    f("stature_fifo_size", stature_fifo_size);
+    f("color_scale_de", color_scale_de);
+    f("process_noise_accel", process_noise_accel);
+    f("measurement_noise_m", measurement_noise_m);
+    f("low_rate_dt_s", low_rate_dt_s);
+    f("v_max_mps", v_max_mps);
+    f("initial_velocity_std_mps", initial_velocity_std_mps);
+  }
   core::Status Validate() const;
 };
 
