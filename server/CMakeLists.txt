@@ -1,19 +1,9 @@
 # pmf_server_lib: the gRPC services, config loading and conversions, shared by
 # the pmf-server binary and the tests in tests/server.
 
-# The server's own config file schema (package pmf.server), private to the
-# library: only server_config.cc includes "server/config.pb.h".
-set(PMF_SERVER_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
-file(MAKE_DIRECTORY ${PMF_SERVER_GEN_DIR}/server)
-protobuf_generate(
-  LANGUAGE cpp
-  PROTOS config.proto
-  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-  PROTOC_OUT_DIR ${PMF_SERVER_GEN_DIR}/server
-  OUT_VAR PMF_SERVER_CONFIG_SRCS)
-
 add_library(pmf_server_lib STATIC
   access.cc
+  config_file.cc
   data_dir.cc
   depth_convert.cc
   follow_session.cc
@@ -24,19 +14,15 @@ add_library(pmf_server_lib STATIC
   person_queries.cc
   proto_convert.cc
   server.cc
-  config_fields.cc
   server_config.cc
   social_events.cc
   status_mapping.cc
   stream_trackers.cc
   target_store.cc
-  track_convert.cc
-  ${PMF_SERVER_CONFIG_SRCS})
+  track_convert.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)
 # Headers are included as "server/<file>.h" from the project root.
-target_include_directories(pmf_server_lib
-  PUBLIC ${PROJECT_SOURCE_DIR}
-  PRIVATE ${PMF_SERVER_GEN_DIR})
+target_include_directories(pmf_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
   PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::core PkgConfig::GRPC protobuf::libprotobuf

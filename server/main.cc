@@ -44,7 +44,7 @@ constexpr char kUsage[] =
     "  --listen ADDR     host:port to serve on (default 127.0.0.1:50051; port 0 = any)\n"
     "  --data-dir DIR    learned faces and models (default $XDG_DATA_HOME/pmf or\n"
     "                    $HOME/.local/share/pmf); created when missing\n"
-    "  --config FILE     JSON config (keys in server/config.proto); default built-in values\n"
+    "  --config FILE     JSON config (keys in docs/configuration.md); default built-in values\n"
     "  --port-file FILE  write the bound port there once serving (for --listen ...:0)\n"
     "  --wipe            erase every learned face and target model in the data dir\n"
     "                    (overwritten, then removed) and exit; refused while a server\n"

@@ -17,6 +17,8 @@
 
 namespace pmf::server {
 
+class ConfigFieldVisitor;  // config_fields.h
+
 inline constexpr std::int64_t kDefaultMaxMessageBytes = 32 << 20;  // [byte] 32 MiB
 
 struct ServerConfig {
@@ -55,18 +57,36 @@ struct ServerConfig {
   // TLS and the bearer token (access.h); relative paths are relative to the
   // config file.
   AccessConfig access;
-  // camera.calibration_profiles: name -> absolute file, kept to print the
-  // config; the loaded profiles are pipeline.profiles.
+  // camera.calibration_profiles: name -> absolute file, as the file names
+  // them; LoadServerConfig loads them into pipeline.profiles.
   std::map<std::string, std::filesystem::path> calibration_profile_files;
 
+  // The config file's sections and the server's own keys in them; the
+  // structs above name their keys themselves (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("limits.max_message_bytes", max_message_bytes);
+    f.Section("limits", image_limits);
+    f("limits.max_concurrent_analyses", max_concurrent_analyses);
+    f("limits.max_queued_analyses", max_queued_analyses);
+    f("limits.max_queue_wait_ms", max_queue_wait_ms);
+    f("limits.max_request_ms", max_request_ms);
+    f("pose.keep_warm_idle_ms", keep_warm_idle_ms);
+    pipeline.VisitFields(f);
+    f("camera.calibration_profiles", calibration_profile_files);
+    f.Section("faces", gallery);
+    tracking.VisitFields(f);
+    f.Section("following", following);
+    f.Section("access", access);
+  }
   core::Status Validate() const;
 };
 
-// Parses the JSON text of a config file (see server/config.proto) over the
-// defaults. INVALID_ARGUMENT on syntax errors, unknown keys or bad values; a
-// bad value's message starts with its key and value ("posture.min_margin =
-// -1: ..."). Relative file paths (calibration profiles, access) are resolved
-// against `base_dir`.
+// Parses the JSON text of a config file (keys: docs/configuration.md) over
+// the defaults. INVALID_ARGUMENT on syntax errors, unknown keys, values of
+// the wrong type or bad values; a bad value's message starts with its key and
+// value ("posture.min_margin = -1: ..."). Relative file paths (calibration
+// profiles, access) are resolved against `base_dir`; the profiles are loaded.
 core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
                                                const std::filesystem::path& base_dir = ".");
 
@@ -74,15 +94,16 @@ core::StatusOr<ServerConfig> ParseServerConfig(std::string_view json,
 // name the file.
 core::StatusOr<ServerConfig> LoadServerConfig(const std::filesystem::path& path);
 
-// The effective config as a config file: every key of server/config.proto
-// with its value, files as absolute paths, so that parsing the text gives
-// the same config (pmf-server --print-config).
+// The effective config as a config file: every key with its value, files as
+// absolute paths, so that parsing the text gives the same config
+// (pmf-server --print-config).
 core::StatusOr<std::string> PrintServerConfig(const ServerConfig& config);
 
-// Every leaf key of server/config.proto ("limits.max_pixels") and every key
-// VisitConfigFields binds plus camera.calibration_profiles, each sorted; a
-// test checks they are the same list.
-std::vector<std::string> ConfigFileKeys();
+// Walks every key of `config` (ServerConfig::VisitFields) with `visitor`.
+void VisitConfigFields(ConfigFieldVisitor& visitor, ServerConfig& config);
+
+// Every key VisitConfigFields binds ("limits.max_pixels"), sorted; a key
+// bound twice is listed twice.
 std::vector<std::string> BoundConfigKeys();
 
 }  // namespace pmf::server
