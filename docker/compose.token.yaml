@@ -2,7 +2,7 @@
 # compose.yaml:
 #   docker compose -f docker/compose.yaml -f docker/compose.token.yaml up -d --build
 # pmf-config.json sets access.token_file to the secret's path; every other
-# config key (server/config.proto) goes into the same file. The token file
+# config key (docs/configuration.md) goes into the same file. The token file
 # docker/secrets/pmf_token is not in git (docker/.gitignore); docker/README.md
 # says how to make it readable for the container's user (uid/gid 10001).
 services:

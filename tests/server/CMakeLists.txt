@@ -6,6 +6,9 @@ pmf_add_test(NAME server_test
        inflight_limit_test.cc data_dir_test.cc social_events_test.cc listen_port_test.cc
   DEPS pmf::server_lib opencv_imgcodecs
   LABELS unit)
+# ConfigKeysTest reads the key reference from the source tree.
+target_compile_definitions(server_test
+  PRIVATE PMF_CONFIGURATION_DOC="${PROJECT_SOURCE_DIR}/docs/configuration.md")
 
 pmf_add_test(NAME server_integration_test
   SRCS people_service_integration_test.cc

@@ -9,6 +9,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -39,6 +40,20 @@ TEST(ConfigKeysTest, NoKeyIsBoundTwice) {
   const auto twice = std::adjacent_find(bound.begin(), bound.end());
   EXPECT_EQ(twice, bound.end()) << *twice << " is bound twice";
   EXPECT_GT(bound.size(), 150u);
+}
+
+// docs/configuration.md is the reference of the file: each key has a row
+// there, written as `section.key`.
+TEST(ConfigKeysTest, EveryBoundKeyIsDocumented) {
+  std::ifstream in(PMF_CONFIGURATION_DOC);
+  ASSERT_TRUE(in) << "cannot read " << PMF_CONFIGURATION_DOC;
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> undocumented;
+  for (const std::string& key : BoundConfigKeys()) {
+    if (doc.find("| `" + key + "` |") == std::string::npos) undocumented.push_back(key);
+  }
+  EXPECT_THAT(undocumented, ::testing::IsEmpty()) << "keys without a row in "
+                                                  << PMF_CONFIGURATION_DOC;
 }
 
 // Changes the one member bound to `key`, to the attempt-th candidate value.
