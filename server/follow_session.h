@@ -33,12 +33,18 @@ struct FollowingConfig {
   follow::PersonDepthConfig person_depth;
   follow::FollowConfig follow;
   int max_turn_frames = 720;  // frames a CreateTargetModel stream may send (2 min at 6 fps)
+  // Candidate boxes one Identify call may bring; more is RESOURCE_EXHAUSTED.
+  // Each box is matched against the model's images, so this bounds a call's
+  // work; 64 is limits.max_people_per_frame's default, as many people as a
+  // frame may hold.
+  int max_identify_candidates = 64;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
   void VisitFields(Fields& f) {
     model.VisitFields(f);
     f("max_turn_frames", max_turn_frames);
+    f("max_identify_candidates", max_identify_candidates);
     identifier.VisitFields(f);
     follow.VisitFields(f);
     f.Section("person_depth", person_depth);

@@ -49,6 +49,15 @@ pmf::v1::TargetState ToProto(follow::FollowState state) {
   return pmf::v1::TARGET_STATE_UNSPECIFIED;
 }
 
+// Each box is matched against the model's images: too many are refused
+// before any work.
+core::Status CheckCandidateCount(const pmf::v1::IdentifyRequest& request, int max_candidates) {
+  if (request.candidates_size() <= max_candidates) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrCat("candidates has ", request.candidates_size(),
+                   " boxes; following.max_identify_candidates allows ", max_candidates));
+}
+
 core::StatusOr<std::vector<core::Box>> BoxesFromRequest(const pmf::v1::IdentifyRequest& request) {
   if (request.candidates_size() == 0) {
     return absl::InvalidArgumentError("candidates is empty; give one box per person");
@@ -142,6 +151,8 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
                                         const pmf::v1::IdentifyRequest* request,
                                         pmf::v1::IdentifyResponse* response) {
   return GuardRpc(*context, access_, RpcName("Identify"), [&]() -> grpc::Status {
+    const core::Status count = CheckCandidateCount(*request, config_.max_identify_candidates);
+    if (!count.ok()) return ToGrpcStatus(count);
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     auto model = (*store)->Get(request->model_id());

@@ -326,5 +326,22 @@ TEST_F(FollowingServerTest, BadModelsAndRequestsSayWhatIsWrong) {
   EXPECT_EQ(response.target_index(), 1);
 }
 
+// following.max_identify_candidates bounds the boxes one Identify may bring;
+// a request over it is refused before the model is even looked up.
+TEST_F(FollowingServerTest, IdentifyRefusesMoreCandidatesThanTheConfigAllows) {
+  ServerConfig config = RealPhotoConfig();
+  config.following.max_identify_candidates = 1;
+  auto limited = StartServer(config);
+  ASSERT_TRUE(limited.ok()) << limited.status();
+  const auto& hawaiian = AppearanceNamed(appearances_, "hawaiian");
+  grpc::ClientContext context;
+  pmf::v1::IdentifyResponse response;
+  const grpc::Status status =
+      pmf::v1::PersonFollowing::NewStub(limited->channel)
+          ->Identify(&context, TwoPeople("any-model", hawaiian, hawaiian), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(status.error_message(), HasSubstr("following.max_identify_candidates allows 1"));
+}
+
 }  // namespace
 }  // namespace pmf::server::testing
