@@ -256,8 +256,8 @@ const Value* ConfigFileReader::Take(std::string_view key) {
 
 void ConfigFileReader::Fail(std::string_view key, const Value& value, std::string_view wanted) {
   if (status_.ok()) {
-    status_ = absl::InvalidArgumentError(
-        absl::StrCat(std::string(key), " is ", JsonText(value), "; it must be ", std::string(wanted)));
+    status_ = absl::InvalidArgumentError(absl::StrCat(std::string(key), " is ", JsonText(value),
+                                                      "; it must be ", std::string(wanted)));
   }
 }
 
@@ -270,8 +270,8 @@ const std::string* ConfigFileReader::String(std::string_view key, const Value& v
 void ConfigFileReader::Int(std::string_view key, int& value) {
   const Value* file_value = Take(key);
   if (file_value == nullptr) return;
-  const auto integer = AsInteger(*file_value, std::numeric_limits<int>::min(),
-                                 std::numeric_limits<int>::max());
+  const auto integer =
+      AsInteger(*file_value, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
   if (!integer) return Fail(key, *file_value, "a 32-bit integer");
   value = static_cast<int>(*integer);
 }
@@ -289,7 +289,8 @@ void ConfigFileReader::Float(std::string_view key, float& value) {
   const Value* file_value = Take(key);
   if (file_value == nullptr) return;
   const auto number = AsNumber(*file_value);
-  if (!number || (std::isfinite(*number) && std::abs(*number) > std::numeric_limits<float>::max())) {
+  if (!number ||
+      (std::isfinite(*number) && std::abs(*number) > std::numeric_limits<float>::max())) {
     return Fail(key, *file_value, "a number in a float's range");
   }
   value = static_cast<float>(*number);
@@ -384,9 +385,7 @@ ConfigFileWriter::Node& ConfigFileWriter::At(std::string_view key) {
   return *node;
 }
 
-void ConfigFileWriter::Int(std::string_view key, int& value) {
-  At(key).json = absl::StrCat(value);
-}
+void ConfigFileWriter::Int(std::string_view key, int& value) { At(key).json = absl::StrCat(value); }
 
 void ConfigFileWriter::Int64(std::string_view key, std::int64_t& value) {
   const bool exact = std::abs(static_cast<double>(value)) <= kExactIntegers;

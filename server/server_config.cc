@@ -9,8 +9,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "server/config_file.h"
 #include "server/config_fields.h"
+#include "server/config_file.h"
 
 namespace pmf::server {
 namespace {

@@ -52,8 +52,8 @@ TEST(ConfigKeysTest, EveryBoundKeyIsDocumented) {
   for (const std::string& key : BoundConfigKeys()) {
     if (doc.find("| `" + key + "` |") == std::string::npos) undocumented.push_back(key);
   }
-  EXPECT_THAT(undocumented, ::testing::IsEmpty()) << "keys without a row in "
-                                                  << PMF_CONFIGURATION_DOC;
+  EXPECT_THAT(undocumented, ::testing::IsEmpty())
+      << "keys without a row in " << PMF_CONFIGURATION_DOC;
 }
 
 // Changes the one member bound to `key`, to the attempt-th candidate value.

@@ -31,7 +31,10 @@ struct FaceDetectorConfig {
   enum class Kind { kKeypoints /* default, cheapest */, kHog, kCnn, kHaar };
   // As a config file spells them; KindName and ParseKind read this table.
   static constexpr std::array<std::pair<Kind, std::string_view>, 4> kKindNames{
-      {{Kind::kKeypoints, "keypoints"}, {Kind::kHog, "hog"}, {Kind::kCnn, "cnn"}, {Kind::kHaar, "haar"}}};
+      {{Kind::kKeypoints, "keypoints"},
+       {Kind::kHog, "hog"},
+       {Kind::kCnn, "cnn"},
+       {Kind::kHaar, "haar"}}};
   Kind kind = Kind::kKeypoints;
   // A head keypoint counts when its score exceeds this (reference.md 3.1,
   // original: confidence > 0.1). Also used to match detector boxes to people.

@@ -47,7 +47,8 @@ struct FaceObservation {
 enum class EmbeddingBackend { kXnnpack, kDlib };
 // As a config file spells them; the two functions below read this table.
 inline constexpr std::array<std::pair<EmbeddingBackend, std::string_view>, 2>
-    kEmbeddingBackendNames{{{EmbeddingBackend::kXnnpack, "xnnpack"}, {EmbeddingBackend::kDlib, "dlib"}}};
+    kEmbeddingBackendNames{
+        {{EmbeddingBackend::kXnnpack, "xnnpack"}, {EmbeddingBackend::kDlib, "dlib"}}};
 // "xnnpack" / "dlib"; INVALID_ARGUMENT otherwise.
 core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name);
 std::string_view EmbeddingBackendName(EmbeddingBackend backend);

@@ -30,7 +30,9 @@ enum class SgbmMode {
 };
 // As a config file spells them.
 inline constexpr std::array<std::pair<SgbmMode, std::string_view>, 3> kSgbmModeNames{
-    {{SgbmMode::kFivePaths, "sgbm"}, {SgbmMode::kEightPaths, "hh"}, {SgbmMode::kThreeWay, "sgbm_3way"}}};
+    {{SgbmMode::kFivePaths, "sgbm"},
+     {SgbmMode::kEightPaths, "hh"},
+     {SgbmMode::kThreeWay, "sgbm_3way"}}};
 
 // StereoSGBM parameters and the trusted depth range.
 struct StereoDepthConfig {
