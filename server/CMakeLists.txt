@@ -4,6 +4,7 @@
 add_library(pmf_server_lib STATIC
   access.cc
   config_file.cc
+  config_writer.cc
   data_dir.cc
   depth_convert.cc
   follow_session.cc

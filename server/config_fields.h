@@ -6,9 +6,10 @@
 //   f.Section("decoder", decoder);                  // "decoder.<its keys>"
 //   f.Prefix("second_look_", small_people);         // "second_look_<its keys>"
 // ConfigFields is that `f`: it turns each call into one ConfigFieldVisitor
-// call with the whole dotted key, so reading a file, printing the effective
-// config and listing the keys (config_file.h) all walk the same calls, and a
-// key cannot be read without being printed and documented.
+// call with the whole dotted key, so reading a file and listing the keys
+// (config_file.h) and printing the effective config (config_writer.h) all
+// walk the same calls: a key cannot be read without being printed and
+// documented.
 #pragma once
 
 #include <array>

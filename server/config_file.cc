@@ -1,7 +1,7 @@
 #include "server/config_file.h"
 
 #include <algorithm>
-#include <charconv>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -10,7 +10,6 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 
 namespace pmf::server {
 namespace {
@@ -119,47 +118,6 @@ core::Status Flatten(const Struct& object, const std::string& section, const Key
   return absl::OkStatus();
 }
 
-std::string Quoted(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += absl::StrCat("\\u00", absl::Hex(static_cast<unsigned char>(c), absl::kZeroPad2));
-        } else {
-          out.push_back(c);
-        }
-    }
-  }
-  return out + "\"";
-}
-
-// The largest integer below which every integer is a double: 2^53.
-constexpr double kExactIntegers = 9007199254740992.0;
-
-// The shortest text that reads back as `value`; JSON has no NaN or
-// infinity, so those are the strings protobuf's JSON mapping uses.
-template <class Floating>
-std::string ShortestText(Floating value) {
-  if (std::isnan(value)) return "\"NaN\"";
-  if (std::isinf(value)) return value > 0 ? "\"Infinity\"" : "\"-Infinity\"";
-  char buffer[64];
-  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
-  return std::string(buffer, end);
-}
-
 // A number written as a number or as a string ("1.5", "NaN", "Infinity").
 std::optional<double> AsNumber(const Value& value) {
   if (value.kind_case() == Value::kNumberValue) return value.number_value();
@@ -204,28 +162,9 @@ std::filesystem::path FromConfigDir(const std::string& path,
 }  // namespace
 
 std::string JsonText(const Value& value) {
-  switch (value.kind_case()) {
-    case Value::kNumberValue: {
-      const double number = value.number_value();
-      if (number == std::trunc(number) && std::abs(number) < kExactIntegers) {
-        return absl::StrCat(static_cast<std::int64_t>(number));
-      }
-      return absl::StrCat(number);
-    }
-    case Value::kStringValue:
-      return Quoted(value.string_value());
-    case Value::kBoolValue:
-      return value.bool_value() ? "true" : "false";
-    case Value::kListValue: {
-      std::vector<std::string> items;
-      for (const Value& item : value.list_value().values()) items.push_back(JsonText(item));
-      return absl::StrCat("[", absl::StrJoin(items, ", "), "]");
-    }
-    case Value::kStructValue:
-      return "{...}";
-    default:
-      return "null";
-  }
+  std::string text;
+  if (!google::protobuf::util::MessageToJsonString(value, &text).ok()) return "?";
+  return text;
 }
 
 core::StatusOr<ConfigFileValues> ConfigFileValues::Parse(std::string_view json,
@@ -369,91 +308,6 @@ void ConfigFileReader::Choice(std::string_view key, std::string& name,
     return;
   }
   name = *chosen;
-}
-
-ConfigFileWriter::Node& ConfigFileWriter::At(std::string_view key) {
-  Node* node = &root_;
-  for (const std::string_view part : SplitKey(key)) {
-    auto child = std::find_if(node->children.begin(), node->children.end(),
-                              [&](const Node& c) { return c.name == part; });
-    if (child == node->children.end()) {
-      node->children.push_back(Node{std::string(part), {}, {}});
-      child = node->children.end() - 1;
-    }
-    node = &*child;
-  }
-  return *node;
-}
-
-void ConfigFileWriter::Int(std::string_view key, int& value) { At(key).json = absl::StrCat(value); }
-
-void ConfigFileWriter::Int64(std::string_view key, std::int64_t& value) {
-  const bool exact = std::abs(static_cast<double>(value)) <= kExactIntegers;
-  At(key).json = exact ? absl::StrCat(value) : Quoted(absl::StrCat(value));
-}
-
-void ConfigFileWriter::Float(std::string_view key, float& value) {
-  At(key).json = ShortestText(value);
-}
-
-void ConfigFileWriter::Double(std::string_view key, double& value) {
-  At(key).json = ShortestText(value);
-}
-
-void ConfigFileWriter::Bool(std::string_view key, bool& value) {
-  At(key).json = value ? "true" : "false";
-}
-
-void ConfigFileWriter::Text(std::string_view key, std::string& value) {
-  At(key).json = Quoted(value);
-}
-
-void ConfigFileWriter::Path(std::string_view key, std::filesystem::path& value) {
-  At(key).json = Quoted(value.string());
-}
-
-void ConfigFileWriter::Paths(std::string_view key,
-                             std::map<std::string, std::filesystem::path>& files) {
-  Node& section = At(key);
-  for (const auto& [name, path] : files) {
-    section.children.push_back(Node{name, Quoted(path.string()), {}});
-  }
-}
-
-void ConfigFileWriter::Doubles(std::string_view key, std::vector<double>& values) {
-  std::vector<std::string> items;
-  for (const double value : values) items.push_back(ShortestText(value));
-  At(key).json = absl::StrCat("[", absl::StrJoin(items, ", "), "]");
-}
-
-void ConfigFileWriter::Choice(std::string_view key, std::string& name,
-                              std::span<const std::string_view> /*names*/) {
-  At(key).json = Quoted(name);
-}
-
-void ConfigFileWriter::Print(const Node& node, int depth, std::string* out) {
-  if (!node.json.empty()) {
-    *out += node.json;
-    return;
-  }
-  if (node.children.empty()) {
-    *out += "{}";
-    return;
-  }
-  const std::string indent(2 * (depth + 1), ' ');
-  *out += "{\n";
-  for (std::size_t i = 0; i < node.children.size(); ++i) {
-    *out += indent + Quoted(node.children[i].name) + ": ";
-    Print(node.children[i], depth + 1, out);
-    *out += i + 1 < node.children.size() ? ",\n" : "\n";
-  }
-  *out += std::string(2 * depth, ' ') + "}";
-}
-
-std::string ConfigFileWriter::Json() const {
-  std::string out;
-  Print(root_, 0, &out);
-  return out;
 }
 
 }  // namespace pmf::server

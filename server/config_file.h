@@ -1,7 +1,7 @@
-// The generic half of pmf-server's config file: JSON text, parsed with
-// protobuf's google.protobuf.Struct, read into and printed from whatever a
-// ConfigFieldVisitor walk binds (config_fields.h). It knows no key itself;
-// server_config.cc hands it the walk of ServerConfig::VisitFields.
+// The generic reader of pmf-server's config file: JSON text, parsed with
+// protobuf's google.protobuf.Struct, read into whatever a ConfigFieldVisitor
+// walk binds (config_fields.h; config_writer.h prints it back). It knows no
+// key itself; server_config.cc hands it the walk of ServerConfig::VisitFields.
 #pragma once
 
 #include <cstdint>
@@ -105,39 +105,6 @@ class ConfigFileReader final : public ConfigFieldVisitor {
   std::string_view skip_;
   core::Status status_;
   std::vector<std::string> set_keys_;
-};
-
-// Every visited member as JSON text: sections in the order first visited,
-// two-space indents, no final newline. Integers that a double holds exactly
-// (up to 2^53) are numbers, larger 64-bit ones strings; floats and doubles
-// are the shortest text that reads back as the same value.
-class ConfigFileWriter final : public ConfigFieldVisitor {
- public:
-  void Int(std::string_view key, int& value) override;
-  void Int64(std::string_view key, std::int64_t& value) override;
-  void Float(std::string_view key, float& value) override;
-  void Double(std::string_view key, double& value) override;
-  void Bool(std::string_view key, bool& value) override;
-  void Text(std::string_view key, std::string& value) override;
-  void Path(std::string_view key, std::filesystem::path& value) override;
-  void Paths(std::string_view key, std::map<std::string, std::filesystem::path>& files) override;
-  void Doubles(std::string_view key, std::vector<double>& values) override;
-  void Choice(std::string_view key, std::string& name,
-              std::span<const std::string_view> names) override;
-
-  std::string Json() const;
-
- private:
-  struct Node {
-    std::string name;
-    std::string json;  // a leaf's value; empty for a section
-    std::vector<Node> children;
-  };
-  // The node of a dotted key, made (with its sections) when new.
-  Node& At(std::string_view key);
-  static void Print(const Node& node, int depth, std::string* out);
-
-  Node root_;
 };
 
 }  // namespace pmf::server

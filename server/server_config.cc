@@ -11,6 +11,7 @@
 #include "absl/strings/str_join.h"
 #include "server/config_fields.h"
 #include "server/config_file.h"
+#include "server/config_writer.h"
 
 namespace pmf::server {
 namespace {
