@@ -162,6 +162,15 @@ std::filesystem::path FromConfigDir(const std::string& path,
 }  // namespace
 
 std::string JsonText(const Value& value) {
+  // A list as pmf's messages always wrote one, "[2, 1]"; protobuf writes "[2,1]".
+  if (value.kind_case() == Value::kListValue) {
+    std::string text = "[";
+    for (const Value& item : value.list_value().values()) {
+      if (text.size() > 1) text += ", ";
+      text += JsonText(item);
+    }
+    return text + "]";
+  }
   std::string text;
   if (!google::protobuf::util::MessageToJsonString(value, &text).ok()) return "?";
   return text;
