@@ -215,6 +215,30 @@ TEST(ParseServerConfigTest, AcceptsLowerCamelCaseKeys) {
   EXPECT_EQ(config->image_limits.max_side, 4096);
 }
 
+// What --print-config wrote while the file was config.proto's JSON mapping
+// (64-bit integers as strings) still reads.
+TEST(ParseServerConfigTest, AcceptsIntegersAsNumbersOrStrings) {
+  const auto config = ParseServerConfig(
+      R"({"limits": {"max_pixels": "1000000", "max_side": "2000"},
+          "reuse": {"face_recheck_ms": 500}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->image_limits.max_pixels, 1000000);
+  EXPECT_EQ(config->image_limits.max_side, 2000);
+  EXPECT_EQ(config->tracking.reuse.face_recheck_ms, 500);
+}
+
+TEST(ParseServerConfigTest, AKeyWrittenBothWaysIsAnError) {
+  const auto config = ParseServerConfig(R"({"limits": {"max_side": 2000, "maxSide": 3000}})");
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(config.status().message(), HasSubstr("limits.max_side is set twice"));
+}
+
+TEST(ParseServerConfigTest, AWrongTypeNamesTheKeyAndWhatItMustBe) {
+  const auto config = ParseServerConfig(R"({"faces": {"auto_learn": 1}})");
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(config.status().message(), "faces.auto_learn is 1; it must be true or false");
+}
+
 TEST(ParseServerConfigTest, UnknownTopLevelKeyIsAnError) {
   const auto config = ParseServerConfig(R"({"limit": {}})");
   EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
