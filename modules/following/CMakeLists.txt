@@ -3,6 +3,6 @@
 # the target (modules/identify) and the controller's command (modules/follow).
 # Composes those modules; knows nothing of gRPC.
 pmf_add_module(NAME following
-  SRCS src/follow_session.cc
+  SRCS src/following_config.cc src/follow_session.cc
   DEPS pmf::core pmf::pipeline pmf::identify pmf::follow
   PRIVATE_DEPS absl::strings)

@@ -9,6 +9,8 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -33,11 +35,25 @@ TEST(ParseServerConfigTest, EmptyObjectKeepsTheDefaults) {
 
 TEST(ParseServerConfigTest, DefaultConfigIsValid) { EXPECT_TRUE(ServerConfig{}.Validate().ok()); }
 
-TEST(ConfigKeysTest, EveryKeyOfTheFileIsBoundOnce) {
+TEST(ConfigKeysTest, NoKeyIsBoundTwice) {
   const std::vector<std::string> bound = BoundConfigKeys();
-  EXPECT_EQ(std::adjacent_find(bound.begin(), bound.end()), bound.end()) << "a key bound twice";
-  EXPECT_EQ(bound, ConfigFileKeys());
+  const auto twice = std::adjacent_find(bound.begin(), bound.end());
+  EXPECT_EQ(twice, bound.end()) << *twice << " is bound twice";
   EXPECT_GT(bound.size(), 150u);
+}
+
+// docs/configuration.md is the reference of the file: each key has a row
+// there, written as `section.key`.
+TEST(ConfigKeysTest, EveryBoundKeyIsDocumented) {
+  std::ifstream in(PMF_CONFIGURATION_DOC);
+  ASSERT_TRUE(in) << "cannot read " << PMF_CONFIGURATION_DOC;
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> undocumented;
+  for (const std::string& key : BoundConfigKeys()) {
+    if (doc.find("| `" + key + "` |") == std::string::npos) undocumented.push_back(key);
+  }
+  EXPECT_THAT(undocumented, ::testing::IsEmpty())
+      << "keys without a row in " << PMF_CONFIGURATION_DOC;
 }
 
 // Changes the one member bound to `key`, to the attempt-th candidate value.
@@ -66,6 +82,9 @@ class OneKeyChanger final : public ConfigFieldVisitor {
   void Path(std::string_view key, std::filesystem::path& v) override {
     if (key == key_) v = "/tmp/pmf-changed-" + std::to_string(attempt_);
   }
+  // camera.calibration_profiles, whose files must exist: not changed here
+  // (ProfileFilesTest loads one).
+  void Paths(std::string_view, std::map<std::string, std::filesystem::path>&) override {}
   void Doubles(std::string_view key, std::vector<double>& v) override {
     if (key == key_) v.push_back(v.empty() ? 1.0 : v.back() + 0.25 * (attempt_ + 1));
   }
@@ -196,11 +215,35 @@ TEST(ParseServerConfigTest, AcceptsLowerCamelCaseKeys) {
   EXPECT_EQ(config->image_limits.max_side, 4096);
 }
 
+// What --print-config wrote while the file was config.proto's JSON mapping
+// (64-bit integers as strings) still reads.
+TEST(ParseServerConfigTest, AcceptsIntegersAsNumbersOrStrings) {
+  const auto config = ParseServerConfig(
+      R"({"limits": {"max_pixels": "1000000", "max_side": "2000"},
+          "reuse": {"face_recheck_ms": 500}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->image_limits.max_pixels, 1000000);
+  EXPECT_EQ(config->image_limits.max_side, 2000);
+  EXPECT_EQ(config->tracking.reuse.face_recheck_ms, 500);
+}
+
+TEST(ParseServerConfigTest, AKeyWrittenBothWaysIsAnError) {
+  const auto config = ParseServerConfig(R"({"limits": {"max_side": 2000, "maxSide": 3000}})");
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(config.status().message(), HasSubstr("limits.max_side is set twice"));
+}
+
+TEST(ParseServerConfigTest, AWrongTypeNamesTheKeyAndWhatItMustBe) {
+  const auto config = ParseServerConfig(R"({"faces": {"auto_learn": 1}})");
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(config.status().message(), "faces.auto_learn is 1; it must be true or false");
+}
+
 TEST(ParseServerConfigTest, UnknownTopLevelKeyIsAnError) {
   const auto config = ParseServerConfig(R"({"limit": {}})");
   EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(config.status().message(), HasSubstr("limit"));
-  EXPECT_THAT(config.status().message(), HasSubstr("config.proto"));
+  EXPECT_THAT(config.status().message(), HasSubstr("docs/configuration.md"));
 }
 
 TEST(ParseServerConfigTest, UnknownNestedKeyIsAnError) {

@@ -6,16 +6,6 @@
 
 namespace pmf::following {
 
-core::Status FollowingConfig::Validate() const {
-  PMF_RETURN_IF_ERROR(model.Validate());
-  PMF_RETURN_IF_ERROR(identifier.Validate());
-  PMF_RETURN_IF_ERROR(stereo.Validate());
-  PMF_RETURN_IF_ERROR(person_depth.Validate());
-  PMF_RETURN_IF_ERROR(follow.Validate());
-  if (max_turn_frames < 1) return absl::InvalidArgumentError("max_turn_frames must be >= 1");
-  return absl::OkStatus();
-}
-
 core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
                                                        const cv::Mat& bgr) {
   pipeline::AnalyzeOptions options;
