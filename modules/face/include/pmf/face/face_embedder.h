@@ -68,9 +68,7 @@ struct FaceEmbedderConfig {
   // Copies of the network that run at once (several faces of a frame, or
   // concurrent calls); 0 = one per hardware thread, at most kMaxWorkers.
   // dlib backend: with more than one, OpenBLAS is set to one thread per call: its thread
-  // pool serialises concurrent callers. Measured on 2 cores (bench/, johns
-  // chips): one network 13.1 ms a chip; two networks in two threads with
-  // one BLAS thread each 7.0 ms a chip; with two BLAS threads each 12.5 ms.
+  // pool serialises concurrent callers (docs/faces.md has the timings).
   // Each copy holds ~25 MB of weights and activations.
   int workers = 0;
   // Its keys in pmf-server's config file, relative to where the server places

@@ -170,9 +170,8 @@ class Pipeline {
   std::vector<std::string> ProfileNames() const;
 
   // Runs every stage once on a synthetic 640x480 frame with nobody in it,
-  // so that a request does not pay for what only a first run costs: the
-  // first real Analyze after start-up took 1.8x a warm one (pose 93 vs
-  // 52 ms on vtest.avi here), on another machine 27x (565-618 vs 21 ms).
+  // so that a request does not pay for what only a first run costs
+  // (docs/speed.md measures the first frames after start-up).
   // The networks' own first-run costs are paid when they are created; this
   // covers the rest of the frame path. Touches no gallery. Thread-safe.
   core::Status WarmUp();
