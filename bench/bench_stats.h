@@ -5,14 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "pmf/core/clock.h"
+
 namespace pmf::bench {
 
 using Clock = std::chrono::steady_clock;
-
-// [ms] from `start` to now.
-inline double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+using core::MillisecondsSince;
 
 // Runs `stage` once and returns its wall time [ms].
 template <typename Stage>

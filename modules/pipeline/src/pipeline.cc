@@ -5,15 +5,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "pmf/core/clock.h"
 
 namespace pmf::pipeline {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double MillisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+using core::MillisecondsSince;
 
 core::Status ValidateFov(double fov_deg, std::string_view field) {
   if (!std::isfinite(fov_deg) || fov_deg <= 0.0 || fov_deg >= 180.0) {
