@@ -53,8 +53,9 @@ if(PMF_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core nn pose geometry color face identity tracking identify follow pipeline)
+# In dependency order: pipeline composes the stage modules, stream runs a
+# camera stream's frames through the tracker after it; all need core.
+foreach(module core nn pose geometry color face identity tracking identify follow pipeline stream)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)
