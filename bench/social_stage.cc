@@ -9,8 +9,7 @@
 #include "pmf/geometry/camera.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
-#include "server/proto_convert.h"
-#include "server/social_events.h"
+#include "pmf/stream/social_events.h"
 
 namespace pmf::bench {
 namespace {
@@ -20,7 +19,7 @@ constexpr int kWarmUpFrames = 30;       // 3 s: the 2 s waving window is full
 
 // The average adult `distance_m` ahead, facing the camera, the right hand
 // held up (elbow out at shoulder height, forearm upright) or down.
-pmf::v1::Person Person(double distance_m, bool hand_up) {
+pipeline::PersonAnalysis Person(double distance_m, bool hand_up) {
   geometry::Body body = geometry::AverageAdultKeypoints();
   if (hand_up) {
     auto at = [&body](core::KeypointId id) -> geometry::BodyPoint& {
@@ -33,27 +32,22 @@ pmf::v1::Person Person(double distance_m, bool hand_up) {
   const geometry::CameraModel pepper{640, 480,
                                      geometry::DegToRad(geometry::kPepperHorizontalFovDeg),
                                      geometry::kPepperCameraHeightM};
-  const core::Person projected =
-      geometry::ProjectBody(pepper, {distance_m, 0.0, std::numbers::pi}, body);
-  pmf::v1::Person person;
-  server::ToProto(projected, &person);
-  const geometry::ArmGestures arms =
-      geometry::ClassifyGestures(projected, geometry::GestureConfig{});
-  person.set_left_arm(server::ToProto(arms.left_arm));
-  person.set_right_arm(server::ToProto(arms.right_arm));
-  person.mutable_position()->set_x(distance_m);
-  person.mutable_position()->set_distance(distance_m);
-  person.mutable_attention()->set_score(0.9f);
-  person.mutable_attention()->set_attending(true);
+  pipeline::PersonAnalysis person;
+  person.body = geometry::ProjectBody(pepper, {distance_m, 0.0, std::numbers::pi}, body);
+  person.arms = geometry::ClassifyGestures(person.body, geometry::GestureConfig{});
+  person.position.emplace();
+  person.position->x = distance_m;
+  person.position->distance = distance_m;
+  person.attention = geometry::Attention{.score = 0.9, .attending = true};
   return person;
 }
 
 }  // namespace
 
 Summary TimeSocialEvents(int people, int runs) {
-  server::SocialEvents social;
-  const server::SocialConfig config;
-  std::vector<pmf::v1::Person> seen;
+  stream::SocialEvents social;
+  const stream::SocialConfig config;
+  std::vector<pipeline::PersonAnalysis> seen;
   std::vector<std::string> ids;
   for (int i = 0; i < people; ++i) {
     seen.push_back(Person(1.0 + 2.0 * i / std::max(people - 1, 1), i % 2 == 0));
@@ -61,13 +55,13 @@ Summary TimeSocialEvents(int people, int runs) {
   }
   std::vector<double> per_person_ms;
   for (int frame = 0; frame < kWarmUpFrames + runs; ++frame) {
-    pmf::v1::AnalyzeResponse response;
-    std::vector<pmf::v1::Person> frame_people = seen;  // copied outside the timing
+    std::vector<stream::SocialEvent> events;
+    events.reserve(static_cast<std::size_t>(people));  // allocated outside the timing
     const std::int64_t t_ms = frame * kFrameMs;
     const double ms = Time([&] {
       for (int i = 0; i < people; ++i) {
         social.Observe(ids[static_cast<std::size_t>(i)], t_ms, config,
-                       &frame_people[static_cast<std::size_t>(i)], &response);
+                       seen[static_cast<std::size_t>(i)], &events);
       }
     });
     if (frame >= kWarmUpFrames) per_person_ms.push_back(ms / people);

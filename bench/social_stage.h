@@ -1,6 +1,6 @@
 // What a stream adds per tracked person for the social cues: the zone with
 // hysteresis, waving over the track's recent frames and the attention
-// smoothed over the track (server/social_events.h), on top of the per-frame
+// smoothed over the track (stream/social_events.h), on top of the per-frame
 // height and attention that person_stages.h times.
 #pragma once
 

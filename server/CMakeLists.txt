@@ -14,23 +14,25 @@ protobuf_generate(
 
 add_library(pmf_server_lib STATIC
   access.cc
+  analysis_admission.cc
+  analysis_rpcs.cc
+  analyze_request.cc
   data_dir.cc
   depth_convert.cc
+  face_rpcs.cc
   follow_session.cc
   following_service.cc
   keep_warm.cc
   listen_port.cc
   people_service.cc
-  person_queries.cc
   proto_convert.cc
   server.cc
   config_fields.cc
   server_config.cc
-  social_events.cc
   status_mapping.cc
-  stream_trackers.cc
   target_store.cc
   track_convert.cc
+  track_rpcs.cc
   ${PMF_SERVER_CONFIG_SRCS})
 add_library(pmf::server_lib ALIAS pmf_server_lib)
 # Headers are included as "server/<file>.h" from the project root.
@@ -39,7 +41,7 @@ target_include_directories(pmf_server_lib
   PRIVATE ${PMF_SERVER_GEN_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::stream pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

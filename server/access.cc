@@ -46,16 +46,15 @@ grpc::Status TokenCheck::Check(const grpc::ServerContext& context) const {
   const auto& metadata = context.client_metadata();
   const auto found = metadata.find(kAuthorizationKey);
   if (found == metadata.end()) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
-                        "this server needs a token: send metadata \"authorization: Bearer "
-                        "<token>\" (pmf CLI: PMF_TOKEN_FILE)");
+    return ToGrpcStatus(absl::UnauthenticatedError(
+        "this server needs a token: send metadata \"authorization: Bearer "
+        "<token>\" (pmf CLI: PMF_TOKEN_FILE)"));
   }
   const std::string_view value(found->second.data(), found->second.size());
   const std::string_view prefix(kBearerPrefix);
   if (value.substr(0, prefix.size()) != prefix ||
       !SameSecret(value.substr(prefix.size()), token_)) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
-                        "the authorization token is not this server's");
+    return ToGrpcStatus(absl::UnauthenticatedError("the authorization token is not this server's"));
   }
   return grpc::Status::OK;
 }

@@ -1,13 +1,16 @@
-// pmf.v1.PeopleManagement: validates requests, converts them (proto_convert)
-// and delegates to the pipeline. No algorithm lives here.
+// pmf.v1.PeopleManagement: checks the caller's token, guards each call and
+// hands it to the class of its area (analysis_rpcs.h, track_rpcs.h,
+// face_rpcs.h); their core::Status becomes the call's grpc::Status here,
+// once. No algorithm lives here.
 //
 // Sync API rather than the callback API: every handler is CPU-bound and
 // blocks for a forward pass (tens of ms), which the sync server's thread pool
-// is built for, whereas callback reactions must not block gRPC's threads; the
-// streaming RPCs to come (StreamAnalyze) are also plain read/write loops.
+// is built for, whereas callback reactions must not block gRPC's threads;
+// StreamAnalyze is a plain read/write loop too.
 #pragma once
 
 #include <memory>
+#include <string_view>
 
 #include <grpcpp/grpcpp.h>
 
@@ -15,11 +18,14 @@
 #include "pmf/core/status.h"
 #include "pmf/identity/gallery.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/stream/streams.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/access.h"
-#include "server/inflight_limit.h"
+#include "server/analysis_admission.h"
+#include "server/analysis_rpcs.h"
+#include "server/face_rpcs.h"
 #include "server/server_config.h"
-#include "server/stream_trackers.h"
+#include "server/track_rpcs.h"
 
 namespace pmf::server {
 
@@ -37,7 +43,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                 core::ImageLimits limits, const ServerConfig& admission,
-                StreamTrackersConfig tracking = {}, TokenCheck access = {});
+                stream::StreamsConfig tracking = {}, TokenCheck access = {});
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
                        pmf::v1::AnalyzeResponse* response) override;
@@ -76,28 +82,21 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
                             pmf::v1::SetAutoLearnResponse* response) override;
 
  private:
-  grpc::Status DoAnalyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
-                         pmf::v1::AnalyzeResponse* response);
-  // Tracks the analysed people of a stream and fills their track ids; with
-  // `social`, their zones, waving and the events of their changes.
-  core::Status TrackPeople(const pmf::v1::AnalyzeRequest& request, std::int64_t now_ms, bool social,
-                           pmf::v1::AnalyzeResponse* response);
-  // RESOURCE_EXHAUSTED saying whether the queue was full or the wait ran out.
-  grpc::Status Busy(const InflightLimit::Slot& slot) const;
-  grpc::Status DoLearnFace(const grpc::ServerContext& context,
-                           const pmf::v1::LearnFaceRequest& request,
-                           pmf::v1::FaceIdentity* response);
-  // The gallery, or FAILED_PRECONDITION saying why there is none.
-  core::StatusOr<identity::Gallery*> Gallery() const;
+  // Runs `body` (returning core::Status) after the token check, inside the
+  // exception guard, as pmf.v1.PeopleManagement/`method`.
+  template <typename Body>
+  grpc::Status Serve(const grpc::ServerContext& context, std::string_view method, Body&& body);
 
   // Declared before pipeline_: the pipeline's face stage points into it.
   core::StatusOr<std::unique_ptr<identity::Gallery>> gallery_;
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
-  core::ImageLimits limits_;
-  InflightLimit analyses_;
-  int max_request_ms_;  // [ms] ServerConfig::max_request_ms
-  StreamTrackers trackers_;
+  AnalysisAdmission admission_;
+  stream::Streams streams_;
   TokenCheck access_;
+  // Point into the members above, hence declared after them.
+  AnalysisRpcs analysis_;
+  TrackRpcs tracks_;
+  FaceRpcs faces_;
 };
 
 }  // namespace pmf::server

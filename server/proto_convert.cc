@@ -265,7 +265,7 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
         case pmf::v1::FEATURE_SOCIAL:
           options.features.social = true;
           break;
-        // Keypoints always come; tracking is the server's (people_service.cc).
+        // Keypoints always come; tracking is the stream's (analysis_rpcs.cc).
         default:
           break;
       }
@@ -283,6 +283,10 @@ void ToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* 
   for (const pipeline::PersonAnalysis& person : analysis.people) {
     ToProto(person, out->add_people());
   }
+  FrameInfoToProto(analysis, out);
+}
+
+void FrameInfoToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* out) {
   out->set_image_width(analysis.image_width);
   out->set_image_height(analysis.image_height);
   for (const pipeline::StageTiming& timing : analysis.timings) {

@@ -58,5 +58,7 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(const pmf::v1::Analy
 
 // People, image size, timings and model versions; appends to what `out` holds.
 void ToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* out);
+// The same without the people (a stream's frame reports them tracked).
+void FrameInfoToProto(const pipeline::FrameAnalysis& analysis, pmf::v1::AnalyzeResponse* out);
 
 }  // namespace pmf::server

@@ -3,7 +3,7 @@
 # model from scripts/setup.
 pmf_add_test(NAME server_test
   SRCS status_mapping_test.cc proto_convert_test.cc server_config_test.cc people_service_test.cc
-       inflight_limit_test.cc data_dir_test.cc social_events_test.cc listen_port_test.cc
+       inflight_limit_test.cc data_dir_test.cc listen_port_test.cc
   DEPS pmf::server_lib opencv_imgcodecs
   LABELS unit)
 
@@ -44,9 +44,10 @@ pmf_add_test(NAME server_tracking_test
   DEPS pmf::server_lib opencv_imgcodecs opencv_videoio
   LABELS integration)
 
-# DescribePerson sentences and FindPeople matching on hand-built people.
-pmf_add_test(NAME server_queries_test
-  SRCS person_queries_test.cc track_convert_test.cc
+# Tracked people, social events, FindPeople's query and roles to and from
+# protos (the sentences and the matching themselves: tests/stream).
+pmf_add_test(NAME server_track_convert_test
+  SRCS track_convert_test.cc
   DEPS pmf::server_lib
   LABELS unit)
 

@@ -1,0 +1,53 @@
+// Analyze and StreamAnalyze: validate the request, take an analysis slot,
+// decode the image, run the pipeline, track the people of a stream
+// (modules/stream) and convert the result.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "pmf/core/image.h"
+#include "pmf/core/status.h"
+#include "pmf/pipeline/pipeline.h"
+#include "pmf/stream/streams.h"
+#include "pmf/v1/people_service.grpc.pb.h"
+#include "server/analysis_admission.h"
+
+namespace pmf::server {
+
+class AnalysisRpcs {
+ public:
+  // `pipeline` holds why there is none when it did not load (Analyze then
+  // answers FAILED_PRECONDITION with that). All three must outlive this.
+  AnalysisRpcs(core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
+               AnalysisAdmission& admission, stream::Streams& streams);
+
+  core::Status Analyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
+                       pmf::v1::AnalyzeResponse* response);
+  // Analyze per frame until the client stops sending; the first failing
+  // frame ends the call with its status.
+  core::Status StreamAnalyze(
+      const grpc::ServerContext& context,
+      grpc::ServerReaderWriter<pmf::v1::AnalyzeResponse, pmf::v1::AnalyzeRequest>* stream);
+
+ private:
+  // The stream's memory of its previous frame; null without a stream_id.
+  core::StatusOr<std::shared_ptr<pipeline::StreamMemory>> MemoryOf(
+      const pmf::v1::AnalyzeRequest& request);
+  // The people of the frame into `response`: tracked on the request's stream
+  // when it asks for tracking (with the "tracking" timing), else as seen once.
+  core::Status AddPeople(const pmf::v1::AnalyzeRequest& request,
+                         const pipeline::AnalyzeOptions& options,
+                         std::vector<pipeline::PersonAnalysis> people,
+                         pmf::v1::AnalyzeResponse* response);
+
+  core::StatusOr<pipeline::Pipeline*> pipeline_;
+  core::ImageLimits limits_;
+  AnalysisAdmission& admission_;
+  stream::Streams& streams_;
+};
+
+}  // namespace pmf::server
