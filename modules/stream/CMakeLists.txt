@@ -2,7 +2,7 @@
 # people through the stream's tracker, their social cues over the track
 # (zones, waving, attention), the latest description of every track and what
 # FindPeople / DescribePerson ask of it; the registry of a server's streams.
-# No gRPC, no protobuf: server/ converts.
+# Nothing of the wire: server/ converts to and from the messages.
 pmf_add_module(NAME stream
   SRCS src/observation.cc src/social_events.cc src/person_queries.cc src/stream.cc src/streams.cc
   DEPS pmf::pipeline pmf::tracking pmf::geometry pmf::color pmf::core
