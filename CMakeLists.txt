@@ -53,8 +53,10 @@ if(PMF_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# In dependency order: pipeline composes the stage modules, all need core.
-foreach(module core nn pose geometry color face identity tracking identify follow pipeline
+# In dependency order: pipeline composes the stage modules; stream runs a
+# camera stream's frames through the tracker after it, following composes
+# pose, depth, SIFT identification and the controller; all need core.
+foreach(module core nn pose geometry color face identity tracking identify follow pipeline stream
     following)
   add_subdirectory(modules/${module})
 endforeach()

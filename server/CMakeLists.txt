@@ -3,29 +3,31 @@
 
 add_library(pmf_server_lib STATIC
   access.cc
+  analysis_admission.cc
+  analysis_rpcs.cc
+  analyze_request.cc
   config_file.cc
   config_writer.cc
   data_dir.cc
   depth_convert.cc
+  face_rpcs.cc
   following_service.cc
   keep_warm.cc
   listen_port.cc
   people_service.cc
-  person_queries.cc
   proto_convert.cc
   server.cc
   server_config.cc
-  social_events.cc
   status_mapping.cc
-  stream_trackers.cc
   target_store.cc
-  track_convert.cc)
+  track_convert.cc
+  track_rpcs.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)
 # Headers are included as "server/<file>.h" from the project root.
 target_include_directories(pmf_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::stream pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

@@ -12,8 +12,8 @@
 #include "pmf/core/status.h"
 #include "pmf/following/following_config.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/stream/streams.h"
 #include "server/access.h"
-#include "server/stream_trackers.h"
 
 namespace pmf::server {
 
@@ -51,7 +51,7 @@ struct ServerConfig {
   // The face gallery; an empty path = <data-dir>/faces.db.
   identity::GalleryConfig gallery;
   // One people tracker per AnalyzeRequest.stream_id.
-  StreamTrackersConfig tracking;
+  stream::StreamsConfig tracking;
   // PersonFollowing: target models under <data-dir>/targets, identification
   // and the follow controller (modules/identify, modules/follow defaults).
   FollowingConfig following;

@@ -1,14 +1,15 @@
-#include "server/stream_trackers.h"
+#include "pmf/stream/streams.h"
 
 #include <cmath>
 #include <utility>
-#include <vector>
 
 #include "absl/strings/str_cat.h"
 
-namespace pmf::server {
+namespace pmf::stream {
 
-core::Status StreamTrackersConfig::Validate() const {
+// The messages name the server's config keys (tracking.*) and RPCs: they are
+// what an operator or a client reads.
+core::Status StreamsConfig::Validate() const {
   if (const core::Status status = tracker.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("tracking: ", status.message()));
   }
@@ -31,14 +32,14 @@ core::Status ValidateStreamIdLength(std::string_view stream_id) {
       absl::StrCat("stream_id is ", stream_id.size(), " bytes, at most ", kMaxStreamIdBytes));
 }
 
-StreamTrackers::StreamTrackers(StreamTrackersConfig config) : config_(std::move(config)) {}
+Streams::Streams(StreamsConfig config) : config_(std::move(config)) {}
 
-void StreamTrackers::DropIdleLocked(std::int64_t server_now_ms) {
+void Streams::DropIdleLocked(std::int64_t server_now_ms) {
   const auto idle_ms = static_cast<std::int64_t>(config_.idle_expiry_s * 1000.0);
   for (auto it = streams_.begin(); it != streams_.end();) {
     // A stream in use right now is not idle; try_lock keeps this cheap.
     std::unique_lock lock(it->second->mutex, std::try_to_lock);
-    if (lock.owns_lock() && server_now_ms - it->second->state.last_used_ms > idle_ms) {
+    if (lock.owns_lock() && server_now_ms - it->second->last_used_ms > idle_ms) {
       lock.unlock();
       it = streams_.erase(it);
     } else {
@@ -47,9 +48,8 @@ void StreamTrackers::DropIdleLocked(std::int64_t server_now_ms) {
   }
 }
 
-core::Status StreamTrackers::With(std::string_view stream_id, bool create,
-                                  std::int64_t server_now_ms,
-                                  const std::function<core::Status(StreamState&)>& fn) {
+core::Status Streams::With(std::string_view stream_id, bool create, std::int64_t server_now_ms,
+                           const std::function<core::Status(Stream&)>& fn) {
   if (stream_id.empty()) return absl::InvalidArgumentError("stream_id is required");
   PMF_RETURN_IF_ERROR(ValidateStreamIdLength(stream_id));
   std::shared_ptr<Entry> entry;
@@ -67,23 +67,23 @@ core::Status StreamTrackers::With(std::string_view stream_id, bool create,
           absl::StrCat("already ", streams_.size(), " tracked streams (tracking.max_streams); ",
                        "reuse a stream_id or wait for idle streams to expire"));
     } else {
-      entry = std::make_shared<Entry>(config_);
+      entry = std::make_shared<Entry>(std::string(stream_id), config_);
       streams_.emplace(std::string(stream_id), entry);
     }
   }
   std::lock_guard lock(entry->mutex);
-  entry->state.last_used_ms = server_now_ms;
-  return fn(entry->state);
+  entry->last_used_ms = server_now_ms;
+  return fn(entry->stream);
 }
 
-void StreamTrackers::Drop(std::string_view stream_id) {
+void Streams::Drop(std::string_view stream_id) {
   std::lock_guard lock(mutex_);
   if (const auto it = streams_.find(stream_id); it != streams_.end()) streams_.erase(it);
 }
 
-int StreamTrackers::size() const {
+int Streams::size() const {
   std::lock_guard lock(mutex_);
   return static_cast<int>(streams_.size());
 }
 
-}  // namespace pmf::server
+}  // namespace pmf::stream

@@ -1,10 +1,10 @@
-// Engagement zones and waving over a track's frames (server/social_events.h,
+// Engagement zones and waving over a track's frames (stream/social_events.h,
 // geometry/engagement.h), replayed on projected skeletons: the average adult
 // walks up to Pepper's head camera (640x480, 57.2 deg, 1.15 m up), waves,
 // and walks away, at 10 frames a second. The gesture stage (ClassifyGestures)
 // reads each frame's arms; the position is the scenario's own (the position
 // stage is tested on the same skeletons in tests/geometry).
-#include "server/social_events.h"
+#include "pmf/stream/social_events.h"
 
 #include <gtest/gtest.h>
 
@@ -14,17 +14,13 @@
 #include <string>
 #include <vector>
 
-#include <google/protobuf/util/time_util.h>
-
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
-#include "server/proto_convert.h"
 
-namespace pmf::server {
+namespace pmf::stream {
 namespace {
 
 using core::KeypointId;
-using google::protobuf::util::TimeUtil;
 
 constexpr std::int64_t kFrameMs = 100;  // 10 Hz
 
@@ -38,7 +34,7 @@ enum class Arm { kDown, kHeldUp, kSwinging };
 // The average adult with the right arm down, held up (elbow out at shoulder
 // height, forearm upright) or swinging (the same, the wrist moving 0.3 m to
 // either side at 2 Hz: at the turning points the forearm leans past 45
-// degrees, so it is no GESTURE_CALL there, only a raised wrist).
+// degrees, so it is no call (Gesture::kCall) there, only a raised wrist).
 geometry::Body AdultWithArm(Arm arm, double t_s) {
   geometry::Body body = geometry::AverageAdultKeypoints();
   if (arm == Arm::kDown) return body;
@@ -53,17 +49,15 @@ geometry::Body AdultWithArm(Arm arm, double t_s) {
 }
 
 // One frame of the person at `distance_m` straight ahead, facing the camera.
-pmf::v1::Person Frame(double distance_m, Arm arm, double t_s) {
-  const core::Person body =
+pipeline::PersonAnalysis Frame(double distance_m, Arm arm, double t_s) {
+  pipeline::PersonAnalysis person;
+  person.body =
       geometry::ProjectBody(Pepper(), {distance_m, 0.0, std::numbers::pi}, AdultWithArm(arm, t_s));
-  pmf::v1::Person person;
-  ToProto(body, &person);
-  const geometry::ArmGestures arms = geometry::ClassifyGestures(body, geometry::GestureConfig{});
-  person.set_left_arm(ToProto(arms.left_arm));
-  person.set_right_arm(ToProto(arms.right_arm));
-  person.mutable_position()->set_x(distance_m);
-  person.mutable_position()->set_distance(distance_m);
-  person.mutable_position()->set_bearing(0.0);
+  person.arms = geometry::ClassifyGestures(person.body, geometry::GestureConfig{});
+  person.position.emplace();
+  person.position->x = distance_m;
+  person.position->distance = distance_m;
+  person.position->bearing = 0.0;
   return person;
 }
 
@@ -73,7 +67,7 @@ struct Step {
 };
 
 struct Replay {
-  std::vector<pmf::v1::SocialEvent> events;
+  std::vector<SocialEvent> events;
   std::vector<bool> waving;  // per frame
 };
 
@@ -83,18 +77,30 @@ Replay ReplaySteps(const std::vector<Step>& steps) {
   Replay replay;
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::int64_t t_ms = static_cast<std::int64_t>(i) * kFrameMs;
-    pmf::v1::Person person = Frame(steps[i].distance_m, steps[i].arm, t_ms / 1000.0);
-    pmf::v1::AnalyzeResponse response;
-    social.Observe("ada", t_ms, config, &person, &response);
-    for (const auto& event : response.events()) replay.events.push_back(event);
-    replay.waving.push_back(person.waving());
+    const pipeline::PersonAnalysis person = Frame(steps[i].distance_m, steps[i].arm, t_ms / 1000.0);
+    const SocialCues cues = social.Observe("ada", t_ms, config, person, &replay.events);
+    replay.waving.push_back(cues.waving);
   }
   return replay;
 }
 
-std::string Describe(const pmf::v1::SocialEvent& event) {
-  return pmf::v1::SocialEventKind_Name(event.kind()) + " " + std::to_string(event.zone()) + " at " +
-         std::to_string(TimeUtil::TimestampToMilliseconds(event.timestamp())) + " ms";
+std::string KindName(SocialEventKind kind) {
+  switch (kind) {
+    case SocialEventKind::kEnteredZone:
+      return "ENTERED_ZONE";
+    case SocialEventKind::kLeftZone:
+      return "LEFT_ZONE";
+    case SocialEventKind::kStartedWaving:
+      return "STARTED_WAVING";
+    case SocialEventKind::kStoppedWaving:
+      return "STOPPED_WAVING";
+  }
+  return "?";
+}
+
+std::string Describe(const SocialEvent& event) {
+  return KindName(event.kind) + " " + std::to_string(event.zone) + " at " +
+         std::to_string(event.t_ms) + " ms";
 }
 
 TEST(SocialEventsTest, APersonApproachesWavesAndLeavesInOrder) {
@@ -114,19 +120,14 @@ TEST(SocialEventsTest, APersonApproachesWavesAndLeavesInOrder) {
   // entered below 2.4 m, zone 1 below 1.4 m; zone 1 is left above 1.6 m,
   // zone 2 above 2.6 m.
   const std::vector<std::string> expected_kinds = {
-      "SOCIAL_EVENT_ENTERED_ZONE 3",   "SOCIAL_EVENT_LEFT_ZONE 3",
-      "SOCIAL_EVENT_ENTERED_ZONE 2",   "SOCIAL_EVENT_LEFT_ZONE 2",
-      "SOCIAL_EVENT_ENTERED_ZONE 1",   "SOCIAL_EVENT_STARTED_WAVING 1",
-      "SOCIAL_EVENT_STOPPED_WAVING 1", "SOCIAL_EVENT_LEFT_ZONE 1",
-      "SOCIAL_EVENT_ENTERED_ZONE 2",   "SOCIAL_EVENT_LEFT_ZONE 2",
-      "SOCIAL_EVENT_ENTERED_ZONE 3"};
+      "ENTERED_ZONE 3", "LEFT_ZONE 3",      "ENTERED_ZONE 2",   "LEFT_ZONE 2",
+      "ENTERED_ZONE 1", "STARTED_WAVING 1", "STOPPED_WAVING 1", "LEFT_ZONE 1",
+      "ENTERED_ZONE 2", "LEFT_ZONE 2",      "ENTERED_ZONE 3"};
   ASSERT_EQ(said.size(), expected_kinds.size());
   for (std::size_t i = 0; i < said.size(); ++i) {
     EXPECT_EQ(said[i].substr(0, expected_kinds[i].size()), expected_kinds[i]) << i;
   }
-  auto ms = [&](std::size_t i) {
-    return TimeUtil::TimestampToMilliseconds(replay.events[i].timestamp());
-  };
+  auto ms = [&](std::size_t i) { return replay.events[i].t_ms; };
   EXPECT_EQ(ms(0), 0);
   EXPECT_EQ(ms(1), ms(2));  // left 3 and entered 2 on one frame
   // 4.0 - 0.1 i in floating point: 2.4 and 1.4 come out a hair above, so the
@@ -170,7 +171,8 @@ TEST(SocialEventsTest, ASwingingWristWavesBeforeItCouldCountAsASustainedCall) {
   std::vector<Step> steps(12, Step{2.0, Arm::kSwinging});
   int calls = 0;
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    calls += Frame(2.0, Arm::kSwinging, i * kFrameMs / 1000.0).right_arm() == pmf::v1::GESTURE_CALL;
+    calls += Frame(2.0, Arm::kSwinging, i * kFrameMs / 1000.0).arms->right_arm ==
+             geometry::Gesture::kCall;
   }
   EXPECT_LT(calls, 10) << "some frames are no call";
   EXPECT_TRUE(ReplaySteps(steps).waving.back());
@@ -180,17 +182,16 @@ TEST(SocialEventsTest, AForgottenTrackLeavesItsZoneAndStopsWaving) {
   SocialEvents social;
   const SocialConfig config;
   for (int i = 0; i < 16; ++i) {
-    pmf::v1::Person person = Frame(1.3, Arm::kHeldUp, i * 0.1);
-    pmf::v1::AnalyzeResponse response;
-    social.Observe("ada", i * kFrameMs, config, &person, &response);
+    std::vector<SocialEvent> events;
+    social.Observe("ada", i * kFrameMs, config, Frame(1.3, Arm::kHeldUp, i * 0.1), &events);
   }
-  pmf::v1::AnalyzeResponse response;
-  social.ForgetGone([](std::string_view) { return false; }, 5000, &response);
-  ASSERT_EQ(response.events_size(), 2);
-  EXPECT_EQ(response.events(0).kind(), pmf::v1::SOCIAL_EVENT_STOPPED_WAVING);
-  EXPECT_EQ(response.events(1).kind(), pmf::v1::SOCIAL_EVENT_LEFT_ZONE);
-  EXPECT_EQ(response.events(1).zone(), 1);
-  EXPECT_EQ(TimeUtil::TimestampToMilliseconds(response.events(1).timestamp()), 5000);
+  std::vector<SocialEvent> events;
+  social.ForgetGone([](std::string_view) { return false; }, 5000, &events);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].kind, SocialEventKind::kStoppedWaving);
+  EXPECT_EQ(events[1].kind, SocialEventKind::kLeftZone);
+  EXPECT_EQ(events[1].zone, 1);
+  EXPECT_EQ(events[1].t_ms, 5000);
 }
 
 // Attending or not per frame through a track: what the track answers.
@@ -199,13 +200,15 @@ std::vector<bool> TrackAttention(const std::vector<bool>& frames, const SocialCo
   SocialEvents social;
   std::vector<bool> answers;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    pmf::v1::Person person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
-    person.mutable_attention()->set_score(frames[i] ? 0.9f : 0.1f);
-    person.mutable_attention()->set_attending(frames[i]);
-    pmf::v1::AnalyzeResponse response;
-    social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, &person, &response);
-    answers.push_back(person.attention().attending());
-    if (scores != nullptr) scores->push_back(person.attention().score());
+    pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    person.attention =
+        geometry::Attention{.score = frames[i] ? 0.9f : 0.1f, .attending = frames[i]};
+    std::vector<SocialEvent> events;
+    const SocialCues cues =
+        social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, person, &events);
+    answers.push_back(cues.attention->attending);
+    // The float a response reports.
+    if (scores != nullptr) scores->push_back(static_cast<float>(cues.attention->score));
   }
   return answers;
 }
@@ -236,16 +239,15 @@ TEST(SocialEventsTest, AttentionOnATrackIgnoresAGlanceAndFollowsATurn) {
   SocialEvents social;
   std::vector<bool> gap_answers;
   for (int i = 0; i < 8; ++i) {
-    pmf::v1::Person person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
     const bool looking = i < 3;  // 3 frames facing the robot, then away
     if (i != 3) {
-      person.mutable_attention()->set_score(looking ? 0.9f : 0.1f);
-      person.mutable_attention()->set_attending(looking);
+      person.attention = geometry::Attention{.score = looking ? 0.9f : 0.1f, .attending = looking};
     }
-    pmf::v1::AnalyzeResponse response;
-    social.Observe("ada", i * kFrameMs, SocialConfig{}, &person, &response);
-    EXPECT_EQ(person.has_attention(), i != 3) << "frame " << i;
-    gap_answers.push_back(person.attention().attending());
+    std::vector<SocialEvent> events;
+    const SocialCues cues = social.Observe("ada", i * kFrameMs, SocialConfig{}, person, &events);
+    EXPECT_EQ(cues.attention.has_value(), i != 3) << "frame " << i;
+    gap_answers.push_back(cues.attention.has_value() && cues.attention->attending);
   }
   // Frame 5's window (frames 1-5) holds 2 attending, 2 not and frame 3's
   // nothing: a tie, still attending; frame 6's (2-6) 1 of 4: not.
@@ -276,4 +278,4 @@ TEST(SocialEventsTest, ZonesFollowTheConfiguredRadiiAndAngle) {
 }
 
 }  // namespace
-}  // namespace pmf::server
+}  // namespace pmf::stream
