@@ -20,7 +20,7 @@ find_package(XNNPACK REQUIRED)
 find_package(ZLIB REQUIRED)
 # Face detection, landmarks and embeddings (modules/face); Debian's libdlib-dev.
 find_package(dlib REQUIRED)
-# The persistent face gallery (modules/identity).
+# The persistent face gallery (modules/face_gallery).
 find_package(SQLite3 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
@@ -47,7 +47,7 @@ if(PMF_BUILD_FUZZERS)
     message(FATAL_ERROR "PMF_BUILD_FUZZERS needs clang: -DCMAKE_CXX_COMPILER=clang++")
   endif()
   if(NOT PMF_BUILD_TESTS)
-    # The following fuzzer's target model comes from tests/identify's synthetic turns.
+    # The following fuzzer's target model comes from tests/target_id's synthetic turns.
     message(FATAL_ERROR "PMF_BUILD_FUZZERS needs PMF_BUILD_TESTS=ON")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
@@ -56,8 +56,8 @@ endif()
 # In dependency order: pipeline composes the stage modules; stream runs a
 # camera stream's frames through the tracker after it, following composes
 # pose, depth, SIFT identification and the controller; all need core.
-foreach(module core nn pose geometry color face identity tracking identify follow pipeline stream
-    following)
+foreach(module core config nn pose geometry social color face face_gallery tracking target_id
+    follow pipeline stream following)
   add_subdirectory(modules/${module})
 endforeach()
 add_subdirectory(proto)
@@ -70,7 +70,7 @@ if(PMF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-# After tests/: the identify rows time the synthetic turns of tests/identify,
+# After tests/: the identify rows time the synthetic turns of tests/target_id,
 # and pmf-record-turn's demonstration turn is one.
 add_subdirectory(bench)
 add_subdirectory(tools)

@@ -3,9 +3,9 @@
 add_executable(pmf-bench pmf_bench.cc bench_stats.cc person_stages.cc face_stages.cc tracker_stage.cc social_stage.cc serving.cc
   first_frames.cc)
 target_link_libraries(pmf-bench PRIVATE
-  pmf_server_lib pmf::stream pmf::pose pmf::geometry pmf::color pmf::face pmf::identity pmf::tracking pmf::identify opencv_imgcodecs opencv_videoio pmf_warnings)
+  pmf_server_lib pmf::stream pmf::pose pmf::geometry pmf::color pmf::face pmf::face_gallery pmf::tracking pmf::target_id opencv_imgcodecs opencv_videoio pmf_warnings)
 target_compile_features(pmf-bench PRIVATE cxx_std_20)
-# The identify rows time the synthetic turns of tests/identify (PMF_BUILD_TESTS).
+# The identify rows time the synthetic turns of tests/target_id (PMF_BUILD_TESTS).
 if(TARGET pmf_identify_testing)
   target_sources(pmf-bench PRIVATE identify_stage.cc)
   target_link_libraries(pmf-bench PRIVATE pmf_identify_testing)

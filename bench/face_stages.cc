@@ -11,7 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pmf/face/keypoint_face_detector.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 
 namespace pmf::bench {
 namespace {
@@ -19,11 +19,11 @@ namespace {
 // Random directions on the unit sphere (dlib's descriptors have norm ~1, and
 // random ones sit ~1.4 apart: none matches, so Find scans every row); a fixed
 // seed so runs compare.
-std::vector<identity::Embedding> RandomEmbeddings(int count) {
+std::vector<face_gallery::Embedding> RandomEmbeddings(int count) {
   std::mt19937 random(20240601);
   std::normal_distribution<float> normal;
-  std::vector<identity::Embedding> embeddings(static_cast<std::size_t>(count));
-  for (identity::Embedding& embedding : embeddings) {
+  std::vector<face_gallery::Embedding> embeddings(static_cast<std::size_t>(count));
+  for (face_gallery::Embedding& embedding : embeddings) {
     float norm = 0;
     for (float& value : embedding) {
       value = normal(random);
@@ -34,20 +34,20 @@ std::vector<identity::Embedding> RandomEmbeddings(int count) {
   return embeddings;
 }
 
-core::StatusOr<std::unique_ptr<identity::Gallery>> FilledGallery(
+core::StatusOr<std::unique_ptr<face_gallery::Gallery>> FilledGallery(
     const std::filesystem::path& dir, int identities,
-    const std::vector<identity::Embedding>& photo_faces) {
+    const std::vector<face_gallery::Embedding>& photo_faces) {
   std::error_code ignored;
   std::filesystem::remove_all(dir, ignored);
-  identity::GalleryConfig config;
+  face_gallery::GalleryConfig config;
   config.path = dir / "faces.db";
-  PMF_ASSIGN_OR_RETURN(std::unique_ptr<identity::Gallery> gallery, identity::Gallery::Open(config));
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face_gallery::Gallery> gallery, face_gallery::Gallery::Open(config));
   std::int64_t now_ms = 0;
-  for (const identity::Embedding& embedding : RandomEmbeddings(identities)) {
+  for (const face_gallery::Embedding& embedding : RandomEmbeddings(identities)) {
     const std::string name = "bench guest " + std::to_string(now_ms);
     PMF_RETURN_IF_ERROR(gallery->Learn(embedding, name, "", ++now_ms).status());
   }
-  for (const identity::Embedding& embedding : photo_faces) {
+  for (const face_gallery::Embedding& embedding : photo_faces) {
     PMF_RETURN_IF_ERROR(gallery->Observe(embedding, "", ++now_ms, nullptr).status());
   }
   return gallery;
@@ -58,7 +58,7 @@ struct Face {
   core::Person person;
   core::Box box;
   cv::Mat chip;
-  identity::Embedding embedding;
+  face_gallery::Embedding embedding;
 };
 
 std::vector<Face> FindFaces(pose::MoveNetDetector& pose, face::FaceEmbedder& embedder,
@@ -89,9 +89,9 @@ core::StatusOr<FaceStageCosts> TimeFaceStages(pose::MoveNetDetector& pose,
   FaceStageCosts costs;
   costs.faces = static_cast<int>(faces.size());
   if (faces.empty()) return absl::NotFoundError("no face found in the benchmark photos");
-  std::vector<identity::Embedding> photo_faces;
+  std::vector<face_gallery::Embedding> photo_faces;
   for (const Face& face : faces) photo_faces.push_back(face.embedding);
-  PMF_ASSIGN_OR_RETURN(std::unique_ptr<identity::Gallery> gallery,
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face_gallery::Gallery> gallery,
                        FilledGallery(gallery_dir, identities, photo_faces));
   costs.gallery_identities = static_cast<int>(gallery->size());
   // dlib's default mini-batch: the chips of the photos, repeated up to 16.

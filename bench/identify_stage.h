@@ -1,6 +1,6 @@
 // What SIFT target identification costs (paper 000 section 3, reference.md
 // 3.8): Identifier::Identify per candidate per frame on synthetic 360-degree
-// turns of the real clothing in tests/identify/labels/appearances.txt, at
+// turns of the real clothing in tests/target_id/labels/appearances.txt, at
 // 1.0, 1.5, 2.0 and 2.5 m (640x480 frames, noise and brightness changes),
 // against the 20 ms per candidate per frame target; and building an
 // appearance model from a 72-frame turn. Paper: 20 ms per model image
@@ -16,10 +16,10 @@
 //               << FormatRow("identify, build model (72-frame turn)", costs->build) << "\n";
 //   }
 // CMake (bench/CMakeLists.txt): add identify_stage.cc and
-// ${PROJECT_SOURCE_DIR}/tests/identify/synthetic_turn.cc to pmf-bench's
-// sources, pmf::identify and opencv_imgcodecs to its libraries,
-// ${PROJECT_SOURCE_DIR}/tests/identify to its private include directories,
-// and PMF_IDENTIFY_LABELS="${PROJECT_SOURCE_DIR}/tests/identify/labels/appearances.txt"
+// ${PROJECT_SOURCE_DIR}/tests/target_id/synthetic_turn.cc to pmf-bench's
+// sources, pmf::target_id and opencv_imgcodecs to its libraries,
+// ${PROJECT_SOURCE_DIR}/tests/target_id to its private include directories,
+// and PMF_IDENTIFY_LABELS="${PROJECT_SOURCE_DIR}/tests/target_id/labels/appearances.txt"
 // to its compile definitions. Needs scripts/setup (the photos).
 #pragma once
 

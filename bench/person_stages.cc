@@ -4,7 +4,7 @@
 #include <optional>
 
 #include "pmf/color/clothing.h"
-#include "pmf/geometry/attention.h"
+#include "pmf/social/attention.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
 #include "pmf/geometry/position.h"
@@ -33,7 +33,7 @@ PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
   const geometry::PositionConfig position_config;
   const color::ColorConfig color_config;
   const geometry::StatureConfig stature_config;
-  const geometry::AttentionConfig attention_config;
+  const social::AttentionConfig attention_config;
   for (int run = 0; run < runs; ++run) {
     for (const Seen& s : seen) {
       geometry::CameraModel camera;
@@ -55,7 +55,7 @@ PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
       });
       const double h = Time([&] {
         (void)geometry::EstimateStature(s.person, camera, how, where, stature_config);
-        (void)geometry::EstimateAttention(s.person, attention_config);
+        (void)social::EstimateAttention(s.person, attention_config);
       });
       position.push_back(p);
       posture.push_back(q);

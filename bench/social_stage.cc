@@ -38,7 +38,7 @@ pipeline::PersonAnalysis Person(double distance_m, bool hand_up) {
   person.position.emplace();
   person.position->x = distance_m;
   person.position->distance = distance_m;
-  person.attention = geometry::Attention{.score = 0.9, .attending = true};
+  person.attention = social::Attention{.score = 0.9, .attending = true};
   return person;
 }
 

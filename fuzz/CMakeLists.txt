@@ -8,12 +8,12 @@ target_include_directories(pmf_fuzz_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pmf_fuzz_harness PUBLIC pmf::server_lib PRIVATE pmf_warnings)
 
 # The following fuzzer's real target model (seed_model.h), from the synthetic
-# turns of tests/identify.
+# turns of tests/target_id.
 add_library(pmf_fuzz_seed_model STATIC seed_model.cc)
 target_link_libraries(pmf_fuzz_seed_model PUBLIC pmf_fuzz_harness PRIVATE pmf_identify_testing
                                                  opencv_imgcodecs pmf_warnings)
 target_compile_definitions(pmf_fuzz_seed_model PRIVATE
-  PMF_IDENTIFY_LABELS="${PROJECT_SOURCE_DIR}/tests/identify/labels/appearances.txt")
+  PMF_IDENTIFY_LABELS="${PROJECT_SOURCE_DIR}/tests/target_id/labels/appearances.txt")
 
 function(pmf_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SRCS;DEPS" ${ARGN})

@@ -14,14 +14,14 @@
 namespace pmf::fuzz {
 namespace {
 
-namespace synthetic = identify::synthetic;
+namespace synthetic = target_id::synthetic;
 
 [[noreturn]] void CannotMakeModel(const std::string& why) {
   std::fprintf(stderr, "pmf fuzz: cannot make the target model: %s\n", why.c_str());
   std::abort();
 }
 
-pmf::v1::TargetFrame FrameOf(const identify::TurnFrame& turn) {
+pmf::v1::TargetFrame FrameOf(const target_id::TurnFrame& turn) {
   pmf::v1::TargetFrame frame;
   std::vector<unsigned char> png;
   cv::imencode(".png", turn.bgr, png);
@@ -44,7 +44,7 @@ std::string MakeModel() {
   grpc::ClientContext context;
   pmf::v1::TargetModel model;
   auto writer = stub->CreateTargetModel(&context, &model);
-  const std::vector<identify::TurnFrame> turn =
+  const std::vector<target_id::TurnFrame> turn =
       synthetic::MakeTurn(appearances->front(), *wall, /*frames=*/36, /*seed=*/7);
   for (std::size_t i = 0; i < turn.size(); ++i) {
     pmf::v1::TargetFrame frame = FrameOf(turn[i]);

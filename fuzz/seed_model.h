@@ -2,7 +2,7 @@
 // Model ids are generated UUIDs, which a fuzzer cannot guess and a checked-in
 // seed cannot know: seeds carry kSeedModelId, and the fuzzer swaps in the id
 // of a model it made at start from a synthetic 360-degree turn of real
-// clothing (tests/identify/synthetic_turn.h).
+// clothing (tests/target_id/synthetic_turn.h).
 #pragma once
 
 #include <string>

@@ -6,8 +6,6 @@ add_library(pmf_server_lib STATIC
   analysis_admission.cc
   analysis_rpcs.cc
   analyze_request.cc
-  config_file.cc
-  config_writer.cc
   data_dir.cc
   depth_convert.cc
   face_rpcs.cc
@@ -19,7 +17,6 @@ add_library(pmf_server_lib STATIC
   server.cc
   server_config.cc
   status_mapping.cc
-  target_store.cc
   track_convert.cc
   track_rpcs.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)
@@ -27,7 +24,7 @@ add_library(pmf::server_lib ALIAS pmf_server_lib)
 target_include_directories(pmf_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
-  PUBLIC pmf::proto pmf::stream pmf::pipeline pmf::tracking pmf::identify pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
+  PUBLIC pmf::proto pmf::config pmf::stream pmf::pipeline pmf::tracking pmf::target_id pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
          spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
   PRIVATE pmf_warnings)
 

@@ -77,7 +77,7 @@ std::vector<std::filesystem::path> GalleryFiles(const std::filesystem::path& gal
 }  // namespace
 
 std::filesystem::path GalleryPath(const std::filesystem::path& data_dir,
-                                  const identity::GalleryConfig& gallery) {
+                                  const face_gallery::GalleryConfig& gallery) {
   return gallery.path.empty() ? data_dir / "faces.db" : gallery.path;
 }
 
@@ -135,7 +135,7 @@ DataDirLock::~DataDirLock() {
 }
 
 core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(
-    const std::filesystem::path& data_dir, const identity::GalleryConfig& gallery) {
+    const std::filesystem::path& data_dir, const face_gallery::GalleryConfig& gallery) {
   std::error_code error;
   // No dir: nothing to erase (and nothing to create just to lock it).
   if (!std::filesystem::is_directory(data_dir, error)) return std::vector<std::filesystem::path>{};

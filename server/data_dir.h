@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "pmf/core/status.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 
 namespace pmf::server {
 
 // Where the gallery is: its configured path, else <data-dir>/faces.db.
 std::filesystem::path GalleryPath(const std::filesystem::path& data_dir,
-                                  const identity::GalleryConfig& gallery);
+                                  const face_gallery::GalleryConfig& gallery);
 std::filesystem::path TargetsDir(const std::filesystem::path& data_dir);
 
 // Creates the dir when missing and makes it its owner's only (0700): it holds
@@ -52,6 +52,6 @@ class DataDirLock {
 // with FAILED_PRECONDITION while a server uses the dir. Returns the files
 // erased (none when there is no such dir).
 core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(
-    const std::filesystem::path& data_dir, const identity::GalleryConfig& gallery);
+    const std::filesystem::path& data_dir, const face_gallery::GalleryConfig& gallery);
 
 }  // namespace pmf::server

@@ -26,7 +26,7 @@ core::StatusOr<std::optional<core::Box>> FaceHint(const pmf::v1::LearnFaceReques
 
 }  // namespace
 
-FaceRpcs::FaceRpcs(core::StatusOr<identity::Gallery*> gallery,
+FaceRpcs::FaceRpcs(core::StatusOr<face_gallery::Gallery*> gallery,
                    core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
                    AnalysisAdmission& admission)
     : gallery_(std::move(gallery)),
@@ -39,14 +39,14 @@ core::Status FaceRpcs::Learn(const grpc::ServerContext& context,
                              pmf::v1::FaceIdentity* response) {
   const auto call_start = std::chrono::steady_clock::now();
   if (request.name().empty()) return absl::InvalidArgumentError("LearnFace needs a name");
-  PMF_RETURN_IF_ERROR(identity::ValidateName(request.name()));
+  PMF_RETURN_IF_ERROR(face_gallery::ValidateName(request.name()));
   PMF_ASSIGN_OR_RETURN(const std::optional<core::Box> hint, FaceHint(request));
   const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(context, call_start);
   const InflightLimit::Slot slot(admission_.slots(), deadline.at);
   if (!slot.acquired()) return admission_.Busy(slot);
   PMF_ASSIGN_OR_RETURN(const cv::Mat image, ImageFromImageData(request.image(), limits_));
   PMF_ASSIGN_OR_RETURN(pipeline::Pipeline * pipeline, pipeline_);
-  PMF_ASSIGN_OR_RETURN(const identity::Identity learned,
+  PMF_ASSIGN_OR_RETURN(const face_gallery::Identity learned,
                        pipeline->LearnFace(image, request.name(), hint, NowMs()));
   ToProto(learned, response);
   spdlog::info("LearnFace: {} is identity {}", learned.name, learned.id);
@@ -54,9 +54,9 @@ core::Status FaceRpcs::Learn(const grpc::ServerContext& context,
 }
 
 core::Status FaceRpcs::List(pmf::v1::ListFacesResponse* response) {
-  PMF_ASSIGN_OR_RETURN(identity::Gallery * gallery, gallery_);
-  PMF_ASSIGN_OR_RETURN(const std::vector<identity::Identity> identities, gallery->List());
-  for (const identity::Identity& identity : identities) ToProto(identity, response->add_faces());
+  PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
+  PMF_ASSIGN_OR_RETURN(const std::vector<face_gallery::Identity> identities, gallery->List());
+  for (const face_gallery::Identity& identity : identities) ToProto(identity, response->add_faces());
   return absl::OkStatus();
 }
 
@@ -65,8 +65,8 @@ core::Status FaceRpcs::Rename(const pmf::v1::RenameFaceRequest& request,
   if (request.identity_id().empty() || request.name().empty()) {
     return absl::InvalidArgumentError("RenameFace needs an identity_id and a name");
   }
-  PMF_ASSIGN_OR_RETURN(identity::Gallery * gallery, gallery_);
-  PMF_ASSIGN_OR_RETURN(const identity::Identity renamed,
+  PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
+  PMF_ASSIGN_OR_RETURN(const face_gallery::Identity renamed,
                        gallery->Rename(request.identity_id(), request.name()));
   ToProto(renamed, response);
   return absl::OkStatus();
@@ -77,8 +77,8 @@ core::Status FaceRpcs::Forget(const pmf::v1::ForgetFaceRequest& request,
   if (request.identity_id().empty()) {
     return absl::InvalidArgumentError("ForgetFace needs an identity_id");
   }
-  PMF_ASSIGN_OR_RETURN(identity::Gallery * gallery, gallery_);
-  PMF_ASSIGN_OR_RETURN(const identity::Identity known, gallery->Get(request.identity_id()));
+  PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
+  PMF_ASSIGN_OR_RETURN(const face_gallery::Identity known, gallery->Get(request.identity_id()));
   PMF_RETURN_IF_ERROR(gallery->Forget(request.identity_id()));
   // Every stored embedding carries its face crop (a thumbnail) in the same row.
   response->set_removed_embeddings(known.embeddings);
@@ -89,7 +89,7 @@ core::Status FaceRpcs::Forget(const pmf::v1::ForgetFaceRequest& request,
 
 core::Status FaceRpcs::SetAutoLearn(const pmf::v1::SetAutoLearnRequest& request,
                                     pmf::v1::SetAutoLearnResponse* response) {
-  PMF_ASSIGN_OR_RETURN(identity::Gallery * gallery, gallery_);
+  PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
   gallery->SetAutoLearn(request.enabled());
   response->set_enabled(gallery->auto_learn());
   return absl::OkStatus();

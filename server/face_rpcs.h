@@ -6,7 +6,7 @@
 
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/people_service.pb.h"
 #include "server/analysis_admission.h"
@@ -18,7 +18,7 @@ class FaceRpcs {
   // `gallery` and `pipeline` hold why there is none when they did not load
   // (the calls needing them then answer FAILED_PRECONDITION with that).
   // Everything pointed to must outlive this.
-  FaceRpcs(core::StatusOr<identity::Gallery*> gallery, core::StatusOr<pipeline::Pipeline*> pipeline,
+  FaceRpcs(core::StatusOr<face_gallery::Gallery*> gallery, core::StatusOr<pipeline::Pipeline*> pipeline,
            core::ImageLimits limits, AnalysisAdmission& admission);
 
   // Holds an analysis slot while it finds the face.
@@ -32,7 +32,7 @@ class FaceRpcs {
                             pmf::v1::SetAutoLearnResponse* response);
 
  private:
-  core::StatusOr<identity::Gallery*> gallery_;
+  core::StatusOr<face_gallery::Gallery*> gallery_;
   core::StatusOr<pipeline::Pipeline*> pipeline_;
   core::ImageLimits limits_;
   AnalysisAdmission& admission_;

@@ -21,7 +21,7 @@ std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PersonFollowing/").append(method);
 }
 
-void ToProto(const TargetModelInfo& info, pmf::v1::TargetModel* out) {
+void ToProto(const following::TargetModelInfo& info, pmf::v1::TargetModel* out) {
   out->set_model_id(info.id);
   out->set_name(info.name);
   out->set_num_frames_received(info.frames_received);
@@ -72,20 +72,19 @@ core::StatusOr<std::vector<core::Box>> BoxesFromRequest(const pmf::v1::IdentifyR
 }
 
 // A turn frame: the whole image, foreground by depth.
-core::StatusOr<identify::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFrame& frame,
-                                                       const following::FollowingConfig& config,
-                                                       const core::ImageLimits& limits) {
+core::StatusOr<target_id::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFrame& frame,
+                                                        const following::FollowingConfig& config,
+                                                        const core::ImageLimits& limits) {
   PMF_ASSIGN_OR_RETURN(cv::Mat bgr, ImageFromImageData(frame.image(), limits));
   PMF_ASSIGN_OR_RETURN(follow::FrameDepth depth,
                        DepthFromSource(frame.depth(), bgr, config.stereo, limits));
-  return identify::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
+  return target_id::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
 }
 
 }  // namespace
 
-FollowingService::FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store,
-                                   pipeline::Pipeline* pipeline,
-                                   following::FollowingConfig config,
+FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
+                                   pipeline::Pipeline* pipeline, following::FollowingConfig config,
                                    core::ImageLimits limits, TokenCheck access)
     : store_(std::move(store)),
       pipeline_(pipeline),
@@ -93,7 +92,7 @@ FollowingService::FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> 
       limits_(limits),
       access_(std::move(access)) {}
 
-core::StatusOr<TargetStore*> FollowingService::Store() {
+core::StatusOr<following::TargetStore*> FollowingService::Store() {
   if (!store_.ok()) return store_.status();
   return store_->get();
 }
@@ -105,7 +104,7 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     std::string name;
-    std::vector<identify::TurnFrame> turn;
+    std::vector<target_id::TurnFrame> turn;
     pmf::v1::TargetFrame frame;
     while (reader->Read(&frame)) {
       if (turn.empty()) name = frame.model_name();
@@ -135,7 +134,8 @@ grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,
   return GuardRpc(*context, access_, RpcName("ListTargetModels"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
-    for (const TargetModelInfo& info : (*store)->List()) ToProto(info, response->add_models());
+    for (const following::TargetModelInfo& info : (*store)->List())
+      ToProto(info, response->add_models());
     return grpc::Status::OK;
   });
 }
@@ -167,9 +167,9 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
     auto depth = DepthFromSource(request->depth(), *bgr, config_.stereo, limits_);
     if (!depth.ok()) return ToGrpcStatus(depth.status());
     // One call, no previous frame: the representatives, then their neighbours.
-    identify::Identifier identifier(*model, config_.identifier);
-    auto result =
-        following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes, config_.person_depth);
+    target_id::Identifier identifier(*model, config_.identifier);
+    auto result = following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes,
+                                                config_.person_depth);
     if (!result.ok()) return ToGrpcStatus(result.status());
     for (std::size_t i = 0; i < result->candidates.size(); ++i) {
       ToProto(result->candidates[i], static_cast<int>(i), response->add_scores());

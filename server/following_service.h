@@ -1,7 +1,7 @@
 // pmf.v1.PersonFollowing: target models (TargetStore), Identify and the
 // Follow stream (following::FollowSession). Converts and delegates; the
-// algorithms are in modules/following, modules/identify and modules/follow. Sync API, for the same reasons as
-// PeopleService.
+// algorithms are in modules/following, modules/target_id and modules/follow. Sync API, for the same
+// reasons as PeopleService.
 #pragma once
 
 #include <memory>
@@ -10,10 +10,10 @@
 
 #include "pmf/core/image.h"
 #include "pmf/following/following_config.h"
+#include "pmf/following/target_store.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
 #include "server/access.h"
-#include "server/target_store.h"
 
 namespace pmf::server {
 
@@ -22,8 +22,9 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   // `store` null: model RPCs answer FAILED_PRECONDITION with `store_status`.
   // `pipeline` (outliving the service) null: Follow and the people search
   // answer FAILED_PRECONDITION. Every call must pass `access`.
-  FollowingService(core::StatusOr<std::unique_ptr<TargetStore>> store, pipeline::Pipeline* pipeline,
-                   following::FollowingConfig config, core::ImageLimits limits, TokenCheck access = {});
+  FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
+                   pipeline::Pipeline* pipeline, following::FollowingConfig config,
+                   core::ImageLimits limits, TokenCheck access = {});
 
   grpc::Status CreateTargetModel(grpc::ServerContext* context,
                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
@@ -41,12 +42,12 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
       grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) override;
 
  private:
-  core::StatusOr<TargetStore*> Store();
+  core::StatusOr<following::TargetStore*> Store();
   grpc::Status FollowStream(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream);
 
-  core::StatusOr<std::unique_ptr<TargetStore>> store_;
+  core::StatusOr<std::unique_ptr<following::TargetStore>> store_;
   pipeline::Pipeline* pipeline_;
   following::FollowingConfig config_;
   core::ImageLimits limits_;

@@ -11,8 +11,8 @@ namespace {
 
 // What the area classes are given of an owned part that may have failed to
 // load: the part, or FAILED_PRECONDITION saying why there is none.
-core::StatusOr<identity::Gallery*> GalleryOrWhyNot(
-    const core::StatusOr<std::unique_ptr<identity::Gallery>>& gallery) {
+core::StatusOr<face_gallery::Gallery*> GalleryOrWhyNot(
+    const core::StatusOr<std::unique_ptr<face_gallery::Gallery>>& gallery) {
   if (!gallery.ok()) {
     return absl::FailedPreconditionError(
         absl::StrCat("the face gallery did not open: ", gallery.status().message()));
@@ -31,7 +31,7 @@ core::StatusOr<pipeline::Pipeline*> PipelineOrWhyNot(
 
 }  // namespace
 
-PeopleService::PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
+PeopleService::PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                              core::ImageLimits limits, const ServerConfig& admission,
                              stream::StreamsConfig tracking, TokenCheck access)

@@ -16,7 +16,7 @@
 
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/stream/streams.h"
 #include "pmf/v1/people_service.grpc.pb.h"
@@ -40,7 +40,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // `gallery` is the face gallery the pipeline's face stage uses (it must
   // outlive the pipeline, so the service owns both); when it did not open,
   // the face RPCs answer FAILED_PRECONDITION with its error.
-  PeopleService(core::StatusOr<std::unique_ptr<identity::Gallery>> gallery,
+  PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                 core::ImageLimits limits, const ServerConfig& admission,
                 stream::StreamsConfig tracking = {}, TokenCheck access = {});
@@ -88,7 +88,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   grpc::Status Serve(const grpc::ServerContext& context, std::string_view method, Body&& body);
 
   // Declared before pipeline_: the pipeline's face stage points into it.
-  core::StatusOr<std::unique_ptr<identity::Gallery>> gallery_;
+  core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery_;
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
   AnalysisAdmission admission_;
   stream::Streams streams_;

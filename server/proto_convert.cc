@@ -224,7 +224,7 @@ void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out) {
   out->set_learned_now(face.learned_now);
 }
 
-void ToProto(const identity::Identity& identity, pmf::v1::FaceIdentity* out) {
+void ToProto(const face_gallery::Identity& identity, pmf::v1::FaceIdentity* out) {
   out->set_identity_id(identity.id);
   out->set_name(identity.name);
   out->set_num_embeddings(identity.embeddings);

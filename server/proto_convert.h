@@ -50,7 +50,7 @@ pmf::v1::ColorFamily ToProto(color::ColorFamily family);
 void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out);
 void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out);
 // created = first seen, last_seen = last seen (ms since the Unix epoch).
-void ToProto(const identity::Identity& identity, pmf::v1::FaceIdentity* out);
+void ToProto(const face_gallery::Identity& identity, pmf::v1::FaceIdentity* out);
 
 // `features` (empty = all) and `camera` -> what the pipeline runs. Call after
 // the request's fields were validated.

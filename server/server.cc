@@ -48,9 +48,9 @@ void WarmUpBeforeServing(pipeline::Pipeline& pipeline) {
                  warmed.ToString());
     return;
   }
-  spdlog::info("pipeline warmed up in {:.0f} ms",
-               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                   .count());
+  spdlog::info(
+      "pipeline warmed up in {:.0f} ms",
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 }
 
 }  // namespace
@@ -67,9 +67,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   PMF_RETURN_IF_ERROR(EnsurePrivateDir(options.data_dir));
   PMF_ASSIGN_OR_RETURN(DataDirLock data_dir_lock, DataDirLock::Acquire(options.data_dir));
 
-  identity::GalleryConfig gallery_config = options.config.gallery;
+  face_gallery::GalleryConfig gallery_config = options.config.gallery;
   gallery_config.path = GalleryPath(options.data_dir, gallery_config);
-  auto gallery = identity::Gallery::Open(gallery_config);
+  auto gallery = face_gallery::Gallery::Open(gallery_config);
   if (!gallery.ok()) {
     spdlog::error("face gallery {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
                   gallery_config.path.string(), gallery.status().ToString());
@@ -89,7 +89,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   } else if (const core::Status faces = (*pipeline)->FaceStatus(); !faces.ok()) {
     spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
-  auto targets = TargetStore::Open(TargetsDir(options.data_dir), options.config.following.model);
+  auto targets =
+      following::TargetStore::Open(TargetsDir(options.data_dir), options.config.following.model);
   if (!targets.ok()) {
     spdlog::error(
         "target models not available, PersonFollowing will answer FAILED_PRECONDITION: {}",

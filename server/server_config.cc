@@ -9,12 +9,19 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "server/config_fields.h"
-#include "server/config_file.h"
-#include "server/config_writer.h"
+#include "pmf/config/config_fields.h"
+#include "pmf/config/config_file.h"
+#include "pmf/config/config_writer.h"
 
 namespace pmf::server {
 namespace {
+
+using config::ConfigFields;
+using config::ConfigFileReader;
+using config::ConfigFileValues;
+using config::ConfigFileWriter;
+using config::ConfigKeyLister;
+using config::JsonText;
 
 constexpr std::string_view kProfilesKey = "camera.calibration_profiles";
 
@@ -91,8 +98,8 @@ core::Status ServerConfig::Validate() const {
                      ") and limits.max_queue_wait_ms (", max_queue_wait_ms, ") must be >= 0"));
   }
   if (keep_warm_idle_ms < 0) {
-    return absl::InvalidArgumentError(absl::StrCat("pose.keep_warm_idle_ms is ",
-                                                   keep_warm_idle_ms, "; it must be >= 0 (0 = off)"));
+    return absl::InvalidArgumentError(absl::StrCat("pose.keep_warm_idle_ms is ", keep_warm_idle_ms,
+                                                   "; it must be >= 0 (0 = off)"));
   }
   if (max_request_ms < 0) {
     return absl::InvalidArgumentError(
@@ -106,7 +113,7 @@ core::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("following: ", status.message()));
   }
   // The gallery's path is filled from the data dir at start when empty.
-  identity::GalleryConfig faces = gallery;
+  face_gallery::GalleryConfig faces = gallery;
   if (faces.path.empty()) faces.path = "faces.db";
   if (const core::Status status = faces.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("faces: ", status.message()));

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "pmf/config/config_fields.h"
 #include "pmf/core/image.h"
 #include "pmf/core/status.h"
 #include "pmf/following/following_config.h"
@@ -17,8 +18,8 @@
 
 namespace pmf::server {
 
+using config::ConfigFieldVisitor;
 using following::FollowingConfig;
-class ConfigFieldVisitor;  // config_fields.h
 
 inline constexpr std::int64_t kDefaultMaxMessageBytes = 32 << 20;  // [byte] 32 MiB
 
@@ -49,11 +50,11 @@ struct ServerConfig {
   int keep_warm_idle_ms = 0;
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
-  identity::GalleryConfig gallery;
+  face_gallery::GalleryConfig gallery;
   // One people tracker per AnalyzeRequest.stream_id.
   stream::StreamsConfig tracking;
   // PersonFollowing: target models under <data-dir>/targets, identification
-  // and the follow controller (modules/identify, modules/follow defaults).
+  // and the follow controller (modules/target_id, modules/follow defaults).
   FollowingConfig following;
   // TLS and the bearer token (access.h); relative paths are relative to the
   // config file.

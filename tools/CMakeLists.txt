@@ -5,7 +5,7 @@
 add_executable(pmf-record-turn record_turn_main.cc turn_dir.cc stereo_turn.cc)
 target_link_libraries(pmf-record-turn PRIVATE pmf::follow pmf::core opencv_imgcodecs pmf_warnings)
 target_compile_features(pmf-record-turn PRIVATE cxx_std_20)
-# The demonstration turn is tests/identify's synthetic turn (PMF_BUILD_TESTS).
+# The demonstration turn is tests/target_id's synthetic turn (PMF_BUILD_TESTS).
 if(TARGET pmf_identify_testing)
   target_sources(pmf-record-turn PRIVATE demo_turn.cc)
   target_link_libraries(pmf-record-turn PRIVATE pmf_identify_testing)

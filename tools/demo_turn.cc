@@ -15,7 +15,7 @@
 
 namespace pmf::tools {
 namespace fs = std::filesystem;
-namespace synthetic = identify::synthetic;
+namespace synthetic = target_id::synthetic;
 
 namespace {
 
@@ -90,7 +90,7 @@ core::Status WriteImage(const fs::path& path, const cv::Mat& image) {
              : absl::FailedPreconditionError("cannot write " + path.string());
 }
 
-core::Status WriteTurn(const std::vector<identify::TurnFrame>& turn, const fs::path& out) {
+core::Status WriteTurn(const std::vector<target_id::TurnFrame>& turn, const fs::path& out) {
   PMF_RETURN_IF_ERROR(MakeFolder(out / "turn"));
   PMF_RETURN_IF_ERROR(MakeFolder(out / "stereo" / "left"));
   PMF_RETURN_IF_ERROR(MakeFolder(out / "stereo" / "right"));

@@ -1,7 +1,7 @@
 // A demonstration turn from the photos scripts/setup fetched, for trying the
 // wheelchair's back end on a machine without a recording (there is no real
 // recorded turn with depth among the allowed downloads): the synthetic turn
-// of tests/identify/synthetic_turn.h (the real floral shirt of opencv's
+// of tests/target_id/synthetic_turn.h (the real floral shirt of opencv's
 // basketball1.png on a box turning through 360 degrees at 1 m, a wall photo
 // 2 m behind), written three ways:
 //   out/turn/frameNNN.{png,depth.png}         the turn folder itself

@@ -134,7 +134,7 @@ int Demo(const std::vector<std::string>& words) {
   return 0;
 #else
   return Fail(
-      "demo needs the test build (tests/identify's synthetic turns): configure with "
+      "demo needs the test build (tests/target_id's synthetic turns): configure with "
       "PMF_BUILD_TESTS=ON");
 #endif
 }

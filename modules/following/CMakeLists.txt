@@ -1,8 +1,9 @@
 # Following one person (paper 000, reference.md 3.8-3.9): per frame the
 # people the pose stage finds, their distance from depth, which of them is
-# the target (modules/identify) and the controller's command (modules/follow).
-# Composes those modules; knows nothing of gRPC.
+# the target (modules/target_id) and the controller's command (modules/follow).
+# Composes those modules, and keeps the target models on disk (target_store);
+# knows nothing of gRPC.
 pmf_add_module(NAME following
-  SRCS src/following_config.cc src/follow_session.cc
-  DEPS pmf::core pmf::pipeline pmf::identify pmf::follow
+  SRCS src/following_config.cc src/follow_session.cc src/target_store.cc
+  DEPS pmf::core pmf::pipeline pmf::target_id pmf::follow
   PRIVATE_DEPS absl::strings)

@@ -9,7 +9,5 @@ pmf_add_module(NAME geometry
        src/posture.cc
        src/gesture.cc
        src/stature.cc
-       src/attention.cc
-       src/engagement.cc
   DEPS pmf::core
   PRIVATE_DEPS absl::strings)

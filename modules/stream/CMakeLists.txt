@@ -5,5 +5,5 @@
 # Nothing of the wire: server/ converts to and from the messages.
 pmf_add_module(NAME stream
   SRCS src/observation.cc src/social_events.cc src/person_queries.cc src/stream.cc src/streams.cc
-  DEPS pmf::pipeline pmf::tracking pmf::geometry pmf::color pmf::core
+  DEPS pmf::pipeline pmf::tracking pmf::geometry pmf::social pmf::color pmf::core
   PRIVATE_DEPS absl::strings)

@@ -117,7 +117,7 @@ TEST(AttentionPhotosTest, PeopleLookingAtTheCameraAreAttending) {
           found = static_cast<int>(i);
         }
       }
-      const std::optional<geometry::Attention>& attention =
+      const std::optional<social::Attention>& attention =
           found < 0 ? std::nullopt : analysis->people[found].attention;
       if (found >= 0) labelled[found] = true;
       const int column = found < 0 ? 2 : (attention && attention->attending ? 0 : 1);
@@ -133,7 +133,7 @@ TEST(AttentionPhotosTest, PeopleLookingAtTheCameraAreAttending) {
     for (std::size_t i = 0; i < analysis->people.size(); ++i) {
       if (labelled[i]) continue;
       const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
-      const std::optional<geometry::Attention>& attention = analysis->people[i].attention;
+      const std::optional<social::Attention>& attention = analysis->people[i].attention;
       std::printf("  %-8s %-26s (%4.0f, %4.0f) not labelled, score %.2f\n", photo.set.c_str(),
                   photo.file.c_str(), nose.x, nose.y, attention ? attention->score : 0.0);
     }

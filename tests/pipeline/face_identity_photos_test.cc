@@ -22,7 +22,7 @@
 #include "pmf/core/paths.h"
 #include "pmf/face/face_embedder.h"
 #include "pmf/face/face_quality.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 
 namespace pmf::pipeline {
@@ -124,9 +124,9 @@ TEST(FaceIdentityPhotosTest, AStrangerIdentityStaysWithOnePerson) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / ("pmf_face_photos_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
-  identity::GalleryConfig gallery_config;
+  face_gallery::GalleryConfig gallery_config;
   gallery_config.path = dir / "faces.db";
-  auto gallery = identity::Gallery::Open(gallery_config);
+  auto gallery = face_gallery::Gallery::Open(gallery_config);
   ASSERT_TRUE(gallery.ok()) << gallery.status();
   auto pipeline = Pipeline::Create(PipelineConfig{}, gallery->get());
   ASSERT_TRUE(pipeline.ok()) << pipeline.status() << " (run scripts/setup)";
@@ -239,7 +239,7 @@ TEST(FaceIdentityPhotosTest, PrintsSameAndDifferentPersonDistances) {
                       .clothing = false, .face = false, .social = false};
   struct Seen {
     std::string half, person;
-    identity::Embedding embedding;
+    face_gallery::Embedding embedding;
   };
   std::vector<Seen> seen;
   for (const auto& [file, half] : labels.photos) {
@@ -270,7 +270,7 @@ TEST(FaceIdentityPhotosTest, PrintsSameAndDifferentPersonDistances) {
   std::map<std::string, float> nearest_different;
   for (std::size_t i = 0; i < seen.size(); ++i) {
     for (std::size_t j = i + 1; j < seen.size(); ++j) {
-      const float d = identity::Distance(seen[i].embedding, seen[j].embedding);
+      const float d = face_gallery::Distance(seen[i].embedding, seen[j].embedding);
       const std::string half = seen[i].half == seen[j].half ? seen[i].half : "across";
       if (seen[i].person == seen[j].person) {
         std::printf("  same person %s: %.3f\n", seen[i].person.c_str(), d);

@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pmf/core/paths.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/pipeline/stream_memory.h"
 
@@ -31,9 +31,9 @@ TEST(PipelineConcurrencyTest, FourThreadsShareOnePipelineGalleryAndStream) {
   const auto dir = std::filesystem::path(::testing::TempDir()) /
                    ("pmf-pipeline-concurrency-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
-  identity::GalleryConfig gallery_config;
+  face_gallery::GalleryConfig gallery_config;
   gallery_config.path = dir / "faces.db";
-  auto gallery = identity::Gallery::Open(gallery_config);
+  auto gallery = face_gallery::Gallery::Open(gallery_config);
   ASSERT_TRUE(gallery.ok()) << gallery.status();
   PipelineConfig config;
   config.pose.instances = 2;  // two network copies leased by four threads

@@ -103,7 +103,7 @@ TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
 }
 
 // Past its re-check a carried identity is not carried, but a fresh look may
-// still expect it (identity::Gallery::Sighting::expected_id); a stream that
+// still expect it (face_gallery::Gallery::Sighting::expected_id); a stream that
 // paused expects nothing.
 TEST(StreamMemoryTest, AContinuingPersonsIdentityIsExpectedAfterItsRecheck) {
   StreamMemory memory;  // face_recheck_ms 1000, max_frame_gap_ms 1000

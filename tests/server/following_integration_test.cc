@@ -1,6 +1,6 @@
 // PersonFollowing through the real in-process server with the real pose
 // model: target models from a synthetic 360-degree turn of real clothing
-// (tests/identify/labels/appearances.txt), Identify among two people, models
+// (tests/target_id/labels/appearances.txt), Identify among two people, models
 // kept across a restart and deleted from disk, Follow on a real photo of the
 // man whose shirt the model was built from, and bad input.
 #include <gmock/gmock.h>
@@ -24,7 +24,7 @@
 namespace pmf::server::testing {
 namespace {
 
-namespace synthetic = identify::synthetic;
+namespace synthetic = target_id::synthetic;
 using ::testing::HasSubstr;
 
 std::string Png(const cv::Mat& bgr) {
@@ -74,7 +74,7 @@ class FollowingServerTest : public ::testing::Test {
                            pmf::v1::TargetModel* model) {
     grpc::ClientContext context;
     auto writer = Stub()->CreateTargetModel(&context, model);
-    const std::vector<identify::TurnFrame> turn =
+    const std::vector<target_id::TurnFrame> turn =
         synthetic::MakeTurn(appearance, wall_, /*frames=*/36, /*seed=*/7);
     for (std::size_t i = 0; i < turn.size(); ++i) {
       pmf::v1::TargetFrame frame;

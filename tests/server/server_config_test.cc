@@ -15,7 +15,7 @@
 #include <set>
 
 #include "pmf/geometry/default_profile.h"
-#include "server/config_fields.h"
+#include "pmf/config/config_fields.h"
 
 namespace pmf::server {
 namespace {

@@ -1,7 +1,7 @@
 // `pmf target create|list|delete` and `pmf identify` against the real
 // pmf-server binary: a turn recorded to disk as the CLI documents it (colour
 // frames + <stem>.depth.png, 16-bit millimetres), synthesised from the
-// floral shirt of basketball1.png (tests/identify/labels/appearances.txt).
+// floral shirt of basketball1.png (tests/target_id/labels/appearances.txt).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@
 namespace pmf::server::testing {
 namespace {
 
-namespace synthetic = identify::synthetic;
+namespace synthetic = target_id::synthetic;
 using ::testing::HasSubstr;
 
 cv::Mat Millimetres(const cv::Mat& depth_m) {

@@ -26,13 +26,13 @@ TEST(TrackedPersonToProtoTest, AddsTheTrackAndTheSocialCuesToTheAnalysis) {
   stream::TrackedPerson person;
   person.analysis.stature.emplace();
   person.analysis.stature->stature_m = 1.60;
-  person.analysis.attention = geometry::Attention{.score = 0.2, .attending = false};
+  person.analysis.attention = social::Attention{.score = 0.2, .attending = false};
   person.track_id = "track-1";
   person.track_score = 0.75;
   person.height_m = 1.72;  // the track's median, not this frame's 1.60
   person.zone = 2;
   person.waving = true;
-  person.attention = geometry::Attention{.score = 0.8, .attending = true};  // smoothed
+  person.attention = social::Attention{.score = 0.8, .attending = true};  // smoothed
   pmf::v1::Person proto;
   ToProto(person, &proto);
   EXPECT_EQ(proto.track_id(), "track-1");

@@ -38,7 +38,7 @@ void Name(TrackedPerson* person, const char* name) {
 }
 
 void Attends(TrackedPerson* person) {
-  person->attention = geometry::Attention{.score = 0.0, .attending = true};
+  person->attention = social::Attention{.score = 0.0, .attending = true};
 }
 
 TrackedPerson WomanOnTheLeft() {

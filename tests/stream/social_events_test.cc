@@ -202,7 +202,7 @@ std::vector<bool> TrackAttention(const std::vector<bool>& frames, const SocialCo
   for (std::size_t i = 0; i < frames.size(); ++i) {
     pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
     person.attention =
-        geometry::Attention{.score = frames[i] ? 0.9f : 0.1f, .attending = frames[i]};
+        social::Attention{.score = frames[i] ? 0.9f : 0.1f, .attending = frames[i]};
     std::vector<SocialEvent> events;
     const SocialCues cues =
         social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, person, &events);
@@ -242,7 +242,7 @@ TEST(SocialEventsTest, AttentionOnATrackIgnoresAGlanceAndFollowsATurn) {
     pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
     const bool looking = i < 3;  // 3 frames facing the robot, then away
     if (i != 3) {
-      person.attention = geometry::Attention{.score = looking ? 0.9f : 0.1f, .attending = looking};
+      person.attention = social::Attention{.score = looking ? 0.9f : 0.1f, .attending = looking};
     }
     std::vector<SocialEvent> events;
     const SocialCues cues = social.Observe("ada", i * kFrameMs, SocialConfig{}, person, &events);
@@ -265,16 +265,16 @@ TEST(SocialEventsTest, ATieInTheWindowKeepsTheAnswerBefore) {
 }
 
 TEST(SocialEventsTest, ZonesFollowTheConfiguredRadiiAndAngle) {
-  const geometry::EngagementConfig zones;
-  EXPECT_EQ(geometry::EngagementZone(1.0, 0.0, 0, zones), 1);
-  EXPECT_EQ(geometry::EngagementZone(2.0, 0.0, 0, zones), 2);
-  EXPECT_EQ(geometry::EngagementZone(3.0, 0.0, 0, zones), 3);
+  const social::EngagementConfig zones;
+  EXPECT_EQ(social::EngagementZone(1.0, 0.0, 0, zones), 1);
+  EXPECT_EQ(social::EngagementZone(2.0, 0.0, 0, zones), 2);
+  EXPECT_EQ(social::EngagementZone(3.0, 0.0, 0, zones), 3);
   // Near but 60 degrees off the axis: outside the 90-degree cone.
-  EXPECT_EQ(geometry::EngagementZone(1.0, geometry::DegToRad(60.0), 0, zones), 3);
+  EXPECT_EQ(social::EngagementZone(1.0, geometry::DegToRad(60.0), 0, zones), 3);
   // Hysteresis: at 1.55 m one who was in zone 1 stays, one from zone 2 does not enter.
-  EXPECT_EQ(geometry::EngagementZone(1.55, 0.0, 1, zones), 1);
-  EXPECT_EQ(geometry::EngagementZone(1.45, 0.0, 2, zones), 2);
-  EXPECT_EQ(geometry::EngagementZone(1.35, 0.0, 2, zones), 1);
+  EXPECT_EQ(social::EngagementZone(1.55, 0.0, 1, zones), 1);
+  EXPECT_EQ(social::EngagementZone(1.45, 0.0, 2, zones), 2);
+  EXPECT_EQ(social::EngagementZone(1.35, 0.0, 2, zones), 1);
 }
 
 }  // namespace

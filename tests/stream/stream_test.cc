@@ -23,7 +23,7 @@ pipeline::PersonAnalysis Someone(double distance_m, double stature_m, bool atten
   person.position->distance = distance_m;
   person.stature.emplace();
   person.stature->stature_m = stature_m;
-  person.attention = geometry::Attention{.score = attending ? 0.9 : 0.1, .attending = attending};
+  person.attention = social::Attention{.score = attending ? 0.9 : 0.1, .attending = attending};
   return person;
 }
 
@@ -86,13 +86,13 @@ TEST(StreamTest, FindsDescribesResetsAndNamesUnknownTracks) {
 TEST(StreamTest, UntrackedPeopleKeepTheirOwnCues) {
   std::vector<pipeline::PersonAnalysis> people = {Someone(2.0, 1.7, true)};
   const std::vector<TrackedPerson> social =
-      UntrackedPeople(people, /*social=*/true, geometry::EngagementConfig{});
+      UntrackedPeople(people, /*social=*/true, social::EngagementConfig{});
   ASSERT_EQ(social.size(), 1u);
   EXPECT_TRUE(social[0].track_id.empty());
   EXPECT_EQ(social[0].zone, 2);
   EXPECT_DOUBLE_EQ(*social[0].height_m, 1.7);
   EXPECT_DOUBLE_EQ(social[0].attention->score, 0.9);
-  EXPECT_EQ(UntrackedPeople(people, /*social=*/false, geometry::EngagementConfig{})[0].zone, 0);
+  EXPECT_EQ(UntrackedPeople(people, /*social=*/false, social::EngagementConfig{})[0].zone, 0);
 }
 
 TEST(StreamsTest, CreatesOnFirstUseRefusesUnknownAndCapsTheCount) {

@@ -26,10 +26,9 @@ core::StatusOr<CameraIntrinsics> StereoCamera(const StereoPairCalibration& stere
   }
   if (!std::isfinite(stereo.cx) || !std::isfinite(stereo.cy) || stereo.cx < 0 || stereo.cy < 0 ||
       stereo.cx >= image_size.width || stereo.cy >= image_size.height) {
-    return absl::InvalidArgumentError(absl::StrCat("depth.stereo: principal point (", stereo.cx,
-                                                   ", ", stereo.cy, ") outside the ",
-                                                   image_size.width, "x", image_size.height,
-                                                   " image"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("depth.stereo: principal point (", stereo.cx, ", ", stereo.cy,
+                     ") outside the ", image_size.width, "x", image_size.height, " image"));
   }
   return CameraIntrinsics{stereo.focal_length_px, stereo.focal_length_px, stereo.cx, stereo.cy};
 }
@@ -38,10 +37,9 @@ core::StatusOr<cv::Mat> DepthFromMap(std::span<const std::uint8_t> data, int wid
                                      DepthMapFormat format, const cv::Size& image_size,
                                      const core::ImageLimits& limits) {
   if (width != image_size.width || height != image_size.height) {
-    return absl::InvalidArgumentError(absl::StrCat("depth.depth is ", width, "x", height,
-                                                   ", the image ", image_size.width, "x",
-                                                   image_size.height,
-                                                   ": it must be registered to it"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("depth.depth is ", width, "x", height, ", the image ", image_size.width, "x",
+                     image_size.height, ": it must be registered to it"));
   }
   if (std::int64_t{width} * height > limits.max_pixels) {
     return absl::ResourceExhaustedError("depth.depth has more pixels than the server accepts");

@@ -17,15 +17,15 @@ core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipel
   return boxes;
 }
 
-core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifier,
-                                                  const identify::AppearanceModel& model,
+core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
+                                                  const target_id::AppearanceModel& model,
                                                   const cv::Mat& bgr,
                                                   const follow::FrameDepth& depth,
                                                   std::span<const core::Box> boxes,
                                                   const follow::PersonDepthConfig& config) {
   Identification result;
-  std::vector<identify::Candidate> located;  // the candidates with a distance
-  std::vector<int> located_index;            // their index in `boxes`
+  std::vector<target_id::Candidate> located;  // the candidates with a distance
+  std::vector<int> located_index;             // their index in `boxes`
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     ScoredCandidate candidate;
     candidate.box = boxes[i];
@@ -41,7 +41,7 @@ core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifi
     result.candidates.push_back(candidate);
   }
   if (located.empty()) return result;
-  PMF_ASSIGN_OR_RETURN(const identify::IdentifyResult scored,
+  PMF_ASSIGN_OR_RETURN(const target_id::IdentifyResult scored,
                        identifier.Identify(bgr, depth.depth_m, located));
   for (std::size_t k = 0; k < located.size(); ++k) {
     ScoredCandidate& candidate = result.candidates[located_index[k]];
@@ -55,7 +55,7 @@ core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifi
 }
 
 core::StatusOr<std::unique_ptr<FollowSession>> FollowSession::Create(
-    std::shared_ptr<const identify::AppearanceModel> model, pipeline::Pipeline* pipeline,
+    std::shared_ptr<const target_id::AppearanceModel> model, pipeline::Pipeline* pipeline,
     const FollowingConfig& config) {
   if (model == nullptr) return absl::FailedPreconditionError("Follow needs a target model");
   if (pipeline == nullptr) {
@@ -67,7 +67,7 @@ core::StatusOr<std::unique_ptr<FollowSession>> FollowSession::Create(
       new FollowSession(std::move(model), pipeline, config, std::move(controller)));
 }
 
-FollowSession::FollowSession(std::shared_ptr<const identify::AppearanceModel> model,
+FollowSession::FollowSession(std::shared_ptr<const target_id::AppearanceModel> model,
                              pipeline::Pipeline* pipeline, const FollowingConfig& config,
                              std::unique_ptr<follow::FollowController> controller)
     : model_(model),

@@ -12,8 +12,8 @@ core::Status FollowingConfig::Validate() const {
   PMF_RETURN_IF_ERROR(follow.Validate());
   if (max_turn_frames < 1) return absl::InvalidArgumentError("max_turn_frames must be >= 1");
   if (max_identify_candidates < 1) {
-    return absl::InvalidArgumentError(absl::StrCat("max_identify_candidates must be >= 1, got ",
-                                                   max_identify_candidates));
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_identify_candidates must be >= 1, got ", max_identify_candidates));
   }
   return absl::OkStatus();
 }

@@ -22,7 +22,7 @@ std::string Thumbnail(const cv::Mat& chip) {
 }
 
 // Who the face is, on a result that already has its box and usability.
-void SetMatch(const identity::Match& match, bool learned_now, FaceResult* result) {
+void SetMatch(const face_gallery::Match& match, bool learned_now, FaceResult* result) {
   result->identity_id = match.identity.id;
   result->name = match.identity.name;
   result->distance = match.distance;
@@ -39,7 +39,7 @@ core::Status FaceStageConfig::Validate() const {
 }
 
 core::StatusOr<std::unique_ptr<FaceStage>> FaceStage::Create(
-    const FaceStageConfig& config, identity::Gallery* gallery,
+    const FaceStageConfig& config, face_gallery::Gallery* gallery,
     std::unique_ptr<face::FaceEmbedder> embedder) {
   PMF_RETURN_IF_ERROR(config.Validate());
   if (gallery == nullptr) return absl::InvalidArgumentError("the face stage needs a gallery");
@@ -52,7 +52,7 @@ core::StatusOr<std::unique_ptr<FaceStage>> FaceStage::Create(
 }
 
 FaceStage::FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector> detector,
-                     std::unique_ptr<face::FaceEmbedder> embedder, identity::Gallery* gallery)
+                     std::unique_ptr<face::FaceEmbedder> embedder, face_gallery::Gallery* gallery)
     : config_(std::move(config)),
       detector_(std::move(detector)),
       embedder_(std::move(embedder)),
@@ -122,7 +122,7 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     return person < 0 || index >= expected.size() ? std::string_view()
                                                   : std::string_view(expected[index]);
   };
-  std::vector<identity::Gallery::Sighting> sightings;
+  std::vector<face_gallery::Gallery::Sighting> sightings;
   // Owned here and viewed by sightings: reserved, so no view moves.
   std::vector<std::string> thumbnails;
   thumbnails.reserve(seen.size());
@@ -137,7 +137,7 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     sightings.push_back({face.observation.embedding, thumbnails.back(), face.quality.usable,
                          expected_of(face.box.person_index)});
   }
-  PMF_ASSIGN_OR_RETURN(const std::vector<identity::Gallery::Sighted> sighted,
+  PMF_ASSIGN_OR_RETURN(const std::vector<face_gallery::Gallery::Sighted> sighted,
                        gallery_->ObserveFrame(sightings, carried_ids, now_ms));
   std::vector<std::pair<int, FaceResult>> results;
   std::size_t next = 0;
@@ -151,19 +151,19 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
     FaceResult result;
     result.box = face.box.box;
     result.usable = face.quality.usable;
-    const identity::Gallery::Sighted& who = sighted[next++];
+    const face_gallery::Gallery::Sighted& who = sighted[next++];
     if (who.match) SetMatch(*who.match, who.learned_now, &result);
     results.emplace_back(face.box.person_index, std::move(result));
   }
   return results;
 }
 
-core::StatusOr<identity::Identity> FaceStage::Learn(const cv::Mat& bgr,
+core::StatusOr<face_gallery::Identity> FaceStage::Learn(const cv::Mat& bgr,
                                                     std::span<const core::Person> people,
                                                     std::string_view name,
                                                     std::optional<core::Box> hint,
                                                     std::int64_t now_ms) {
-  PMF_RETURN_IF_ERROR(identity::ValidateName(name));
+  PMF_RETURN_IF_ERROR(face_gallery::ValidateName(name));
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people));
   const Seen* chosen = nullptr;
   if (hint) {

@@ -137,7 +137,7 @@ core::Status PipelineConfig::Validate() const {
 }
 
 core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(
-    const PipelineConfig& config, identity::Gallery* gallery,
+    const PipelineConfig& config, face_gallery::Gallery* gallery,
     std::unique_ptr<face::FaceEmbedder> face_embedder) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_ASSIGN_OR_RETURN(auto pose, pose::MoveNetDetector::Create(config.pose));
@@ -171,7 +171,7 @@ std::chrono::steady_clock::duration Pipeline::IdleFor() const {
 
 core::Status Pipeline::FaceStatus() const { return face_.status(); }
 
-core::StatusOr<identity::Identity> Pipeline::LearnFace(const cv::Mat& bgr, std::string_view name,
+core::StatusOr<face_gallery::Identity> Pipeline::LearnFace(const cv::Mat& bgr, std::string_view name,
                                                        std::optional<core::Box> hint,
                                                        std::int64_t now_ms) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
@@ -298,7 +298,7 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
                     : geometry::ClassifyPosture(p.body, bgr.rows, config_.posture).posture;
       p.stature =
           geometry::EstimateStature(p.body, camera->first, posture, p.position, config_.stature);
-      p.attention = geometry::EstimateAttention(p.body, config_.attention);
+      p.attention = social::EstimateAttention(p.body, config_.attention);
       return absl::OkStatus();
     }));
   }

@@ -7,8 +7,8 @@
 namespace pmf::stream {
 namespace {
 
-geometry::ArmFrame FrameOf(const pipeline::PersonAnalysis& person, std::int64_t t_ms) {
-  geometry::ArmFrame frame;
+social::ArmFrame FrameOf(const pipeline::PersonAnalysis& person, std::int64_t t_ms) {
+  social::ArmFrame frame;
   frame.t_ms = t_ms;
   frame.body.keypoints = person.body.keypoints;
   // Waving needs to know a call from anything else.
@@ -44,9 +44,9 @@ core::Status SocialConfig::Validate() const {
   return absl::OkStatus();
 }
 
-int ZoneOf(const pipeline::PersonAnalysis& person, const geometry::EngagementConfig& config) {
+int ZoneOf(const pipeline::PersonAnalysis& person, const social::EngagementConfig& config) {
   if (!Placed(person)) return 0;
-  return geometry::EngagementZone(person.position->distance, person.position->bearing,
+  return social::EngagementZone(person.position->distance, person.position->bearing,
                                   /*previous=*/0, config);
 }
 
@@ -55,7 +55,7 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
                                  std::vector<SocialEvent>* events) {
   TrackState& state = tracks_[track_id];
   if (Placed(person)) {
-    const int zone = geometry::EngagementZone(person.position->distance, person.position->bearing,
+    const int zone = social::EngagementZone(person.position->distance, person.position->bearing,
                                               state.zone, config.zones);
     if (zone != state.zone) {
       if (state.zone != 0) {
@@ -67,10 +67,10 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   }
 
   state.frames.push_back(FrameOf(person, t_ms));
-  std::erase_if(state.frames, [&](const geometry::ArmFrame& frame) {
+  std::erase_if(state.frames, [&](const social::ArmFrame& frame) {
     return frame.t_ms < t_ms - config.waving.window_ms;
   });
-  const bool waving = geometry::IsWaving(state.frames, config.waving);
+  const bool waving = social::IsWaving(state.frames, config.waving);
   if (waving != state.waving) {
     events->push_back({waving ? SocialEventKind::kStartedWaving : SocialEventKind::kStoppedWaving,
                        track_id, state.zone, t_ms});
@@ -84,7 +84,7 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   return cues;
 }
 
-geometry::Attention SocialEvents::SmoothAttention(const geometry::Attention& frame,
+social::Attention SocialEvents::SmoothAttention(const social::Attention& frame,
                                                   std::int64_t t_ms, const SocialConfig& config,
                                                   TrackState& state) {
   // The score kept at the precision a frame reports it (Attention.score is a
@@ -101,7 +101,7 @@ geometry::Attention SocialEvents::SmoothAttention(const geometry::Attention& fra
     attending += look.attending ? 1 : 0;
   }
   if (2 * attending != state.looks.size()) state.attending = 2 * attending > state.looks.size();
-  return geometry::Attention{.score = score_sum / static_cast<double>(state.looks.size()),
+  return social::Attention{.score = score_sum / static_cast<double>(state.looks.size()),
                              .attending = state.attending};
 }
 

@@ -10,7 +10,7 @@ namespace pmf::stream {
 namespace {
 
 TrackedPerson Untracked(pipeline::PersonAnalysis analysis, bool social,
-                        const geometry::EngagementConfig& zones) {
+                        const social::EngagementConfig& zones) {
   TrackedPerson person;
   if (analysis.stature) person.height_m = analysis.stature->stature_m;
   person.attention = analysis.attention;
@@ -22,7 +22,7 @@ TrackedPerson Untracked(pipeline::PersonAnalysis analysis, bool social,
 }  // namespace
 
 std::vector<TrackedPerson> UntrackedPeople(std::vector<pipeline::PersonAnalysis> people,
-                                           bool social, const geometry::EngagementConfig& zones) {
+                                           bool social, const social::EngagementConfig& zones) {
   std::vector<TrackedPerson> untracked;
   untracked.reserve(people.size());
   for (pipeline::PersonAnalysis& person : people) {

@@ -21,8 +21,8 @@
 #include "pmf/follow/frame_depth.h"
 #include "pmf/follow/person_depth.h"
 #include "pmf/following/following_config.h"
-#include "pmf/identify/identifier.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/target_id/identifier.h"
 
 namespace pmf::following {
 
@@ -30,7 +30,7 @@ namespace pmf::following {
 struct ScoredCandidate {
   core::Box box;
   std::optional<follow::PersonLocation> location;  // none: too little depth on the person
-  identify::CandidateScore score;
+  target_id::CandidateScore score;
   double threshold = 0;  // [matches] threshold(distance) of the model image scored against
 };
 
@@ -40,8 +40,8 @@ struct Identification {
 };
 
 // Scores `boxes` of one frame. Candidates without usable depth score 0.
-core::StatusOr<Identification> IdentifyCandidates(identify::Identifier& identifier,
-                                                  const identify::AppearanceModel& model,
+core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
+                                                  const target_id::AppearanceModel& model,
                                                   const cv::Mat& bgr,
                                                   const follow::FrameDepth& depth,
                                                   std::span<const core::Box> boxes,
@@ -56,7 +56,7 @@ class FollowSession {
  public:
   // `pipeline` finds the people (pose only) and outlives the session.
   static core::StatusOr<std::unique_ptr<FollowSession>> Create(
-      std::shared_ptr<const identify::AppearanceModel> model, pipeline::Pipeline* pipeline,
+      std::shared_ptr<const target_id::AppearanceModel> model, pipeline::Pipeline* pipeline,
       const FollowingConfig& config);
 
   // time_s: the frame's capture time [s] (any epoch, increasing).
@@ -65,14 +65,14 @@ class FollowSession {
                                   const follow::Odometry& odometry);
 
  private:
-  FollowSession(std::shared_ptr<const identify::AppearanceModel> model,
+  FollowSession(std::shared_ptr<const target_id::AppearanceModel> model,
                 pipeline::Pipeline* pipeline, const FollowingConfig& config,
                 std::unique_ptr<follow::FollowController> controller);
 
-  std::shared_ptr<const identify::AppearanceModel> model_;
+  std::shared_ptr<const target_id::AppearanceModel> model_;
   pipeline::Pipeline* pipeline_;
   FollowingConfig config_;
-  identify::Identifier identifier_;
+  target_id::Identifier identifier_;
   std::unique_ptr<follow::FollowController> controller_;
 };
 

@@ -1,5 +1,5 @@
 // What following one person needs besides the models: the appearance model
-// and identifier (modules/identify), stereo and person depth and the
+// and identifier (modules/target_id), stereo and person depth and the
 // controller (modules/follow), and the turn a target model is built from.
 #pragma once
 
@@ -7,14 +7,14 @@
 #include "pmf/follow/follow_controller.h"
 #include "pmf/follow/person_depth.h"
 #include "pmf/follow/stereo_depth.h"
-#include "pmf/identify/appearance_model.h"
-#include "pmf/identify/identifier.h"
+#include "pmf/target_id/appearance_model.h"
+#include "pmf/target_id/identifier.h"
 
 namespace pmf::following {
 
 struct FollowingConfig {
-  identify::AppearanceModelConfig model;
-  identify::IdentifierConfig identifier;
+  target_id::AppearanceModelConfig model;
+  target_id::IdentifierConfig identifier;
   follow::StereoDepthConfig stereo;
   follow::PersonDepthConfig person_depth;
   follow::FollowConfig follow;

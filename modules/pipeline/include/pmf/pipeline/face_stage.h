@@ -20,7 +20,7 @@
 #include "pmf/face/face_detector.h"
 #include "pmf/face/face_embedder.h"
 #include "pmf/face/face_quality.h"
-#include "pmf/identity/gallery.h"
+#include "pmf/face_gallery/gallery.h"
 
 namespace pmf::pipeline {
 
@@ -45,7 +45,7 @@ struct FaceResult {
   std::string identity_id;  // empty: matched nobody and was not learned
   std::string name;         // empty: unnamed identity, or none
   float distance = 0.0f;    // L2 to the nearest identity (0 when learned now)
-  float confidence = 0.0f;  // [0, 1] identity::Match::confidence
+  float confidence = 0.0f;  // [0, 1] face_gallery::Match::confidence
   bool learned_now = false;
   bool usable = false;  // passed the quality gate
 };
@@ -56,7 +56,7 @@ class FaceStage {
   // when a model file is missing. `embedder` null: dlib's ResNet as
   // `config.embedder` says (face::FaceEmbedder::Create).
   static core::StatusOr<std::unique_ptr<FaceStage>> Create(
-      const FaceStageConfig& config, identity::Gallery* gallery,
+      const FaceStageConfig& config, face_gallery::Gallery* gallery,
       std::unique_ptr<face::FaceEmbedder> embedder = nullptr);
 
   // One result per face found, as (person index, result); thread-safe.
@@ -73,7 +73,7 @@ class FaceStage {
   // The face to learn: the one overlapping `hint` most, else the one usable
   // face. INVALID_ARGUMENT naming what was found when there is no usable face
   // or several and no hint.
-  core::StatusOr<identity::Identity> Learn(const cv::Mat& bgr, std::span<const core::Person> people,
+  core::StatusOr<face_gallery::Identity> Learn(const cv::Mat& bgr, std::span<const core::Person> people,
                                            std::string_view name, std::optional<core::Box> hint,
                                            std::int64_t now_ms);
 
@@ -81,7 +81,7 @@ class FaceStage {
 
  private:
   FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector> detector,
-            std::unique_ptr<face::FaceEmbedder> embedder, identity::Gallery* gallery);
+            std::unique_ptr<face::FaceEmbedder> embedder, face_gallery::Gallery* gallery);
 
   struct Seen {
     face::FaceBox box;
@@ -96,7 +96,7 @@ class FaceStage {
   FaceStageConfig config_;
   std::unique_ptr<face::FaceDetector> detector_;
   std::unique_ptr<face::FaceEmbedder> embedder_;
-  identity::Gallery* gallery_;
+  face_gallery::Gallery* gallery_;
 };
 
 }  // namespace pmf::pipeline

@@ -80,7 +80,7 @@ class StreamMemory {
 
   // Per person of this frame, the identity their continuing person of the
   // previous frame had (empty: none, or the stream paused): what the gallery
-  // may expect of a fresh look (identity::Sighting::expected_id). Thread-safe.
+  // may expect of a fresh look (face_gallery::Sighting::expected_id). Thread-safe.
   std::vector<std::string> PreviousIdentities(const std::vector<core::Person>& people,
                                               std::int64_t now_ms) const;
 

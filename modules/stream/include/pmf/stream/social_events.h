@@ -13,15 +13,15 @@
 #include <vector>
 
 #include "pmf/core/status.h"
-#include "pmf/geometry/attention.h"
-#include "pmf/geometry/engagement.h"
+#include "pmf/social/attention.h"
+#include "pmf/social/engagement.h"
 #include "pmf/pipeline/pipeline.h"
 
 namespace pmf::stream {
 
 struct SocialConfig {
-  geometry::EngagementConfig zones;
-  geometry::WavingConfig waving;
+  social::EngagementConfig zones;
+  social::WavingConfig waving;
   // [ms] A tracked person's attention is that of the track's frames of this
   // long: the score their mean, attending when more than half of them were
   // (exactly half keeps the answer before). One frame's attention moves with
@@ -55,7 +55,7 @@ struct SocialCues {
   int zone = 0;  // 0 = never placed
   bool waving = false;
   // Smoothed over the track; unset when this frame has no attention.
-  std::optional<geometry::Attention> attention;
+  std::optional<social::Attention> attention;
 };
 
 class SocialEvents {
@@ -81,7 +81,7 @@ class SocialEvents {
     bool waving = false;
     // Oldest first, within the waving window: about 20 at 10 Hz, so dropping
     // from the front is cheap, and IsWaving reads them in place.
-    std::vector<geometry::ArmFrame> frames;
+    std::vector<social::ArmFrame> frames;
     // The frames' attention within attention_window_ms, oldest first.
     struct Look {
       std::int64_t t_ms;
@@ -93,12 +93,12 @@ class SocialEvents {
   };
   // Adds this frame's attention to the track's window; the window's mean
   // score, attending by majority (a tie keeps the answer before).
-  static geometry::Attention SmoothAttention(const geometry::Attention& frame, std::int64_t t_ms,
+  static social::Attention SmoothAttention(const social::Attention& frame, std::int64_t t_ms,
                                              const SocialConfig& config, TrackState& state);
   std::unordered_map<std::string, TrackState> tracks_;
 };
 
 // The zone of a person seen once (no track, no hysteresis); 0 without a position.
-int ZoneOf(const pipeline::PersonAnalysis& person, const geometry::EngagementConfig& config);
+int ZoneOf(const pipeline::PersonAnalysis& person, const social::EngagementConfig& config);
 
 }  // namespace pmf::stream

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "pmf/core/status.h"
-#include "pmf/geometry/engagement.h"
+#include "pmf/social/engagement.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/pipeline/stream_memory.h"
 #include "pmf/stream/person_queries.h"
@@ -74,6 +74,6 @@ class Stream {
 // The people of a frame nobody tracks (no stream, or tracking not asked):
 // their own height and attention; with `social`, the zone of one sighting.
 std::vector<TrackedPerson> UntrackedPeople(std::vector<pipeline::PersonAnalysis> people,
-                                           bool social, const geometry::EngagementConfig& zones);
+                                           bool social, const social::EngagementConfig& zones);
 
 }  // namespace pmf::stream

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "pmf/geometry/attention.h"
+#include "pmf/social/attention.h"
 #include "pmf/pipeline/pipeline.h"
 
 namespace pmf::stream {
@@ -24,7 +24,7 @@ struct TrackedPerson {
   bool waving = false;  // over the track's recent frames (social cues asked)
   // Social cues asked on a track: smoothed over its recent frames; otherwise
   // this frame's own. Unset when this frame saw no head.
-  std::optional<geometry::Attention> attention;
+  std::optional<social::Attention> attention;
 };
 
 }  // namespace pmf::stream

@@ -1,0 +1,427 @@
+#include "pmf/face_gallery/gallery.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "pmf/core/uuid.h"
+
+namespace pmf::face_gallery {
+namespace {
+
+// Far beyond any real use; a typo like 2e9 would allocate without bound.
+constexpr int kMaxEmbeddingsPerIdentityLimit = 10000;
+
+core::Status CheckFace(const Embedding& e, std::string_view thumbnail_jpeg) {
+  PMF_RETURN_IF_ERROR(CheckFinite(e));
+  if (thumbnail_jpeg.size() > kMaxThumbnailBytes) {
+    return absl::InvalidArgumentError(absl::StrCat("face thumbnail is ", thumbnail_jpeg.size(),
+                                                   " bytes, at most ", kMaxThumbnailBytes));
+  }
+  return absl::OkStatus();
+}
+
+core::Status UnknownId(std::string_view id) {
+  return absl::NotFoundError(absl::StrCat("no face identity with id \"", std::string(id), "\""));
+}
+
+}  // namespace
+
+core::Status GalleryConfig::Validate() const {
+  if (path.empty()) return absl::InvalidArgumentError("face gallery path is empty");
+  if (!std::isfinite(match_threshold) || match_threshold <= 0.0f) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("match_threshold must be > 0, got ", match_threshold));
+  }
+  if (max_embeddings_per_identity < 1 ||
+      max_embeddings_per_identity > kMaxEmbeddingsPerIdentityLimit) {
+    return absl::InvalidArgumentError(absl::StrCat("max_embeddings_per_identity must be in [1, ",
+                                                   kMaxEmbeddingsPerIdentityLimit, "], got ",
+                                                   max_embeddings_per_identity));
+  }
+  if (!std::isfinite(min_new_embedding_distance) || min_new_embedding_distance < 0.0f ||
+      min_new_embedding_distance >= match_threshold) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("min_new_embedding_distance must be in [0, match_threshold), got ",
+                     min_new_embedding_distance));
+  }
+  if (!std::isfinite(max_learn_distance) || max_learn_distance <= min_new_embedding_distance ||
+      max_learn_distance > match_threshold) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_learn_distance must be in (min_new_embedding_distance, match_threshold], got ",
+        max_learn_distance));
+  }
+  if (!std::isfinite(tracked_match_threshold) || tracked_match_threshold < match_threshold) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "tracked_match_threshold must be >= match_threshold, got ", tracked_match_threshold));
+  }
+  if (max_identities < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_identities must be >= 1, got ", max_identities));
+  }
+  return absl::OkStatus();
+}
+
+core::StatusOr<std::unique_ptr<Gallery>> Gallery::Open(const GalleryConfig& config) {
+  PMF_RETURN_IF_ERROR(config.Validate());
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<GalleryStore> store, GalleryStore::Open(config.path));
+  auto gallery = std::unique_ptr<Gallery>(new Gallery(config, std::move(store)));
+  std::unique_lock lock(gallery->mutex_);
+  PMF_RETURN_IF_ERROR(gallery->LoadLocked());
+  return gallery;
+}
+
+Gallery::Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store)
+    : config_(config), store_(std::move(store)), auto_learn_(config.auto_learn) {}
+
+Gallery::~Gallery() {
+  std::unique_lock lock(mutex_);
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    if (identities_[i].last_seen_ms == stored_last_seen_ms_[i]) continue;
+    // Nothing to report to at close; the value is at most 10 s stale anyway.
+    (void)store_->Update(identities_[i], /*embedding=*/nullptr, "", 0);
+  }
+}
+
+core::Status Gallery::LoadLocked() {
+  PMF_ASSIGN_OR_RETURN(identities_, store_->LoadIdentities());
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    index_by_id_.emplace(identities_[i].id, i);
+    // Recounted while the embeddings are appended.
+    identities_[i].embeddings = 0;
+    stored_last_seen_ms_.push_back(identities_[i].last_seen_ms);
+  }
+  PMF_ASSIGN_OR_RETURN(std::vector<StoredEmbedding> embeddings, store_->LoadEmbeddings());
+  vectors_.reserve(embeddings.size() * kEmbeddingSize);
+  owners_.reserve(embeddings.size());
+  for (const StoredEmbedding& stored : embeddings) {
+    const std::optional<std::size_t> owner = IndexLocked(stored.identity_id);
+    if (!owner) {
+      return absl::DataLossError(absl::StrCat(store_->path().string(),
+                                              ": face embedding of unknown identity \"",
+                                              stored.identity_id, "\""));
+    }
+    AppendEmbeddingLocked(*owner, stored.vector);
+  }
+  return absl::OkStatus();
+}
+
+std::optional<Match> Gallery::Find(const Embedding& e) const {
+  std::shared_lock lock(mutex_);
+  const std::optional<Nearest> nearest = NearestLocked(e);
+  if (!nearest || !(nearest->distance <= config_.match_threshold)) return std::nullopt;
+  return MakeMatch(nearest->identity, nearest->distance);
+}
+
+core::StatusOr<std::optional<Match>> Gallery::Observe(const Embedding& e,
+                                                      std::string_view thumbnail_jpeg,
+                                                      std::int64_t now_ms, bool* learned_now) {
+  if (learned_now != nullptr) *learned_now = false;
+  const Sighting face{e, thumbnail_jpeg, /*may_learn=*/true};
+  PMF_ASSIGN_OR_RETURN(std::vector<Sighted> sighted,
+                       ObserveFrame(std::span(&face, 1), /*taken_ids=*/{}, now_ms));
+  if (learned_now != nullptr) *learned_now = sighted.front().learned_now;
+  return std::move(sighted.front().match);
+}
+
+core::StatusOr<std::vector<Gallery::Sighted>> Gallery::ObserveFrame(
+    std::span<const Sighting> faces, std::span<const std::string> taken_ids, std::int64_t now_ms) {
+  // A face that only matches may be non-finite, as for Find: it matches
+  // nobody (every distance is NaN).
+  for (const Sighting& face : faces) {
+    if (face.may_learn) PMF_RETURN_IF_ERROR(CheckFace(face.embedding, face.thumbnail_jpeg));
+  }
+  std::vector<Sighted> sighted(faces.size());
+  if (faces.empty()) return sighted;
+  std::unique_lock lock(mutex_);
+  std::vector<bool> taken(identities_.size(), false);
+  for (const std::string& id : taken_ids) {
+    if (const std::optional<std::size_t> index = IndexLocked(id)) taken[*index] = true;
+  }
+  const std::vector<std::optional<FaceAssignment>> assigned =
+      AssignFacesOneToOne(CandidatesLocked(faces, taken), faces.size());
+  // Matches first: learning a stranger below may forget an old one, which
+  // renumbers identities_.
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (!assigned[f]) continue;
+    const auto [identity, distance] = *assigned[f];
+    if (faces[f].may_learn) {
+      PMF_RETURN_IF_ERROR(UpdateLocked(identity, distance, faces[f].embedding,
+                                       faces[f].thumbnail_jpeg, now_ms, nullptr)
+                              .status());
+    }
+    sighted[f].match = MakeMatch(identity, distance);
+  }
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    if (assigned[f] || !faces[f].may_learn || !auto_learn()) continue;
+    PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
+    if (!room) break;
+    PMF_ASSIGN_OR_RETURN(Identity created,
+                         CreateLocked(faces[f].embedding, /*name=*/"", /*auto_learned=*/true,
+                                      faces[f].thumbnail_jpeg, now_ms));
+    sighted[f].match = Match{std::move(created), /*distance=*/0.0f, /*confidence=*/1.0f};
+    sighted[f].learned_now = true;
+  }
+  return sighted;
+}
+
+core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view name,
+                                        std::string_view thumbnail_jpeg, std::int64_t now_ms) {
+  PMF_RETURN_IF_ERROR(ValidateName(name));
+  PMF_RETURN_IF_ERROR(CheckFace(e, thumbnail_jpeg));
+  std::unique_lock lock(mutex_);
+  const std::optional<Nearest> nearest = NearestLocked(e);
+  if (nearest && nearest->distance <= config_.match_threshold) {
+    return UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, &name);
+  }
+  PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
+  if (!room) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("the face gallery holds ", identities_.size(), " identities, its limit (",
+                     "faces.max_identities), and ",
+                     config_.forget_strangers_when_full ? "all are named"
+                                                        : "faces.forget_strangers_when_full is off",
+                     "; forget some (ForgetFace) or raise the limit"));
+  }
+  return CreateLocked(e, name, /*auto_learned=*/false, thumbnail_jpeg, now_ms);
+}
+
+core::StatusOr<std::vector<Identity>> Gallery::List() const {
+  std::shared_lock lock(mutex_);
+  return identities_;
+}
+
+core::StatusOr<Identity> Gallery::Get(std::string_view id) const {
+  std::shared_lock lock(mutex_);
+  const std::optional<std::size_t> index = IndexLocked(id);
+  if (!index) return UnknownId(id);
+  return identities_[*index];
+}
+
+core::StatusOr<Identity> Gallery::Rename(std::string_view id, std::string_view name) {
+  PMF_RETURN_IF_ERROR(ValidateName(name));
+  std::unique_lock lock(mutex_);
+  const std::optional<std::size_t> index = IndexLocked(id);
+  if (!index) return UnknownId(id);
+  Identity renamed = identities_[*index];
+  renamed.name = name;
+  PMF_RETURN_IF_ERROR(store_->Update(renamed, /*embedding=*/nullptr, "", 0));
+  identities_[*index] = renamed;
+  stored_last_seen_ms_[*index] = renamed.last_seen_ms;
+  return renamed;
+}
+
+core::Status Gallery::Forget(std::string_view id) {
+  std::unique_lock lock(mutex_);
+  const std::optional<std::size_t> index = IndexLocked(id);
+  if (!index) return UnknownId(id);
+  PMF_RETURN_IF_ERROR(store_->Delete(id));
+  EraseLocked(*index);
+  // The rows are gone either way; an error here says copies may remain in
+  // the WAL until the next checkpoint.
+  return store_->TruncateWal();
+}
+
+std::size_t Gallery::size() const {
+  std::shared_lock lock(mutex_);
+  return identities_.size();
+}
+
+std::optional<Gallery::Nearest> Gallery::NearestLocked(const Embedding& e) const {
+  float best = std::numeric_limits<float>::infinity();
+  std::size_t best_row = 0;
+  const std::size_t rows = owners_.size();
+  const float* row = vectors_.data();
+  for (std::size_t r = 0; r < rows; ++r, row += kEmbeddingSize) {
+    const float d = SquaredDistance(e.data(), row);
+    if (d < best) {
+      best = d;
+      best_row = r;
+    }
+  }
+  // Also false for a NaN input, whose every distance is NaN.
+  if (!(best < std::numeric_limits<float>::infinity())) return std::nullopt;
+  // The globally nearest embedding's owner is the identity with the smallest
+  // per-identity minimum distance.
+  return Nearest{owners_[best_row], std::sqrt(best)};
+}
+
+std::vector<FaceCandidate> Gallery::CandidatesLocked(std::span<const Sighting> faces,
+                                                     const std::vector<bool>& taken) const {
+  // nearest[f * n + i]: squared distance of face f to identity i's nearest
+  // embedding; one pass over the embedding matrix for all faces.
+  const std::size_t n = identities_.size();
+  std::vector<float> nearest(faces.size() * n, std::numeric_limits<float>::infinity());
+  const float* row = vectors_.data();
+  for (std::size_t r = 0; r < owners_.size(); ++r, row += kEmbeddingSize) {
+    const std::size_t owner = owners_[r];
+    if (taken[owner]) continue;
+    for (std::size_t f = 0; f < faces.size(); ++f) {
+      float& best = nearest[f * n + owner];
+      best = std::min(best, SquaredDistance(faces[f].embedding.data(), row));
+    }
+  }
+  std::vector<FaceCandidate> candidates;
+  for (std::size_t f = 0; f < faces.size(); ++f) {
+    const std::optional<std::size_t> expected =
+        faces[f].expected_id.empty() ? std::nullopt : IndexLocked(faces[f].expected_id);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float distance = std::sqrt(nearest[f * n + i]);
+      const float limit =
+          expected == i ? config_.tracked_match_threshold : config_.match_threshold;
+      if (distance <= limit) candidates.push_back({f, i, distance});
+    }
+  }
+  return candidates;
+}
+
+Match Gallery::MakeMatch(std::size_t identity, float distance) const {
+  const float confidence = std::clamp(1.0f - distance / config_.match_threshold, 0.0f, 1.0f);
+  return Match{identities_[identity], distance, confidence};
+}
+
+core::StatusOr<Identity> Gallery::UpdateLocked(std::size_t identity, float distance,
+                                               const Embedding& e, std::string_view thumbnail_jpeg,
+                                               std::int64_t now_ms,
+                                               const std::string_view* new_name) {
+  Identity updated = identities_[identity];
+  if (new_name != nullptr) updated.name = *new_name;
+  // Calls racing with slightly different clocks never move it backwards.
+  updated.last_seen_ms = std::max(updated.last_seen_ms, now_ms);
+  // `distance` is to the nearest embedding overall, which is this identity's
+  // nearest one: the near-duplicate test needs no second scan.
+  // A borderline match (beyond max_learn_distance) is reported, not learned
+  // from; LearnFace (a name given) is taken at its word.
+  const bool store_embedding =
+      updated.embeddings < config_.max_embeddings_per_identity &&
+      distance >= config_.min_new_embedding_distance &&
+      (new_name != nullptr || distance <= config_.max_learn_distance);
+  if (!store_embedding && new_name == nullptr &&
+      updated.last_seen_ms - stored_last_seen_ms_[identity] < kLastSeenWriteIntervalMs) {
+    identities_[identity] = updated;  // only last_seen moved; written later
+    return updated;
+  }
+  PMF_RETURN_IF_ERROR(
+      store_->Update(updated, store_embedding ? &e : nullptr, thumbnail_jpeg, now_ms));
+  identities_[identity] = updated;
+  stored_last_seen_ms_[identity] = updated.last_seen_ms;
+  if (store_embedding) AppendEmbeddingLocked(identity, e);
+  return identities_[identity];
+}
+
+bool Gallery::Full() const {
+  return identities_.size() >= static_cast<std::size_t>(config_.max_identities);
+}
+
+core::StatusOr<bool> Gallery::MakeRoomLocked() {
+  if (!Full()) return true;
+  if (!config_.forget_strangers_when_full) return false;
+  // Usually one; more when the gallery was opened after the limit was lowered.
+  const std::size_t excess =
+      identities_.size() - static_cast<std::size_t>(config_.max_identities) + 1;
+  std::vector<std::size_t> strangers;
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    if (identities_[i].name.empty()) strangers.push_back(i);
+  }
+  // Forgetting fewer than that would make no room: then forget nobody.
+  if (strangers.size() < excess) return false;
+  std::partial_sort(strangers.begin(), strangers.begin() + static_cast<std::ptrdiff_t>(excess),
+                    strangers.end(), [&](std::size_t a, std::size_t b) {
+                      return identities_[a].last_seen_ms < identities_[b].last_seen_ms;
+                    });
+  std::vector<bool> forgotten(identities_.size(), false);
+  core::Status deleted = absl::OkStatus();
+  for (std::size_t k = 0; k < excess && deleted.ok(); ++k) {
+    deleted = store_->Delete(identities_[strangers[k]].id);
+    if (deleted.ok()) forgotten[strangers[k]] = true;
+  }
+  // What the file no longer has, memory must not keep, failure or not.
+  EraseLocked(forgotten);
+  PMF_RETURN_IF_ERROR(deleted);
+  // As Forget: no copy of the strangers' faces stays in the WAL. Best
+  // effort: the rows are gone either way, and a failed checkpoint must not
+  // fail the Analyze that met a new face (the next one truncates it).
+  (void)store_->TruncateWal();
+  return !Full();
+}
+
+core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_view name,
+                                               bool auto_learned, std::string_view thumbnail_jpeg,
+                                               std::int64_t now_ms) {
+  Identity identity;
+  // 122 random bits make a collision practically impossible; the loop keeps
+  // it impossible.
+  do {
+    identity.id = core::NewUuidV4();
+  } while (index_by_id_.contains(identity.id));
+  identity.name = name;
+  identity.first_seen_ms = now_ms;
+  identity.last_seen_ms = now_ms;
+  identity.auto_learned = auto_learned;
+  PMF_RETURN_IF_ERROR(store_->Insert(identity, &e, thumbnail_jpeg, now_ms));
+  const std::size_t index = identities_.size();
+  identities_.push_back(identity);
+  stored_last_seen_ms_.push_back(identity.last_seen_ms);
+  index_by_id_.emplace(identity.id, index);
+  AppendEmbeddingLocked(index, e);
+  return identities_[index];
+}
+
+void Gallery::AppendEmbeddingLocked(std::size_t identity, const Embedding& e) {
+  vectors_.insert(vectors_.end(), e.begin(), e.end());
+  owners_.push_back(identity);
+  ++identities_[identity].embeddings;
+}
+
+// Keeps creation order: later identities move down one index, and the
+// embedding rows are compacted in place.
+void Gallery::EraseLocked(std::size_t identity) {
+  std::vector<bool> erased(identities_.size(), false);
+  erased[identity] = true;
+  EraseLocked(erased);
+}
+
+void Gallery::EraseLocked(const std::vector<bool>& erased) {
+  // One pass over each array, whatever the number erased: old index -> new.
+  std::vector<std::size_t> new_index(identities_.size());
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < identities_.size(); ++i) {
+    if (erased[i]) {
+      index_by_id_.erase(identities_[i].id);
+      continue;
+    }
+    new_index[i] = kept;
+    if (kept != i) {
+      identities_[kept] = std::move(identities_[i]);
+      stored_last_seen_ms_[kept] = stored_last_seen_ms_[i];
+    }
+    ++kept;
+  }
+  identities_.resize(kept);
+  stored_last_seen_ms_.resize(kept);
+  for (auto& [id, index] : index_by_id_) index = new_index[index];
+  std::size_t rows = 0;
+  for (std::size_t r = 0; r < owners_.size(); ++r) {
+    if (erased[owners_[r]]) continue;
+    if (rows != r) {
+      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
+                  kEmbeddingSize,
+                  vectors_.begin() + static_cast<std::ptrdiff_t>(rows * kEmbeddingSize));
+    }
+    owners_[rows] = new_index[owners_[r]];
+    ++rows;
+  }
+  owners_.resize(rows);
+  vectors_.resize(rows * kEmbeddingSize);
+}
+
+std::optional<std::size_t> Gallery::IndexLocked(std::string_view id) const {
+  const auto it = index_by_id_.find(id);
+  if (it == index_by_id_.end()) return std::nullopt;
+  return it->second;
+}
+
+}  // namespace pmf::face_gallery

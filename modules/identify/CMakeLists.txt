@@ -1,8 +1,0 @@
-# SIFT target identification (paper 000 section 3, reference.md 3.8): the
-# distance-dependent appearance model of a recorded turn, its file, and the
-# identifier with memory of the previous frame's model image.
-pmf_add_module(NAME identify
-  SRCS src/sift_matcher.cc src/threshold_curve.cc src/representatives.cc src/region.cc
-       src/appearance_model.cc src/model_file.cc src/identifier.cc
-  DEPS pmf::core opencv_features2d opencv_calib3d opencv_imgproc
-  PRIVATE_DEPS absl::strings)

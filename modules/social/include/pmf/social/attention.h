@@ -1,0 +1,63 @@
+// Whether a person faces the robot's camera, from the head keypoints alone
+// (nose, eyes, ears: what MoveNet gives every person, at any size).
+//
+// Two cues, each 1 when the head is turned to the camera and falling to 0:
+//   frontal: yaw. The nose's offset from the mid-eye point in half eye
+//     distances, |n - m| / (e / 2): 0 facing the camera, ~1 at 45 degrees
+//     (the nose over one eye), large in profile. 1 up to `frontal_yaw`,
+//     0 from frontal_yaw + yaw_band.
+//   level: pitch. The mid-ear row below the mid-eye row in eye distances:
+//     the ears sit ~2 cm below the pupils (default_profile.h), so a level
+//     head shows them a little lower (+0.2 to +0.5 on the labelled photos);
+//     a head bowed to a phone or a table lifts them to the eyes' row and
+//     above. 1 from `level_pitch` + pitch_band up, 0 at level_pitch and below.
+// score = frontal * level, attending = score >= `min_score`. A head without
+// both eyes and the nose seen (a back, a profile) scores 0; without ears the
+// level cue is 1 (not known, not held against the person).
+// The eyes' own direction is not seen at this resolution: a face turned to
+// the camera whose eyes look down at a ball still counts as attending.
+// Constants fitted on the "fitted" set of tests/pipeline/labels/attention.txt
+// (44 people in 12 real photos, 39 right); on the held-out set 12 of 17 right:
+// a face turned to within ~30 degrees whose eyes look elsewhere still counts
+// as attending (docs/social.md).
+#pragma once
+
+#include <optional>
+
+#include "pmf/core/person.h"
+#include "pmf/core/status.h"
+#include "pmf/geometry/limbs.h"
+
+namespace pmf::social {
+
+struct Attention {
+  double score = 0.0;  // [0, 1]
+  bool attending = false;
+};
+
+struct AttentionConfig {
+  float min_keypoint_score = geometry::kDefaultMinKeypointScore;
+  double frontal_yaw = 0.6;   // [half eye distances] nose offset still fully frontal
+  double yaw_band = 1.0;      // [half eye distances] from fully frontal to turned away
+  double level_pitch = -0.2;  // [eye distances] ears this far above the eyes: bowed
+  double pitch_band = 0.2;    // [eye distances] from bowed to level
+  double min_score = 0.5;     // attending from this score on
+  // Its keys in pmf-server's config file, relative to where the server places
+  // this struct (docs/configuration.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f("min_keypoint_score", min_keypoint_score);
+    f("frontal_yaw", frontal_yaw);
+    f("yaw_band", yaw_band);
+    f("level_pitch", level_pitch);
+    f("pitch_band", pitch_band);
+    f("min_score", min_score);
+  }
+  core::Status Validate() const;
+};
+
+// nullopt when the person shows no head keypoint at all (nothing to judge).
+std::optional<Attention> EstimateAttention(const core::Person& person,
+                                           const AttentionConfig& config);
+
+}  // namespace pmf::social
