@@ -41,7 +41,8 @@ core::StatusOr<std::unique_ptr<face_gallery::Gallery>> FilledGallery(
   std::filesystem::remove_all(dir, ignored);
   face_gallery::GalleryConfig config;
   config.path = dir / "faces.db";
-  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face_gallery::Gallery> gallery, face_gallery::Gallery::Open(config));
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face_gallery::Gallery> gallery,
+                       face_gallery::Gallery::Open(config));
   std::int64_t now_ms = 0;
   for (const face_gallery::Embedding& embedding : RandomEmbeddings(identities)) {
     const std::string name = "bench guest " + std::to_string(now_ms);

@@ -23,14 +23,14 @@ struct Samples {
   std::vector<double> target, stranger, extract, match, build;
 };
 
-core::StatusOr<std::shared_ptr<const target_id::AppearanceModel>> Build(const Appearance& appearance,
-                                                                       const cv::Mat& wall,
-                                                                       Samples* samples) {
+core::StatusOr<std::shared_ptr<const target_id::AppearanceModel>> Build(
+    const Appearance& appearance, const cv::Mat& wall, Samples* samples) {
   const std::vector<target_id::TurnFrame> turn =
       target_id::synthetic::MakeTurn(appearance, wall, kTurnFrames, /*seed=*/1);
   core::StatusOr<target_id::AppearanceModel> model = absl::UnknownError("not built");
-  samples->build.push_back(Time(
-      [&] { model = target_id::AppearanceModel::Build(turn, target_id::AppearanceModelConfig{}); }));
+  samples->build.push_back(Time([&] {
+    model = target_id::AppearanceModel::Build(turn, target_id::AppearanceModelConfig{});
+  }));
   PMF_RETURN_IF_ERROR(model.status());
   return std::make_shared<const target_id::AppearanceModel>(*std::move(model));
 }
@@ -80,8 +80,8 @@ core::StatusOr<IdentifyStageCosts> TimeIdentifyStage(const std::filesystem::path
   PMF_ASSIGN_OR_RETURN(const std::vector<Appearance> appearances,
                        target_id::synthetic::LoadAppearances(labels, data_dir));
   if (appearances.size() < 2) return absl::FailedPreconditionError("need 2 appearances");
-  PMF_ASSIGN_OR_RETURN(const cv::Mat turn_wall,
-                       target_id::synthetic::LoadBackground(data_dir / "opencv/aloeL.jpg", kCanvas));
+  PMF_ASSIGN_OR_RETURN(const cv::Mat turn_wall, target_id::synthetic::LoadBackground(
+                                                    data_dir / "opencv/aloeL.jpg", kCanvas));
   PMF_ASSIGN_OR_RETURN(const cv::Mat test_wall, target_id::synthetic::LoadBackground(
                                                     data_dir / "face-api/sample3.jpg", kCanvas));
   Samples samples;
@@ -94,7 +94,7 @@ core::StatusOr<IdentifyStageCosts> TimeIdentifyStage(const std::filesystem::path
     const std::size_t stranger = (i + 1) % appearances.size();
     for (double d : kDistancesM) {
       const auto own = target_id::synthetic::MakeSequence(appearances[i], test_wall, d, kTestFrames,
-                                                         2.5, /*noise_sigma=*/4.0, 100 * i + 1);
+                                                          2.5, /*noise_sigma=*/4.0, 100 * i + 1);
       const auto other = target_id::synthetic::MakeSequence(
           appearances[stranger], test_wall, d, kTestFrames, 2.5, /*noise_sigma=*/4.0, 100 * i + 2);
       for (int run = 0; run < runs; ++run) {

@@ -56,7 +56,8 @@ core::Status FaceRpcs::Learn(const grpc::ServerContext& context,
 core::Status FaceRpcs::List(pmf::v1::ListFacesResponse* response) {
   PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
   PMF_ASSIGN_OR_RETURN(const std::vector<face_gallery::Identity> identities, gallery->List());
-  for (const face_gallery::Identity& identity : identities) ToProto(identity, response->add_faces());
+  for (const face_gallery::Identity& identity : identities)
+    ToProto(identity, response->add_faces());
   return absl::OkStatus();
 }
 

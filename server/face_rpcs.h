@@ -18,8 +18,9 @@ class FaceRpcs {
   // `gallery` and `pipeline` hold why there is none when they did not load
   // (the calls needing them then answer FAILED_PRECONDITION with that).
   // Everything pointed to must outlive this.
-  FaceRpcs(core::StatusOr<face_gallery::Gallery*> gallery, core::StatusOr<pipeline::Pipeline*> pipeline,
-           core::ImageLimits limits, AnalysisAdmission& admission);
+  FaceRpcs(core::StatusOr<face_gallery::Gallery*> gallery,
+           core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
+           AnalysisAdmission& admission);
 
   // Holds an analysis slot while it finds the face.
   core::Status Learn(const grpc::ServerContext& context, const pmf::v1::LearnFaceRequest& request,

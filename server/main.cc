@@ -205,9 +205,10 @@ void LogCameraConfig(const pmf::server::ServerConfig& config) {
   const pmf::pipeline::PipelineConfig& pipeline = config.pipeline;
   for (const auto& [name, profile] : pipeline.profiles) {
     const auto file = config.calibration_profile_files.find(name);
-    spdlog::info("calibration profile \"{}\": {}, made for {} px wide images at {:g} deg", name,
-                 file == config.calibration_profile_files.end() ? "(no file)" : file->second.string(),
-                 profile.image_width(), pmf::geometry::RadToDeg(profile.horizontal_fov_rad()));
+    spdlog::info(
+        "calibration profile \"{}\": {}, made for {} px wide images at {:g} deg", name,
+        file == config.calibration_profile_files.end() ? "(no file)" : file->second.string(),
+        profile.image_width(), pmf::geometry::RadToDeg(profile.horizontal_fov_rad()));
   }
   if (pipeline.profiles.empty()) spdlog::info("calibration profiles: none loaded");
   if (pipeline.default_profile.empty()) {

@@ -38,8 +38,8 @@ class Server {
  public:
   // Validates the config, checks the port, creates the data dir, loads the
   // pipeline, runs it once on a synthetic frame (Pipeline::WarmUp) and starts
-  // listening: health says SERVING only with a warm pipeline. A pipeline that fails to load does not stop the server (see
-  // PeopleService); a bad config, data dir or address does.
+  // listening: health says SERVING only with a warm pipeline. A pipeline that fails to load does
+  // not stop the server (see PeopleService); a bad config, data dir or address does.
   static core::StatusOr<std::unique_ptr<Server>> Start(const ServerOptions& options);
   ~Server();
 

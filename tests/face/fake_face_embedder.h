@@ -29,8 +29,8 @@ class FakeFaceEmbedder final : public FaceEmbedder {
     return std::unique_ptr<FaceEmbedder>(new FakeFaceEmbedder(config));
   }
 
-  core::StatusOr<std::vector<FaceObservation>> EmbedAll(
-      const cv::Mat& bgr, std::span<const core::Box> faces) override {
+  core::StatusOr<std::vector<FaceObservation>> EmbedAll(const cv::Mat& bgr,
+                                                        std::span<const core::Box> faces) override {
     if (bgr.empty() || bgr.type() != CV_8UC3) {
       return absl::InvalidArgumentError("face embedding needs a non-empty 8-bit BGR image");
     }
@@ -44,8 +44,7 @@ class FakeFaceEmbedder final : public FaceEmbedder {
       if (box.empty()) return absl::InvalidArgumentError("the face box is outside the image");
       FaceObservation observation;
       observation.box = face;
-      cv::resize(bgr(box), observation.chip, cv::Size(kChipSize, kChipSize), 0, 0,
-                 cv::INTER_AREA);
+      cv::resize(bgr(box), observation.chip, cv::Size(kChipSize, kChipSize), 0, 0, cv::INTER_AREA);
       // dlib's 5-point order: two corners of each eye, then the nose base.
       const float fractions[5][2] = {
           {0.70f, 0.38f}, {0.58f, 0.38f}, {0.30f, 0.38f}, {0.42f, 0.38f}, {0.50f, 0.62f}};
@@ -78,7 +77,8 @@ class FakeFaceEmbedder final : public FaceEmbedder {
     for (int i = 0; i < 128; ++i) {
       embedding[static_cast<std::size_t>(i)] =
           static_cast<float>(small.at<std::uint8_t>(i / 8, i % 8) - mean);
-      norm += double(embedding[static_cast<std::size_t>(i)]) * embedding[static_cast<std::size_t>(i)];
+      norm +=
+          double(embedding[static_cast<std::size_t>(i)]) * embedding[static_cast<std::size_t>(i)];
     }
     const float scale = norm > 0 ? static_cast<float>(1.0 / std::sqrt(norm)) : 0.0f;
     for (float& value : embedding) value *= scale;

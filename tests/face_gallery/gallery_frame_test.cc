@@ -46,11 +46,10 @@ std::vector<Gallery::Sighted> Frame(Gallery& gallery, const std::vector<Embeddin
 }
 
 TEST(AssignFacesOneToOneTest, NearestPairsFirstEachIdentityOnce) {
-  const std::vector<FaceCandidate> candidates = {
-      {/*face=*/0, /*identity=*/7, /*distance=*/0.55f},
-      {/*face=*/1, /*identity=*/7, /*distance=*/0.30f},
-      {/*face=*/0, /*identity=*/9, /*distance=*/0.58f},
-      {/*face=*/2, /*identity=*/9, /*distance=*/0.59f}};
+  const std::vector<FaceCandidate> candidates = {{/*face=*/0, /*identity=*/7, /*distance=*/0.55f},
+                                                 {/*face=*/1, /*identity=*/7, /*distance=*/0.30f},
+                                                 {/*face=*/0, /*identity=*/9, /*distance=*/0.58f},
+                                                 {/*face=*/2, /*identity=*/9, /*distance=*/0.59f}};
   const auto assigned = AssignFacesOneToOne(candidates, /*faces=*/4);
   ASSERT_EQ(assigned.size(), 4u);
   ASSERT_TRUE(assigned[0] && assigned[1]);
@@ -69,7 +68,8 @@ TEST(GalleryFrameTest, TwoFacesNearOneIdentityGetItOnce) {
   ASSERT_NE(gallery, nullptr);
   const Embedding stranger = RandomEmbedding(1);
   const std::string id = Learned(*gallery, stranger);
-  const auto sighted = Frame(*gallery, {AtDistance(stranger, 0.48f, 2), AtDistance(stranger, 0.42f, 3)});
+  const auto sighted =
+      Frame(*gallery, {AtDistance(stranger, 0.48f, 2), AtDistance(stranger, 0.42f, 3)});
   ASSERT_TRUE(sighted[0].match && sighted[1].match);
   EXPECT_EQ(sighted[1].match->identity.id, id);
   EXPECT_FALSE(sighted[1].learned_now);
@@ -84,9 +84,11 @@ TEST(GalleryFrameTest, AFaceWhoseNearestIsTakenMatchesItsNextNearest) {
   const Embedding a = RandomEmbedding(4);
   const Embedding b = AtDistance(a, 0.35f, 5);  // a look-alike, a different identity
   const std::string id_a = Learned(*gallery, a);
-  const std::string id_b = gallery->ObserveFrame(
-      std::vector<Gallery::Sighting>{{b, "", true}}, std::vector<std::string>{id_a}, 1)->front()
-      .match->identity.id;
+  const std::string id_b = gallery
+                               ->ObserveFrame(std::vector<Gallery::Sighting>{{b, "", true}},
+                                              std::vector<std::string>{id_a}, 1)
+                               ->front()
+                               .match->identity.id;
   ASSERT_NE(id_a, id_b);
   const Embedding near_a = AtDistance(a, 0.10f, 6);
   const Embedding between = AtDistance(a, 0.25f, 7);  // ~0.43 from b
@@ -137,9 +139,8 @@ TEST(GalleryFrameTest, AFaceThatMayNotLearnIsOnlyMatched) {
   const std::string id = Learned(*gallery, face);
   Embedding nan = RandomEmbedding(15);
   nan[3] = std::numeric_limits<float>::quiet_NaN();
-  const std::vector<Gallery::Sighting> blurry = {{AtDistance(face, 0.3f, 16), "", false},
-                                                 {RandomEmbedding(17), "", false},
-                                                 {nan, "", false}};
+  const std::vector<Gallery::Sighting> blurry = {
+      {AtDistance(face, 0.3f, 16), "", false}, {RandomEmbedding(17), "", false}, {nan, "", false}};
   auto sighted = gallery->ObserveFrame(blurry, {}, 5);
   ASSERT_TRUE(sighted.ok()) << sighted.status();
   ASSERT_TRUE((*sighted)[0].match);

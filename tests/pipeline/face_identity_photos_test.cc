@@ -130,7 +130,8 @@ TEST(FaceIdentityPhotosTest, AStrangerIdentityStaysWithOnePerson) {
   ASSERT_TRUE(gallery.ok()) << gallery.status();
   auto pipeline = Pipeline::Create(PipelineConfig{}, gallery->get());
   ASSERT_TRUE(pipeline.ok()) << pipeline.status() << " (run scripts/setup)";
-  ASSERT_TRUE((*pipeline)->FaceStatus().ok()) << (*pipeline)->FaceStatus() << " (run scripts/setup)";
+  ASSERT_TRUE((*pipeline)->FaceStatus().ok())
+      << (*pipeline)->FaceStatus() << " (run scripts/setup)";
   AnalyzeOptions options;
   options.features = {.position = false,
                       .posture = false,
@@ -235,8 +236,12 @@ TEST(FaceIdentityPhotosTest, PrintsSameAndDifferentPersonDistances) {
   auto embedder = face::FaceEmbedder::Create({});
   ASSERT_TRUE(embedder.ok()) << embedder.status() << " (run scripts/setup)";
   AnalyzeOptions options;
-  options.features = {.position = false, .posture = false, .gestures = false,
-                      .clothing = false, .face = false, .social = false};
+  options.features = {.position = false,
+                      .posture = false,
+                      .gestures = false,
+                      .clothing = false,
+                      .face = false,
+                      .social = false};
   struct Seen {
     std::string half, person;
     face_gallery::Embedding embedding;

@@ -14,8 +14,8 @@
 #include <optional>
 #include <set>
 
-#include "pmf/geometry/default_profile.h"
 #include "pmf/config/config_fields.h"
+#include "pmf/geometry/default_profile.h"
 
 namespace pmf::server {
 namespace {

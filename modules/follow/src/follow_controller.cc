@@ -15,14 +15,6 @@ namespace {
 // noise.
 constexpr double kMinTurnDistanceM = 0.3;
 
-core::Status CheckPositive(std::string_view name, double value) {
-  return core::CheckPositive("follow", name, value);
-}
-
-core::Status CheckNonNegative(std::string_view name, double value) {
-  return core::CheckNonNegative("follow", name, value);
-}
-
 bool IsFinite(const TargetObservation& observation) {
   return std::isfinite(observation.x_m) && std::isfinite(observation.y_m) &&
          std::isfinite(observation.score);
@@ -88,25 +80,27 @@ std::string_view FollowStateName(FollowState state) {
 }
 
 core::Status FollowConfig::Validate() const {
-  PMF_RETURN_IF_ERROR(CheckPositive("desired_distance_m", desired_distance_m));
-  PMF_RETURN_IF_ERROR(CheckNonNegative("min_distance_m", min_distance_m));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "desired_distance_m", desired_distance_m));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("follow", "min_distance_m", min_distance_m));
   if (min_distance_m >= desired_distance_m) {
     return absl::InvalidArgumentError(absl::StrCat("follow min_distance_m (", min_distance_m,
                                                    ") must be below desired_distance_m (",
                                                    desired_distance_m, ")"));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("max_linear_mps", max_linear_mps));
-  PMF_RETURN_IF_ERROR(CheckNonNegative("max_reverse_mps", max_reverse_mps));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "max_linear_mps", max_linear_mps));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("follow", "max_reverse_mps", max_reverse_mps));
   if (max_reverse_mps > max_linear_mps) {
     return absl::InvalidArgumentError(absl::StrCat("follow max_reverse_mps (", max_reverse_mps,
                                                    ") exceeds max_linear_mps (", max_linear_mps,
                                                    ")"));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("max_linear_accel_mps2", max_linear_accel_mps2));
-  PMF_RETURN_IF_ERROR(CheckPositive("max_angular_radps", max_angular_radps));
-  PMF_RETURN_IF_ERROR(CheckPositive("max_angular_accel_radps2", max_angular_accel_radps2));
-  PMF_RETURN_IF_ERROR(CheckPositive("linear_gain_per_s", linear_gain_per_s));
-  PMF_RETURN_IF_ERROR(CheckPositive("angular_gain_per_s", angular_gain_per_s));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("follow", "max_linear_accel_mps2", max_linear_accel_mps2));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "max_angular_radps", max_angular_radps));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("follow", "max_angular_accel_radps2", max_angular_accel_radps2));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "linear_gain_per_s", linear_gain_per_s));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "angular_gain_per_s", angular_gain_per_s));
   if (!(velocity_feedforward >= 0.0 && velocity_feedforward <= 1.0)) {
     return absl::InvalidArgumentError(
         absl::StrCat("follow velocity_feedforward must be in [0, 1], got ", velocity_feedforward));
@@ -114,14 +108,14 @@ core::Status FollowConfig::Validate() const {
   if (!std::isfinite(min_score)) {
     return absl::InvalidArgumentError("follow min_score is not finite");
   }
-  PMF_RETURN_IF_ERROR(CheckNonNegative("predict_for_s", predict_for_s));
-  PMF_RETURN_IF_ERROR(CheckPositive("forget_after_s", forget_after_s));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("follow", "predict_for_s", predict_for_s));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "forget_after_s", forget_after_s));
   if (forget_after_s < predict_for_s) {
     return absl::InvalidArgumentError(absl::StrCat("follow forget_after_s (", forget_after_s,
                                                    ") is shorter than predict_for_s (",
                                                    predict_for_s, ")"));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("cycle_s", cycle_s));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("follow", "cycle_s", cycle_s));
   return filter.Validate();
 }
 

@@ -18,10 +18,6 @@ using StateVector = TargetFilter::StateVector;
 using StateCovariance = TargetFilter::StateCovariance;
 using Gain = Eigen::Matrix<double, 4, 2>;
 
-core::Status CheckPositive(std::string_view name, double value) {
-  return core::CheckPositive("target filter", name, value);
-}
-
 Eigen::Matrix2d Rotation(double theta_rad) {
   const double c = std::cos(theta_rad), s = std::sin(theta_rad);
   Eigen::Matrix2d r;
@@ -73,9 +69,12 @@ core::Status TargetFilterConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "target filter process_noise_accel_mps2 must be >= 0, got ", process_noise_accel_mps2));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("measurement_noise_m", measurement_noise_m));
-  PMF_RETURN_IF_ERROR(CheckPositive("initial_velocity_std_mps", initial_velocity_std_mps));
-  PMF_RETURN_IF_ERROR(CheckPositive("gate_mahalanobis_sq", gate_mahalanobis_sq));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("target filter", "measurement_noise_m", measurement_noise_m));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("target filter", "initial_velocity_std_mps", initial_velocity_std_mps));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("target filter", "gate_mahalanobis_sq", gate_mahalanobis_sq));
   if (reinitialise_after_gated < 1) {
     return absl::InvalidArgumentError(absl::StrCat(
         "target filter reinitialise_after_gated must be >= 1, got ", reinitialise_after_gated));

@@ -80,7 +80,8 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   }
   const std::int64_t gallery_now_ms =
       options.gallery_now_ms != 0 ? options.gallery_now_ms : options.now_ms;
-  PMF_ASSIGN_OR_RETURN(auto results, faces.Run(bgr, bodies, gallery_now_ms, carry_values, expected));
+  PMF_ASSIGN_OR_RETURN(auto results,
+                       faces.Run(bgr, bodies, gallery_now_ms, carry_values, expected));
   // When each person's face result was computed: on this frame, or (carried)
   // when the result Run was given was.
   std::vector<std::int64_t> computed_ms(analysis.people.size(), options.now_ms);
@@ -171,9 +172,10 @@ std::chrono::steady_clock::duration Pipeline::IdleFor() const {
 
 core::Status Pipeline::FaceStatus() const { return face_.status(); }
 
-core::StatusOr<face_gallery::Identity> Pipeline::LearnFace(const cv::Mat& bgr, std::string_view name,
-                                                       std::optional<core::Box> hint,
-                                                       std::int64_t now_ms) {
+core::StatusOr<face_gallery::Identity> Pipeline::LearnFace(const cv::Mat& bgr,
+                                                           std::string_view name,
+                                                           std::optional<core::Box> hint,
+                                                           std::int64_t now_ms) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     return absl::InvalidArgumentError("LearnFace needs a non-empty 8-bit 3-channel BGR image");
   }

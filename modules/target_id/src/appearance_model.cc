@@ -16,16 +16,13 @@ namespace {
 // Far beyond any real use; a typo like 3e6 would make Build run for hours.
 constexpr int kMaxModelImages = 1000;
 
-core::Status CheckPositive(std::string_view name, double value) {
-  return core::CheckPositive("appearance model", name, value);
-}
-
 core::Status CheckDistances(const std::vector<double>& distances_m) {
   if (distances_m.empty()) {
     return absl::InvalidArgumentError("appearance model threshold_distances_m is empty");
   }
   for (std::size_t i = 0; i < distances_m.size(); ++i) {
-    PMF_RETURN_IF_ERROR(CheckPositive("threshold_distances_m", distances_m[i]));
+    PMF_RETURN_IF_ERROR(
+        core::CheckPositive("appearance model", "threshold_distances_m", distances_m[i]));
     if (i > 0 && !(distances_m[i] > distances_m[i - 1])) {
       return absl::InvalidArgumentError(
           "appearance model threshold_distances_m must be strictly increasing");
@@ -148,8 +145,10 @@ core::Status AppearanceModelConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("appearance model model_images must be in [1, ",
                                                    kMaxModelImages, "], got ", model_images));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("foreground_depth_m", foreground_depth_m));
-  PMF_RETURN_IF_ERROR(CheckPositive("foreground_tolerance_m", foreground_tolerance_m));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("appearance model", "foreground_depth_m", foreground_depth_m));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("appearance model", "foreground_tolerance_m", foreground_tolerance_m));
   if (min_features < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("appearance model min_features must be >= 0, got ", min_features));
@@ -168,7 +167,8 @@ core::Status AppearanceModelConfig::Validate() const {
                      representatives));
   }
   PMF_RETURN_IF_ERROR(CheckDistances(threshold_distances_m));
-  PMF_RETURN_IF_ERROR(CheckPositive("model_distance_m", model_distance_m));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("appearance model", "model_distance_m", model_distance_m));
   return match.Validate();
 }
 

@@ -5,8 +5,8 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "pmf/core/config_checks.h"
 #include "kalman.h"
+#include "pmf/core/config_checks.h"
 #include "pmf/core/uuid.h"
 #include "scores.h"
 
@@ -16,17 +16,10 @@ namespace {
 // Far beyond any real use; a typo like 2e9 would grow each track without bound.
 constexpr int kMaxColorFifoSize = 10000;
 
-core::Status CheckNonNegative(std::string_view name, double value) {
-  return core::CheckNonNegative("tracker", name, value);
-}
-
-core::Status CheckPositive(std::string_view name, double value) {
-  return core::CheckPositive("tracker", name, value);
-}
-
 core::Status CheckForget(const std::string& role, const ForgetConfig& forget) {
-  PMF_RETURN_IF_ERROR(CheckPositive(absl::StrCat("forget_", role, ".th_t_s"), forget.th_t_s));
-  return CheckPositive(absl::StrCat("forget_", role, ".th_w"), forget.th_w);
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("tracker", absl::StrCat("forget_", role, ".th_t_s"), forget.th_t_s));
+  return core::CheckPositive("tracker", absl::StrCat("forget_", role, ".th_w"), forget.th_w);
 }
 
 double SecondsBetween(std::int64_t from_ms, std::int64_t to_ms) {
@@ -64,9 +57,9 @@ const ForgetConfig& TrackerConfig::forget(Role role) const {
 }
 
 core::Status TrackerConfig::Validate() const {
-  PMF_RETURN_IF_ERROR(CheckNonNegative("face_weight", face_weight));
-  PMF_RETURN_IF_ERROR(CheckNonNegative("color_weight", color_weight));
-  PMF_RETURN_IF_ERROR(CheckNonNegative("pose_weight", pose_weight));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("tracker", "face_weight", face_weight));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("tracker", "color_weight", color_weight));
+  PMF_RETURN_IF_ERROR(core::CheckNonNegative("tracker", "pose_weight", pose_weight));
   if (!(face_weight + color_weight + pose_weight > 0.0)) {
     return absl::InvalidArgumentError("tracker face, colour and pose weights are all 0");
   }
@@ -86,12 +79,14 @@ core::Status TrackerConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("tracker color_fifo_size must be in [1, ",
                                                    kMaxColorFifoSize, "], got ", color_fifo_size));
   }
-  PMF_RETURN_IF_ERROR(CheckPositive("color_scale_de", color_scale_de));
-  PMF_RETURN_IF_ERROR(CheckNonNegative("process_noise_accel", process_noise_accel));
-  PMF_RETURN_IF_ERROR(CheckPositive("measurement_noise_m", measurement_noise_m));
-  PMF_RETURN_IF_ERROR(CheckPositive("low_rate_dt_s", low_rate_dt_s));
-  PMF_RETURN_IF_ERROR(CheckPositive("v_max_mps", v_max_mps));
-  PMF_RETURN_IF_ERROR(CheckPositive("initial_velocity_std_mps", initial_velocity_std_mps));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("tracker", "color_scale_de", color_scale_de));
+  PMF_RETURN_IF_ERROR(
+      core::CheckNonNegative("tracker", "process_noise_accel", process_noise_accel));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("tracker", "measurement_noise_m", measurement_noise_m));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("tracker", "low_rate_dt_s", low_rate_dt_s));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("tracker", "v_max_mps", v_max_mps));
+  PMF_RETURN_IF_ERROR(
+      core::CheckPositive("tracker", "initial_velocity_std_mps", initial_velocity_std_mps));
   PMF_RETURN_IF_ERROR(CheckForget("none", forget_none));
   PMF_RETURN_IF_ERROR(CheckForget("operator", forget_operator));
   return CheckForget("vip", forget_vip);

@@ -73,9 +73,10 @@ class FaceStage {
   // The face to learn: the one overlapping `hint` most, else the one usable
   // face. INVALID_ARGUMENT naming what was found when there is no usable face
   // or several and no hint.
-  core::StatusOr<face_gallery::Identity> Learn(const cv::Mat& bgr, std::span<const core::Person> people,
-                                           std::string_view name, std::optional<core::Box> hint,
-                                           std::int64_t now_ms);
+  core::StatusOr<face_gallery::Identity> Learn(const cv::Mat& bgr,
+                                               std::span<const core::Person> people,
+                                               std::string_view name, std::optional<core::Box> hint,
+                                               std::int64_t now_ms);
 
   std::string ModelVersion() const;
 
