@@ -28,6 +28,8 @@ core::StatusOr<cv::Mat> DepthFromMap(const pmf::v1::DepthImage& map, const cv::S
                                      const core::ImageLimits& limits) {
   const std::optional<follow::DepthMapFormat> format = FromProto(map.format());
   if (!format) {
+    // The map's size is checked first, as for a known format.
+    PMF_RETURN_IF_ERROR(follow::CheckDepthMapShape(map.width(), map.height(), size, limits));
     return absl::InvalidArgumentError("depth.depth.format must be UINT16_MM or FLOAT32_M");
   }
   const std::span<const std::uint8_t> bytes(

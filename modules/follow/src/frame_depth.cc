@@ -33,9 +33,8 @@ core::StatusOr<CameraIntrinsics> StereoCamera(const StereoPairCalibration& stere
   return CameraIntrinsics{stereo.focal_length_px, stereo.focal_length_px, stereo.cx, stereo.cy};
 }
 
-core::StatusOr<cv::Mat> DepthFromMap(std::span<const std::uint8_t> data, int width, int height,
-                                     DepthMapFormat format, const cv::Size& image_size,
-                                     const core::ImageLimits& limits) {
+core::Status CheckDepthMapShape(int width, int height, const cv::Size& image_size,
+                                const core::ImageLimits& limits) {
   if (width != image_size.width || height != image_size.height) {
     return absl::InvalidArgumentError(
         absl::StrCat("depth.depth is ", width, "x", height, ", the image ", image_size.width, "x",
@@ -44,6 +43,13 @@ core::StatusOr<cv::Mat> DepthFromMap(std::span<const std::uint8_t> data, int wid
   if (std::int64_t{width} * height > limits.max_pixels) {
     return absl::ResourceExhaustedError("depth.depth has more pixels than the server accepts");
   }
+  return absl::OkStatus();
+}
+
+core::StatusOr<cv::Mat> DepthFromMap(std::span<const std::uint8_t> data, int width, int height,
+                                     DepthMapFormat format, const cv::Size& image_size,
+                                     const core::ImageLimits& limits) {
+  PMF_RETURN_IF_ERROR(CheckDepthMapShape(width, height, image_size, limits));
   const std::size_t pixels = std::size_t(width) * std::size_t(height);
   cv::Mat depth_m(image_size, CV_32F);
   switch (format) {

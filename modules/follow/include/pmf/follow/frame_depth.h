@@ -42,10 +42,16 @@ core::StatusOr<CameraIntrinsics> StereoCamera(const StereoPairCalibration& stere
 
 enum class DepthMapFormat { kUint16Millimetres, kFloat32Metres };
 
+// INVALID_ARGUMENT unless a `width` x `height` depth map is the colour
+// image's size; RESOURCE_EXHAUSTED over `limits`. DepthFromMap checks this
+// first; a reader of a format it does not know checks it before saying so.
+core::Status CheckDepthMapShape(int width, int height, const cv::Size& image_size,
+                                const core::ImageLimits& limits);
+
 // A depth map of `width` x `height` pixels in `format` (little-endian) ->
 // CV_32F metres, NaN, infinities and negatives as 0 ("no depth").
-// INVALID_ARGUMENT unless it is the colour image's size and the byte count
-// fits the format; RESOURCE_EXHAUSTED over `limits`.
+// CheckDepthMapShape's errors, then INVALID_ARGUMENT unless the byte count
+// fits the format.
 core::StatusOr<cv::Mat> DepthFromMap(std::span<const std::uint8_t> data, int width, int height,
                                      DepthMapFormat format, const cv::Size& image_size,
                                      const core::ImageLimits& limits);
