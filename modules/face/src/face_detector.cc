@@ -6,6 +6,7 @@
 
 #include "dlib_face_detectors.h"
 #include "haar_face_detector.h"
+#include "pmf/core/spellings.h"
 #include "pmf/face/keypoint_face_detector.h"
 
 namespace pmf::face {
@@ -47,16 +48,11 @@ core::Status FaceDetectorConfig::Validate() const {
 }
 
 std::string_view KindName(FaceDetectorConfig::Kind kind) {
-  for (const auto& [option, spelling] : FaceDetectorConfig::kKindNames) {
-    if (option == kind) return spelling;
-  }
-  return "unknown";
+  return core::SpellingOf(FaceDetectorConfig::kKindNames, kind, "unknown");
 }
 
 core::StatusOr<FaceDetectorConfig::Kind> ParseKind(std::string_view name) {
-  for (const auto& [kind, spelling] : FaceDetectorConfig::kKindNames) {
-    if (name == spelling) return kind;
-  }
+  if (const auto kind = core::FromSpelling(FaceDetectorConfig::kKindNames, name)) return *kind;
   return absl::InvalidArgumentError(
       "face detector must be \"keypoints\", \"hog\", \"cnn\" or \"haar\", got \"" +
       std::string(name) + "\"");

@@ -21,6 +21,7 @@
 #include "dlib_image.h"
 #include "dlib_resnet.h"
 #include "pmf/core/paths.h"
+#include "pmf/core/spellings.h"
 #include "pmf/face/face_detector.h"
 #include "pmf/nn/xnnpack_graph.h"
 #include "resnet_flat_model.h"
@@ -212,18 +213,13 @@ float Distance(const Embedding& a, const Embedding& b) {
 }
 
 core::StatusOr<EmbeddingBackend> ParseEmbeddingBackend(std::string_view name) {
-  for (const auto& [backend, spelling] : kEmbeddingBackendNames) {
-    if (name == spelling) return backend;
-  }
+  if (const auto backend = core::FromSpelling(kEmbeddingBackendNames, name)) return *backend;
   return absl::InvalidArgumentError("face embedding backend must be xnnpack or dlib, got \"" +
                                     std::string(name) + "\"");
 }
 
 std::string_view EmbeddingBackendName(EmbeddingBackend backend) {
-  for (const auto& [option, spelling] : kEmbeddingBackendNames) {
-    if (option == backend) return spelling;
-  }
-  return "unknown";
+  return core::SpellingOf(kEmbeddingBackendNames, backend, "unknown");
 }
 
 core::Status FaceEmbedderConfig::Validate() const {

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "pmf/core/paths.h"
+#include "pmf/core/spellings.h"
 #include "pmf/pose/letterbox.h"
 #include "pmf/pose/opencv_network.h"
 #include "pmf/pose/xnnpack_network.h"
@@ -82,16 +83,11 @@ core::Status MoveNetConfig::Validate() const {
 }
 
 std::string_view BackendName(MoveNetConfig::Backend backend) {
-  for (const auto& [option, spelling] : MoveNetConfig::kBackendNames) {
-    if (option == backend) return spelling;
-  }
-  return "unknown";
+  return core::SpellingOf(MoveNetConfig::kBackendNames, backend, "unknown");
 }
 
 core::StatusOr<MoveNetConfig::Backend> ParseBackend(std::string_view name) {
-  for (const auto& [backend, spelling] : MoveNetConfig::kBackendNames) {
-    if (name == spelling) return backend;
-  }
+  if (const auto backend = core::FromSpelling(MoveNetConfig::kBackendNames, name)) return *backend;
   return absl::InvalidArgumentError("pose backend must be \"xnnpack\" or \"opencv\", got \"" +
                                     std::string(name) + "\"");
 }

@@ -23,6 +23,8 @@
 #include <utility>
 #include <vector>
 
+#include "pmf/core/spellings.h"
+
 namespace pmf::config {
 
 // Called once per key, with the whole dotted key ("limits.max_pixels",
@@ -74,15 +76,10 @@ class ConfigFields {
   void operator()(std::string_view key, Enum& value,
                   const std::array<std::pair<Enum, std::string_view>, N>& names) {
     std::array<std::string_view, N> spellings;
-    std::string name;
-    for (std::size_t i = 0; i < N; ++i) {
-      spellings[i] = names[i].second;
-      if (names[i].first == value) name = names[i].second;
-    }
+    for (std::size_t i = 0; i < N; ++i) spellings[i] = names[i].second;
+    std::string name(core::SpellingOf(names, value));
     visitor_.Choice(Key(key), name, spellings);
-    for (const auto& [option, spelling] : names) {
-      if (spelling == name) value = option;
-    }
+    if (const auto chosen = core::FromSpelling(names, name)) value = *chosen;
   }
 
   // `config`'s keys under "<name>.".
