@@ -4,13 +4,13 @@
 #include <optional>
 
 #include "pmf/color/clothing.h"
-#include "pmf/social/attention.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
 #include "pmf/geometry/stature.h"
 #include "pmf/pose/small_people.h"
+#include "pmf/social/attention.h"
 
 namespace pmf::bench {
 namespace {}  // namespace

@@ -21,11 +21,11 @@
 #include <opencv2/videoio.hpp>
 
 #include "bench_stats.h"
+#include "first_frames.h"
 #include "frames.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "pmf/core/paths.h"
 #include "pmf/v1/people_service.grpc.pb.h"
-#include "first_frames.h"
 #include "server_process.h"
 
 namespace pmf::bench {

@@ -60,8 +60,8 @@ TEST(DepthFromMapTest, MorePixelsThanTheLimitIsResourceExhausted) {
   const std::vector<std::uint16_t> mm(6, 1000);
   core::ImageLimits limits;
   limits.max_pixels = 5;
-  const auto depth = DepthFromMap(Bytes(mm), 3, 2, DepthMapFormat::kUint16Millimetres,
-                                  cv::Size(3, 2), limits);
+  const auto depth =
+      DepthFromMap(Bytes(mm), 3, 2, DepthMapFormat::kUint16Millimetres, cv::Size(3, 2), limits);
   EXPECT_EQ(depth.status().code(), absl::StatusCode::kResourceExhausted);
 }
 

@@ -149,8 +149,7 @@ TEST_F(ServerBinaryTest, ASecondServerOnAPortInUseRefusesToStartAndTheFirstServe
                                      (dir_ / "other-data").string(), "--config", config_.string()});
   const auto took = std::chrono::steady_clock::now() - started;
   EXPECT_EQ(second.exit_code, 1) << second.output;
-  EXPECT_NE(second.output.find(address + " is already in use"), std::string::npos)
-      << second.output;
+  EXPECT_NE(second.output.find(address + " is already in use"), std::string::npos) << second.output;
   EXPECT_LT(took, 10s) << "refused only after loading the models";
   EXPECT_FALSE(std::filesystem::exists(dir_ / "other-data" / ".lock"));
   EXPECT_EQ(CheckHealth(port), grpc::health::v1::HealthCheckResponse::SERVING);

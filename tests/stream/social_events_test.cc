@@ -201,8 +201,7 @@ std::vector<bool> TrackAttention(const std::vector<bool>& frames, const SocialCo
   std::vector<bool> answers;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
-    person.attention =
-        social::Attention{.score = frames[i] ? 0.9f : 0.1f, .attending = frames[i]};
+    person.attention = social::Attention{.score = frames[i] ? 0.9f : 0.1f, .attending = frames[i]};
     std::vector<SocialEvent> events;
     const SocialCues cues =
         social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, person, &events);

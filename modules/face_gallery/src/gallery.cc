@@ -270,8 +270,7 @@ std::vector<FaceCandidate> Gallery::CandidatesLocked(std::span<const Sighting> f
         faces[f].expected_id.empty() ? std::nullopt : IndexLocked(faces[f].expected_id);
     for (std::size_t i = 0; i < n; ++i) {
       const float distance = std::sqrt(nearest[f * n + i]);
-      const float limit =
-          expected == i ? config_.tracked_match_threshold : config_.match_threshold;
+      const float limit = expected == i ? config_.tracked_match_threshold : config_.match_threshold;
       if (distance <= limit) candidates.push_back({f, i, distance});
     }
   }
@@ -295,10 +294,9 @@ core::StatusOr<Identity> Gallery::UpdateLocked(std::size_t identity, float dista
   // nearest one: the near-duplicate test needs no second scan.
   // A borderline match (beyond max_learn_distance) is reported, not learned
   // from; LearnFace (a name given) is taken at its word.
-  const bool store_embedding =
-      updated.embeddings < config_.max_embeddings_per_identity &&
-      distance >= config_.min_new_embedding_distance &&
-      (new_name != nullptr || distance <= config_.max_learn_distance);
+  const bool store_embedding = updated.embeddings < config_.max_embeddings_per_identity &&
+                               distance >= config_.min_new_embedding_distance &&
+                               (new_name != nullptr || distance <= config_.max_learn_distance);
   if (!store_embedding && new_name == nullptr &&
       updated.last_seen_ms - stored_last_seen_ms_[identity] < kLastSeenWriteIntervalMs) {
     identities_[identity] = updated;  // only last_seen moved; written later

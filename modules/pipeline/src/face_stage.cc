@@ -159,10 +159,10 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
 }
 
 core::StatusOr<face_gallery::Identity> FaceStage::Learn(const cv::Mat& bgr,
-                                                    std::span<const core::Person> people,
-                                                    std::string_view name,
-                                                    std::optional<core::Box> hint,
-                                                    std::int64_t now_ms) {
+                                                        std::span<const core::Person> people,
+                                                        std::string_view name,
+                                                        std::optional<core::Box> hint,
+                                                        std::int64_t now_ms) {
   PMF_RETURN_IF_ERROR(face_gallery::ValidateName(name));
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people));
   const Seen* chosen = nullptr;

@@ -47,7 +47,7 @@ core::Status SocialConfig::Validate() const {
 int ZoneOf(const pipeline::PersonAnalysis& person, const social::EngagementConfig& config) {
   if (!Placed(person)) return 0;
   return social::EngagementZone(person.position->distance, person.position->bearing,
-                                  /*previous=*/0, config);
+                                /*previous=*/0, config);
 }
 
 SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
@@ -56,7 +56,7 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   TrackState& state = tracks_[track_id];
   if (Placed(person)) {
     const int zone = social::EngagementZone(person.position->distance, person.position->bearing,
-                                              state.zone, config.zones);
+                                            state.zone, config.zones);
     if (zone != state.zone) {
       if (state.zone != 0) {
         events->push_back({SocialEventKind::kLeftZone, track_id, state.zone, t_ms});
@@ -84,9 +84,8 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   return cues;
 }
 
-social::Attention SocialEvents::SmoothAttention(const social::Attention& frame,
-                                                  std::int64_t t_ms, const SocialConfig& config,
-                                                  TrackState& state) {
+social::Attention SocialEvents::SmoothAttention(const social::Attention& frame, std::int64_t t_ms,
+                                                const SocialConfig& config, TrackState& state) {
   // The score kept at the precision a frame reports it (Attention.score is a
   // float), so the mean is that of the scores the frames showed.
   state.looks.push_back({t_ms, static_cast<float>(frame.score), frame.attending});
@@ -102,7 +101,7 @@ social::Attention SocialEvents::SmoothAttention(const social::Attention& frame,
   }
   if (2 * attending != state.looks.size()) state.attending = 2 * attending > state.looks.size();
   return social::Attention{.score = score_sum / static_cast<double>(state.looks.size()),
-                             .attending = state.attending};
+                           .attending = state.attending};
 }
 
 void SocialEvents::ForgetGone(const std::function<bool(std::string_view)>& alive, std::int64_t t_ms,

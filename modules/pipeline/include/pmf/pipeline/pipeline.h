@@ -21,7 +21,7 @@
 #include "pmf/color/dominant_colors.h"
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
-#include "pmf/social/attention.h"
+#include "pmf/face_gallery/gallery.h"
 #include "pmf/geometry/calibration_profile.h"
 #include "pmf/geometry/camera.h"
 #include "pmf/geometry/default_profile.h"
@@ -29,11 +29,11 @@
 #include "pmf/geometry/position.h"
 #include "pmf/geometry/posture.h"
 #include "pmf/geometry/stature.h"
-#include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/face_stage.h"
 #include "pmf/pipeline/stream_memory.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/small_people.h"
+#include "pmf/social/attention.h"
 
 namespace pmf::pipeline {
 
@@ -44,8 +44,8 @@ struct PipelineConfig {
   geometry::PostureConfig posture;
   geometry::GestureConfig gestures;
   color::ColorConfig color;
-  FaceStageConfig face;                 // runs only when the pipeline is given a gallery
-  geometry::StatureConfig stature;      // social cues: body height
+  FaceStageConfig face;               // runs only when the pipeline is given a gallery
+  geometry::StatureConfig stature;    // social cues: body height
   social::AttentionConfig attention;  // social cues: facing the camera
   // [m] height of the camera's optical centre above the floor when a request
   // names none (Pepper's head camera); the body height uses it.
@@ -137,7 +137,7 @@ struct PersonAnalysis {
   std::optional<color::ClothingColors> trousers;
   std::optional<FaceResult> face;
   std::optional<geometry::StatureEstimate> stature;  // unset: not asked, or not measurable
-  std::optional<social::Attention> attention;      // unset: not asked, or no head seen
+  std::optional<social::Attention> attention;        // unset: not asked, or no head seen
   // Set when `face` was carried from an earlier frame of the stream (not
   // embedded on this one): [ms] since it was computed.
   std::optional<double> face_age_ms;
@@ -181,7 +181,8 @@ class Pipeline {
   // LearnFace: the one usable face of `bgr` (or the one in `hint`) gets
   // `name`. FAILED_PRECONDITION when the face stage is not loaded.
   core::StatusOr<face_gallery::Identity> LearnFace(const cv::Mat& bgr, std::string_view name,
-                                               std::optional<core::Box> hint, std::int64_t now_ms);
+                                                   std::optional<core::Box> hint,
+                                                   std::int64_t now_ms);
   // OK when the face stage runs; else why not (no gallery, a missing model).
   core::Status FaceStatus() const;
 

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "pmf/core/status.h"
+#include "pmf/pipeline/pipeline.h"
 #include "pmf/social/attention.h"
 #include "pmf/social/engagement.h"
-#include "pmf/pipeline/pipeline.h"
 
 namespace pmf::stream {
 
@@ -94,7 +94,7 @@ class SocialEvents {
   // Adds this frame's attention to the track's window; the window's mean
   // score, attending by majority (a tie keeps the answer before).
   static social::Attention SmoothAttention(const social::Attention& frame, std::int64_t t_ms,
-                                             const SocialConfig& config, TrackState& state);
+                                           const SocialConfig& config, TrackState& state);
   std::unordered_map<std::string, TrackState> tracks_;
 };
 

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "pmf/core/status.h"
-#include "pmf/social/engagement.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/pipeline/stream_memory.h"
+#include "pmf/social/engagement.h"
 #include "pmf/stream/person_queries.h"
 #include "pmf/stream/social_events.h"
 #include "pmf/stream/tracked_person.h"

@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "pmf/social/attention.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/social/attention.h"
 
 namespace pmf::stream {
 
