@@ -13,3 +13,14 @@ if(TARGET pmf_identify_testing)
 else()
   target_compile_definitions(pmf-record-turn PRIVATE PMF_RECORD_TURN_DEMO=0)
 endif()
+
+# pmf-eval-following (build/bin): the SIFT identifier on the labelled walkers
+# of vtest.avi (labels/vtest_walkers.txt), acceptance and false accepts per
+# distance band for the tuning and the held-out half (docs/following.md).
+add_executable(pmf-eval-following eval_following_main.cc)
+target_link_libraries(pmf-eval-following PRIVATE pmf::target_id pmf::core opencv_videoio
+                      opencv_imgcodecs pmf_warnings)
+target_compile_features(pmf-eval-following PRIVATE cxx_std_20)
+target_compile_definitions(pmf-eval-following PRIVATE
+  PMF_EVAL_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/vtest_walkers.txt"
+  PMF_EVAL_PHOTO_LABELS="${PROJECT_SOURCE_DIR}/tests/target_id/labels/appearances.txt")

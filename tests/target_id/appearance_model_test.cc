@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "pmf/target_id/appearance_model.h"
 #include "test_patterns.h"
@@ -53,7 +54,10 @@ TEST(AppearanceModelTest, ThresholdFallsWithDistanceAndKeepsTheFloor) {
   const ModelImage& front = model->image(0);
   // At the model distance the shrunk image is the image: every feature matches.
   EXPECT_NEAR(front.threshold.Predicted(1.0), front.features.size(), 2.0);
-  EXPECT_NEAR(model->Threshold(0, 1.0), 0.3 * front.threshold.Predicted(1.0), 1e-9);
+  EXPECT_NEAR(model->Threshold(0, 1.0),
+              std::max(SmallConfig().min_threshold,
+                       SmallConfig().threshold_fraction * front.threshold.Predicted(1.0)),
+              1e-9);
   EXPECT_LT(front.threshold.Predicted(2.5), 0.7 * front.threshold.Predicted(1.0));
   for (int i = 0; i < model->size(); ++i) {
     for (double d = 0.5; d <= 6.0; d += 0.25) {
@@ -62,6 +66,39 @@ TEST(AppearanceModelTest, ThresholdFallsWithDistanceAndKeepsTheFloor) {
   }
   EXPECT_EQ(model->Threshold(-1, 1.0), 0.0);
   EXPECT_EQ(model->Threshold(model->size(), 1.0), 0.0);
+}
+
+// The model keeps the keypoints that are still found at a distance, not the
+// strongest at 1 m: the front's kept features match the front shrunk to the
+// farthest threshold distance better than its strongest keypoints do.
+TEST(AppearanceModelTest, KeepsTheFeaturesThatSurviveTheDistance) {
+  AppearanceModelConfig config = SmallConfig();
+  config.match.max_features = 40;
+  const std::vector<TurnFrame> turn = Turn();
+  auto model = AppearanceModel::Build(turn, config);
+  ASSERT_TRUE(model.ok()) << model.status();
+  const ModelImage& front = model->image(0);
+  ASSERT_EQ(front.features.size(), 40);
+
+  cv::Mat gray;
+  cv::cvtColor(turn[0].bgr, gray, cv::COLOR_BGR2GRAY);
+  const cv::Rect box(static_cast<int>(turn[0].box.x), static_cast<int>(turn[0].box.y),
+                     static_cast<int>(turn[0].box.width), static_cast<int>(turn[0].box.height));
+  const cv::Mat crop = box.area() > 0 ? gray(box) : gray;
+  auto strongest = ExtractFeatures(crop, cv::Mat(), /*keep=*/40);
+  ASSERT_TRUE(strongest.ok());
+  const double far_m = config.threshold_distances_m.back();
+  cv::Mat far;
+  cv::resize(crop, far, {}, config.model_distance_m / far_m, config.model_distance_m / far_m,
+             cv::INTER_AREA);
+  auto seen = ExtractFeatures(far, cv::Mat(), config.match);
+  ASSERT_TRUE(seen.ok());
+  auto kept_count = CountMatches(front.features, *seen, config.match);
+  auto strongest_count = CountMatches(*strongest, *seen, config.match);
+  ASSERT_TRUE(kept_count.ok() && strongest_count.ok());
+  EXPECT_GT(kept_count->inliers, strongest_count->inliers)
+      << "kept " << kept_count->inliers << " vs strongest " << strongest_count->inliers
+      << " inliers at " << far_m << " m";
 }
 
 TEST(AppearanceModelTest, RepresentativesAreDistinctModelImages) {
@@ -148,7 +185,7 @@ TEST(AppearanceModelConfigTest, DefaultsAreThePapers) {
   EXPECT_EQ(c.foreground_depth_m, 1.0);
   EXPECT_EQ(c.foreground_tolerance_m, 0.5);
   EXPECT_EQ(c.min_features, 20);
-  EXPECT_EQ(c.threshold_fraction, 0.3);
+  EXPECT_EQ(c.threshold_fraction, 0.1);  // not the paper's 0.3: see appearance_model.h
   EXPECT_EQ(c.representatives, 6);
   EXPECT_EQ(c.model_distance_m, 1.0);
   ASSERT_EQ(c.threshold_distances_m.size(), 13u);

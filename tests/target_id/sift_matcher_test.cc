@@ -43,8 +43,14 @@ cv::Mat Warped(const cv::Mat& image, double sx, double sy, double dx, double dy)
 }
 
 TEST(SiftMatcherTest, KeepsTheStrongestFeatures) {
-  const Features features = Extract(Gray(TexturedPatch({200, 240}, /*seed=*/1)));
-  EXPECT_EQ(features.size(), MatchConfig{}.max_features);  // the pattern has many more
+  // The pattern has ~350 keypoints.
+  auto strongest = ExtractFeatures(Gray(TexturedPatch({200, 240}, /*seed=*/1)), {}, /*keep=*/150);
+  ASSERT_TRUE(strongest.ok());
+  const Features& features = *strongest;
+  EXPECT_EQ(features.size(), 150);
+  for (int i = 1; i < features.size(); ++i) {
+    EXPECT_GE(features.keypoints[i - 1].response, features.keypoints[i].response);
+  }
   EXPECT_EQ(features.descriptors.rows, features.size());
   EXPECT_EQ(features.descriptors.cols, kSiftDescriptorSize);
   EXPECT_EQ(features.descriptors.type(), CV_32F);
@@ -116,6 +122,9 @@ TEST(MatchConfigTest, Validate) {
   EXPECT_TRUE(MatchConfig{}.Validate().ok());
   MatchConfig c;
   c.max_features = 3;
+  EXPECT_FALSE(c.Validate().ok());
+  c = {};
+  c.max_input_features = 3;
   EXPECT_FALSE(c.Validate().ok());
   c = {};
   c.ratio = 0.0;

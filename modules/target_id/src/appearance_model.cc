@@ -1,5 +1,6 @@
 #include "pmf/target_id/appearance_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -42,8 +43,13 @@ std::vector<int> PickFrames(int frames, int count) {
   return picked;
 }
 
-core::StatusOr<Features> FrameFeatures(std::span<const TurnFrame> turn, int index,
-                                       const AppearanceModelConfig& config, Region* region) {
+// Keypoints found on a model image before the survivors are chosen: all of
+// a 1280x960 torso at 1 m (~1000-1500 with OpenCV's defaults), bounded so a
+// busy pattern cannot make the build quadratic.
+constexpr int kModelKeypointPool = 2000;
+
+core::StatusOr<Region> FrameRegion(std::span<const TurnFrame> turn, int index,
+                                   const AppearanceModelConfig& config) {
   const TurnFrame& frame = turn[index];
   auto cut = CutRegion(frame.bgr, frame.depth_m, frame.box, config.foreground_depth_m,
                        config.foreground_tolerance_m);
@@ -51,25 +57,62 @@ core::StatusOr<Features> FrameFeatures(std::span<const TurnFrame> turn, int inde
     return absl::InvalidArgumentError(
         absl::StrCat("turn frame ", index, ": ", cut.status().message()));
   }
-  *region = *std::move(cut);
-  return ExtractFeatures(region->gray, region->mask, config.match);
+  return *std::move(cut);
 }
 
-// Paper 3.3: the model image shrunk by model_distance / d stands in for the
-// person at d; its matches against the model image are the prediction.
-core::StatusOr<ThresholdCurve> SimulateCurve(const Region& region, const Features& features,
-                                             const AppearanceModelConfig& config) {
-  std::vector<double> predicted;
+// A turn frame as an input (the second sequence): as a candidate is seen.
+core::StatusOr<Features> FrameFeatures(std::span<const TurnFrame> turn, int index,
+                                       const AppearanceModelConfig& config) {
+  PMF_ASSIGN_OR_RETURN(const Region region, FrameRegion(turn, index, config));
+  return ExtractFeatures(region.gray, region.mask, config.match);
+}
+
+// The model image as the identifier would see it at each threshold distance:
+// shrunk by model_distance / d (paper 3.3), features as of a candidate.
+core::StatusOr<std::vector<Features>> SimulatedViews(const Region& region,
+                                                     const AppearanceModelConfig& config) {
+  std::vector<Features> views;
   for (double distance_m : config.threshold_distances_m) {
     const double scale = config.model_distance_m / distance_m;
-    if (scale >= 1.0) {
-      PMF_ASSIGN_OR_RETURN(const MatchCount self, CountMatches(features, features, config.match));
-      predicted.push_back(self.inliers);
-      continue;
+    const Region shrunk = ShrinkRegion(region, std::min(1.0, scale));
+    PMF_ASSIGN_OR_RETURN(Features seen, ExtractFeatures(shrunk.gray, shrunk.mask, config.match));
+    views.push_back(std::move(seen));
+  }
+  return views;
+}
+
+// Which features to keep: the max_features keypoints that are still matched
+// (homography inliers) at the farthest simulated distance, ties by response.
+// Ranking by response alone keeps the fine print of a shirt seen at 1 m,
+// which is below SIFT's smallest scale at 3 m (issue 20: 0 inliers at 3 m
+// with 150 strongest, 25 uncapped).
+core::StatusOr<Features> KeepSurvivors(const Features& pool, const std::vector<Features>& views,
+                                       const AppearanceModelConfig& config) {
+  if (pool.size() <= config.match.max_features) return pool;
+  std::vector<double> survives_to(pool.size(), 0.0);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    PMF_ASSIGN_OR_RETURN(const MatchCount count, CountMatches(pool, views[v], config.match));
+    for (int i : count.model_inliers) {
+      survives_to[i] = std::max(survives_to[i], config.threshold_distances_m[v]);
     }
-    const Region shrunk = ShrinkRegion(region, scale);
-    PMF_ASSIGN_OR_RETURN(const Features seen,
-                         ExtractFeatures(shrunk.gray, shrunk.mask, config.match));
+  }
+  std::vector<int> order(pool.size());
+  for (int i = 0; i < pool.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (survives_to[a] != survives_to[b]) return survives_to[a] > survives_to[b];
+    return pool.keypoints[a].response > pool.keypoints[b].response;
+  });
+  order.resize(config.match.max_features);
+  return SelectFeatures(pool, order);
+}
+
+// Paper 3.3: the kept features matched against the simulated views are the
+// predicted match counts; the threshold is a fraction of them.
+core::StatusOr<ThresholdCurve> SimulateCurve(const Features& features,
+                                             const std::vector<Features>& views,
+                                             const AppearanceModelConfig& config) {
+  std::vector<double> predicted;
+  for (const Features& seen : views) {
     PMF_ASSIGN_OR_RETURN(const MatchCount count, CountMatches(features, seen, config.match));
     predicted.push_back(count.inliers);
   }
@@ -107,8 +150,7 @@ core::StatusOr<std::vector<Features>> SecondSequence(std::span<const TurnFrame> 
       ++next_picked;
       continue;
     }
-    Region region;
-    PMF_ASSIGN_OR_RETURN(Features features, FrameFeatures(turn, f, config, &region));
+    PMF_ASSIGN_OR_RETURN(Features features, FrameFeatures(turn, f, config));
     sequence.push_back(std::move(features));
   }
   return sequence;
@@ -119,14 +161,16 @@ core::StatusOr<std::vector<ModelImage>> ModelImages(std::span<const TurnFrame> t
                                                     const AppearanceModelConfig& config) {
   std::vector<ModelImage> images;
   for (int f : picked) {
-    Region region;
-    PMF_ASSIGN_OR_RETURN(Features features, FrameFeatures(turn, f, config, &region));
-    if (features.size() < config.min_features) continue;  // paper 3.2 step 4
+    PMF_ASSIGN_OR_RETURN(const Region region, FrameRegion(turn, f, config));
+    PMF_ASSIGN_OR_RETURN(const Features pool,
+                         ExtractFeatures(region.gray, region.mask, kModelKeypointPool));
+    if (pool.size() < config.min_features) continue;  // paper 3.2 step 4
+    PMF_ASSIGN_OR_RETURN(const std::vector<Features> views, SimulatedViews(region, config));
     ModelImage image;
     image.turn_frame = f;
     image.size = region.gray.size();
-    PMF_ASSIGN_OR_RETURN(image.threshold, SimulateCurve(region, features, config));
-    image.features = std::move(features);
+    PMF_ASSIGN_OR_RETURN(image.features, KeepSurvivors(pool, views, config));
+    PMF_ASSIGN_OR_RETURN(image.threshold, SimulateCurve(image.features, views, config));
     images.push_back(std::move(image));
   }
   if (images.empty()) {

@@ -67,9 +67,11 @@ bool Plausible(const cv::Mat& h, const std::vector<cv::Point2f>& from,
   return true;
 }
 
-int HomographyInliers(const Features& model, const Features& input,
-                      const std::vector<cv::DMatch>& matches, const MatchConfig& config) {
-  if (static_cast<int>(matches.size()) < kHomographySample) return 0;
+// Fills count->inliers and count->model_inliers.
+void HomographyInliers(const Features& model, const Features& input,
+                       const std::vector<cv::DMatch>& matches, const MatchConfig& config,
+                       MatchCount* count) {
+  if (static_cast<int>(matches.size()) < kHomographySample) return;
   std::vector<cv::Point2f> from, to;
   from.reserve(matches.size());
   to.reserve(matches.size());
@@ -81,9 +83,12 @@ int HomographyInliers(const Features& model, const Features& input,
   const cv::Mat homography =
       cv::findHomography(from, to, cv::RANSAC, config.ransac_reprojection_px, inlier_mask,
                          config.ransac_iterations, config.ransac_confidence);
-  if (homography.empty()) return 0;
-  if (config.plausible_homographies_only && !Plausible(homography, from, inlier_mask)) return 0;
-  return cv::countNonZero(inlier_mask);
+  if (homography.empty()) return;
+  if (config.plausible_homographies_only && !Plausible(homography, from, inlier_mask)) return;
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    if (inlier_mask[i]) count->model_inliers.push_back(matches[i].trainIdx);
+  }
+  count->inliers = static_cast<int>(count->model_inliers.size());
 }
 
 // The `count` keypoints with the highest detector response (ties: first found).
@@ -94,22 +99,32 @@ Features Strongest(const Features& all, int count) {
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return all.keypoints[a].response > all.keypoints[b].response;
   });
-  Features kept;
-  kept.keypoints.reserve(count);
-  kept.descriptors.create(count, all.descriptors.cols, all.descriptors.type());
-  for (int i = 0; i < count; ++i) {
-    kept.keypoints.push_back(all.keypoints[order[i]]);
-    all.descriptors.row(order[i]).copyTo(kept.descriptors.row(i));
-  }
-  return kept;
+  order.resize(count);
+  return SelectFeatures(all, order);
 }
 
 }  // namespace
+
+Features SelectFeatures(const Features& all, const std::vector<int>& indices) {
+  Features kept;
+  kept.keypoints.reserve(indices.size());
+  kept.descriptors.create(static_cast<int>(indices.size()), all.descriptors.cols,
+                          all.descriptors.type());
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    kept.keypoints.push_back(all.keypoints[indices[i]]);
+    all.descriptors.row(indices[i]).copyTo(kept.descriptors.row(static_cast<int>(i)));
+  }
+  return kept;
+}
 
 core::Status MatchConfig::Validate() const {
   if (max_features < kHomographySample || max_features > 100000) {
     return absl::InvalidArgumentError(
         absl::StrCat("match max_features must be in [4, 100000], got ", max_features));
+  }
+  if (max_input_features < kHomographySample || max_input_features > 100000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("match max_input_features must be in [4, 100000], got ", max_input_features));
   }
   if (!(ratio > 0.0 && ratio <= 1.0)) {
     return absl::InvalidArgumentError(absl::StrCat("match ratio must be in (0, 1], got ", ratio));
@@ -129,8 +144,7 @@ core::Status MatchConfig::Validate() const {
   return absl::OkStatus();
 }
 
-core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mask,
-                                         const MatchConfig& config) {
+core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mask, int keep) {
   if (gray.empty() || gray.type() != CV_8UC1) {
     return absl::InvalidArgumentError("SIFT needs a non-empty 8-bit single-channel image");
   }
@@ -143,10 +157,15 @@ core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mas
     cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
     Features all;
     sift->detectAndCompute(gray, mask, all.keypoints, all.descriptors);
-    return Strongest(all, config.max_features);
+    return Strongest(all, keep);
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("SIFT failed: ", e.what()));
   }
+}
+
+core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mask,
+                                         const MatchConfig& config) {
+  return ExtractFeatures(gray, mask, config.max_input_features);
 }
 
 core::StatusOr<MatchCount> CountMatches(const Features& model, const Features& input,
@@ -161,7 +180,7 @@ core::StatusOr<MatchCount> CountMatches(const Features& model, const Features& i
   try {
     const std::vector<cv::DMatch> matches = RatioTestMatches(model, input, config.ratio);
     count.tentative = static_cast<int>(matches.size());
-    count.inliers = HomographyInliers(model, input, matches, config);
+    HomographyInliers(model, input, matches, config, &count);
     return count;
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("SIFT matching failed: ", e.what()));

@@ -46,7 +46,15 @@ struct AppearanceModelConfig {
   double foreground_depth_m = 1.0;      // [m] foreground = depth_m within tolerance of this
   double foreground_tolerance_m = 0.5;  // [m] (paper 3.2 step 3: 1 +- 0.5 m)
   int min_features = 20;  // a frame with fewer SIFT keypoints is no model image (paper 3.2 step 4)
-  double threshold_fraction = 0.3;  // threshold = 30 % of the predicted matches (paper 3.3)
+  // threshold = this fraction of the predicted matches. The paper's 0.3 was
+  // fitted at 1-2.5 m on its own shirts; shrunk copies of the model image
+  // predict far more matches than a real person gives at a distance (issue
+  // 20's real photos: 25 / 13 / 14 inliers at 3 / 4 / 5 m where the uncapped
+  // simulation predicts ~10 times that), so 0.3 refused the target past 2 m.
+  // 0.1 was chosen on the tuning half of the vtest walkers
+  // (pmf-eval-following): false accepts stayed 0.49 % there (0.12 % at 0.3)
+  // while the floor below still keeps chance matches out.
+  double threshold_fraction = 0.1;
   // Least threshold whatever the prediction [matches]. Not in the paper:
   // any 4 matches fit a homography exactly, so 4 "inliers" is no evidence.
   // On the synthetic turns of tests/target_id (4320 identifications of wrong

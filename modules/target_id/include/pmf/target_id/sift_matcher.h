@@ -15,11 +15,18 @@
 namespace pmf::target_id {
 
 struct MatchConfig {
-  // Strongest SIFT keypoints kept per image (by detector response). Paper
-  // 3.4.2 works with ~80 per input image (20 ms per model image on a
-  // Core2Duo); 150 keeps the small printed details of a torso seen at 1 m
-  // while brute-force matching stays well under 1 ms here.
+  // SIFT keypoints kept per model image. Not the strongest by response (the
+  // fine print of a shirt at 1 m, gone at 3 m) but those that survive the
+  // distance: AppearanceModel keeps the keypoints still matched in the
+  // model image shrunk to the farthest threshold distance first (see
+  // appearance_model.h). Paper 3.4.2 works with ~80 per input image; 150
+  // keeps brute-force matching well under 1 ms a model image here.
   int max_features = 150;
+  // Strongest keypoints kept on a candidate's crop (by response). Issue 20's
+  // real 1-5 m photos: capping the input at 150 left 6 inliers at 3 m where
+  // the uncapped crop had 25; 500 keeps all of a 3-5 m torso and bounds the
+  // matching of a close one (500 x 150 distances a model image).
+  int max_input_features = 500;
   // Lowe's ratio test (Lowe 2004, section 7.1): a match counts when the
   // nearest descriptor is closer than 0.8 x the second nearest; that
   // rejects ~90 % of false matches and loses < 5 % of the correct ones.
@@ -40,6 +47,7 @@ struct MatchConfig {
   template <class Fields>
   void VisitFields(Fields& f) {
     f("max_features", max_features);
+    f("max_input_features", max_input_features);
     f("ratio", ratio);
     f("ransac_reprojection_px", ransac_reprojection_px);
     f("ransac_iterations", ransac_iterations);
@@ -59,14 +67,20 @@ struct Features {
 inline constexpr int kSiftDescriptorSize = 128;
 
 // SIFT keypoints + descriptors of `gray` (CV_8UC1) where `mask` (CV_8UC1,
-// same size; empty = everywhere) is non-zero, the config.max_features
-// strongest kept. INVALID_ARGUMENT for a wrong type or size.
+// same size; empty = everywhere) is non-zero, the `keep` strongest kept (by
+// detector response). INVALID_ARGUMENT for a wrong type or size.
+core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mask, int keep);
+// A candidate's (input) features: the config.max_input_features strongest.
 core::StatusOr<Features> ExtractFeatures(const cv::Mat& gray, const cv::Mat& mask,
                                          const MatchConfig& config);
 
+// The features at `indices` (in that order).
+Features SelectFeatures(const Features& all, const std::vector<int>& indices);
+
 struct MatchCount {
-  int tentative = 0;  // matches that passed the ratio test
-  int inliers = 0;    // of those, RANSAC homography inliers (0 if < 4 tentative)
+  int tentative = 0;               // matches that passed the ratio test
+  int inliers = 0;                 // of those, RANSAC homography inliers (0 if < 4 tentative)
+  std::vector<int> model_inliers;  // indices into the model's features of the inliers
 };
 
 // Matches `input` against `model` (each input descriptor's two nearest model
