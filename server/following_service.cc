@@ -7,6 +7,7 @@
 #include <google/protobuf/util/time_util.h>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/following/clothing.h"
 #include "pmf/following/follow_session.h"
 #include "server/depth_convert.h"
 #include "server/proto_convert.h"
@@ -81,6 +82,44 @@ core::StatusOr<target_id::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFra
   return target_id::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
 }
 
+// Turn frames' clothing kept per garment: 3 clusters of 32 frames spread
+// over the turn (PoolSignature thins a longer turn evenly).
+constexpr int kTurnClothingClusters = 96;
+
+// The clothing of the largest person in a turn frame: the target, who
+// stands 1 m from the camera. Nothing when the pose stage is not loaded or
+// finds nobody (the model then identifies by SIFT alone).
+core::Status PoolTurnClothing(pipeline::Pipeline* pipeline, const cv::Mat& bgr,
+                              target_id::ClothingSignature* pooled) {
+  if (pipeline == nullptr) return absl::OkStatus();
+  PMF_ASSIGN_OR_RETURN(const std::vector<following::SeenPerson> people,
+                       following::FindPeople(*pipeline, bgr));
+  const following::SeenPerson* largest = nullptr;
+  for (const following::SeenPerson& person : people) {
+    if (largest == nullptr ||
+        person.box.width * person.box.height > largest->box.width * largest->box.height) {
+      largest = &person;
+    }
+  }
+  if (largest != nullptr)
+    target_id::PoolSignature(largest->clothing, kTurnClothingClusters, pooled);
+  return absl::OkStatus();
+}
+
+// One signature per client box: the clothing of the person the pose stage
+// finds there (empty where nobody is found, or without the pose stage).
+core::StatusOr<std::vector<target_id::ClothingSignature>> ClothingOfBoxes(
+    pipeline::Pipeline* pipeline, const cv::Mat& bgr, const std::vector<core::Box>& boxes) {
+  std::vector<target_id::ClothingSignature> clothing(boxes.size());
+  if (pipeline == nullptr) return clothing;
+  PMF_ASSIGN_OR_RETURN(const std::vector<following::SeenPerson> people,
+                       following::FindPeople(*pipeline, bgr));
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    clothing[i] = following::ClothingInBox(people, boxes[i]);
+  }
+  return clothing;
+}
+
 }  // namespace
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
@@ -105,6 +144,7 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
     if (!store.ok()) return ToGrpcStatus(store.status());
     std::string name;
     std::vector<target_id::TurnFrame> turn;
+    target_id::ClothingSignature clothing;
     pmf::v1::TargetFrame frame;
     while (reader->Read(&frame)) {
       if (turn.empty()) name = frame.model_name();
@@ -118,10 +158,12 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
             absl::Status(turn_frame.status().code(),
                          absl::StrCat("frame ", turn.size(), ": ", turn_frame.status().message())));
       }
+      const core::Status pooled = PoolTurnClothing(pipeline_, turn_frame->bgr, &clothing);
+      if (!pooled.ok()) return ToGrpcStatus(pooled);
       turn.push_back(*std::move(turn_frame));
     }
     if (turn.empty()) return ToGrpcStatus(absl::InvalidArgumentError("the turn has no frames"));
-    auto info = (*store)->Create(name, turn, NowMs());
+    auto info = (*store)->Create(name, turn, NowMs(), std::move(clothing));
     if (!info.ok()) return ToGrpcStatus(info.status());
     ToProto(*info, response);
     return grpc::Status::OK;
@@ -168,8 +210,10 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
     if (!depth.ok()) return ToGrpcStatus(depth.status());
     // One call, no previous frame: the representatives, then their neighbours.
     target_id::Identifier identifier(*model, config_.identifier);
+    auto clothing = ClothingOfBoxes(pipeline_, *bgr, *boxes);
+    if (!clothing.ok()) return ToGrpcStatus(clothing.status());
     auto result = following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes,
-                                                config_.person_depth);
+                                                *clothing, config_.person_depth);
     if (!result.ok()) return ToGrpcStatus(result.status());
     for (std::size_t i = 0; i < result->candidates.size(); ++i) {
       ToProto(result->candidates[i], static_cast<int>(i), response->add_scores());

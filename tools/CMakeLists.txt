@@ -18,7 +18,7 @@ endif()
 # of vtest.avi (labels/vtest_walkers.txt), acceptance and false accepts per
 # distance band for the tuning and the held-out half (docs/following.md).
 add_executable(pmf-eval-following eval_following_main.cc)
-target_link_libraries(pmf-eval-following PRIVATE pmf::target_id pmf::core opencv_videoio
+target_link_libraries(pmf-eval-following PRIVATE pmf::following pmf::target_id pmf::core opencv_videoio
                       opencv_imgcodecs pmf_warnings)
 target_compile_features(pmf-eval-following PRIVATE cxx_std_20)
 target_compile_definitions(pmf-eval-following PRIVATE

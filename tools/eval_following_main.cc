@@ -33,15 +33,19 @@
 #include <opencv2/videoio.hpp>
 
 #include "pmf/core/paths.h"
+#include "pmf/following/clothing.h"
+#include "pmf/pipeline/pipeline.h"
 #include "pmf/target_id/appearance_model.h"
 #include "pmf/target_id/identifier.h"
 
 namespace {
 
 using pmf::core::Box;
+using pmf::following::SeenPerson;
 using pmf::target_id::AppearanceModel;
 using pmf::target_id::AppearanceModelConfig;
 using pmf::target_id::Candidate;
+using pmf::target_id::ClothingSignature;
 using pmf::target_id::Identifier;
 using pmf::target_id::TurnFrame;
 
@@ -96,7 +100,24 @@ std::vector<Label> ReadLabels(const std::string& file) {
 struct PhotoStranger {
   cv::Mat bgr;
   Box box;
+  ClothingSignature clothing;
 };
+
+// The clothing of the person found in the photo whose box holds most of
+// `box` (the photo labels are clothing crops, not whole people).
+ClothingSignature ClothingAround(const std::vector<SeenPerson>& people, const Box& box) {
+  const ClothingSignature* best = nullptr;
+  double best_share = 0.5;
+  for (const SeenPerson& p : people) {
+    const double x0 = std::max(p.box.x, box.x), y0 = std::max(p.box.y, box.y);
+    const double x1 = std::min(p.box.x + p.box.width, box.x + box.width);
+    const double y1 = std::min(p.box.y + p.box.height, box.y + box.height);
+    const double share = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0) /
+                         (static_cast<double>(box.width) * box.height);
+    if (share > best_share) best_share = share, best = &p.clothing;
+  }
+  return best ? *best : ClothingSignature{};
+}
 
 std::vector<PhotoStranger> ReadPhotoStrangers(const std::string& file) {
   std::ifstream in(file);
@@ -109,7 +130,7 @@ std::vector<PhotoStranger> ReadPhotoStrangers(const std::string& file) {
     if (!(fields >> kind >> name >> path >> box.x >> box.y >> box.width >> box.height)) continue;
     if (kind != "appearance") continue;
     cv::Mat bgr = cv::imread((pmf::core::DataDir() / path).string(), cv::IMREAD_COLOR);
-    if (!bgr.empty()) strangers.push_back({bgr, box});
+    if (!bgr.empty()) strangers.push_back({bgr, box, {}});
   }
   return strangers;
 }
@@ -142,6 +163,9 @@ int main(int argc, char** argv) {
   std::string photo_labels = PMF_EVAL_PHOTO_LABELS;
   std::string video = (pmf::core::DataDir() / "opencv" / "vtest.avi").string();
   AppearanceModelConfig config;
+  pmf::target_id::IdentifierConfig identifier_config;
+  bool use_clothing = true;
+  std::FILE* dump = nullptr;  // --dump FILE: one row per scored candidate, for fitting
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string arg = argv[i];
     if (arg == "--labels") {
@@ -152,10 +176,26 @@ int main(int argc, char** argv) {
       config.threshold_fraction = std::stod(argv[i + 1]);
     } else if (arg == "--min-threshold") {
       config.min_threshold = std::stod(argv[i + 1]);
+    } else if (arg == "--dump") {
+      dump = std::fopen(argv[i + 1], "w");
+      if (dump == nullptr) {
+        std::fprintf(stderr, "pmf-eval-following: cannot write %s\n", argv[i + 1]);
+        return 1;
+      }
+      std::fprintf(dump, "half,walk,frame,distance_m,is_target,sift_score,clothing_distance\n");
+    } else if (arg == "--clothing") {
+      use_clothing = std::string(argv[i + 1]) != "off";
+    } else if (arg == "--colour-veto-de") {
+      identifier_config.colour_veto_de = std::stod(argv[i + 1]);
+    } else if (arg == "--colour-match-de") {
+      identifier_config.colour_match_de = std::stod(argv[i + 1]);
+    } else if (arg == "--colour-weight") {
+      identifier_config.colour_weight = std::stod(argv[i + 1]);
     } else {
       std::fprintf(stderr,
                    "usage: pmf-eval-following [--labels FILE] [--video FILE] "
-                   "[--threshold-fraction F] [--min-threshold N]\n");
+                   "[--threshold-fraction F] [--min-threshold N] [--clothing on|off] "
+                   "[--colour-veto-de DE] [--colour-match-de DE] [--colour-weight W]\n");
       return 2;
     }
   }
@@ -182,11 +222,36 @@ int main(int argc, char** argv) {
     walks[l.walker].push_back(l);
     by_frame[l.frame].push_back(l);
   }
-  const std::vector<PhotoStranger> photo_strangers = ReadPhotoStrangers(photo_labels);
+  std::vector<PhotoStranger> photo_strangers = ReadPhotoStrangers(photo_labels);
 
-  if (const auto valid = config.Validate(); !valid.ok()) {
-    std::fprintf(stderr, "pmf-eval-following: %s\n", std::string(valid.message()).c_str());
-    return 2;
+  // Clothing colours of every labelled person (the pipeline's pose and
+  // clothing stages on the frame, matched to the label by box overlap).
+  std::map<std::pair<int, std::string>, ClothingSignature> clothing;
+  if (use_clothing) {
+    auto pipeline = pmf::pipeline::Pipeline::Create(pmf::pipeline::PipelineConfig{});
+    if (!pipeline.ok()) {
+      std::fprintf(stderr, "pmf-eval-following: %s (run scripts/setup)\n",
+                   std::string(pipeline.status().message()).c_str());
+      return 1;
+    }
+    for (const auto& [frame, labelled] : by_frame) {
+      auto people = pmf::following::FindPeople(**pipeline, frames[frame]);
+      if (!people.ok()) continue;
+      for (const Label& l : labelled) {
+        clothing[{frame, l.walker}] = pmf::following::ClothingInBox(*people, l.box);
+      }
+    }
+    for (PhotoStranger& stranger : photo_strangers) {
+      auto people = pmf::following::FindPeople(**pipeline, stranger.bgr);
+      if (people.ok()) stranger.clothing = ClothingAround(*people, stranger.box);
+    }
+  }
+
+  for (const auto& valid : {config.Validate(), identifier_config.Validate()}) {
+    if (!valid.ok()) {
+      std::fprintf(stderr, "pmf-eval-following: %s\n", std::string(valid.message()).c_str());
+      return 2;
+    }
   }
   std::map<int, Tally> tallies[2];  // half A, half B
   int models[2] = {0, 0}, no_model[2] = {0, 0};
@@ -216,16 +281,24 @@ int main(int argc, char** argv) {
       continue;
     }
     ++models[half];
+    ClothingSignature model_clothing;
+    for (const Label& l : walk) {
+      if (std::abs(l.frame - largest.frame) <= kModelFramesAround) {
+        pmf::target_id::PoolSignature(clothing[{l.frame, l.walker}], 64, &model_clothing);
+      }
+    }
+    built->set_clothing(model_clothing);
     auto model = std::make_shared<const AppearanceModel>(*std::move(built));
     for (const Label& target : walk) {
       if (std::abs(target.frame - largest.frame) < kMinFramesApart) continue;
       std::vector<Candidate> candidates;
       std::vector<bool> is_target;
       for (const Label& other : by_frame[target.frame]) {
-        candidates.push_back({other.box, distance_of(other.box)});
+        candidates.push_back(
+            {other.box, distance_of(other.box), clothing[{other.frame, other.walker}]});
         is_target.push_back(other.walker == walker);
       }
-      Identifier identifier(model);  // each frame on its own: no memory
+      Identifier identifier(model, identifier_config);  // each frame on its own: no memory
       auto result = identifier.Identify(frames[target.frame], cv::Mat(), candidates);
       if (!result.ok()) {
         std::fprintf(stderr, "%s frame %d: %s\n", walker.c_str(), target.frame,
@@ -233,6 +306,12 @@ int main(int argc, char** argv) {
         return 1;
       }
       for (std::size_t c = 0; c < candidates.size(); ++c) {
+        if (dump != nullptr) {
+          const auto& score = result->scores[c];
+          std::fprintf(dump, "%c,%s,%d,%.3f,%d,%.4f,%.3f\n", "AB"[half], walker.c_str(),
+                       target.frame, candidates[c].distance_m, is_target[c] ? 1 : 0,
+                       score.sift_score, score.clothing_distance ? *score.clothing_distance : -1.0);
+        }
         Tally& t = tallies[half][BandOf(candidates[c].distance_m)];
         if (is_target[c]) {
           ++t.targets;
@@ -244,10 +323,17 @@ int main(int argc, char** argv) {
       }
     }
     for (const PhotoStranger& stranger : photo_strangers) {
-      const std::vector<Candidate> one = {{stranger.box, distance_of(stranger.box)}};
-      Identifier identifier(model);
+      const std::vector<Candidate> one = {
+          {stranger.box, distance_of(stranger.box), stranger.clothing}};
+      Identifier identifier(model, identifier_config);
       auto result = identifier.Identify(stranger.bgr, cv::Mat(), one);
       if (!result.ok()) continue;
+      if (dump != nullptr) {
+        const auto& score = result->scores[0];
+        std::fprintf(dump, "%c,%s,-1,%.3f,0,%.4f,%.3f\n", "AB"[half], walker.c_str(),
+                     one[0].distance_m, score.sift_score,
+                     score.clothing_distance ? *score.clothing_distance : -1.0);
+      }
       Tally& t = tallies[half][BandOf(one[0].distance_m)];
       ++t.strangers;
       if (result->scores[0].score >= 1.0) ++t.false_accepts;
@@ -260,5 +346,6 @@ int main(int argc, char** argv) {
       no_model[1]);
   PrintTable("half A (tuning)", tallies[0]);
   PrintTable("half B (held out)", tallies[1]);
+  if (dump != nullptr) std::fclose(dump);
   return 0;
 }

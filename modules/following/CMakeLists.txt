@@ -4,6 +4,6 @@
 # Composes those modules, and keeps the target models on disk (target_store);
 # knows nothing of gRPC.
 pmf_add_module(NAME following
-  SRCS src/following_config.cc src/follow_session.cc src/target_store.cc
+  SRCS src/following_config.cc src/follow_session.cc src/target_store.cc src/clothing.cc
   DEPS pmf::core pmf::pipeline pmf::target_id pmf::follow
   PRIVATE_DEPS absl::strings)

@@ -4,5 +4,6 @@
 pmf_add_module(NAME target_id
   SRCS src/sift_matcher.cc src/threshold_curve.cc src/representatives.cc src/region.cc
        src/appearance_model.cc src/model_file.cc src/identifier.cc
+       src/clothing_signature.cc
   DEPS pmf::core opencv_features2d opencv_calib3d opencv_imgproc
   PRIVATE_DEPS absl::strings)

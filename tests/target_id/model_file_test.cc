@@ -151,16 +151,35 @@ TEST_F(ModelFileTest, TruncatedFileIsRefused) {
   }
 }
 
+TEST_F(ModelFileTest, RoundTripKeepsTheClothingAndTheInputCap) {
+  ASSERT_NE(model_, nullptr);
+  AppearanceModel dressed = *model_;
+  ClothingSignature clothing;
+  clothing.shirt = {{cv::Vec3f(53.2f, 80.1f, 67.2f), 0.7f}, {cv::Vec3f(5.0f, 0.0f, 0.0f), 0.3f}};
+  clothing.trousers = {{cv::Vec3f(30.0f, 10.0f, -40.0f), 1.0f}};
+  dressed.set_clothing(clothing);
+  const std::filesystem::path file = dir_ / "dressed.pmfmodel";
+  ASSERT_TRUE(dressed.Save(file).ok());
+  auto loaded = AppearanceModel::Load(file);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  ASSERT_EQ(loaded->clothing().shirt.size(), 2u);
+  ASSERT_EQ(loaded->clothing().trousers.size(), 1u);
+  EXPECT_EQ(loaded->clothing().shirt[0].lab, clothing.shirt[0].lab);
+  EXPECT_EQ(loaded->clothing().shirt[1].fraction, 0.3f);
+  EXPECT_EQ(loaded->clothing().trousers[0].lab, clothing.trousers[0].lab);
+  EXPECT_EQ(loaded->config().match.max_input_features, model_->config().match.max_input_features);
+}
+
 TEST_F(ModelFileTest, OtherVersionIsFailedPrecondition) {
   ASSERT_NE(model_, nullptr);
   const std::filesystem::path file = Saved();
   std::string bytes = ReadBytes(file);
-  const std::uint32_t version = 2;
+  const std::uint32_t version = 3;  // this build writes 2 and reads 1-2
   std::memcpy(&bytes[kVersionOffset], &version, sizeof(version));
   WriteBytes(file, bytes);
   auto loaded = AppearanceModel::Load(file);
   EXPECT_EQ(loaded.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(loaded.status().message().find("version 2"), std::string::npos) << loaded.status();
+  EXPECT_NE(loaded.status().message().find("version 3"), std::string::npos) << loaded.status();
   EXPECT_NE(loaded.status().message().find(file.string()), std::string::npos);
 }
 

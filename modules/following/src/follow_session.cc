@@ -6,23 +6,14 @@
 
 namespace pmf::following {
 
-core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
-                                                       const cv::Mat& bgr) {
-  pipeline::AnalyzeOptions options;
-  options.features = {
-      .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
-  PMF_ASSIGN_OR_RETURN(const pipeline::FrameAnalysis analysis, pipeline.Analyze(bgr, options));
-  std::vector<core::Box> boxes;
-  for (const pipeline::PersonAnalysis& person : analysis.people) boxes.push_back(person.body.bbox);
-  return boxes;
-}
-
-core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
-                                                  const target_id::AppearanceModel& model,
-                                                  const cv::Mat& bgr,
-                                                  const follow::FrameDepth& depth,
-                                                  std::span<const core::Box> boxes,
-                                                  const follow::PersonDepthConfig& config) {
+core::StatusOr<Identification> IdentifyCandidates(
+    target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
+    const follow::FrameDepth& depth, std::span<const core::Box> boxes,
+    std::span<const target_id::ClothingSignature> clothing,
+    const follow::PersonDepthConfig& config) {
+  if (!clothing.empty() && clothing.size() != boxes.size()) {
+    return absl::InternalError("IdentifyCandidates: one clothing signature per box, or none");
+  }
   Identification result;
   std::vector<target_id::Candidate> located;  // the candidates with a distance
   std::vector<int> located_index;             // their index in `boxes`
@@ -32,7 +23,9 @@ core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identif
     auto location = follow::LocatePerson(depth.depth_m, boxes[i], depth.camera, config);
     if (location.ok()) {
       candidate.location = *location;
-      located.push_back({boxes[i], location->x_m});  // depth along the axis: what SIFT scales with
+      // Depth along the axis: what SIFT scales with.
+      located.push_back({boxes[i], location->x_m,
+                         clothing.empty() ? target_id::ClothingSignature{} : clothing[i]});
       located_index.push_back(static_cast<int>(i));
     } else if (location.status().code() != absl::StatusCode::kFailedPrecondition) {
       return absl::InvalidArgumentError(
@@ -79,10 +72,16 @@ FollowSession::FollowSession(std::shared_ptr<const target_id::AppearanceModel> m
 core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr,
                                                const follow::FrameDepth& depth,
                                                const follow::Odometry& odometry) {
-  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes, FindPeopleBoxes(*pipeline_, bgr));
+  PMF_ASSIGN_OR_RETURN(const std::vector<SeenPerson> people, FindPeople(*pipeline_, bgr));
+  std::vector<core::Box> boxes;
+  std::vector<target_id::ClothingSignature> clothing;
+  for (const SeenPerson& person : people) {
+    boxes.push_back(person.box);
+    clothing.push_back(person.clothing);
+  }
   PMF_ASSIGN_OR_RETURN(
       const Identification identification,
-      IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, config_.person_depth));
+      IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, clothing, config_.person_depth));
   FollowStep step;
   std::optional<follow::TargetObservation> observation;
   if (identification.target >= 0) {

@@ -109,10 +109,12 @@ core::StatusOr<std::unique_ptr<TargetStore>> TargetStore::Open(
 
 core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
                                                     std::span<const target_id::TurnFrame> turn,
-                                                    std::int64_t now_ms) {
+                                                    std::int64_t now_ms,
+                                                    target_id::ClothingSignature clothing) {
   PMF_RETURN_IF_ERROR(ValidateTargetName(name));
   PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model,
                        target_id::AppearanceModel::Build(turn, config_));
+  model.set_clothing(std::move(clothing));
   TargetModelInfo info;
   info.id = core::NewUuidV4();
   info.name = name;

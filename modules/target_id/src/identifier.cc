@@ -1,10 +1,12 @@
 #include "pmf/target_id/identifier.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/core/config_checks.h"
 #include "region.h"
 
 namespace pmf::target_id {
@@ -67,8 +69,33 @@ core::Status IdentifierConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("identifier neighbours must be in [0, ",
                                                    kMaxNeighbours, "], got ", neighbours));
   }
+  PMF_RETURN_IF_ERROR(core::CheckPositive("identifier", "colour_veto_de", colour_veto_de));
+  PMF_RETURN_IF_ERROR(core::CheckPositive("identifier", "colour_match_de", colour_match_de));
+  if (!(colour_weight >= 0.0 && colour_weight < 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("identifier colour_weight must be in [0, 1) (colour alone is no target), got ",
+                     colour_weight));
+  }
   return absl::OkStatus();
 }
+
+namespace {
+
+// score: SIFT's; becomes the fused score (identifier.h).
+void FuseClothing(const ClothingSignature& model, const ClothingSignature& candidate,
+                  const IdentifierConfig& config, CandidateScore* score) {
+  score->sift_score = score->score;
+  score->clothing_distance = ClothingDistance(model, candidate);
+  if (!score->clothing_distance) return;
+  const double distance = *score->clothing_distance;
+  if (distance > config.colour_veto_de) {
+    score->score = 0.0;
+    return;
+  }
+  score->score += config.colour_weight * std::max(0.0, 1.0 - distance / config.colour_match_de);
+}
+
+}  // namespace
 
 Identifier::Identifier(std::shared_ptr<const AppearanceModel> model, IdentifierConfig config)
     : model_(std::move(model)), config_(config) {}
@@ -136,6 +163,7 @@ core::StatusOr<IdentifyResult> Identifier::Identify(const cv::Mat& bgr, const cv
           ExtractFeatures(regions[i].gray, regions[i].mask, model_->config().match));
       PMF_ASSIGN_OR_RETURN(CandidateScore score,
                            ScoreCandidate(features, candidates[i].distance_m));
+      FuseClothing(model_->clothing(), candidates[i].clothing, config_, &score);
       result.model_images_tried += score.model_images_tried;
       result.scores.push_back(score);
     }

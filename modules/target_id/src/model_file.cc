@@ -5,7 +5,11 @@
 //   uint64   FNV-1a 64 of the payload
 //   payload: name, config, turn frame count, model images (turn frame, box
 //            size, keypoints, descriptors, predicted matches per distance),
-//            representatives.
+//            representatives;
+//            version 2 adds: max_input_features, the clothing signature
+//            (shirt, trousers: count, then L*, a*, b*, fraction floats).
+// Version 1 files (before issue 20) still load: their candidates keep the
+// default max_input_features and they have no clothing (SIFT alone).
 // The threshold curves are stored as their predicted counts; fraction and
 // floor come from the stored config, so a loaded curve is the saved one.
 #include <fcntl.h>
@@ -13,6 +17,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -28,7 +33,8 @@ namespace pmf::target_id {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'M', 'F', 'A', 'P', 'P', 'M', '\n'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
+constexpr std::uint32_t kOldestReadableVersion = 1;
 constexpr std::size_t kHeaderSize = sizeof(kMagic) + 4 + 8 + 8;
 // Bounds that keep a damaged length field from allocating gigabytes.
 constexpr std::uint32_t kMaxName = 4096;
@@ -73,6 +79,27 @@ bool ReadConfig(ByteReader* in, AppearanceModelConfig* c) {
          in->Get(&c->match.ratio) && in->Get(&c->match.ransac_reprojection_px) &&
          in->Get(&c->match.ransac_iterations) && in->Get(&c->match.ransac_confidence) &&
          ReadFlag(in, &c->match.plausible_homographies_only);
+}
+
+void WriteClusters(const std::vector<ColourCluster>& clusters, ByteWriter* out) {
+  out->Put<std::uint32_t>(static_cast<std::uint32_t>(clusters.size()));
+  for (const ColourCluster& c : clusters) {
+    out->Put(c.lab[0]), out->Put(c.lab[1]), out->Put(c.lab[2]), out->Put(c.fraction);
+  }
+}
+
+bool ReadClusters(ByteReader* in, std::vector<ColourCluster>* clusters) {
+  std::uint32_t count = 0;
+  if (!in->Get(&count) || count > kMaxCount) return false;
+  clusters->resize(count);
+  for (ColourCluster& c : *clusters) {
+    if (!(in->Get(&c.lab[0]) && in->Get(&c.lab[1]) && in->Get(&c.lab[2]) && in->Get(&c.fraction) &&
+          std::isfinite(c.lab[0]) && std::isfinite(c.lab[1]) && std::isfinite(c.lab[2]) &&
+          std::isfinite(c.fraction) && c.fraction >= 0.0f)) {
+      return false;
+    }
+  }
+  return true;
 }
 
 void WriteFeatures(const Features& f, ByteWriter* out) {
@@ -141,7 +168,7 @@ core::StatusOr<std::string> ReadWholeFile(const std::filesystem::path& file) {
 
 // The payload of `bytes` after checking magic, version, size and checksum.
 core::StatusOr<std::string_view> CheckHeader(const std::filesystem::path& file,
-                                             std::string_view bytes) {
+                                             std::string_view bytes, std::uint32_t* version_out) {
   if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
     return absl::InvalidArgumentError(
         absl::StrCat(file.string(), " is not a pmf appearance model file"));
@@ -150,11 +177,13 @@ core::StatusOr<std::string_view> CheckHeader(const std::filesystem::path& file,
   std::uint32_t version = 0;
   std::uint64_t payload_size = 0, checksum = 0;
   header.Get(&version), header.Get(&payload_size), header.Get(&checksum);
-  if (version != kFormatVersion) {
+  if (version < kOldestReadableVersion || version > kFormatVersion) {
     return absl::FailedPreconditionError(
         absl::StrCat("appearance model file ", file.string(), " has format version ", version,
-                     "; this build reads version ", kFormatVersion, " (build the model again)"));
+                     "; this build reads versions ", kOldestReadableVersion, "-", kFormatVersion,
+                     " (build the model again)"));
   }
+  *version_out = version;
   const std::string_view payload = bytes.substr(kHeaderSize);
   if (payload.size() != payload_size) {
     return absl::InvalidArgumentError(Damaged(
@@ -202,10 +231,13 @@ struct ModelFileAccess {
     out.Put<std::uint32_t>(static_cast<std::uint32_t>(m.images_.size()));
     for (const ModelImage& image : m.images_) WriteImage(image, &out);
     out.PutVector(m.representatives_);
+    out.Put<std::int32_t>(m.config_.match.max_input_features);
+    WriteClusters(m.clothing_.shirt, &out);
+    WriteClusters(m.clothing_.trousers, &out);
     return out.bytes();
   }
 
-  static bool Parse(std::string_view payload, AppearanceModel* m) {
+  static bool Parse(std::string_view payload, std::uint32_t version, AppearanceModel* m) {
     ByteReader in(payload);
     std::uint32_t images = 0;
     if (!(in.GetString(&m->name_, kMaxName) && ReadConfig(&in, &m->config_) &&
@@ -217,7 +249,13 @@ struct ModelFileAccess {
     for (ModelImage& image : m->images_) {
       if (!ReadImage(&in, m->config_, &image)) return false;
     }
-    return in.GetVector(&m->representatives_, kMaxCount) && in.at_end() && Consistent(*m);
+    if (!in.GetVector(&m->representatives_, kMaxCount)) return false;
+    if (version >= 2 &&
+        !(in.Get(&m->config_.match.max_input_features) && m->config_.Validate().ok() &&
+          ReadClusters(&in, &m->clothing_.shirt) && ReadClusters(&in, &m->clothing_.trousers))) {
+      return false;
+    }
+    return in.at_end() && Consistent(*m);
   }
 
   static bool Consistent(const AppearanceModel& m) {
@@ -260,9 +298,10 @@ core::Status AppearanceModel::Save(const std::filesystem::path& file) const {
 
 core::StatusOr<AppearanceModel> AppearanceModel::Load(const std::filesystem::path& file) {
   PMF_ASSIGN_OR_RETURN(const std::string bytes, ReadWholeFile(file));
-  PMF_ASSIGN_OR_RETURN(const std::string_view payload, CheckHeader(file, bytes));
+  std::uint32_t version = 0;
+  PMF_ASSIGN_OR_RETURN(const std::string_view payload, CheckHeader(file, bytes, &version));
   AppearanceModel model;
-  if (!ModelFileAccess::Parse(payload, &model)) {
+  if (!ModelFileAccess::Parse(payload, version, &model)) {
     return absl::InvalidArgumentError(Damaged(file, "inconsistent content"));
   }
   return model;

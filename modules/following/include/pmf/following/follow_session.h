@@ -20,6 +20,7 @@
 #include "pmf/follow/follow_controller.h"
 #include "pmf/follow/frame_depth.h"
 #include "pmf/follow/person_depth.h"
+#include "pmf/following/clothing.h"
 #include "pmf/following/following_config.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/target_id/identifier.h"
@@ -40,12 +41,12 @@ struct Identification {
 };
 
 // Scores `boxes` of one frame. Candidates without usable depth score 0.
-core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
-                                                  const target_id::AppearanceModel& model,
-                                                  const cv::Mat& bgr,
-                                                  const follow::FrameDepth& depth,
-                                                  std::span<const core::Box> boxes,
-                                                  const follow::PersonDepthConfig& config);
+// `clothing`: one signature per box (fused with SIFT, identifier.h), or empty.
+core::StatusOr<Identification> IdentifyCandidates(
+    target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
+    const follow::FrameDepth& depth, std::span<const core::Box> boxes,
+    std::span<const target_id::ClothingSignature> clothing,
+    const follow::PersonDepthConfig& config);
 
 struct FollowStep {
   follow::FollowOutput output;
@@ -54,7 +55,8 @@ struct FollowStep {
 
 class FollowSession {
  public:
-  // `pipeline` finds the people (pose only) and outlives the session.
+  // `pipeline` finds the people and their clothing colours (pose and the
+  // clothing stage only) and outlives the session.
   static core::StatusOr<std::unique_ptr<FollowSession>> Create(
       std::shared_ptr<const target_id::AppearanceModel> model, pipeline::Pipeline* pipeline,
       const FollowingConfig& config);
@@ -75,9 +77,5 @@ class FollowSession {
   target_id::Identifier identifier_;
   std::unique_ptr<follow::FollowController> controller_;
 };
-
-// The boxes of the people the pose stage finds in `bgr` (no other stage runs).
-core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
-                                                       const cv::Mat& bgr);
 
 }  // namespace pmf::following

@@ -36,11 +36,13 @@ class TargetStore {
   static core::StatusOr<std::unique_ptr<TargetStore>> Open(const std::filesystem::path& dir,
                                                            target_id::AppearanceModelConfig config);
 
-  // Builds, saves and remembers a model. INVALID_ARGUMENT for a bad name or
-  // too few usable frames (from identify).
+  // Builds, saves and remembers a model, with the target's clothing colours
+  // pooled over the turn (empty: SIFT alone). INVALID_ARGUMENT for a bad name
+  // or too few usable frames (from identify).
   core::StatusOr<TargetModelInfo> Create(const std::string& name,
                                          std::span<const target_id::TurnFrame> turn,
-                                         std::int64_t now_ms);
+                                         std::int64_t now_ms,
+                                         target_id::ClothingSignature clothing = {});
   std::vector<TargetModelInfo> List() const;  // oldest first
   // NOT_FOUND for an unknown id.
   core::Status Delete(const std::string& id);

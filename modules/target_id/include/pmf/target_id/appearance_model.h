@@ -29,6 +29,7 @@
 
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
+#include "pmf/target_id/clothing_signature.h"
 #include "pmf/target_id/sift_matcher.h"
 #include "pmf/target_id/threshold_curve.h"
 
@@ -119,6 +120,12 @@ class AppearanceModel {
   const AppearanceModelConfig& config() const { return config_; }
   int turn_frames() const { return turn_frames_; }  // frames in the recorded turn
 
+  // The target's shirt and trouser colours pooled over the turn (empty: not
+  // known; the identifier then uses SIFT alone). Set by whoever ran the
+  // clothing stage on the turn frames (modules/following).
+  const ClothingSignature& clothing() const { return clothing_; }
+  void set_clothing(ClothingSignature clothing) { clothing_ = std::move(clothing); }
+
   // A label for people and logs (the service stores its model id here).
   const std::string& name() const { return name_; }
   void set_name(std::string name) { name_ = std::move(name); }
@@ -140,6 +147,7 @@ class AppearanceModel {
   std::vector<int> representatives_;
   int turn_frames_ = 0;
   std::string name_;
+  ClothingSignature clothing_;
 };
 
 }  // namespace pmf::target_id
