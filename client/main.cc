@@ -254,7 +254,9 @@ bool WriteAnnotated(const std::string& image, const std::string& bytes,
                           const_cast<char*>(bytes.data()));
     const cv::Mat decoded = [&] {
       SilencedStderr quiet;  // libjpeg's "Corrupt JPEG data: ..." of a damaged file
-      return cv::imdecode(encoded, cv::IMREAD_COLOR);
+      // The server's grid (EXIF orientation ignored, docs/api.md): its boxes
+      // are drawn where it saw them.
+      return cv::imdecode(encoded, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
     }();
     if (decoded.empty()) {
       error = "cannot decode " + image + " locally to annotate it";

@@ -77,7 +77,9 @@ std::string ParseWords(int argc, char** argv, Words& out) {
 std::string ReadDepth(const fs::path& path, pmf::v1::DepthImage* out) {
   const cv::Mat mm = [&] {
     SilencedStderr quiet;  // libpng's "libpng error: ..." of a damaged file
-    return cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
+    // The stored raster, as the server decodes the colour image (EXIF
+    // orientation ignored, docs/api.md), so the two keep the same grid.
+    return cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
   }();
   if (mm.empty()) {
     std::error_code ec;

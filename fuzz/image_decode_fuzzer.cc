@@ -4,7 +4,11 @@
 //   odd   raw pixels: bytes 1-2 width, 3-4 height (little-endian), 5 the
 //         pixel format, the rest the pixels (ImageFromRaw)
 // Beyond crashes, a finding is a decoded image whose size is not the one its
-// header promised or that breaks the limits.
+// header promised or that breaks the limits. The header's size is the stored
+// raster's, and so is the decoded image's whatever a JPEG's EXIF orientation
+// says: every image input ignores the tag (core::DecodeImage, docs/api.md), so
+// a valid JPEG with Orientation 5-8 (seed jpeg_exif_orientation_6) is no
+// finding, and a decode that turned it would be.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>

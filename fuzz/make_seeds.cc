@@ -46,6 +46,17 @@ std::string Jpeg(const cv::Mat& image) {
   return Encode(image, ".jpg", {cv::IMWRITE_JPEG_QUALITY, 70});
 }
 
+// An APP1 "Exif" segment: a little-endian TIFF with one IFD entry, 0x0112
+// Orientation (SHORT, count 1) = `orientation`.
+std::string ExifOrientationApp1(char orientation) {
+  const std::string tiff = std::string("II*\0\x08\0\0\0\x01\0\x12\x01\x03\0\x01\0\0\0", 18) +
+                           orientation + std::string(7, '\0');  // value padded, no next IFD
+  const std::string payload = std::string("Exif\0\0", 6) + tiff;
+  const std::size_t length = payload.size() + 2;  // the length field counts itself
+  return std::string("\xFF\xE1", 2) + static_cast<char>(length >> 8) +
+         static_cast<char>(length & 0xFF) + payload;
+}
+
 void Write(const fs::path& dir, const std::string& name, const std::string& bytes) {
   fs::create_directories(dir);
   std::ofstream(dir / name, std::ios::binary) << bytes;
@@ -80,6 +91,10 @@ void WriteDecodeSeeds(const fs::path& dir, const cv::Mat& messi) {
   Write(dir, "png_16bit", std::string(1, '\0') + Encode(deep, ".png"));
   const std::string jpeg = Jpeg(messi);
   Write(dir, "jpeg_cut", std::string(1, '\0') + jpeg.substr(0, jpeg.size() / 2));
+  // A valid JPEG whose EXIF says "turn 90 degrees to view" (Orientation 6):
+  // decoded as its stored raster, the header's size (docs/api.md).
+  Write(dir, "jpeg_exif_orientation_6",
+        std::string(1, '\0') + jpeg.substr(0, 2) + ExifOrientationApp1(6) + jpeg.substr(2));
   const cv::Mat tiny = messi(cv::Rect(0, 0, 8, 6)).clone();
   std::string raw = {1, 8, 0, 6, 0, 1};  // 8x6, format index 1 = BGR
   raw.append(reinterpret_cast<const char*>(tiny.data), tiny.total() * tiny.elemSize());

@@ -54,7 +54,9 @@ core::StatusOr<cv::Mat> ReadImage(const fs::path& path) {
   if (!fs::is_regular_file(path)) {
     return absl::NotFoundError("cannot read " + path.string() + ": no such file");
   }
-  cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+  // The stored raster, EXIF orientation ignored: the grid the server decodes
+  // the recorded frames in and the depth computed from this pair is in.
+  cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
   if (image.empty()) {
     return absl::InvalidArgumentError("cannot read " + path.string() + ": not an image");
   }

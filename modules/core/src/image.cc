@@ -258,7 +258,13 @@ StatusOr<cv::Mat> DecodeImage(std::span<const std::uint8_t> bytes, const ImageLi
   try {
     // IMREAD_COLOR gives 8-bit BGR whatever the file holds: grey and palette
     // images are expanded, alpha is dropped, 16-bit samples are scaled to 8.
-    bgr = cv::imdecode(buffer, cv::IMREAD_COLOR);
+    // IMREAD_IGNORE_ORIENTATION: the pixel grid is the stored raster, the size
+    // ReadImageHeader reads and CheckSize bounded. OpenCV would otherwise turn
+    // a JPEG by its EXIF Orientation tag (5-8 swap width and height) while
+    // the depth map, the client's boxes and raw frames of the same camera
+    // are in the raster's grid; colour and depth would no longer line up
+    // (docs/api.md, "Images").
+    bgr = cv::imdecode(buffer, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) {
     return absl::InvalidArgumentError(
         absl::StrCat(format_name, " data could not be decoded: ", e.what()));

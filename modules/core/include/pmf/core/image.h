@@ -41,7 +41,9 @@ enum class PixelFormat { kRgb8, kBgr8, kRgba8, kBgra8, kGray8 };
 StatusOr<ImageHeader> ReadImageHeader(std::span<const std::uint8_t> bytes);
 
 // Header check against `limits` (RESOURCE_EXHAUSTED when over), then decode to
-// 8-bit BGR. INVALID_ARGUMENT when the data does not decode.
+// 8-bit BGR. INVALID_ARGUMENT when the data does not decode. The result is
+// the stored raster, the header's width x height: a JPEG's EXIF orientation
+// is ignored (image.cc says why).
 StatusOr<cv::Mat> DecodeImage(std::span<const std::uint8_t> bytes, const ImageLimits& limits);
 
 // Copies raw pixels into an 8-bit BGR image. INVALID_ARGUMENT when the byte
