@@ -249,6 +249,27 @@ TEST_F(IdentifierTest, BadInputIsInvalidArgumentAndKeepsTheMemory) {
   EXPECT_EQ(identifier.previous_model_image(), remembered);
 }
 
+// Identify asks `should_stop` before each candidate: the caller's deadline
+// ends the call between candidates, not after all of them.
+TEST_F(IdentifierTest, ShouldStopEndsTheCallBeforeTheNextCandidate) {
+  ASSERT_NE(model_, nullptr);
+  const TwoPeople scene = SideBySide(1, 2, /*angle_deg=*/10.0, /*distance_m=*/1.5);
+  Identifier identifier(model_);
+  int asked = 0;
+  auto stopped = identifier.Identify(scene.bgr, scene.depth_m, scene.candidates, [&] {
+    return ++asked > 1;  // the first candidate is scored, the second is not
+  });
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kDeadlineExceeded) << stopped.status();
+  EXPECT_EQ(asked, 2);
+  EXPECT_NE(stopped.status().message().find("after 1 of 2 candidates"), std::string::npos)
+      << stopped.status();
+  EXPECT_EQ(identifier.previous_model_image(), -1) << "a stopped call changes no memory";
+  auto never =
+      identifier.Identify(scene.bgr, scene.depth_m, scene.candidates, [] { return false; });
+  ASSERT_TRUE(never.ok()) << never.status();
+  EXPECT_EQ(never->target, 0);
+}
+
 TEST(IdentifierNoModelTest, FailedPrecondition) {
   Identifier identifier(nullptr);
   const cv::Mat image(480, 640, CV_8UC3, cv::Scalar(0));

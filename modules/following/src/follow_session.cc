@@ -6,23 +6,28 @@
 
 namespace pmf::following {
 
-core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
-                                                       const cv::Mat& bgr) {
+core::StatusOr<pipeline::FrameAnalysis> FindPeople(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline) {
   pipeline::AnalyzeOptions options;
-  options.features = {
-      .position = false, .posture = false, .gestures = false, .clothing = false, .face = false};
-  PMF_ASSIGN_OR_RETURN(const pipeline::FrameAnalysis analysis, pipeline.Analyze(bgr, options));
+  options.features = pipeline::Features::PoseOnly();
+  options.deadline = deadline;
+  return pipeline.Analyze(bgr, options);
+}
+
+core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline) {
+  PMF_ASSIGN_OR_RETURN(const pipeline::FrameAnalysis analysis, FindPeople(pipeline, bgr, deadline));
   std::vector<core::Box> boxes;
   for (const pipeline::PersonAnalysis& person : analysis.people) boxes.push_back(person.body.bbox);
   return boxes;
 }
 
-core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
-                                                  const target_id::AppearanceModel& model,
-                                                  const cv::Mat& bgr,
-                                                  const follow::FrameDepth& depth,
-                                                  std::span<const core::Box> boxes,
-                                                  const follow::PersonDepthConfig& config) {
+core::StatusOr<Identification> IdentifyCandidates(
+    target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
+    const follow::FrameDepth& depth, std::span<const core::Box> boxes,
+    const follow::PersonDepthConfig& config, const std::function<bool()>& should_stop) {
   Identification result;
   std::vector<target_id::Candidate> located;  // the candidates with a distance
   std::vector<int> located_index;             // their index in `boxes`
@@ -42,7 +47,7 @@ core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identif
   }
   if (located.empty()) return result;
   PMF_ASSIGN_OR_RETURN(const target_id::IdentifyResult scored,
-                       identifier.Identify(bgr, depth.depth_m, located));
+                       identifier.Identify(bgr, depth.depth_m, located, should_stop));
   for (std::size_t k = 0; k < located.size(); ++k) {
     ScoredCandidate& candidate = result.candidates[located_index[k]];
     candidate.score = scored.scores[k];
@@ -76,13 +81,18 @@ FollowSession::FollowSession(std::shared_ptr<const target_id::AppearanceModel> m
       identifier_(std::move(model), config.identifier),
       controller_(std::move(controller)) {}
 
-core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr,
-                                               const follow::FrameDepth& depth,
-                                               const follow::Odometry& odometry) {
-  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes, FindPeopleBoxes(*pipeline_, bgr));
-  PMF_ASSIGN_OR_RETURN(
-      const Identification identification,
-      IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, config_.person_depth));
+core::StatusOr<FollowStep> FollowSession::Step(
+    double time_s, const cv::Mat& bgr, const follow::FrameDepth& depth,
+    const follow::Odometry& odometry,
+    std::optional<std::chrono::steady_clock::time_point> deadline) {
+  PMF_ASSIGN_OR_RETURN(const std::vector<core::Box> boxes,
+                       FindPeopleBoxes(*pipeline_, bgr, deadline));
+  const auto past_deadline = [&] {
+    return deadline.has_value() && std::chrono::steady_clock::now() > *deadline;
+  };
+  PMF_ASSIGN_OR_RETURN(const Identification identification,
+                       IdentifyCandidates(identifier_, *model_, bgr, depth, boxes,
+                                          config_.person_depth, past_deadline));
   FollowStep step;
   std::optional<follow::TargetObservation> observation;
   if (identification.target >= 0) {

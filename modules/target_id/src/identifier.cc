@@ -118,7 +118,8 @@ core::StatusOr<CandidateScore> Identifier::ScoreCandidate(const Features& featur
 }
 
 core::StatusOr<IdentifyResult> Identifier::Identify(const cv::Mat& bgr, const cv::Mat& depth_m,
-                                                    std::span<const Candidate> candidates) {
+                                                    std::span<const Candidate> candidates,
+                                                    const std::function<bool()>& should_stop) {
   if (model_ == nullptr || model_->size() == 0) {
     return absl::FailedPreconditionError("identifier has no appearance model");
   }
@@ -131,6 +132,10 @@ core::StatusOr<IdentifyResult> Identifier::Identify(const cv::Mat& bgr, const cv
         const std::vector<Region> regions,
         CutCandidates(bgr, depth_m, candidates, model_->config().foreground_tolerance_m));
     for (std::size_t i = 0; i < regions.size(); ++i) {
+      if (should_stop && should_stop()) {
+        return absl::DeadlineExceededError(absl::StrCat("identification stopped after ", i, " of ",
+                                                        regions.size(), " candidates"));
+      }
       PMF_ASSIGN_OR_RETURN(
           const Features features,
           ExtractFeatures(regions[i].gray, regions[i].mask, model_->config().match));

@@ -8,6 +8,8 @@
 // forward, so the camera's (x forward, y left) is the robot frame.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -40,12 +42,12 @@ struct Identification {
 };
 
 // Scores `boxes` of one frame. Candidates without usable depth score 0.
-core::StatusOr<Identification> IdentifyCandidates(target_id::Identifier& identifier,
-                                                  const target_id::AppearanceModel& model,
-                                                  const cv::Mat& bgr,
-                                                  const follow::FrameDepth& depth,
-                                                  std::span<const core::Box> boxes,
-                                                  const follow::PersonDepthConfig& config);
+// `should_stop` is asked before each candidate's SIFT (Identifier::Identify):
+// true ends the call with DEADLINE_EXCEEDED.
+core::StatusOr<Identification> IdentifyCandidates(
+    target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
+    const follow::FrameDepth& depth, std::span<const core::Box> boxes,
+    const follow::PersonDepthConfig& config, const std::function<bool()>& should_stop = {});
 
 struct FollowStep {
   follow::FollowOutput output;
@@ -59,10 +61,14 @@ class FollowSession {
       std::shared_ptr<const target_id::AppearanceModel> model, pipeline::Pipeline* pipeline,
       const FollowingConfig& config);
 
-  // time_s: the frame's capture time [s] (any epoch, increasing).
-  core::StatusOr<FollowStep> Step(double time_s, const cv::Mat& bgr,
-                                  const follow::FrameDepth& depth,
-                                  const follow::Odometry& odometry);
+  // time_s: the frame's capture time [s] (any epoch, increasing). Past
+  // `deadline` the step ends with DEADLINE_EXCEEDED: checked after the pose
+  // stage and before each candidate's identification; the controller is
+  // then not updated (the frame did not happen for it).
+  core::StatusOr<FollowStep> Step(
+      double time_s, const cv::Mat& bgr, const follow::FrameDepth& depth,
+      const follow::Odometry& odometry,
+      std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
 
  private:
   FollowSession(std::shared_ptr<const target_id::AppearanceModel> model,
@@ -76,8 +82,16 @@ class FollowSession {
   std::unique_ptr<follow::FollowController> controller_;
 };
 
-// The boxes of the people the pose stage finds in `bgr` (no other stage runs).
-core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(pipeline::Pipeline& pipeline,
-                                                       const cv::Mat& bgr);
+// The people the pose stage finds in `bgr`, and nothing else: every other
+// stage is off (pipeline::Features::PoseOnly), so Follow pays for no social
+// cues, faces or colours. DEADLINE_EXCEEDED past `deadline` (after pose).
+core::StatusOr<pipeline::FrameAnalysis> FindPeople(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
+
+// Their boxes (FindPeople).
+core::StatusOr<std::vector<core::Box>> FindPeopleBoxes(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
 
 }  // namespace pmf::following

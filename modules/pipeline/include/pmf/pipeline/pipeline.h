@@ -94,6 +94,18 @@ struct Features {
   bool clothing = true;
   bool face = true;
   bool social = true;  // body height and attention (needs posture: run if not asked)
+
+  // Every per-person stage off: the people's boxes and keypoints only. For a
+  // caller that needs nothing else (Follow, which identifies people by SIFT):
+  // the fields are opt-out, so a stage added here later is off for it too.
+  static Features PoseOnly() {
+    return {.position = false,
+            .posture = false,
+            .gestures = false,
+            .clothing = false,
+            .face = false,
+            .social = false};
+  }
 };
 
 struct AnalyzeOptions {

@@ -18,6 +18,7 @@
 // followed target and stream. The model is shared and never modified.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -73,8 +74,13 @@ class Identifier {
   // or wrongly typed image or depth, a box that is not finite, negative or
   // entirely outside the image (partly outside: clipped), or a distance that
   // is not finite and > 0. On error the memory of the previous frame is kept.
+  // `should_stop` (e.g. a deadline passed, the client gone) is asked before
+  // each candidate: true ends the call with DEADLINE_EXCEEDED, so a caller
+  // that gave up does not pay for the candidates after it (one candidate's
+  // SIFT and matching is not interrupted).
   core::StatusOr<IdentifyResult> Identify(const cv::Mat& bgr, const cv::Mat& depth_m,
-                                          std::span<const Candidate> candidates);
+                                          std::span<const Candidate> candidates,
+                                          const std::function<bool()>& should_stop = {});
 
   // Forgets the previous frame's match (a new stream, or the target was lost).
   void Reset() { previous_image_ = -1; }

@@ -1,0 +1,6 @@
+# The Follow stream's per-frame steps (modules/following) with the real pose
+# model: which stages finding the people runs.
+pmf_add_test(NAME following_model_test
+  SRCS follow_session_test.cc
+  DEPS pmf::following opencv_imgcodecs
+  LABELS model)
