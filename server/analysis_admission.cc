@@ -30,7 +30,13 @@ AnalysisAdmission::Deadline AnalysisAdmission::DeadlineFor(
   return server < client ? Deadline{server, true} : Deadline{client, false};
 }
 
-core::Status AnalysisAdmission::Busy(const InflightLimit::Slot& slot) const {
+core::Status AnalysisAdmission::Busy(const InflightLimit::Slot& slot,
+                                     const Deadline& deadline) const {
+  if (!deadline.server_limit && InflightLimit::Clock::now() >= deadline.at) {
+    return absl::DeadlineExceededError(
+        absl::StrCat("the client's deadline passed after ", static_cast<int>(slot.waited_ms()),
+                     " ms waiting for one of ", slots_.max_inflight(), " analysis slots"));
+  }
   return absl::ResourceExhaustedError(
       slot.waited_ms() > 0
           ? absl::StrCat("server busy: waited ", static_cast<int>(slot.waited_ms()),

@@ -1,7 +1,9 @@
 // Admission of the calls that hold a decoded image (Analyze, each frame of
-// StreamAnalyze, LearnFace): a slot among ServerConfig's
+// StreamAnalyze, LearnFace; PersonFollowing's Identify, each Follow frame and
+// a whole CreateTargetModel): a slot among ServerConfig's
 // max_concurrent_analyses (inflight_limit.h), and the time by which the
-// analysis must be done.
+// analysis must be done. One instance per server (server.h), shared by both
+// services.
 #pragma once
 
 #include <chrono>
@@ -29,8 +31,10 @@ class AnalysisAdmission {
 
   InflightLimit& slots() { return slots_; }
 
-  // RESOURCE_EXHAUSTED saying whether the queue was full or the wait ran out.
-  core::Status Busy(const InflightLimit::Slot& slot) const;
+  // RESOURCE_EXHAUSTED saying whether the queue was full or the wait ran out;
+  // DEADLINE_EXCEEDED when the client's own deadline (`deadline`, not the
+  // server's) ended the wait: the server is not what refused the call.
+  core::Status Busy(const InflightLimit::Slot& slot, const Deadline& deadline) const;
   // `analysis_status`, except a DEADLINE_EXCEEDED that the server's limit
   // (not the client's deadline) caused: RESOURCE_EXHAUSTED naming the limit.
   core::Status Overran(const core::Status& analysis_status, const Deadline& deadline) const;

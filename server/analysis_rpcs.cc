@@ -39,7 +39,7 @@ core::Status AnalysisRpcs::Analyze(const grpc::ServerContext& context,
   PMF_RETURN_IF_ERROR(ValidateAnalyzeRequest(request));
   const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(context, call_start);
   const InflightLimit::Slot slot(admission_.slots(), deadline.at);
-  if (!slot.acquired()) return admission_.Busy(slot);
+  if (!slot.acquired()) return admission_.Busy(slot, deadline);
   const auto decode_start = Clock::now();
   PMF_ASSIGN_OR_RETURN(const cv::Mat image, ImageFromRequest(request, limits_));
   const double decode_ms = MillisecondsSince(decode_start);

@@ -43,7 +43,7 @@ core::Status FaceRpcs::Learn(const grpc::ServerContext& context,
   PMF_ASSIGN_OR_RETURN(const std::optional<core::Box> hint, FaceHint(request));
   const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(context, call_start);
   const InflightLimit::Slot slot(admission_.slots(), deadline.at);
-  if (!slot.acquired()) return admission_.Busy(slot);
+  if (!slot.acquired()) return admission_.Busy(slot, deadline);
   PMF_ASSIGN_OR_RETURN(const cv::Mat image, ImageFromImageData(request.image(), limits_));
   PMF_ASSIGN_OR_RETURN(pipeline::Pipeline * pipeline, pipeline_);
   PMF_ASSIGN_OR_RETURN(const face_gallery::Identity learned,

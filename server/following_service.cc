@@ -1,5 +1,6 @@
 #include "server/following_service.h"
 
+#include <chrono>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@ namespace pmf::server {
 namespace {
 
 using google::protobuf::util::TimeUtil;
+using Clock = std::chrono::steady_clock;
 
 std::string RpcName(std::string_view method) {
   return std::string("pmf.v1.PersonFollowing/").append(method);
@@ -85,11 +87,13 @@ core::StatusOr<target_id::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFra
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
                                    pipeline::Pipeline* pipeline, following::FollowingConfig config,
-                                   core::ImageLimits limits, TokenCheck access)
+                                   core::ImageLimits limits, AnalysisAdmission& admission,
+                                   TokenCheck access)
     : store_(std::move(store)),
       pipeline_(pipeline),
       config_(std::move(config)),
       limits_(limits),
+      admission_(admission),
       access_(std::move(access)) {}
 
 core::StatusOr<following::TargetStore*> FollowingService::Store() {
@@ -100,7 +104,28 @@ core::StatusOr<following::TargetStore*> FollowingService::Store() {
 grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
                                                  grpc::ServerReader<pmf::v1::TargetFrame>* reader,
                                                  pmf::v1::TargetModel* response) {
+  const grpc::Status status = BuildTargetModel(context, reader, response);
+  return status.ok() ? ForgetIfUnclaimed(*context, response->model_id()) : status;
+}
+
+grpc::Status FollowingService::BuildTargetModel(grpc::ServerContext* context,
+                                                grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+                                                pmf::v1::TargetModel* response) {
   return GuardRpc(*context, access_, RpcName("CreateTargetModel"), [&]() -> grpc::Status {
+    // One slot for the whole call, not one per frame: the turn being built
+    // (its frames today, their features once the builder keeps only those)
+    // is held from the first frame to the model, so the call counts against
+    // max_concurrent_analyses all along, and that cap is what bounds how
+    // many turns are in memory at once. The cost: a client that pauses
+    // mid-turn holds its slot meanwhile (docs/api.md asks for a deadline).
+    // The wait for it is bounded like Analyze's (max_queue_wait_ms, the
+    // client's deadline). limits.max_request_ms is not applied: it is one
+    // frame's analysis time, while an upload's length is set by the client's
+    // network and frame count (bounded by following.max_turn_frames); the
+    // client's own deadline ends the reads.
+    const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(*context, Clock::now());
+    const InflightLimit::Slot slot(admission_.slots(), deadline.at);
+    if (!slot.acquired()) return ToGrpcStatus(admission_.Busy(slot, deadline));
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
     std::string name;
@@ -126,6 +151,16 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
     ToProto(*info, response);
     return grpc::Status::OK;
   });
+}
+
+// A cancelled stream (the client gone, its deadline passed) ends the reads as
+// the end of the turn does: the model built from the frames so far never
+// reaches the client, which cannot know its id, so it is not kept.
+grpc::Status FollowingService::ForgetIfUnclaimed(const grpc::ServerContext& context,
+                                                 const std::string& model_id) {
+  if (!context.IsCancelled()) return grpc::Status::OK;
+  if (auto store = Store(); store.ok()) (void)(*store)->Delete(model_id);
+  return ToGrpcStatus(absl::CancelledError("the client cancelled the turn before its end"));
 }
 
 grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,
@@ -154,6 +189,7 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
                                         const pmf::v1::IdentifyRequest* request,
                                         pmf::v1::IdentifyResponse* response) {
   return GuardRpc(*context, access_, RpcName("Identify"), [&]() -> grpc::Status {
+    const auto call_start = Clock::now();
     const core::Status count = CheckCandidateCount(*request, config_.max_identify_candidates);
     if (!count.ok()) return ToGrpcStatus(count);
     auto store = Store();
@@ -162,15 +198,26 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
     if (!model.ok()) return ToGrpcStatus(model.status());
     auto boxes = BoxesFromRequest(*request);
     if (!boxes.ok()) return ToGrpcStatus(boxes.status());
+    // The cheap checks above cost no slot; from the decode on, the call holds
+    // an image and the cores as an Analyze does, under the same deadline.
+    const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(*context, call_start);
+    const InflightLimit::Slot slot(admission_.slots(), deadline.at);
+    if (!slot.acquired()) return ToGrpcStatus(admission_.Busy(slot, deadline));
     auto bgr = ImageFromImageData(request->image(), limits_);
     if (!bgr.ok()) return ToGrpcStatus(bgr.status());
     auto depth = DepthFromSource(request->depth(), *bgr, config_.stereo, limits_);
     if (!depth.ok()) return ToGrpcStatus(depth.status());
     // One call, no previous frame: the representatives, then their neighbours.
     target_id::Identifier identifier(*model, config_.identifier);
+    // Asked before each candidate's SIFT: a client that gave up (its deadline,
+    // a cancel) or the server's limit stops the work there.
+    const auto should_stop = [&] { return Clock::now() > deadline.at || context->IsCancelled(); };
     auto result = following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes,
-                                                config_.person_depth);
-    if (!result.ok()) return ToGrpcStatus(result.status());
+                                                config_.person_depth, should_stop);
+    if (context->IsCancelled()) {
+      return ToGrpcStatus(absl::CancelledError("the client cancelled the call"));
+    }
+    if (!result.ok()) return ToGrpcStatus(admission_.Overran(result.status(), deadline));
     for (std::size_t i = 0; i < result->candidates.size(); ++i) {
       ToProto(result->candidates[i], static_cast<int>(i), response->add_scores());
     }
@@ -187,7 +234,9 @@ grpc::Status FollowingService::Follow(
 }
 
 // A frame that cannot be used ends the stream with its status: the robot's
-// client must notice (and stop) rather than drive on stale commands.
+// client must notice (and stop) rather than drive on stale commands. So does
+// a frame refused for want of a slot (RESOURCE_EXHAUSTED), as a StreamAnalyze
+// frame does.
 grpc::Status FollowingService::FollowStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream) {
@@ -207,33 +256,47 @@ grpc::Status FollowingService::FollowStream(
       if (!created.ok()) return fail(created.status());
       session = *std::move(created);
     }
-    if (!frame.has_timestamp()) return fail(absl::InvalidArgumentError("timestamp is required"));
-    auto bgr = ImageFromImageData(frame.image(), limits_);
-    if (!bgr.ok()) return fail(bgr.status());
-    auto depth = DepthFromSource(frame.depth(), *bgr, config_.stereo, limits_);
-    if (!depth.ok()) return fail(depth.status());
-    const follow::Odometry odometry{frame.odometry().x(), frame.odometry().y(),
-                                    frame.odometry().theta()};
-    const double time_s =
-        static_cast<double>(TimeUtil::TimestampToMicroseconds(frame.timestamp())) * 1e-6;
-    auto step = session->Step(time_s, *bgr, *depth, odometry);
-    if (!step.ok()) return fail(step.status());
-    pmf::v1::FollowCommand command;
-    command.set_state(ToProto(step->output.state));
-    if (step->output.target) {
-      command.mutable_target_position()->set_x(step->output.target->x_m);
-      command.mutable_target_position()->set_y(step->output.target->y_m);
-    }
-    if (step->target) {
-      command.set_score(step->target->score.score);
-      ToProto(step->target->box, command.mutable_target_bbox());
-    }
-    command.mutable_command()->set_linear(step->output.command.linear_mps);
-    command.mutable_command()->set_angular(step->output.command.angular_radps);
-    *command.mutable_timestamp() = frame.timestamp();
-    if (!stream->Write(command)) break;
+    auto command = StepFrame(*context, *session, frame);
+    if (!command.ok()) return fail(command.status());
+    if (!stream->Write(*command)) break;
   }
   return grpc::Status::OK;
+}
+
+// Each frame is admitted on its own, as a StreamAnalyze frame is: a slot
+// while its image is decoded and analysed, and a deadline from its arrival
+// (limits.max_request_ms) or the stream's client deadline, whichever is nearer.
+core::StatusOr<pmf::v1::FollowCommand> FollowingService::StepFrame(
+    const grpc::ServerContext& context, following::FollowSession& session,
+    const pmf::v1::FollowFrame& frame) {
+  const auto frame_start = Clock::now();
+  if (!frame.has_timestamp()) return absl::InvalidArgumentError("timestamp is required");
+  const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(context, frame_start);
+  const InflightLimit::Slot slot(admission_.slots(), deadline.at);
+  if (!slot.acquired()) return admission_.Busy(slot, deadline);
+  PMF_ASSIGN_OR_RETURN(const cv::Mat bgr, ImageFromImageData(frame.image(), limits_));
+  PMF_ASSIGN_OR_RETURN(const follow::FrameDepth depth,
+                       DepthFromSource(frame.depth(), bgr, config_.stereo, limits_));
+  const follow::Odometry odometry{frame.odometry().x(), frame.odometry().y(),
+                                  frame.odometry().theta()};
+  const double time_s =
+      static_cast<double>(TimeUtil::TimestampToMicroseconds(frame.timestamp())) * 1e-6;
+  auto step = session.Step(time_s, bgr, depth, odometry, deadline.at);
+  if (!step.ok()) return admission_.Overran(step.status(), deadline);
+  pmf::v1::FollowCommand command;
+  command.set_state(ToProto(step->output.state));
+  if (step->output.target) {
+    command.mutable_target_position()->set_x(step->output.target->x_m);
+    command.mutable_target_position()->set_y(step->output.target->y_m);
+  }
+  if (step->target) {
+    command.set_score(step->target->score.score);
+    ToProto(step->target->box, command.mutable_target_bbox());
+  }
+  command.mutable_command()->set_linear(step->output.command.linear_mps);
+  command.mutable_command()->set_angular(step->output.command.angular_radps);
+  *command.mutable_timestamp() = frame.timestamp();
+  return command;
 }
 
 }  // namespace pmf::server

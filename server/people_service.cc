@@ -33,7 +33,7 @@ core::StatusOr<pipeline::Pipeline*> PipelineOrWhyNot(
 
 PeopleService::PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                             core::ImageLimits limits, const ServerConfig& admission,
+                             core::ImageLimits limits, AnalysisAdmission& admission,
                              stream::StreamsConfig tracking, TokenCheck access)
     : gallery_(std::move(gallery)),
       pipeline_(std::move(pipeline)),

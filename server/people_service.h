@@ -33,8 +33,9 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
  public:
   // `pipeline` may hold the error that kept it from loading (e.g. a missing
   // model): the server still serves health and reflection, and Analyze
-  // answers FAILED_PRECONDITION with that error. At most
-  // `admission.max_inflight()` image calls run at once; more wait in its
+  // answers FAILED_PRECONDITION with that error. The image calls take
+  // `admission`'s slots (shared with PersonFollowing, outliving the
+  // service): at most max_concurrent_analyses run at once; more wait in its
   // bounded queue or are refused (inflight_limit.h). Every call must pass
   // `access` (access.h).
   // `gallery` is the face gallery the pipeline's face stage uses (it must
@@ -42,7 +43,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // the face RPCs answer FAILED_PRECONDITION with its error.
   PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
-                core::ImageLimits limits, const ServerConfig& admission,
+                core::ImageLimits limits, AnalysisAdmission& admission,
                 stream::StreamsConfig tracking = {}, TokenCheck access = {});
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
@@ -90,7 +91,7 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // Declared before pipeline_: the pipeline's face stage points into it.
   core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery_;
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
-  AnalysisAdmission admission_;
+  AnalysisAdmission& admission_;
   stream::Streams streams_;
   TokenCheck access_;
   // Point into the members above, hence declared after them.

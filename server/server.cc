@@ -104,14 +104,18 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   const bool following_ok = targets.ok() && pipeline_status.ok();
   // The people service owns the pipeline; following borrows it to find people.
   pipeline::Pipeline* shared_pipeline = pipeline.ok() ? pipeline->get() : nullptr;
-  std::unique_ptr<Server> server(
-      new Server(std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
-                                                 options.config.image_limits, options.config,
-                                                 options.config.tracking, token),
-                 std::make_unique<FollowingService>(std::move(targets), shared_pipeline,
-                                                    options.config.following,
-                                                    options.config.image_limits, token),
-                 pipeline_status, std::move(data_dir_lock)));
+  // One set of slots for every call that holds a decoded image, whichever
+  // service it is on: they share the cores and the memory.
+  auto admission = std::make_unique<AnalysisAdmission>(options.config);
+  auto people = std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
+                                                options.config.image_limits, *admission,
+                                                options.config.tracking, token);
+  auto following = std::make_unique<FollowingService>(
+      std::move(targets), shared_pipeline, options.config.following, options.config.image_limits,
+      *admission, token);
+  std::unique_ptr<Server> server(new Server(std::move(admission), std::move(people),
+                                            std::move(following), pipeline_status,
+                                            std::move(data_dir_lock)));
 
   // Both are process-wide switches read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
@@ -139,9 +143,11 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   return server;
 }
 
-Server::Server(std::unique_ptr<PeopleService> people, std::unique_ptr<FollowingService> following,
-               core::Status pipeline_status, DataDirLock data_dir_lock)
+Server::Server(std::unique_ptr<AnalysisAdmission> admission, std::unique_ptr<PeopleService> people,
+               std::unique_ptr<FollowingService> following, core::Status pipeline_status,
+               DataDirLock data_dir_lock)
     : data_dir_lock_(std::move(data_dir_lock)),
+      admission_(std::move(admission)),
       people_(std::move(people)),
       following_(std::move(following)),
       pipeline_status_(std::move(pipeline_status)) {}

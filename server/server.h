@@ -12,6 +12,7 @@
 
 #include "pmf/core/status.h"
 #include "pmf/face/face_embedder.h"
+#include "server/analysis_admission.h"
 #include "server/data_dir.h"
 #include "server/following_service.h"
 #include "server/keep_warm.h"
@@ -54,11 +55,15 @@ class Server {
   void Wait();
 
  private:
-  Server(std::unique_ptr<PeopleService> people, std::unique_ptr<FollowingService> following,
-         core::Status pipeline_status, DataDirLock data_dir_lock);
+  Server(std::unique_ptr<AnalysisAdmission> admission, std::unique_ptr<PeopleService> people,
+         std::unique_ptr<FollowingService> following, core::Status pipeline_status,
+         DataDirLock data_dir_lock);
 
   // Held until the services (which keep its files open) are gone.
   DataDirLock data_dir_lock_;
+  // The analysis slots and deadlines both services' image calls take; the
+  // services point into it, hence declared before them.
+  std::unique_ptr<AnalysisAdmission> admission_;
   // Services must outlive grpc_server_, hence declared first.
   std::unique_ptr<PeopleService> people_;
   std::unique_ptr<FollowingService> following_;

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <google/protobuf/util/time_util.h>
@@ -341,6 +342,73 @@ TEST_F(FollowingServerTest, IdentifyRefusesMoreCandidatesThanTheConfigAllows) {
           ->Identify(&context, TwoPeople("any-model", hawaiian, hawaiian), &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_THAT(status.error_message(), HasSubstr("following.max_identify_candidates allows 1"));
+}
+
+// `request` with its candidates repeated up to `count` boxes.
+pmf::v1::IdentifyRequest WithCandidates(pmf::v1::IdentifyRequest request, int count) {
+  const int given = request.candidates_size();
+  while (request.candidates_size() < count) {
+    *request.add_candidates() = request.candidates(request.candidates_size() % given);
+  }
+  return request;
+}
+
+// limits.max_request_ms holds for Identify as for Analyze, and the identifier
+// checks it before each candidate: 64 candidates (~1 s of SIFT here) stop
+// early with RESOURCE_EXHAUSTED naming the limit, not after all of them.
+TEST_F(FollowingServerTest, IdentifyStopsAtTheServersDeadline) {
+  const auto& hawaiian = AppearanceNamed(appearances_, "hawaiian");
+  const auto& stripes = AppearanceNamed(appearances_, "stripes");
+  pmf::v1::TargetModel model;
+  ASSERT_TRUE(CreateModel("floral shirt", hawaiian, &model).ok());
+  ServerConfig config = RealPhotoConfig();
+  config.max_request_ms = 150;  // [ms] far below 64 candidates' work
+  auto limited = StartRealModelServer(running_.ReleaseDataDir(), config);
+  ASSERT_TRUE(limited.ok()) << limited.status();
+  running_ = *std::move(limited);
+
+  const pmf::v1::IdentifyRequest request =
+      WithCandidates(TwoPeople(model.model_id(), hawaiian, stripes), /*count=*/64);
+  pmf::v1::IdentifyResponse response;
+  const grpc::Status status = Identify(request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_THAT(status.error_message(), HasSubstr("limits.max_request_ms"));
+  EXPECT_THAT(status.error_message(), HasSubstr("identification stopped after"));
+  EXPECT_THAT(status.error_message(), HasSubstr("of 64 candidates"));
+  EXPECT_EQ(response.scores_size(), 0);
+}
+
+// Identify takes one of the analysis slots Analyze takes: with one slot and
+// no queue, an Analyze sent while an Identify runs is refused as busy.
+TEST_F(FollowingServerTest, IdentifyTakesTheSlotAnAnalyzeWouldTake) {
+  const auto& hawaiian = AppearanceNamed(appearances_, "hawaiian");
+  const auto& stripes = AppearanceNamed(appearances_, "stripes");
+  pmf::v1::TargetModel model;
+  ASSERT_TRUE(CreateModel("floral shirt", hawaiian, &model).ok());
+  ServerConfig config = RealPhotoConfig();
+  config.max_concurrent_analyses = 1;
+  config.max_queued_analyses = 0;
+  auto limited = StartRealModelServer(running_.ReleaseDataDir(), config);
+  ASSERT_TRUE(limited.ok()) << limited.status();
+  running_ = *std::move(limited);
+
+  const pmf::v1::IdentifyRequest request =
+      WithCandidates(TwoPeople(model.model_id(), hawaiian, stripes), /*count=*/64);
+  grpc::Status identified;
+  std::thread identify([&] {
+    pmf::v1::IdentifyResponse response;
+    identified = Identify(request, &response);
+  });
+  // 64 candidates take ~1 s here: 300 ms in, the Identify holds the slot.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pmf::v1::AnalyzeRequest analyze;
+  analyze.set_image(SyntheticJpeg());
+  pmf::v1::AnalyzeResponse analyzed;
+  const grpc::Status busy = Analyze(running_, analyze, &analyzed);
+  identify.join();
+  EXPECT_TRUE(identified.ok()) << identified.error_message();
+  EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.error_message();
+  EXPECT_THAT(busy.error_message(), HasSubstr("server busy"));
 }
 
 }  // namespace
