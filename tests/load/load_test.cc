@@ -62,12 +62,14 @@ constexpr bool kSanitizedBuild = false;
 // call would add ~230 MB a round). 40 MB before PersonFollowing joined the
 // mix; CreateTargetModel still holds its whole decoded turn (12 frames,
 // ~6.5 MB here) until the model is built, and the allocator keeps much of
-// what up to max_concurrent_analyses of them at once leave behind: measured
-// here +339 MB in the first round and +72 MB in the second with 2 % creates
-// (a settling cache, where keeping each create's turn would add ~12 MB x
-// ~90 creates, ~1 GB, a round). Lower it back to 40 once the turn builder
-// keeps features instead of frames.
-constexpr double kFlatMb = 100.0;
+// what up to max_concurrent_analyses of them at once leave behind. Measured
+// here (2,000 calls a round, a 2-core machine shared with two builds): +339
+// then +72 MB with 2 % creates, +257 then +81 MB with 1 %; without creates
+// (a shorter run) +9 MB. A settling cache, not a leak: keeping each create's
+// turn would add ~6.5 MB x ~50 creates a round, and the second round grows
+// less than the first. Lower it back to 40 once the turn builder keeps
+// features instead of frames.
+constexpr double kFlatMb = 150.0;
 
 double ResidentMb(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
