@@ -27,19 +27,22 @@ double Iou(const core::Box& a, const core::Box& b) {
 
 }  // namespace
 
+pipeline::Features FollowingFeatures() {
+  pipeline::Features features = pipeline::Features::PoseOnly();
+  features.clothing = true;
+  return features;
+}
+
 target_id::ClothingSignature SignatureOf(const pipeline::PersonAnalysis& person) {
   return {Clusters(person.shirt), Clusters(person.trousers)};
 }
 
-core::StatusOr<std::vector<SeenPerson>> FindPeople(pipeline::Pipeline& pipeline,
-                                                   const cv::Mat& bgr) {
+core::StatusOr<std::vector<SeenPerson>> FindPeople(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline) {
   pipeline::AnalyzeOptions options;
-  options.features = {.position = false,
-                      .posture = false,
-                      .gestures = false,
-                      .clothing = true,
-                      .face = false,
-                      .social = false};
+  options.features = FollowingFeatures();
+  options.deadline = deadline;
   PMF_ASSIGN_OR_RETURN(const pipeline::FrameAnalysis analysis, pipeline.Analyze(bgr, options));
   std::vector<SeenPerson> people;
   for (const pipeline::PersonAnalysis& person : analysis.people) {

@@ -9,8 +9,8 @@ namespace pmf::following {
 core::StatusOr<Identification> IdentifyCandidates(
     target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
     const follow::FrameDepth& depth, std::span<const core::Box> boxes,
-    std::span<const target_id::ClothingSignature> clothing,
-    const follow::PersonDepthConfig& config) {
+    std::span<const target_id::ClothingSignature> clothing, const follow::PersonDepthConfig& config,
+    const std::function<bool()>& should_stop) {
   if (!clothing.empty() && clothing.size() != boxes.size()) {
     return absl::InternalError("IdentifyCandidates: one clothing signature per box, or none");
   }
@@ -35,7 +35,7 @@ core::StatusOr<Identification> IdentifyCandidates(
   }
   if (located.empty()) return result;
   PMF_ASSIGN_OR_RETURN(const target_id::IdentifyResult scored,
-                       identifier.Identify(bgr, depth.depth_m, located));
+                       identifier.Identify(bgr, depth.depth_m, located, should_stop));
   for (std::size_t k = 0; k < located.size(); ++k) {
     ScoredCandidate& candidate = result.candidates[located_index[k]];
     candidate.score = scored.scores[k];
@@ -69,19 +69,23 @@ FollowSession::FollowSession(std::shared_ptr<const target_id::AppearanceModel> m
       identifier_(std::move(model), config.identifier),
       controller_(std::move(controller)) {}
 
-core::StatusOr<FollowStep> FollowSession::Step(double time_s, const cv::Mat& bgr,
-                                               const follow::FrameDepth& depth,
-                                               const follow::Odometry& odometry) {
-  PMF_ASSIGN_OR_RETURN(const std::vector<SeenPerson> people, FindPeople(*pipeline_, bgr));
+core::StatusOr<FollowStep> FollowSession::Step(
+    double time_s, const cv::Mat& bgr, const follow::FrameDepth& depth,
+    const follow::Odometry& odometry,
+    std::optional<std::chrono::steady_clock::time_point> deadline) {
+  PMF_ASSIGN_OR_RETURN(const std::vector<SeenPerson> people, FindPeople(*pipeline_, bgr, deadline));
   std::vector<core::Box> boxes;
   std::vector<target_id::ClothingSignature> clothing;
   for (const SeenPerson& person : people) {
     boxes.push_back(person.box);
     clothing.push_back(person.clothing);
   }
-  PMF_ASSIGN_OR_RETURN(
-      const Identification identification,
-      IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, clothing, config_.person_depth));
+  const auto past_deadline = [&] {
+    return deadline.has_value() && std::chrono::steady_clock::now() > *deadline;
+  };
+  PMF_ASSIGN_OR_RETURN(const Identification identification,
+                       IdentifyCandidates(identifier_, *model_, bgr, depth, boxes, clothing,
+                                          config_.person_depth, past_deadline));
   FollowStep step;
   std::optional<follow::TargetObservation> observation;
   if (identification.target >= 0) {

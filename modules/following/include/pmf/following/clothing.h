@@ -3,6 +3,8 @@
 // and trouser regions its pose keypoints place, and their dominant colours.
 #pragma once
 
+#include <chrono>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -25,10 +27,16 @@ struct SeenPerson {
 // The analysis' shirt and trouser colours as the identifier compares them.
 target_id::ClothingSignature SignatureOf(const pipeline::PersonAnalysis& person);
 
+// What following runs of the pipeline: the pose stage and the clothing stage
+// (pipeline::Features::PoseOnly plus clothing).
+pipeline::Features FollowingFeatures();
+
 // The people in `bgr`: pose and the clothing stage only (no position,
 // posture, gestures, face or social cues: following needs none of them).
-core::StatusOr<std::vector<SeenPerson>> FindPeople(pipeline::Pipeline& pipeline,
-                                                   const cv::Mat& bgr);
+// DEADLINE_EXCEEDED past `deadline` (checked between stages).
+core::StatusOr<std::vector<SeenPerson>> FindPeople(
+    pipeline::Pipeline& pipeline, const cv::Mat& bgr,
+    std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
 
 // The clothing of the person in `people` whose box overlaps `box` most
 // (intersection over union >= kSamePersonIou); empty when none does. For

@@ -8,6 +8,8 @@
 // forward, so the camera's (x forward, y left) is the robot frame.
 #pragma once
 
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -42,11 +44,13 @@ struct Identification {
 
 // Scores `boxes` of one frame. Candidates without usable depth score 0.
 // `clothing`: one signature per box (fused with SIFT, identifier.h), or empty.
+// `should_stop` is asked before each candidate's SIFT (Identifier::Identify):
+// true ends the call with DEADLINE_EXCEEDED.
 core::StatusOr<Identification> IdentifyCandidates(
     target_id::Identifier& identifier, const target_id::AppearanceModel& model, const cv::Mat& bgr,
     const follow::FrameDepth& depth, std::span<const core::Box> boxes,
-    std::span<const target_id::ClothingSignature> clothing,
-    const follow::PersonDepthConfig& config);
+    std::span<const target_id::ClothingSignature> clothing, const follow::PersonDepthConfig& config,
+    const std::function<bool()>& should_stop = {});
 
 struct FollowStep {
   follow::FollowOutput output;
@@ -61,10 +65,14 @@ class FollowSession {
       std::shared_ptr<const target_id::AppearanceModel> model, pipeline::Pipeline* pipeline,
       const FollowingConfig& config);
 
-  // time_s: the frame's capture time [s] (any epoch, increasing).
-  core::StatusOr<FollowStep> Step(double time_s, const cv::Mat& bgr,
-                                  const follow::FrameDepth& depth,
-                                  const follow::Odometry& odometry);
+  // time_s: the frame's capture time [s] (any epoch, increasing). Past
+  // `deadline` the step ends with DEADLINE_EXCEEDED: checked after the pose
+  // stage and before each candidate's identification; the controller is
+  // then not updated (the frame did not happen for it).
+  core::StatusOr<FollowStep> Step(
+      double time_s, const cv::Mat& bgr, const follow::FrameDepth& depth,
+      const follow::Odometry& odometry,
+      std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
 
  private:
   FollowSession(std::shared_ptr<const target_id::AppearanceModel> model,
