@@ -378,7 +378,7 @@ TEST_F(FollowingServerTest, IdentifyStopsAtTheServersDeadline) {
   if (status.error_message().find("identification stopped after") != std::string::npos) {
     EXPECT_THAT(status.error_message(), HasSubstr("of 64 candidates"));
   } else {
-    EXPECT_THAT(status.error_message(), HasSubstr("deadline"));
+    EXPECT_THAT(status.error_message(), HasSubstr("ran out of time"));
   }
   EXPECT_EQ(response.scores_size(), 0);
 }
