@@ -12,7 +12,7 @@ target_compile_definitions(pmf_identify_testing PUBLIC
 
 pmf_add_test(NAME identify_unit_test
   SRCS threshold_curve_test.cc representatives_test.cc sift_matcher_test.cc
-       appearance_model_test.cc identifier_test.cc model_file_test.cc
+       appearance_model_test.cc turn_builder_test.cc identifier_test.cc model_file_test.cc
        test_patterns.cc
   DEPS pmf_identify_testing)
 

@@ -7,8 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "pmf/core/config_checks.h"
-#include "pmf/target_id/representatives.h"
-#include "region.h"
+#include "pmf/target_id/turn_builder.h"
 
 namespace pmf::target_id {
 namespace {
@@ -29,113 +28,6 @@ core::Status CheckDistances(const std::vector<double>& distances_m) {
     }
   }
   return absl::OkStatus();
-}
-
-// `count` of `frames` indices at regular intervals, the first one 0 (paper
-// 3.2 step 2); all of them when there are no more than `count`.
-std::vector<int> PickFrames(int frames, int count) {
-  std::vector<int> picked;
-  const int n = std::min(frames, count);
-  for (int k = 0; k < n; ++k) {
-    picked.push_back(static_cast<int>(static_cast<long long>(k) * frames / n));
-  }
-  return picked;
-}
-
-core::StatusOr<Features> FrameFeatures(std::span<const TurnFrame> turn, int index,
-                                       const AppearanceModelConfig& config, Region* region) {
-  const TurnFrame& frame = turn[index];
-  auto cut = CutRegion(frame.bgr, frame.depth_m, frame.box, config.foreground_depth_m,
-                       config.foreground_tolerance_m);
-  if (!cut.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("turn frame ", index, ": ", cut.status().message()));
-  }
-  *region = *std::move(cut);
-  return ExtractFeatures(region->gray, region->mask, config.match);
-}
-
-// Paper 3.3: the model image shrunk by model_distance / d stands in for the
-// person at d; its matches against the model image are the prediction.
-core::StatusOr<ThresholdCurve> SimulateCurve(const Region& region, const Features& features,
-                                             const AppearanceModelConfig& config) {
-  std::vector<double> predicted;
-  for (double distance_m : config.threshold_distances_m) {
-    const double scale = config.model_distance_m / distance_m;
-    if (scale >= 1.0) {
-      PMF_ASSIGN_OR_RETURN(const MatchCount self, CountMatches(features, features, config.match));
-      predicted.push_back(self.inliers);
-      continue;
-    }
-    const Region shrunk = ShrinkRegion(region, scale);
-    PMF_ASSIGN_OR_RETURN(const Features seen,
-                         ExtractFeatures(shrunk.gray, shrunk.mask, config.match));
-    PMF_ASSIGN_OR_RETURN(const MatchCount count, CountMatches(features, seen, config.match));
-    predicted.push_back(count.inliers);
-  }
-  return ThresholdCurve::Create(config.threshold_distances_m, std::move(predicted),
-                                config.threshold_fraction, config.min_threshold);
-}
-
-// m_ij of eq. 2. With `skip_diagonal` (the second sequence is the model
-// images themselves) an image's match with itself counts 0.
-core::StatusOr<std::vector<std::vector<int>>> MatchMatrix(const std::vector<ModelImage>& images,
-                                                          const std::vector<Features>& sequence,
-                                                          const MatchConfig& config,
-                                                          bool skip_diagonal) {
-  std::vector<std::vector<int>> matches(images.size(), std::vector<int>(sequence.size(), 0));
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    for (std::size_t j = 0; j < sequence.size(); ++j) {
-      if (skip_diagonal && i == j) continue;
-      PMF_ASSIGN_OR_RETURN(const MatchCount count,
-                           CountMatches(images[i].features, sequence[j], config));
-      matches[i][j] = count.inliers;
-    }
-  }
-  return matches;
-}
-
-// Features of the turn frames not picked as model images (paper 3.4.1's
-// "another image sequence" of a turn).
-core::StatusOr<std::vector<Features>> SecondSequence(std::span<const TurnFrame> turn,
-                                                     const std::vector<int>& picked,
-                                                     const AppearanceModelConfig& config) {
-  std::vector<Features> sequence;
-  std::size_t next_picked = 0;
-  for (int f = 0; f < static_cast<int>(turn.size()); ++f) {
-    if (next_picked < picked.size() && picked[next_picked] == f) {
-      ++next_picked;
-      continue;
-    }
-    Region region;
-    PMF_ASSIGN_OR_RETURN(Features features, FrameFeatures(turn, f, config, &region));
-    sequence.push_back(std::move(features));
-  }
-  return sequence;
-}
-
-core::StatusOr<std::vector<ModelImage>> ModelImages(std::span<const TurnFrame> turn,
-                                                    const std::vector<int>& picked,
-                                                    const AppearanceModelConfig& config) {
-  std::vector<ModelImage> images;
-  for (int f : picked) {
-    Region region;
-    PMF_ASSIGN_OR_RETURN(Features features, FrameFeatures(turn, f, config, &region));
-    if (features.size() < config.min_features) continue;  // paper 3.2 step 4
-    ModelImage image;
-    image.turn_frame = f;
-    image.size = region.gray.size();
-    PMF_ASSIGN_OR_RETURN(image.threshold, SimulateCurve(region, features, config));
-    image.features = std::move(features);
-    images.push_back(std::move(image));
-  }
-  if (images.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "no usable model image: none of the ", picked.size(), " picked turn frames has ",
-        config.min_features, " SIFT keypoints on the person (is the turn at ",
-        config.foreground_depth_m, " m, with texture on the clothing?)"));
-  }
-  return images;
 }
 
 }  // namespace
@@ -172,28 +64,14 @@ core::Status AppearanceModelConfig::Validate() const {
   return match.Validate();
 }
 
+// The whole turn through the incremental builder, so a turn given at once and
+// one streamed frame by frame (the server's CreateTargetModel) make the same
+// model.
 core::StatusOr<AppearanceModel> AppearanceModel::Build(std::span<const TurnFrame> turn,
                                                        const AppearanceModelConfig& config) {
-  PMF_RETURN_IF_ERROR(config.Validate());
-  if (turn.empty()) return absl::InvalidArgumentError("the turn has no frames");
-  const std::vector<int> picked = PickFrames(static_cast<int>(turn.size()), config.model_images);
-  try {
-    AppearanceModel model;
-    model.config_ = config;
-    model.turn_frames_ = static_cast<int>(turn.size());
-    PMF_ASSIGN_OR_RETURN(model.images_, ModelImages(turn, picked, config));
-    PMF_ASSIGN_OR_RETURN(std::vector<Features> sequence, SecondSequence(turn, picked, config));
-    const bool self = sequence.empty();  // every frame is a model image
-    if (self) {
-      for (const ModelImage& image : model.images_) sequence.push_back(image.features);
-    }
-    PMF_ASSIGN_OR_RETURN(const std::vector<std::vector<int>> matches,
-                         MatchMatrix(model.images_, sequence, config.match, self));
-    model.representatives_ = SelectRepresentatives(matches, config.representatives);
-    return model;
-  } catch (const cv::Exception& e) {
-    return absl::InternalError(absl::StrCat("building the appearance model failed: ", e.what()));
-  }
+  PMF_ASSIGN_OR_RETURN(TurnBuilder builder, TurnBuilder::Create(config));
+  for (const TurnFrame& frame : turn) PMF_RETURN_IF_ERROR(builder.Add(frame));
+  return std::move(builder).Finish();
 }
 
 double AppearanceModel::Threshold(int index, double distance_m) const {

@@ -93,7 +93,9 @@ class AppearanceModel {
 
   // INVALID_ARGUMENT for a bad config, an empty turn, a bad frame (see
   // TurnFrame) or a turn none of whose picked frames has min_features
-  // foreground keypoints.
+  // foreground keypoints. The frames go through a TurnBuilder
+  // (turn_builder.h), which keeps features, not frames: use it directly
+  // when the turn arrives frame by frame.
   static core::StatusOr<AppearanceModel> Build(std::span<const TurnFrame> turn,
                                                const AppearanceModelConfig& config);
 
@@ -126,6 +128,7 @@ class AppearanceModel {
 
  private:
   friend struct ModelFileAccess;  // src/model_file.cc
+  friend class TurnBuilder;       // fills a model frame by frame
 
   AppearanceModelConfig config_;
   std::vector<ModelImage> images_;
