@@ -15,6 +15,10 @@ core::Status FollowingConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("max_identify_candidates must be >= 1, got ", max_identify_candidates));
   }
+  if (max_turn_memory_mb < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_turn_memory_mb must be >= 1, got ", max_turn_memory_mb));
+  }
   return absl::OkStatus();
 }
 

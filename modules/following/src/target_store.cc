@@ -113,11 +113,18 @@ core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
   PMF_RETURN_IF_ERROR(ValidateTargetName(name));
   PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model,
                        target_id::AppearanceModel::Build(turn, config_));
+  return Create(name, std::move(model), now_ms);
+}
+
+core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
+                                                    target_id::AppearanceModel model,
+                                                    std::int64_t now_ms) {
+  PMF_RETURN_IF_ERROR(ValidateTargetName(name));
   TargetModelInfo info;
   info.id = core::NewUuidV4();
   info.name = name;
   info.created_ms = now_ms;
-  info.frames_received = static_cast<int>(turn.size());
+  info.frames_received = model.turn_frames();
   info.model_images = static_cast<int>(model.size());
   info.representatives = static_cast<int>(model.representatives().size());
   // The model first: an .info without its model is skipped at Open.

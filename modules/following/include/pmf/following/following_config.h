@@ -24,6 +24,14 @@ struct FollowingConfig {
   // work; 64 is limits.max_people_per_frame's default, as many people as a
   // frame may hold.
   int max_identify_candidates = 64;
+  // [MB] server-wide budget of the turns being built by concurrent
+  // CreateTargetModel calls (TurnMemoryBudget; docs/following.md "Memory"),
+  // >= 1. 1024: one 1080p frame's SIFT work at a time (~540 MB with the
+  // frame, target_id/src/turn_builder.cc) plus what three 200-frame 1080p
+  // turns hold (features ~16 MB and up to 60 PNG crops, ~50-120 MB a turn),
+  // with room to spare; the hand measurement of issue 20 had one such call
+  // at 3.8 GB and three at 10 GB before turns kept features, not frames.
+  int max_turn_memory_mb = 1024;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -31,6 +39,7 @@ struct FollowingConfig {
     model.VisitFields(f);
     f("max_turn_frames", max_turn_frames);
     f("max_identify_candidates", max_identify_candidates);
+    f("max_turn_memory_mb", max_turn_memory_mb);
     identifier.VisitFields(f);
     follow.VisitFields(f);
     f.Section("person_depth", person_depth);

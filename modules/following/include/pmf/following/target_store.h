@@ -41,6 +41,11 @@ class TargetStore {
   core::StatusOr<TargetModelInfo> Create(const std::string& name,
                                          std::span<const target_id::TurnFrame> turn,
                                          std::int64_t now_ms);
+  // Saves and remembers a model built elsewhere (a target_id::TurnBuilder
+  // fed frame by frame). INVALID_ARGUMENT for a bad name.
+  core::StatusOr<TargetModelInfo> Create(const std::string& name, target_id::AppearanceModel model,
+                                         std::int64_t now_ms);
+  const target_id::AppearanceModelConfig& config() const { return config_; }
   std::vector<TargetModelInfo> List() const;  // oldest first
   // NOT_FOUND for an unknown id.
   core::Status Delete(const std::string& id);
