@@ -1,5 +1,10 @@
 #include "server/following_service.h"
 
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -8,6 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "pmf/following/follow_session.h"
+#include "pmf/target_id/turn_builder.h"
 #include "server/depth_convert.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
@@ -81,6 +87,48 @@ core::StatusOr<target_id::TurnFrame> TurnFrameFromProto(const pmf::v1::TargetFra
   return target_id::TurnFrame{std::move(bgr), std::move(depth.depth_m), core::Box{}};
 }
 
+// [px] the image will decode to, from its header or raw size, before any
+// decoding; 0x0 when the header does not say (the decoder then refuses it).
+cv::Size DecodedSize(const pmf::v1::ImageData& image) {
+  if (image.has_raw()) return {std::max(0, image.raw().width()), std::max(0, image.raw().height())};
+  const auto& encoded = image.encoded();
+  auto header = core::ReadImageHeader(
+      {reinterpret_cast<const std::uint8_t*>(encoded.data()), encoded.size()});
+  if (!header.ok()) return {0, 0};
+  return {header->width, header->height};
+}
+
+// [byte/px] of a decoded turn frame: BGR (3), depth in metres (4) and one
+// more float image (4) for a conversion copy (UINT16_MM -> metres) or the
+// stereo pair's right image.
+constexpr std::int64_t kDecodedFrameBytesPerPixel = 11;
+
+// What one turn frame's decode + TurnBuilder::Add allocates at once.
+std::int64_t FrameWorkBytes(const pmf::v1::TargetFrame& frame,
+                            const target_id::AppearanceModelConfig& config) {
+  const cv::Size size = DecodedSize(frame.image());
+  return static_cast<std::int64_t>(size.area()) * kDecodedFrameBytesPerPixel +
+         target_id::TurnBuilder::AddWorkBytes(size, config);
+}
+
+// The call's deadline on the budget's clock (none: the clock's far future).
+following::TurnMemoryBudget::Clock::time_point BudgetDeadline(const grpc::ServerContext& context) {
+  using Clock = following::TurnMemoryBudget::Clock;
+  const auto left = context.deadline() - std::chrono::system_clock::now();
+  // A day stands for "no deadline" without overflowing the steady clock.
+  constexpr auto kNoDeadline = std::chrono::hours(24);
+  if (left > kNoDeadline) return Clock::now() + kNoDeadline;
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(left);
+}
+
+// glibc keeps freed memory in its arenas for reuse, and frees mapped blocks
+// only below its dynamic mmap threshold (raised up to 32 MB by every large
+// block freed): after a turn's frames and SIFT scale spaces (hundreds of MB)
+// the idle server stayed at 7.6 GB in issue 20. malloc_trim hands the free
+// pages of every arena back to the kernel: milliseconds, next to a model
+// build's seconds or minutes.
+void ReturnFreedMemory() { malloc_trim(/*pad=*/0); }
+
 }  // namespace
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
@@ -90,7 +138,8 @@ FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::Tar
       pipeline_(pipeline),
       config_(std::move(config)),
       limits_(limits),
-      access_(std::move(access)) {}
+      access_(std::move(access)),
+      turn_budget_(static_cast<std::int64_t>(config_.max_turn_memory_mb) << 20) {}
 
 core::StatusOr<following::TargetStore*> FollowingService::Store() {
   if (!store_.ok()) return store_.status();
@@ -103,29 +152,54 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
   return GuardRpc(*context, access_, RpcName("CreateTargetModel"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
-    std::string name;
-    std::vector<target_id::TurnFrame> turn;
-    pmf::v1::TargetFrame frame;
-    while (reader->Read(&frame)) {
-      if (turn.empty()) name = frame.model_name();
-      if (static_cast<int>(turn.size()) >= config_.max_turn_frames) {
-        return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
-            "a turn may have at most ", config_.max_turn_frames, " frames (paper: 30 are kept)")));
-      }
-      auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
-      if (!turn_frame.ok()) {
-        return ToGrpcStatus(
-            absl::Status(turn_frame.status().code(),
-                         absl::StrCat("frame ", turn.size(), ": ", turn_frame.status().message())));
-      }
-      turn.push_back(*std::move(turn_frame));
-    }
-    if (turn.empty()) return ToGrpcStatus(absl::InvalidArgumentError("the turn has no frames"));
-    auto info = (*store)->Create(name, turn, NowMs());
+    auto info = BuildTargetModel(*context, reader, **store);
+    ReturnFreedMemory();
     if (!info.ok()) return ToGrpcStatus(info.status());
     ToProto(*info, response);
     return grpc::Status::OK;
   });
+}
+
+// Frame by frame: reserve the frame's work in the budget, decode, add to the
+// builder, drop the frame; the builder keeps features (turn_builder.h).
+core::StatusOr<following::TargetModelInfo> FollowingService::BuildTargetModel(
+    grpc::ServerContext& context, grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+    following::TargetStore& store) {
+  PMF_ASSIGN_OR_RETURN(target_id::TurnBuilder builder,
+                       target_id::TurnBuilder::Create(store.config()));
+  following::TurnMemoryBudget::Reservation held = turn_budget_.Hold();
+  const auto deadline = BudgetDeadline(context);
+  const auto cancelled = [&context] { return context.IsCancelled(); };
+  std::string name;
+  pmf::v1::TargetFrame frame;
+  while (reader->Read(&frame)) {
+    const int index = builder.frames();
+    auto fail = [index](const absl::Status& status) {
+      return absl::Status(status.code(), absl::StrCat("frame ", index, ": ", status.message()));
+    };
+    if (index == 0) {
+      name = frame.model_name();
+      PMF_RETURN_IF_ERROR(following::ValidateTargetName(name));  // before any frame's work
+    }
+    if (index >= config_.max_turn_frames) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "a turn may have at most ", config_.max_turn_frames, " frames (paper: 30 are kept)"));
+    }
+    auto work =
+        turn_budget_.ReserveWork(FrameWorkBytes(frame, store.config()), deadline, cancelled);
+    if (!work.ok()) return fail(work.status());
+    {
+      auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
+      if (!turn_frame.ok()) return fail(turn_frame.status());
+      PMF_RETURN_IF_ERROR(builder.Add(*turn_frame));  // names "turn frame <index>"
+    }                                                 // the decoded frame is freed here
+    turn_budget_.Commit(*work, held, builder.bytes());
+  }
+  if (builder.frames() == 0) return absl::InvalidArgumentError("the turn has no frames");
+  PMF_ASSIGN_OR_RETURN(auto work,
+                       turn_budget_.ReserveWork(builder.FinishWorkBytes(), deadline, cancelled));
+  PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model, std::move(builder).Finish());
+  return store.Create(name, std::move(model), NowMs());
 }
 
 grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,

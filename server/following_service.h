@@ -1,7 +1,8 @@
 // pmf.v1.PersonFollowing: target models (TargetStore), Identify and the
 // Follow stream (following::FollowSession). Converts and delegates; the
 // algorithms are in modules/following, modules/target_id and modules/follow. Sync API, for the same
-// reasons as PeopleService.
+// reasons as PeopleService. CreateTargetModel builds the model frame by
+// frame within one server-wide TurnMemoryBudget (docs/following.md, Memory).
 #pragma once
 
 #include <memory>
@@ -11,6 +12,7 @@
 #include "pmf/core/image.h"
 #include "pmf/following/following_config.h"
 #include "pmf/following/target_store.h"
+#include "pmf/following/turn_memory_budget.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
 #include "server/access.h"
@@ -43,6 +45,9 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
 
  private:
   core::StatusOr<following::TargetStore*> Store();
+  core::StatusOr<following::TargetModelInfo> BuildTargetModel(
+      grpc::ServerContext& context, grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+      following::TargetStore& store);
   grpc::Status FollowStream(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream);
@@ -52,6 +57,8 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   following::FollowingConfig config_;
   core::ImageLimits limits_;
   TokenCheck access_;
+  // Shared by every CreateTargetModel (following.max_turn_memory_mb).
+  following::TurnMemoryBudget turn_budget_;
 };
 
 }  // namespace pmf::server

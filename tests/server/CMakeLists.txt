@@ -4,7 +4,7 @@
 pmf_add_test(NAME server_test
   SRCS status_mapping_test.cc proto_convert_test.cc server_config_test.cc people_service_test.cc
        inflight_limit_test.cc data_dir_test.cc listen_port_test.cc
-  DEPS pmf::server_lib opencv_imgcodecs
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
   LABELS unit)
 # ConfigKeysTest reads the key reference from the source tree.
 target_compile_definitions(server_test

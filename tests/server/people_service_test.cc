@@ -3,12 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <grpcpp/generic/generic_stub.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "pmf/v1/following.grpc.pb.h"
 #include "tests/server/test_server.h"
@@ -201,6 +203,80 @@ TEST_F(ModelLessServerTest, FollowingRpcsSayWhatIsWrong) {
     EXPECT_TRUE(stub->ListTargetModels(&context, {}, &response).ok());
     EXPECT_EQ(response.models_size(), 0);
   }
+}
+
+// A turn frame as a robot sends it: PNG colour and a UINT16_MM depth map,
+// everything at `depth_mm` (1000: the foreground of a turn at 1 m).
+pmf::v1::TargetFrame TurnFrameOf(const cv::Mat& bgr, std::uint16_t depth_mm) {
+  pmf::v1::TargetFrame frame;
+  std::vector<unsigned char> png;
+  cv::imencode(".png", bgr, png);
+  frame.mutable_image()->set_encoded(std::string(png.begin(), png.end()));
+  pmf::v1::DepthImage* depth = frame.mutable_depth()->mutable_depth();
+  depth->set_width(bgr.cols);
+  depth->set_height(bgr.rows);
+  depth->set_format(pmf::v1::DEPTH_FORMAT_UINT16_MM);
+  const std::vector<std::uint16_t> mm(bgr.total(), depth_mm);
+  depth->set_data(reinterpret_cast<const char*>(mm.data()), mm.size() * sizeof(std::uint16_t));
+  return frame;
+}
+
+grpc::Status CreateTargetModel(pmf::v1::PersonFollowing::Stub& stub,
+                               const std::vector<pmf::v1::TargetFrame>& frames,
+                               pmf::v1::TargetModel* model) {
+  grpc::ClientContext context;
+  auto writer = stub.CreateTargetModel(&context, model);
+  for (const pmf::v1::TargetFrame& frame : frames) {
+    if (!writer->Write(frame)) break;
+  }
+  writer->WritesDone();
+  return writer->Finish();
+}
+
+// following.max_turn_memory_mb = 8: a 640x480 frame's SIFT work alone is
+// ~80 MB, so the turn is refused with the key named; the budget is given
+// back, and a turn of small frames that fits is built right after.
+TEST(TurnMemoryServerTest, TurnOverTheBudgetIsRefusedNamingTheKeyAndTheServerGoesOn) {
+  ServerConfig config;
+  config.max_message_bytes = kTestMaxMessageBytes;
+  config.image_limits.max_encoded_bytes = kTestMaxMessageBytes;
+  config.pipeline.pose.model_path = "/nonexistent/movenet_multipose_lightning.onnx";
+  config.following.max_turn_memory_mb = 8;
+  auto running = StartServer(config);
+  ASSERT_TRUE(running.ok()) << running.status();
+  auto stub = pmf::v1::PersonFollowing::NewStub(running->channel);
+
+  cv::Mat large(480, 640, CV_8UC3);
+  cv::randu(large, cv::Scalar::all(0), cv::Scalar::all(255));
+  std::vector<pmf::v1::TargetFrame> turn = {TurnFrameOf(large, /*depth_mm=*/1000)};
+  turn[0].set_model_name("too large");
+  pmf::v1::TargetModel model;
+  const grpc::Status refused = CreateTargetModel(*stub, turn, &model);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_THAT(refused.error_message(), HasSubstr("following.max_turn_memory_mb"));
+  EXPECT_THAT(refused.error_message(), HasSubstr("frame 0"));
+
+  // 160x120 frames of random 5-px blocks (SIFT finds corners on them): one
+  // frame's work is ~5 MB, each keeps <= 81 KB of features, within the 8 MB
+  // the refused call gave back.
+  turn.clear();
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat blocks(24, 32, CV_8UC3);
+    cv::randu(blocks, cv::Scalar::all(0), cv::Scalar::all(255));
+    cv::Mat small;
+    cv::resize(blocks, small, {160, 120}, 0, 0, cv::INTER_NEAREST);
+    turn.push_back(TurnFrameOf(small, /*depth_mm=*/1000));
+  }
+  turn[0].set_model_name("small");
+  const grpc::Status built = CreateTargetModel(*stub, turn, &model);
+  ASSERT_TRUE(built.ok()) << built.error_message();
+  EXPECT_EQ(model.num_frames_received(), 4);
+  EXPECT_GE(model.num_model_images(), 1);
+  grpc::ClientContext context;
+  pmf::v1::ListTargetModelsResponse list;
+  ASSERT_TRUE(stub->ListTargetModels(&context, {}, &list).ok());
+  ASSERT_EQ(list.models_size(), 1);
+  EXPECT_EQ(list.models(0).name(), "small");
 }
 
 // Calls grpc.reflection.v1alpha.ServerReflection with a hand-encoded
