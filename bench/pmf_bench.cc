@@ -3,6 +3,8 @@
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
+//             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
+//              [--server-config FILE]]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -19,7 +21,10 @@
 // conversion and gRPC included). --serving runs the serving scenarios
 // instead (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame
 // stream, 2 and 4 concurrent streams, start-up and memory, fast against
-// full-recompute). Needs scripts/setup (model and photos).
+// full-recompute). --turn-memory runs the CreateTargetModel memory scenario
+// instead (turn_memory.h: three concurrent 200-frame 1080p turns against the
+// stated bound, then the idle resident size). Needs scripts/setup (model and
+// photos).
 #include <dlfcn.h>
 
 #include <chrono>
@@ -49,6 +54,7 @@
 #include "serving.h"
 #include "social_stage.h"
 #include "tracker_stage.h"
+#include "turn_memory.h"
 #if PMF_BENCH_IDENTIFY
 #include "identify_stage.h"
 #endif
@@ -70,6 +76,8 @@ struct Options {
   face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
   bool identify_only = false;  // only the SIFT identification rows
   bool serving = false;        // only the serving scenarios (serving.h)
+  bool turn_memory = false;    // only the CreateTargetModel memory scenario (turn_memory.h)
+  TurnMemoryOptions turn_memory_options;
   ServingOptions serving_options;
 };
 
@@ -107,8 +115,16 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->serving_options.stream_frames = std::atoi(argv[++i]);
     } else if (arg == "--server-config" && has_value) {
       options->serving_options.server_config = argv[++i];
+      options->turn_memory_options.server_config = options->serving_options.server_config;
     } else if (arg == "--server-binary" && has_value) {
       options->serving_options.server_binary = argv[++i];
+      options->turn_memory_options.server_binary = options->serving_options.server_binary;
+    } else if (arg == "--turn-memory") {
+      options->turn_memory = true;
+    } else if (arg == "--turn-calls" && has_value) {
+      options->turn_memory_options.calls = std::atoi(argv[++i]);
+    } else if (arg == "--turn-frames" && has_value) {
+      options->turn_memory_options.frames = std::atoi(argv[++i]);
     } else if (arg == "--identify-only") {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
@@ -264,6 +280,7 @@ bool PrintIdentifyCosts(int runs) {
 
 int Run(const Options& options) {
   if (options.identify_only) return PrintIdentifyCosts(1) ? 0 : 1;
+  if (options.turn_memory) return RunTurnMemoryScenario(options.turn_memory_options);
   if (options.serving) {
     ServingOptions serving = options.serving_options;
     serving.runs = options.runs;
@@ -432,7 +449,9 @@ int main(int argc, char** argv) {
                  "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
                  "[--face-backend xnnpack|dlib] [--identify-only]\n"
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
-                 "[--server-config FILE]]\n");
+                 "[--server-config FILE]]\n"
+                 "                 [--turn-memory [--turn-calls N] [--turn-frames N] "
+                 "[--server-binary PATH] [--server-config FILE]]\n");
     return 2;
   }
   return pmf::bench::Run(options);
