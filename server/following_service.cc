@@ -124,9 +124,10 @@ following::TurnMemoryBudget::Clock::time_point BudgetDeadline(const grpc::Server
 // glibc keeps freed memory in its arenas for reuse, and frees mapped blocks
 // only below its dynamic mmap threshold (raised up to 32 MB by every large
 // block freed): after a turn's frames and SIFT scale spaces (hundreds of MB)
-// the idle server stayed at 7.6 GB in issue 20. malloc_trim hands the free
-// pages of every arena back to the kernel: milliseconds, next to a model
-// build's seconds or minutes.
+// the idle server stayed at 7.6 GB in issue 20. Each call's thread has its
+// arena, so concurrent turns would each keep a frame's freed work (~300 MB
+// at 1080p) resident beside the budget. malloc_trim hands the free pages of
+// every arena back to the kernel: a few ms, next to ~1 s of SIFT per frame.
 void ReturnFreedMemory() { malloc_trim(/*pad=*/0); }
 
 }  // namespace
@@ -194,6 +195,7 @@ core::StatusOr<following::TargetModelInfo> FollowingService::BuildTargetModel(
       PMF_RETURN_IF_ERROR(builder.Add(*turn_frame));  // names "turn frame <index>"
     }                                                 // the decoded frame is freed here
     turn_budget_.Commit(*work, held, builder.bytes());
+    ReturnFreedMemory();  // the step's work, freed, leaves the resident set too
   }
   if (builder.frames() == 0) return absl::InvalidArgumentError("the turn has no frames");
   PMF_ASSIGN_OR_RETURN(auto work,
