@@ -130,6 +130,16 @@ following::TurnMemoryBudget::Clock::time_point BudgetDeadline(const grpc::Server
 // every arena back to the kernel: a few ms, next to ~1 s of SIFT per frame.
 void ReturnFreedMemory() { malloc_trim(/*pad=*/0); }
 
+// A step's work reservation that, when the step ends early, first hands the
+// step's freed memory back to the kernel and only then its bytes to the
+// budget, so the next step's memory never meets this one's freed pages.
+struct WorkStep {
+  following::TurnMemoryBudget::Reservation work;
+  ~WorkStep() {
+    if (work.bytes() > 0) ReturnFreedMemory();
+  }  // then `work` is released
+};
+
 }  // namespace
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
@@ -166,9 +176,11 @@ grpc::Status FollowingService::CreateTargetModel(grpc::ServerContext* context,
 core::StatusOr<following::TargetModelInfo> FollowingService::BuildTargetModel(
     grpc::ServerContext& context, grpc::ServerReader<pmf::v1::TargetFrame>* reader,
     following::TargetStore& store) {
+  // Declared before the builder, so the builder's memory is freed before
+  // its bytes return to the budget.
+  following::TurnMemoryBudget::Reservation held = turn_budget_.Hold();
   PMF_ASSIGN_OR_RETURN(target_id::TurnBuilder builder,
                        target_id::TurnBuilder::Create(store.config()));
-  following::TurnMemoryBudget::Reservation held = turn_budget_.Hold();
   const auto deadline = BudgetDeadline(context);
   const auto cancelled = [&context] { return context.IsCancelled(); };
   std::string name;
@@ -189,17 +201,19 @@ core::StatusOr<following::TargetModelInfo> FollowingService::BuildTargetModel(
     auto work =
         turn_budget_.ReserveWork(FrameWorkBytes(frame, store.config()), deadline, cancelled);
     if (!work.ok()) return fail(work.status());
+    WorkStep step{*std::move(work)};
     {
       auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
       if (!turn_frame.ok()) return fail(turn_frame.status());
       PMF_RETURN_IF_ERROR(builder.Add(*turn_frame));  // names "turn frame <index>"
     }                                                 // the decoded frame is freed here
-    turn_budget_.Commit(*work, held, builder.bytes());
-    ReturnFreedMemory();  // the step's work, freed, leaves the resident set too
+    ReturnFreedMemory();  // the step's freed work leaves the resident set before its budget
+    turn_budget_.Commit(step.work, held, builder.bytes());
   }
   if (builder.frames() == 0) return absl::InvalidArgumentError("the turn has no frames");
-  PMF_ASSIGN_OR_RETURN(auto work,
-                       turn_budget_.ReserveWork(builder.FinishWorkBytes(), deadline, cancelled));
+  auto work = turn_budget_.ReserveWork(builder.FinishWorkBytes(), deadline, cancelled);
+  if (!work.ok()) return work.status();
+  WorkStep step{*std::move(work)};
   PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model, std::move(builder).Finish());
   return store.Create(name, std::move(model), NowMs());
 }
