@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
@@ -114,11 +115,11 @@ std::string ServerBinary(const TurnMemoryOptions& options) {
   return (fs::read_symlink("/proc/self/exe").parent_path() / "pmf-server").string();
 }
 
-// following.max_turn_memory_mb of the config the server runs with.
-int BudgetMb(const TurnMemoryOptions& options) {
-  if (options.server_config.empty()) return following::FollowingConfig{}.max_turn_memory_mb;
+// The config the server runs with (its defaults without --server-config).
+server::ServerConfig ServerConfigOf(const TurnMemoryOptions& options) {
+  if (options.server_config.empty()) return {};
   auto config = server::LoadServerConfig(options.server_config);
-  return config.ok() ? config->following.max_turn_memory_mb : -1;
+  return config.ok() ? *config : server::ServerConfig{};
 }
 
 double Median(std::vector<double> values) {
@@ -135,7 +136,9 @@ int RunTurnMemoryScenario(const TurnMemoryOptions& options) {
     std::fprintf(stderr, "pmf-bench: face-api/sample1.jpg is missing; run scripts/setup\n");
     return 2;
   }
-  const int budget_mb = BudgetMb(options);
+  const server::ServerConfig config = ServerConfigOf(options);
+  const int budget_mb = config.following.max_turn_memory_mb;
+  const std::int64_t message_mb = config.max_message_bytes >> 20;
   const std::string binary = ServerBinary(options);
   auto server = ServerProcess::Start(binary, options.server_config,
                                      fs::temp_directory_path() / "pmf-bench-turn-memory");
@@ -185,11 +188,20 @@ int RunTurnMemoryScenario(const TurnMemoryOptions& options) {
     std::printf("  resident during calls, median   %8.0f MB\n", Median(samples));
     std::printf("  resident during calls, peak     %8.0f MB (sampled VmRSS)\n", peak);
     std::printf("  peak resident (VmHWM)           %8.0f MB\n", server->ResidentMb("VmHWM"));
+    // docs/following.md "Memory": the budget does not cover gRPC's buffers
+    // of the incoming stream, allowed 2 x limits.max_message_bytes a call.
+    const double stated = bound + options.calls * 2.0 * static_cast<double>(message_mb);
+    const double hwm = server->ResidentMb("VmHWM");
     std::printf(
-        "  stated bound                    %8.0f MB (start-up %.0f + "
+        "  budget bound                    %8.0f MB (start-up %.0f + "
         "following.max_turn_memory_mb %d)\n",
         bound, startup_mb, budget_mb);
-    std::printf("  ratio peak VmHWM / bound        %8.2f\n", server->ResidentMb("VmHWM") / bound);
+    std::printf(
+        "  stated bound                    %8.0f MB (+ gRPC's buffers: 2 x "
+        "limits.max_message_bytes %lld MB per call)\n",
+        stated, static_cast<long long>(message_mb));
+    std::printf("  ratio peak VmHWM / budget bound %8.2f\n", hwm / bound);
+    std::printf("  ratio peak VmHWM / stated bound %8.2f\n", hwm / stated);
   }
   int waited_s = 0;
   for (int after_s : kIdleAfterS) {

@@ -103,12 +103,14 @@ cv::Size DecodedSize(const pmf::v1::ImageData& image) {
 // stereo pair's right image.
 constexpr std::int64_t kDecodedFrameBytesPerPixel = 11;
 
-// What one turn frame's decode + TurnBuilder::Add allocates at once.
+// What one turn frame's decode + TurnBuilder::Add allocates at once, and
+// the parsed message itself, alive while it is worked on.
 std::int64_t FrameWorkBytes(const pmf::v1::TargetFrame& frame,
                             const target_id::AppearanceModelConfig& config) {
   const cv::Size size = DecodedSize(frame.image());
   return static_cast<std::int64_t>(size.area()) * kDecodedFrameBytesPerPixel +
-         target_id::TurnBuilder::AddWorkBytes(size, config);
+         target_id::TurnBuilder::AddWorkBytes(size, config) +
+         static_cast<std::int64_t>(frame.ByteSizeLong());
 }
 
 // The call's deadline on the budget's clock (none: the clock's far future).
