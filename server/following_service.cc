@@ -1,6 +1,10 @@
 #include "server/following_service.h"
 
+#include <malloc.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "pmf/following/clothing.h"
 #include "pmf/following/follow_session.h"
+#include "pmf/target_id/turn_builder.h"
 #include "server/depth_convert.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
@@ -123,6 +128,61 @@ core::StatusOr<std::vector<target_id::ClothingSignature>> ClothingOfBoxes(
   return clothing;
 }
 
+// [px] the image will decode to, from its header or raw size, before any
+// decoding; 0x0 when the header does not say (the decoder then refuses it).
+cv::Size DecodedSize(const pmf::v1::ImageData& image) {
+  if (image.has_raw()) return {std::max(0, image.raw().width()), std::max(0, image.raw().height())};
+  const auto& encoded = image.encoded();
+  auto header = core::ReadImageHeader(
+      {reinterpret_cast<const std::uint8_t*>(encoded.data()), encoded.size()});
+  if (!header.ok()) return {0, 0};
+  return {header->width, header->height};
+}
+
+// [byte/px] of a decoded turn frame: BGR (3), depth in metres (4) and one
+// more float image (4) for a conversion copy (UINT16_MM -> metres) or the
+// stereo pair's right image.
+constexpr std::int64_t kDecodedFrameBytesPerPixel = 11;
+
+// What one turn frame's decode + TurnBuilder::Add allocates at once, and
+// the parsed message itself, alive while it is worked on.
+std::int64_t FrameWorkBytes(const pmf::v1::TargetFrame& frame,
+                            const target_id::AppearanceModelConfig& config) {
+  const cv::Size size = DecodedSize(frame.image());
+  return static_cast<std::int64_t>(size.area()) * kDecodedFrameBytesPerPixel +
+         target_id::TurnBuilder::AddWorkBytes(size, config) +
+         static_cast<std::int64_t>(frame.ByteSizeLong());
+}
+
+// The call's deadline on the budget's clock (none: the clock's far future).
+following::TurnMemoryBudget::Clock::time_point BudgetDeadline(const grpc::ServerContext& context) {
+  using Clock = following::TurnMemoryBudget::Clock;
+  const auto left = context.deadline() - std::chrono::system_clock::now();
+  // A day stands for "no deadline" without overflowing the steady clock.
+  constexpr auto kNoDeadline = std::chrono::hours(24);
+  if (left > kNoDeadline) return Clock::now() + kNoDeadline;
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(left);
+}
+
+// glibc keeps freed memory in its arenas for reuse, and frees mapped blocks
+// only below its dynamic mmap threshold (raised up to 32 MB by every large
+// block freed): after a turn's frames and SIFT scale spaces (hundreds of MB)
+// the idle server stayed at 7.6 GB in issue 20. Each call's thread has its
+// arena, so concurrent turns would each keep a frame's freed work (~300 MB
+// at 1080p) resident beside the budget. malloc_trim hands the free pages of
+// every arena back to the kernel: a few ms, next to ~1 s of SIFT per frame.
+void ReturnFreedMemory() { malloc_trim(/*pad=*/0); }
+
+// A step's work reservation that, when the step ends early, first hands the
+// step's freed memory back to the kernel and only then its bytes to the
+// budget, so the next step's memory never meets this one's freed pages.
+struct WorkStep {
+  following::TurnMemoryBudget::Reservation work;
+  ~WorkStep() {
+    if (work.bytes() > 0) ReturnFreedMemory();
+  }  // then `work` is released
+};
+
 }  // namespace
 
 FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::TargetStore>> store,
@@ -134,7 +194,8 @@ FollowingService::FollowingService(core::StatusOr<std::unique_ptr<following::Tar
       config_(std::move(config)),
       limits_(limits),
       admission_(admission),
-      access_(std::move(access)) {}
+      access_(std::move(access)),
+      turn_budget_(static_cast<std::int64_t>(config_.max_turn_memory_mb) << 20) {}
 
 core::StatusOr<following::TargetStore*> FollowingService::Store() {
   if (!store_.ok()) return store_.status();
@@ -153,8 +214,8 @@ grpc::Status FollowingService::BuildTargetModel(grpc::ServerContext* context,
                                                 pmf::v1::TargetModel* response) {
   return GuardRpc(*context, access_, RpcName("CreateTargetModel"), [&]() -> grpc::Status {
     // One slot for the whole call, not one per frame: the turn being built
-    // (its frames today, their features once the builder keeps only those)
-    // is held from the first frame to the model, so the call counts against
+    // (its features and a few crops, turn_builder.h) is held from the first
+    // frame to the model, so the call counts against
     // max_concurrent_analyses all along, and that cap is what bounds how
     // many turns are in memory at once. The cost: a client that pauses
     // mid-turn holds its slot meanwhile (docs/api.md asks for a deadline).
@@ -168,28 +229,8 @@ grpc::Status FollowingService::BuildTargetModel(grpc::ServerContext* context,
     if (!slot.acquired()) return ToGrpcStatus(admission_.Busy(slot, deadline));
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
-    std::string name;
-    std::vector<target_id::TurnFrame> turn;
-    target_id::ClothingSignature clothing;
-    pmf::v1::TargetFrame frame;
-    while (reader->Read(&frame)) {
-      if (turn.empty()) name = frame.model_name();
-      if (static_cast<int>(turn.size()) >= config_.max_turn_frames) {
-        return ToGrpcStatus(absl::ResourceExhaustedError(absl::StrCat(
-            "a turn may have at most ", config_.max_turn_frames, " frames (paper: 30 are kept)")));
-      }
-      auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
-      if (!turn_frame.ok()) {
-        return ToGrpcStatus(
-            absl::Status(turn_frame.status().code(),
-                         absl::StrCat("frame ", turn.size(), ": ", turn_frame.status().message())));
-      }
-      const core::Status pooled = PoolTurnClothing(pipeline_, turn_frame->bgr, &clothing);
-      if (!pooled.ok()) return ToGrpcStatus(pooled);
-      turn.push_back(*std::move(turn_frame));
-    }
-    if (turn.empty()) return ToGrpcStatus(absl::InvalidArgumentError("the turn has no frames"));
-    auto info = (*store)->Create(name, turn, NowMs(), std::move(clothing));
+    auto info = BuildFromTurn(*context, reader, **store);
+    ReturnFreedMemory();
     if (!info.ok()) return ToGrpcStatus(info.status());
     ToProto(*info, response);
     return grpc::Status::OK;
@@ -204,6 +245,57 @@ grpc::Status FollowingService::ForgetIfUnclaimed(const grpc::ServerContext& cont
   if (!context.IsCancelled()) return grpc::Status::OK;
   if (auto store = Store(); store.ok()) (void)(*store)->Delete(model_id);
   return ToGrpcStatus(absl::CancelledError("the client cancelled the turn before its end"));
+}
+
+// Frame by frame: reserve the frame's work in the budget, decode, add to the
+// builder, drop the frame; the builder keeps features (turn_builder.h).
+core::StatusOr<following::TargetModelInfo> FollowingService::BuildFromTurn(
+    grpc::ServerContext& context, grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+    following::TargetStore& store) {
+  // Declared before the builder, so the builder's memory is freed before
+  // its bytes return to the budget.
+  following::TurnMemoryBudget::Reservation held = turn_budget_.Hold();
+  PMF_ASSIGN_OR_RETURN(target_id::TurnBuilder builder,
+                       target_id::TurnBuilder::Create(store.config()));
+  const auto deadline = BudgetDeadline(context);
+  const auto cancelled = [&context] { return context.IsCancelled(); };
+  std::string name;
+  target_id::ClothingSignature clothing;
+  pmf::v1::TargetFrame frame;
+  while (reader->Read(&frame)) {
+    const int index = builder.frames();
+    auto fail = [index](const absl::Status& status) {
+      return absl::Status(status.code(), absl::StrCat("frame ", index, ": ", status.message()));
+    };
+    if (index == 0) {
+      name = frame.model_name();
+      PMF_RETURN_IF_ERROR(following::ValidateTargetName(name));  // before any frame's work
+    }
+    if (index >= config_.max_turn_frames) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "a turn may have at most ", config_.max_turn_frames, " frames (paper: 30 are kept)"));
+    }
+    auto work =
+        turn_budget_.ReserveWork(FrameWorkBytes(frame, store.config()), deadline, cancelled);
+    if (!work.ok()) return fail(work.status());
+    WorkStep step{*std::move(work)};
+    {
+      auto turn_frame = TurnFrameFromProto(frame, config_, limits_);
+      if (!turn_frame.ok()) return fail(turn_frame.status());
+      PMF_RETURN_IF_ERROR(builder.Add(*turn_frame));  // names "turn frame <index>"
+      const core::Status pooled = PoolTurnClothing(pipeline_, turn_frame->bgr, &clothing);
+      if (!pooled.ok()) return fail(pooled);
+    }                     // the decoded frame is freed here
+    ReturnFreedMemory();  // the step's freed work leaves the resident set before its budget
+    turn_budget_.Commit(step.work, held, builder.bytes());
+  }
+  if (builder.frames() == 0) return absl::InvalidArgumentError("the turn has no frames");
+  auto work = turn_budget_.ReserveWork(builder.FinishWorkBytes(), deadline, cancelled);
+  if (!work.ok()) return work.status();
+  WorkStep step{*std::move(work)};
+  PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model, std::move(builder).Finish());
+  model.set_clothing(std::move(clothing));
+  return store.Create(name, std::move(model), NowMs());
 }
 
 grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,

@@ -1,7 +1,8 @@
 // pmf.v1.PersonFollowing: target models (TargetStore), Identify and the
 // Follow stream (following::FollowSession). Converts and delegates; the
 // algorithms are in modules/following, modules/target_id and modules/follow. Sync API, for the same
-// reasons as PeopleService.
+// reasons as PeopleService. CreateTargetModel builds the model frame by
+// frame within one server-wide TurnMemoryBudget (docs/following.md, Memory).
 #pragma once
 
 #include <memory>
@@ -13,6 +14,7 @@
 #include "pmf/following/follow_session.h"
 #include "pmf/following/following_config.h"
 #include "pmf/following/target_store.h"
+#include "pmf/following/turn_memory_budget.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/v1/following.grpc.pb.h"
 #include "server/access.h"
@@ -57,6 +59,11 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
                                 pmf::v1::TargetModel* response);
   // CANCELLED, and the model deleted, when the client is gone.
   grpc::Status ForgetIfUnclaimed(const grpc::ServerContext& context, const std::string& model_id);
+  // The turn, frame by frame into a TurnBuilder under the turn memory
+  // budget, and the model saved in `store`.
+  core::StatusOr<following::TargetModelInfo> BuildFromTurn(
+      grpc::ServerContext& context, grpc::ServerReader<pmf::v1::TargetFrame>* reader,
+      following::TargetStore& store);
   grpc::Status FollowStream(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<pmf::v1::FollowCommand, pmf::v1::FollowFrame>* stream);
@@ -72,6 +79,8 @@ class FollowingService final : public pmf::v1::PersonFollowing::Service {
   core::ImageLimits limits_;
   AnalysisAdmission& admission_;
   TokenCheck access_;
+  // Shared by every CreateTargetModel (following.max_turn_memory_mb).
+  following::TurnMemoryBudget turn_budget_;
 };
 
 }  // namespace pmf::server

@@ -109,17 +109,22 @@ core::StatusOr<std::unique_ptr<TargetStore>> TargetStore::Open(
 
 core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
                                                     std::span<const target_id::TurnFrame> turn,
-                                                    std::int64_t now_ms,
-                                                    target_id::ClothingSignature clothing) {
+                                                    std::int64_t now_ms) {
   PMF_RETURN_IF_ERROR(ValidateTargetName(name));
   PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model,
                        target_id::AppearanceModel::Build(turn, config_));
-  model.set_clothing(std::move(clothing));
+  return Create(name, std::move(model), now_ms);
+}
+
+core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
+                                                    target_id::AppearanceModel model,
+                                                    std::int64_t now_ms) {
+  PMF_RETURN_IF_ERROR(ValidateTargetName(name));
   TargetModelInfo info;
   info.id = core::NewUuidV4();
   info.name = name;
   info.created_ms = now_ms;
-  info.frames_received = static_cast<int>(turn.size());
+  info.frames_received = model.turn_frames();
   info.model_images = static_cast<int>(model.size());
   info.representatives = static_cast<int>(model.representatives().size());
   // The model first: an .info without its model is skipped at Open.

@@ -38,9 +38,9 @@
 namespace pmf::target_id {
 
 struct Candidate {
-  core::Box box;               // [px] the person's box; zero-size = the whole image
-  double distance_m = 0;       // [m] from depth; picks the threshold and the foreground
-  ClothingSignature clothing;  // empty: colours not known (SIFT alone)
+  core::Box box;                    // [px] the person's box; zero-size = the whole image
+  double distance_m = 0;            // [m] from depth; picks the threshold and the foreground
+  ClothingSignature clothing = {};  // empty: colours not known (SIFT alone)
 };
 
 struct CandidateScore {
