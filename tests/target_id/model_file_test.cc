@@ -170,6 +170,36 @@ TEST_F(ModelFileTest, RoundTripKeepsTheClothingAndTheInputCap) {
   EXPECT_EQ(loaded->config().match.max_input_features, model_->config().match.max_input_features);
 }
 
+// A format-1 file (before issue 20) is the format-2 payload without its
+// tail: the candidates' feature cap and the clothing. It still loads, with
+// the default cap and no clothing (SIFT alone).
+TEST_F(ModelFileTest, FormatOneFilesStillLoad) {
+  ASSERT_NE(model_, nullptr);
+  ASSERT_TRUE(model_->clothing().empty());
+  std::string bytes = ReadBytes(Saved());
+  // Tail of an unclothed model: int32 cap, uint32 0 shirt and trouser clusters.
+  constexpr std::size_t kFormatTwoTail = 4 + 4 + 4;
+  ASSERT_GT(bytes.size(), kHeaderSize + kFormatTwoTail);
+  std::string payload = bytes.substr(kHeaderSize, bytes.size() - kHeaderSize - kFormatTwoTail);
+  std::uint64_t checksum = 0xcbf29ce484222325ull;  // FNV-1a 64, as src/binary_io.h
+  for (unsigned char c : payload) {
+    checksum ^= c;
+    checksum *= 0x100000001b3ull;
+  }
+  const std::uint32_t version = 1;
+  const std::uint64_t size = payload.size();
+  std::memcpy(&bytes[kVersionOffset], &version, sizeof(version));
+  std::memcpy(&bytes[kVersionOffset + 4], &size, sizeof(size));
+  std::memcpy(&bytes[kVersionOffset + 12], &checksum, sizeof(checksum));
+  const std::filesystem::path file = dir_ / "format1.pmfmodel";
+  WriteBytes(file, bytes.substr(0, kHeaderSize) + payload);
+  auto loaded = AppearanceModel::Load(file);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->size(), model_->size());
+  EXPECT_TRUE(loaded->clothing().empty());
+  EXPECT_EQ(loaded->config().match.max_input_features, MatchConfig{}.max_input_features);
+}
+
 TEST_F(ModelFileTest, OtherVersionIsFailedPrecondition) {
   ASSERT_NE(model_, nullptr);
   const std::filesystem::path file = Saved();
