@@ -290,6 +290,11 @@ core::StatusOr<following::TargetModelInfo> FollowingService::BuildFromTurn(
     turn_budget_.Commit(step.work, held, builder.bytes());
   }
   if (builder.frames() == 0) return absl::InvalidArgumentError("the turn has no frames");
+  // A cancelled stream ends the reads like the turn's end: the model would
+  // be deleted unclaimed (ForgetIfUnclaimed), so it is not built at all.
+  if (context.IsCancelled()) {
+    return absl::CancelledError("the client cancelled the turn before its end");
+  }
   auto work = turn_budget_.ReserveWork(builder.FinishWorkBytes(), deadline, cancelled);
   if (!work.ok()) return work.status();
   WorkStep step{*std::move(work)};

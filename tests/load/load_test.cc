@@ -60,16 +60,13 @@ constexpr bool kSanitizedBuild = false;
 // [MB] a round may add this much resident memory after the first (allocator
 // caches settle in the first round; a leak of a decoded 320x240 frame per
 // call would add ~230 MB a round). 40 MB before PersonFollowing joined the
-// mix; CreateTargetModel still holds its whole decoded turn (12 frames,
-// ~6.5 MB here) until the model is built, and the allocator keeps much of
-// what up to max_concurrent_analyses of them at once leave behind. Measured
-// here (2,000 calls a round, a 2-core machine shared with two builds): +339
-// then +72 MB with 2 % creates, +257 then +81 MB with 1 %; without creates
-// (a shorter run) +9 MB. A settling cache, not a leak: keeping each create's
-// turn would add ~6.5 MB x ~50 creates a round, and the second round grows
-// less than the first. Lower it back to 40 once the turn builder keeps
-// features instead of frames.
-constexpr double kFlatMb = 150.0;
+// mix. With it, while CreateTargetModel still held whole decoded turns, the
+// second round grew +72 and +81 MB (the allocator keeping what concurrent
+// turns left); since the turn builder keeps features and trims after each
+// frame, the fresh-clone CI run measured 446 -> 477 MB (+31 MB): 60 leaves
+// room for the shared machine's noise, and a turn kept per create (~6.5 MB
+// x ~50 creates a round) or a frame per call would still exceed it.
+constexpr double kFlatMb = 60.0;
 
 double ResidentMb(pid_t pid) {
   std::ifstream status("/proc/" + std::to_string(pid) + "/status");
