@@ -115,11 +115,13 @@ core::Status PoolTurnClothing(pipeline::Pipeline* pipeline, const cv::Mat& bgr,
 
 // One signature per client box: the clothing of the person the pose stage
 // finds there (empty where nobody is found, or without the pose stage).
+// Nothing is computed for a model without clothing (format 1, or made
+// without the pose stage): the identifier would not use it.
 core::StatusOr<std::vector<target_id::ClothingSignature>> ClothingOfBoxes(
-    pipeline::Pipeline* pipeline, const cv::Mat& bgr, const std::vector<core::Box>& boxes,
-    std::chrono::steady_clock::time_point deadline) {
+    pipeline::Pipeline* pipeline, const target_id::AppearanceModel& model, const cv::Mat& bgr,
+    const std::vector<core::Box>& boxes, std::chrono::steady_clock::time_point deadline) {
   std::vector<target_id::ClothingSignature> clothing(boxes.size());
-  if (pipeline == nullptr) return clothing;
+  if (pipeline == nullptr || model.clothing().empty()) return clothing;
   PMF_ASSIGN_OR_RETURN(const std::vector<following::SeenPerson> people,
                        following::FindPeople(*pipeline, bgr, deadline));
   for (std::size_t i = 0; i < boxes.size(); ++i) {
@@ -352,7 +354,7 @@ grpc::Status FollowingService::Identify(grpc::ServerContext* context,
     // Asked before each candidate's SIFT: a client that gave up (its deadline,
     // a cancel) or the server's limit stops the work there.
     const auto should_stop = [&] { return Clock::now() > deadline.at || context->IsCancelled(); };
-    auto clothing = ClothingOfBoxes(pipeline_, *bgr, *boxes, deadline.at);
+    auto clothing = ClothingOfBoxes(pipeline_, **model, *bgr, *boxes, deadline.at);
     if (!clothing.ok()) return ToGrpcStatus(admission_.Overran(clothing.status(), deadline));
     auto result = following::IdentifyCandidates(identifier, **model, *bgr, *depth, *boxes,
                                                 *clothing, config_.person_depth, should_stop);

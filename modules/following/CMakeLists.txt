@@ -7,5 +7,5 @@
 pmf_add_module(NAME following
   SRCS src/following_config.cc src/follow_session.cc src/target_store.cc src/clothing.cc
        src/turn_memory_budget.cc
-  DEPS pmf::core pmf::pipeline pmf::target_id pmf::follow
+  DEPS pmf::core pmf::color pmf::pipeline pmf::target_id pmf::follow
   PRIVATE_DEPS absl::strings)

@@ -15,7 +15,7 @@ pmf_add_test(NAME identify_unit_test
        appearance_model_test.cc turn_builder_test.cc identifier_test.cc model_file_test.cc
        clothing_signature_test.cc
        test_patterns.cc
-  DEPS pmf_identify_testing)
+  DEPS pmf_identify_testing pmf::color)
 
 
 # Real clothing from the test photos (labels/appearances.txt; needs

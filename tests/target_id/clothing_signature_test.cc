@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "pmf/color/color_space.h"
 #include "pmf/target_id/identifier.h"
 #include "test_patterns.h"
 
@@ -12,20 +13,15 @@ namespace {
 
 const cv::Vec3b kRed(200, 30, 30), kNavy(20, 30, 90), kBlack(20, 20, 20);
 
+cv::Vec3f LabOf(const cv::Vec3b& rgb) {
+  const color::Lab lab = color::RgbToLab(rgb);
+  return {lab.l, lab.a, lab.b};
+}
+
 std::vector<ColourCluster> Set(std::initializer_list<std::pair<cv::Vec3b, float>> colours) {
   std::vector<ColourCluster> set;
   for (const auto& [rgb, fraction] : colours) set.push_back({LabOf(rgb), fraction});
   return set;
-}
-
-TEST(ClothingSignatureTest, LabOfKnownColours) {
-  const cv::Vec3f white = LabOf({255, 255, 255});
-  EXPECT_NEAR(white[0], 100.0f, 0.5f);
-  EXPECT_NEAR(white[1], 0.0f, 0.5f);
-  const cv::Vec3f red = LabOf({255, 0, 0});  // sRGB red: L* 53.2, a* 80.1, b* 67.2
-  EXPECT_NEAR(red[0], 53.2f, 0.5f);
-  EXPECT_NEAR(red[1], 80.1f, 0.5f);
-  EXPECT_NEAR(red[2], 67.2f, 0.5f);
 }
 
 TEST(ClothingSignatureTest, SameColoursAreNearOthersFar) {

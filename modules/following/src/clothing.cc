@@ -1,6 +1,6 @@
 #include "pmf/following/clothing.h"
 
-#include <algorithm>
+#include "pmf/color/color_space.h"
 
 namespace pmf::following {
 namespace {
@@ -10,19 +10,10 @@ std::vector<target_id::ColourCluster> Clusters(const std::optional<color::Clothi
   if (!region) return clusters;
   for (const color::NamedColor& colour : region->colors) {
     if (colour.fraction <= 0.0f) continue;
-    clusters.push_back({target_id::LabOf(colour.rgb), colour.fraction});
+    const color::Lab lab = color::RgbToLab(colour.rgb);
+    clusters.push_back({cv::Vec3f(lab.l, lab.a, lab.b), colour.fraction});
   }
   return clusters;
-}
-
-double Iou(const core::Box& a, const core::Box& b) {
-  const double x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
-  const double x1 = std::min(a.x + a.width, b.x + b.width);
-  const double y1 = std::min(a.y + a.height, b.y + b.height);
-  const double overlap = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
-  const double both =
-      static_cast<double>(a.width) * a.height + static_cast<double>(b.width) * b.height - overlap;
-  return both > 0.0 ? overlap / both : 0.0;
 }
 
 }  // namespace
@@ -56,7 +47,7 @@ target_id::ClothingSignature ClothingInBox(std::span<const SeenPerson> people,
   const SeenPerson* best = nullptr;
   double best_iou = kSamePersonIou;
   for (const SeenPerson& person : people) {
-    const double iou = Iou(person.box, box);
+    const double iou = core::IntersectionOverUnion(person.box, box);
     if (iou >= best_iou) {
       best_iou = iou;
       best = &person;

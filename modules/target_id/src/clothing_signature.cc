@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <tuple>
 
-#include <opencv2/imgproc.hpp>
-
 namespace pmf::target_id {
 namespace {
 
@@ -30,14 +28,6 @@ void PoolInto(const std::vector<ColourCluster>& more, int max_clusters,
 }
 
 }  // namespace
-
-cv::Vec3f LabOf(const cv::Vec3b& rgb) {
-  // OpenCV's float conversion takes sRGB in [0, 1] and gives L* in [0, 100].
-  cv::Mat3f pixel(1, 1, cv::Vec3f(rgb[2] / 255.0f, rgb[1] / 255.0f, rgb[0] / 255.0f));
-  cv::Mat3f lab;
-  cv::cvtColor(pixel, lab, cv::COLOR_BGR2Lab);
-  return lab(0, 0);
-}
 
 std::optional<double> ColourDistance(const std::vector<ColourCluster>& a,
                                      const std::vector<ColourCluster>& b) {

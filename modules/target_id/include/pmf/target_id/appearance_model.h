@@ -9,9 +9,11 @@
 // foreground taken from depth (1 +- 0.5 m), and SIFT run on the foreground;
 // frames with fewer than min_features keypoints are dropped, the rest are
 // the model images (in turn order, so neighbours in the list are neighbouring
-// directions, circularly). Each model image gets a threshold curve: the image
-// shrunk by model_distance / d simulates the person at distance d, its
-// matches against the model image are the predicted count, the threshold is
+// directions, circularly). The image shrunk by model_distance / d simulates
+// the person at each threshold distance d; of the image's keypoints the
+// match.max_features still matched at the farthest d are kept (ties by
+// response: src/model_building.cc), and their matches against each shrunk
+// image are the predicted count of its threshold curve, the threshold being
 // threshold_fraction of that. The turn frames not picked as model images
 // are the "second sequence" for the representatives (eq. 2).
 //

@@ -14,7 +14,7 @@
 namespace pmf::target_id {
 
 struct ColourCluster {
-  cv::Vec3f lab;       // CIELAB (D65): L* in [0, 100], a*, b*
+  cv::Vec3f lab;       // CIELAB (D65): L* in [0, 100], a*, b* (as color::RgbToLab gives)
   float fraction = 0;  // > 0: the cluster's share of its region (or of the pooled regions)
 };
 
@@ -23,9 +23,6 @@ struct ClothingSignature {
   std::vector<ColourCluster> trousers;  // empty: not seen
   bool empty() const { return shirt.empty() && trousers.empty(); }
 };
-
-// CIELAB of an sRGB colour (R, G, B as 0-255).
-cv::Vec3f LabOf(const cv::Vec3b& rgb);
 
 // The least cost of moving one set's colour onto the other's (earth mover's
 // distance with CIE76 dE*ab as ground distance, fractions normalised per
