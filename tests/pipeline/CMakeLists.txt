@@ -30,3 +30,12 @@ pmf_add_test(NAME pipeline_face_identity_test
   LABELS model)
 target_compile_definitions(pipeline_face_identity_test PRIVATE
   PMF_FACE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/faces.txt")
+
+# Shirt and trouser colours in photos the colour stage was not tuned on
+# (labels/clothing_unseen.txt), both halves printed.
+pmf_add_test(NAME pipeline_clothing_unseen_test
+  SRCS clothing_unseen_photos_test.cc people_labels.cc
+  DEPS pmf::pipeline opencv_imgcodecs opencv_videoio
+  LABELS model)
+target_compile_definitions(pipeline_clothing_unseen_test PRIVATE
+  PMF_CLOTHING_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/clothing_unseen.txt")

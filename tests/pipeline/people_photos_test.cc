@@ -12,50 +12,20 @@
 
 #include <gtest/gtest.h>
 
+#include "confusion.h"
 #include "people_labels.h"
 #include "pmf/pipeline/pipeline.h"
 
 namespace pmf::pipeline {
 namespace {
 
+using testing::Confusion;
 using testing::ImageLabel;
 using testing::PersonLabel;
 
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (a miss, scored wrong).
 constexpr double kMatchTolerance = 0.1;
-
-// Rows: what a person sees; columns: what pmf said.
-class Confusion {
- public:
-  void Add(const std::string& truth, const std::string& said, bool right) {
-    ++cells_[truth][said];
-    ++scored_;
-    if (right) ++right_;
-  }
-  double Accuracy() const { return scored_ == 0 ? 0.0 : static_cast<double>(right_) / scored_; }
-  int scored() const { return scored_; }
-  int right() const { return right_; }
-
-  void Print(const char* title, const std::vector<std::string>& columns) const {
-    std::printf("%s: %d/%d right (%.1f %%)\n  %-22s", title, right_, scored_, 100 * Accuracy(), "");
-    for (const auto& c : columns) std::printf("%10s", c.c_str());
-    std::printf("\n");
-    for (const auto& [truth, row] : cells_) {
-      std::printf("  %-22s", truth.c_str());
-      for (const auto& c : columns) {
-        const auto it = row.find(c);
-        std::printf("%10d", it == row.end() ? 0 : it->second);
-      }
-      std::printf("\n");
-    }
-  }
-
- private:
-  std::map<std::string, std::map<std::string, int>> cells_;
-  int scored_ = 0;
-  int right_ = 0;
-};
 
 const std::vector<std::string> kPostureColumns = {"standing", "sitting", "lying", "undefined",
                                                   "missed"};

@@ -10,7 +10,7 @@ using RegionFn = std::optional<core::Box> (*)(const core::Person&, cv::Size, flo
 core::StatusOr<std::optional<ClothingColors>> Analyze(const cv::Mat& bgr,
                                                       const core::Person& person,
                                                       const ColorConfig& config,
-                                                      RegionFn region_of) {
+                                                      const SceneLight& light, RegionFn region_of) {
   PMF_RETURN_IF_ERROR(config.Validate());
   // Checked before the region so a bad image is an error even when no region is found.
   if (bgr.empty() || bgr.type() != CV_8UC3) {
@@ -20,7 +20,7 @@ core::StatusOr<std::optional<ClothingColors>> Analyze(const cv::Mat& bgr,
   if (!region) return std::optional<ClothingColors>();
   const cv::Rect pixels = PixelRect(*region, bgr.size());
   if (pixels.empty()) return std::optional<ClothingColors>();
-  PMF_ASSIGN_OR_RETURN(std::vector<NamedColor> colors, DominantColors(bgr, pixels, config));
+  PMF_ASSIGN_OR_RETURN(std::vector<NamedColor> colors, DominantColors(bgr, pixels, config, light));
   return std::optional<ClothingColors>(ClothingColors{*region, std::move(colors)});
 }
 
@@ -28,14 +28,16 @@ core::StatusOr<std::optional<ClothingColors>> Analyze(const cv::Mat& bgr,
 
 core::StatusOr<std::optional<ClothingColors>> AnalyzeShirt(const cv::Mat& bgr,
                                                            const core::Person& person,
-                                                           const ColorConfig& config) {
-  return Analyze(bgr, person, config, &ShirtRegion);
+                                                           const ColorConfig& config,
+                                                           const SceneLight& light) {
+  return Analyze(bgr, person, config, light, &ShirtRegion);
 }
 
 core::StatusOr<std::optional<ClothingColors>> AnalyzeTrousers(const cv::Mat& bgr,
                                                               const core::Person& person,
-                                                              const ColorConfig& config) {
-  return Analyze(bgr, person, config, &TrouserRegion);
+                                                              const ColorConfig& config,
+                                                              const SceneLight& light) {
+  return Analyze(bgr, person, config, light, &TrouserRegion);
 }
 
 }  // namespace pmf::color

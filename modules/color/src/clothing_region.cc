@@ -184,6 +184,10 @@ std::optional<core::Box> TrouserRegion(const core::Person& person, cv::Size imag
   }
   if (patches.empty()) patches = EstimatedThighs(person, min_keypoint_score);
   if (patches.empty()) return std::nullopt;
+  // A small person's thigh patch is grown to the smallest region the colour
+  // stage reads rather than dropped: at 4 px it still fits a thigh about
+  // 7 px wide (a walker ~80 px tall), the half-diagonal 2.8 px inside it.
+  for (LegPatch& patch : patches) patch.side = std::max(patch.side, kMinRegionSidePx);
   const Extent extent = ChoosePatch(patches);
   return Clip(extent.x0, extent.y0, extent.x1, extent.y1, image_size);
 }

@@ -14,6 +14,7 @@ struct LabEntry {
   const CssColor* color = nullptr;
   Lab lab;
   bool achromatic = false;  // inside the chroma gate
+  bool hued = false;        // chroma >= kHueChroma
 };
 
 // CIELAB of every CSS colour, computed once (trivially destructible).
@@ -25,36 +26,45 @@ std::span<const LabEntry> LabTable() {
       table[i].color = &colors[i];
       table[i].lab = RgbToLab(colors[i].rgb);
       table[i].achromatic = Chroma(table[i].lab) < kAchromaticChroma;
+      table[i].hued = Chroma(table[i].lab) >= kHueChroma;
     }
     return table;
   }();
   return kTable;
 }
 
-// The nearest CSS colour by CIEDE2000; only gate-inside ones when `achromatic_only`.
-const CssColor& NearestCssColor(const Lab& lab, bool achromatic_only) {
+enum class Candidates { kAll, kAchromatic, kHued };
+
+// The nearest CSS colour by CIEDE2000 among `candidates`.
+const CssColor& NearestCssColor(const Lab& lab, Candidates candidates) {
   const CssColor* best = nullptr;
   float best_distance = std::numeric_limits<float>::infinity();
   for (const LabEntry& entry : LabTable()) {
-    if (achromatic_only && !entry.achromatic) continue;
+    if (candidates == Candidates::kAchromatic && !entry.achromatic) continue;
+    if (candidates == Candidates::kHued && !entry.hued) continue;
     const float distance = DeltaE2000(lab, entry.lab);
     if (distance < best_distance) {
       best_distance = distance;
       best = entry.color;
     }
   }
-  return *best;  // the table is never empty and holds achromatic entries
+  return *best;  // the table is never empty and holds entries of each kind
 }
 
 }  // namespace
 
 NamedColor NameColor(cv::Vec3b rgb) {
   const Lab lab = RgbToLab(rgb);
-  const CssColor& nearest = NearestCssColor(lab, Chroma(lab) < kAchromaticChroma);
+  const float chroma = Chroma(lab);
+  const CssColor* nearest = &NearestCssColor(
+      lab, chroma < kAchromaticChroma ? Candidates::kAchromatic : Candidates::kAll);
+  const bool gray_name =
+      nearest->family == ColorFamily::kGray || nearest->family == ColorFamily::kBlack;
+  if (gray_name && chroma >= kHueChroma) nearest = &NearestCssColor(lab, Candidates::kHued);
   const Hsv hsv = RgbToHsv(rgb);
   NamedColor named;
-  named.name = std::string(nearest.name);
-  named.family = nearest.family;
+  named.name = std::string(nearest->name);
+  named.family = nearest->family;
   named.rgb = rgb;
   named.hue_deg = hsv.hue_deg;
   named.saturation = hsv.saturation;
@@ -70,7 +80,7 @@ ColorFamily OriginalFamily(float hue_deg, float saturation, float value) {
   if (s <= 20.0f && v > 26.0f && v <= 70.0f) return ColorFamily::kGray;
   if (s <= 20.0f && v >= 70.0f) return ColorFamily::kWhite;
   const cv::Vec3b pure_hue = HsvToRgb({hue_deg, 1.0f, 1.0f});
-  return NearestCssColor(RgbToLab(pure_hue), /*achromatic_only=*/false).family;
+  return NearestCssColor(RgbToLab(pure_hue), Candidates::kAll).family;
 }
 
 }  // namespace pmf::color

@@ -1,7 +1,9 @@
 #include "pmf/color/color_space.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 namespace pmf::color {
@@ -37,6 +39,22 @@ double Chroma7Ratio(double chroma) {
 }
 
 }  // namespace
+
+double LinearFromSrgb(unsigned char code) {
+  static const std::array<double, 256> kTable = [] {
+    std::array<double, 256> table{};
+    for (int i = 0; i < 256; ++i)
+      table[static_cast<std::size_t>(i)] = DecodeSrgb(static_cast<unsigned char>(i));
+    return table;
+  }();
+  return kTable[code];
+}
+
+unsigned char SrgbFromLinear(double linear) {
+  const double c = std::clamp(linear, 0.0, 1.0);
+  const double encoded = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+  return static_cast<unsigned char>(std::lround(255.0 * encoded));
+}
 
 Hsv RgbToHsv(cv::Vec3b rgb) {
   const float r = rgb[0] / 255.0f;

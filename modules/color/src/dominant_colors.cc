@@ -25,11 +25,13 @@ constexpr std::uint32_t kKMeansSeed = 1;  // any fixed value: determinism is wha
 struct Sample {
   cv::Vec3b rgb;
   Hsv hsv;
+  bool edge = false;  // outside the region's central half (both axes): where the fabric shows
 };
 
 // Accumulated pixels of one cluster.
 struct ClusterSums {
   int count = 0;
+  int edge_count = 0;
   cv::Vec3d rgb{0.0, 0.0, 0.0};
   double saturation = 0.0;
   double value = 0.0;
@@ -38,6 +40,7 @@ struct ClusterSums {
 
   void Add(const Sample& sample, const ConePoint& point) {
     ++count;
+    if (sample.edge) ++edge_count;
     rgb += cv::Vec3d(sample.rgb[0], sample.rgb[1], sample.rgb[2]);
     saturation += sample.hsv.saturation;
     value += sample.hsv.value;
@@ -46,6 +49,7 @@ struct ClusterSums {
   }
   void Add(const ClusterSums& other) {
     count += other.count;
+    edge_count += other.edge_count;
     rgb += other.rgb;
     saturation += other.saturation;
     value += other.value;
@@ -88,7 +92,8 @@ core::Status CheckInput(const cv::Mat& bgr, const cv::Rect& roi) {
 
 // All pixels of `roi`, or a regular nx x ny grid of at most `max_samples`
 // cell-centre pixels: deterministic and spread over the whole region.
-std::vector<Sample> SamplePixels(const cv::Mat& bgr, const cv::Rect& roi, int max_samples) {
+std::vector<Sample> SamplePixels(const cv::Mat& bgr, const cv::Rect& roi, int max_samples,
+                                 const SceneLight& light) {
   int nx = roi.width, ny = roi.height;
   if (static_cast<long long>(nx) * ny > max_samples) {
     const double step = std::sqrt(static_cast<double>(nx) * ny / max_samples);
@@ -102,8 +107,9 @@ std::vector<Sample> SamplePixels(const cv::Mat& bgr, const cv::Rect& roi, int ma
     const auto* row = bgr.ptr<cv::Vec3b>(y);
     for (int i = 0; i < nx; ++i) {
       const cv::Vec3b bgr_pixel = row[roi.x + static_cast<int>((i + 0.5) * roi.width / nx)];
-      const cv::Vec3b rgb(bgr_pixel[2], bgr_pixel[1], bgr_pixel[0]);
-      samples.push_back({rgb, RgbToHsv(rgb)});
+      const cv::Vec3b rgb = light.Correct({bgr_pixel[2], bgr_pixel[1], bgr_pixel[0]});
+      const bool edge = 4 * i < nx || 4 * i >= 3 * nx || 4 * j < ny || 4 * j >= 3 * ny;
+      samples.push_back({rgb, RgbToHsv(rgb), edge});
     }
   }
   return samples;
@@ -169,6 +175,21 @@ void MergeSameColors(float merge_delta_e, std::vector<Cluster>* clusters) {
   }
 }
 
+// The fabric's colour first: a print or logo sits inside the region, the
+// fabric around it, so the colour with the most pixels at the region's
+// edges (outside its central half) is the garment's, when it covers at least
+// `min_share` of the region (below that it is more likely the background or
+// an arm at the sides). Clusters are already largest first; on a plain
+// garment the largest is also the edges' and nothing moves.
+void PutFabricFirst(float min_share, std::size_t total, std::vector<Cluster>* clusters) {
+  auto fabric = clusters->begin();
+  for (auto it = clusters->begin(); it != clusters->end(); ++it) {
+    const bool large = it->sums.count >= min_share * static_cast<float>(total);
+    if (large && it->sums.edge_count > fabric->sums.edge_count) fabric = it;
+  }
+  std::rotate(clusters->begin(), fabric, std::next(fabric));
+}
+
 // The reported colour: name and mean RGB of the cluster, its hue centre
 // (chroma-weighted circular mean), mean S and V, and share of the samples.
 NamedColor Describe(const Cluster& cluster, std::size_t total) {
@@ -211,21 +232,26 @@ core::Status ColorConfig::Validate() const {
   if (!(min_garment_share > 0.0f && min_garment_share <= 1.0f)) {
     return absl::InvalidArgumentError("color min_garment_share must be in (0, 1]");
   }
-  return absl::OkStatus();
+  if (!(min_fabric_share >= 0.0f && min_fabric_share <= 1.0f)) {
+    return absl::InvalidArgumentError("color min_fabric_share must be in [0, 1]");
+  }
+  return light.Validate();
 }
 
 core::StatusOr<std::vector<NamedColor>> DominantColors(const cv::Mat& bgr, const cv::Rect& roi,
-                                                       const ColorConfig& config) {
+                                                       const ColorConfig& config,
+                                                       const SceneLight& light) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_RETURN_IF_ERROR(CheckInput(bgr, roi));
   try {
-    std::vector<Sample> samples = SamplePixels(bgr, roi, config.max_samples);
+    std::vector<Sample> samples = SamplePixels(bgr, roi, config.max_samples, light);
     if (config.exclude_skin) DropSkin(config.min_garment_share, &samples);
     std::vector<Cluster> clusters = ClusterSamples(samples, config);
     MergeSameColors(config.merge_delta_e, &clusters);
     std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
       return a.sums.count > b.sums.count;
     });
+    PutFabricFirst(config.min_fabric_share, samples.size(), &clusters);
     std::vector<NamedColor> colors;
     colors.reserve(clusters.size());
     for (const Cluster& cluster : clusters) colors.push_back(Describe(cluster, samples.size()));

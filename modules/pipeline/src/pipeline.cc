@@ -284,10 +284,13 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
     }));
   }
   if (options.features.clothing) {
+    // Once per frame: the light every person of the frame is seen in.
+    const color::SceneLight light = color::EstimateSceneLight(bgr, config_.color.light);
     PMF_RETURN_IF_ERROR(
         TimeStage("clothing", people, timings, [&](PersonAnalysis& p) -> core::Status {
-          PMF_ASSIGN_OR_RETURN(p.shirt, color::AnalyzeShirt(bgr, p.body, config_.color));
-          PMF_ASSIGN_OR_RETURN(p.trousers, color::AnalyzeTrousers(bgr, p.body, config_.color));
+          PMF_ASSIGN_OR_RETURN(p.shirt, color::AnalyzeShirt(bgr, p.body, config_.color, light));
+          PMF_ASSIGN_OR_RETURN(p.trousers,
+                               color::AnalyzeTrousers(bgr, p.body, config_.color, light));
           return absl::OkStatus();
         }));
   }

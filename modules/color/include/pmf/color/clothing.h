@@ -21,13 +21,16 @@ struct ClothingColors {
 };
 
 // The region (ShirtRegion / TrouserRegion with config.min_keypoint_score) and
-// its DominantColors. nullopt when the keypoints for the region are not seen
-// or it is too small; InvalidArgument for a bad image or config.
+// its DominantColors under the frame's `light` (EstimateSceneLight once per
+// frame; the default leaves colours as they are). nullopt when the keypoints for the region are not
+// seen or it is too small; InvalidArgument for a bad image or config.
 core::StatusOr<std::optional<ClothingColors>> AnalyzeShirt(const cv::Mat& bgr,
                                                            const core::Person& person,
-                                                           const ColorConfig& config);
+                                                           const ColorConfig& config,
+                                                           const SceneLight& light = {});
 core::StatusOr<std::optional<ClothingColors>> AnalyzeTrousers(const cv::Mat& bgr,
                                                               const core::Person& person,
-                                                              const ColorConfig& config);
+                                                              const ColorConfig& config,
+                                                              const SceneLight& light = {});
 
 }  // namespace pmf::color

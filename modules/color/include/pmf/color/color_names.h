@@ -28,6 +28,15 @@ struct NamedColor {
 // enough for the colour cast and sensor noise a camera puts on gray cloth.
 inline constexpr float kAchromaticChroma = 5.0f;
 
+// CIELAB chroma from which a colour that is nearest a gray or black CSS name
+// is named by its hue instead: 13 is just above the most chromatic CSS gray
+// (dark slate gray, C* = 12.2; slate gray 10.8), so a colour more chromatic
+// than every gray the table names is not called one. This is what keeps dark
+// but clearly chromatic clothes (navy, dark green, burgundy) and faded blue
+// denim (C* ~ 18) out of black and gray: CIEDE2000 alone puts a dark colour
+// nearer black, whose lightness it shares, than any hue.
+inline constexpr float kHueChroma = 13.0f;
+
 // The name and family of one colour (hue, saturation and value of `rgb`
 // itself, fraction 0). The rule, in order:
 //  1. CIELAB of `rgb`; C*ab < kAchromaticChroma: the nearest (CIEDE2000) of
@@ -38,9 +47,10 @@ inline constexpr float kAchromaticChroma = 5.0f;
 //     as far from black as from dim gray, and from gainsboro as from white
 //     smoke.
 //  2. Otherwise the nearest (CIEDE2000) of all CSS colours; the family is that
-//     colour's. Dark but saturated colours stay chromatic: navy (0, 0, 128)
-//     has L* = 13 but C* = 80 and is "navy", blue; the original's
-//     V <= 18% rule says black for anything as dark as (0, 0, 45).
+//     colour's. When that is a gray or black and C*ab >= kHueChroma, the
+//     nearest of the CSS colours with at least that chroma instead. Dark but saturated colours stay
+//     chromatic: navy (0, 0, 128) has L* = 13 but C* = 80 and is "navy", blue; the original's V <=
+//     18% rule says black for anything as dark as (0, 0, 45).
 // CIEDE2000 rather than CIE76 because CIE76 over-weights chroma differences of
 // saturated colours and under-weights blue hue differences, which moves
 // names in the blue/purple and near-neutral regions that matter here.

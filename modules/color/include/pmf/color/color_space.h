@@ -24,6 +24,11 @@ struct Lab {
 Hsv RgbToHsv(cv::Vec3b rgb);
 cv::Vec3b HsvToRgb(const Hsv& hsv);
 
+// IEC 61966-2-1: an 8-bit sRGB code to linear light in [0, 1] (a table), and
+// back, rounded and clipped to [0, 255].
+double LinearFromSrgb(unsigned char code);
+unsigned char SrgbFromLinear(double linear);
+
 // IEC 61966-2-1 sRGB decoding, the sRGB->XYZ matrix and CIE 15 L*a*b*.
 Lab RgbToLab(cv::Vec3b rgb);
 // C*ab = sqrt(a*^2 + b*^2): the distance from the neutral (gray) axis.

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "pmf/color/color_names.h"
+#include "pmf/color/scene_light.h"
 #include "pmf/core/status.h"
 
 namespace pmf::color {
@@ -41,6 +42,13 @@ struct ColorConfig {
   // and below a quarter the "rest" is mostly edges and shadow.
   bool exclude_skin = true;
   float min_garment_share = 0.25f;
+  // [0, 1] the colour with the most pixels at the region's edges is reported
+  // first (the fabric, not the print in its middle) when it covers at least
+  // this share of the region. A quarter: the same floor as min_garment_share;
+  // on half A of the unseen colour set 0.15-0.35 gave the same answers.
+  float min_fabric_share = 0.25f;
+  // How the frame's light is corrected before clustering (scene_light.h).
+  SceneLightConfig light;
 
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
@@ -54,16 +62,20 @@ struct ColorConfig {
     f("min_keypoint_score", min_keypoint_score);
     f("exclude_skin", exclude_skin);
     f("min_garment_share", min_garment_share);
+    f("min_fabric_share", min_fabric_share);
+    light.VisitFields(f);
   }
   core::Status Validate() const;
 };
 
 // The k-means colours of the pixels of `roi` in the 8-bit BGR image `bgr`,
+// each pixel first corrected by `light` (the frame's, EstimateSceneLight),
 // dominant (largest fraction) first; fractions sum to 1. Skin is left out
 // (ColorConfig::exclude_skin). Deterministic.
 // InvalidArgument for an empty or non-CV_8UC3 image, an empty roi, a roi not
 // inside the image, or an invalid config; never throws.
 core::StatusOr<std::vector<NamedColor>> DominantColors(const cv::Mat& bgr, const cv::Rect& roi,
-                                                       const ColorConfig& config);
+                                                       const ColorConfig& config,
+                                                       const SceneLight& light = {});
 
 }  // namespace pmf::color

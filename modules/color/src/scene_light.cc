@@ -1,0 +1,91 @@
+#include "pmf/color/scene_light.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pmf/color/color_space.h"
+
+namespace pmf::color {
+namespace {
+
+// The frame is sampled on a grid of about this many pixels: the key and the
+// channel norms of a 64 x 64 grid are within ~1 % of the full frame's.
+constexpr int kSamples = 4096;
+// [linear] a channel at or above this is clipped (sRGB code 250).
+constexpr double kClipped = 0.955;
+// Minkowski norm of the white-balance estimate (Finlayson and Trezzi).
+constexpr double kMinkowskiP = 6.0;
+// [linear luminance] floor inside the log of the key: a black pixel has no log.
+constexpr double kKeyFloor = 1e-4;
+
+// Rec. 709 / sRGB luminance of linear RGB.
+double Luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
+
+}  // namespace
+
+core::Status SceneLightConfig::Validate() const {
+  if (!(target_key > 0.0f && target_key < 1.0f)) {
+    return absl::InvalidArgumentError("color light_target_key must be in (0, 1)");
+  }
+  if (!(max_exposure_gain >= 1.0f && max_exposure_gain <= 16.0f)) {
+    return absl::InvalidArgumentError("color light_max_exposure_gain must be in [1, 16]");
+  }
+  if (!(max_white_balance_gain >= 1.0f && max_white_balance_gain <= 4.0f)) {
+    return absl::InvalidArgumentError("color light_max_white_balance_gain must be in [1, 4]");
+  }
+  return absl::OkStatus();
+}
+
+cv::Vec3b SceneLight::Correct(cv::Vec3b rgb) const {
+  cv::Vec3b out;
+  for (int c = 0; c < 3; ++c) {
+    out[c] = SrgbFromLinear(std::min(1.0, LinearFromSrgb(rgb[c]) * gain[static_cast<size_t>(c)]));
+  }
+  return out;
+}
+
+SceneLight EstimateSceneLight(const cv::Mat& bgr, const SceneLightConfig& config) {
+  SceneLight light;
+  if (!config.correct || bgr.empty() || bgr.type() != CV_8UC3) return light;
+  const double step = std::max(1.0, std::sqrt(static_cast<double>(bgr.total()) / kSamples));
+  double log_sum = 0.0;
+  int count = 0;
+  std::array<double, 3> norm_sums{0.0, 0.0, 0.0};
+  int unclipped = 0;
+  for (double y = step / 2; y < bgr.rows; y += step) {
+    const auto* row = bgr.ptr<cv::Vec3b>(static_cast<int>(y));
+    for (double x = step / 2; x < bgr.cols; x += step) {
+      const cv::Vec3b pixel = row[static_cast<int>(x)];
+      const double r = LinearFromSrgb(pixel[2]), g = LinearFromSrgb(pixel[1]),
+                   b = LinearFromSrgb(pixel[0]);
+      log_sum += std::log(kKeyFloor + Luminance(r, g, b));
+      ++count;
+      if (std::max({r, g, b}) >= kClipped) continue;
+      norm_sums[0] += std::pow(r, kMinkowskiP);
+      norm_sums[1] += std::pow(g, kMinkowskiP);
+      norm_sums[2] += std::pow(b, kMinkowskiP);
+      ++unclipped;
+    }
+  }
+  if (count == 0) return light;
+  const double key = std::exp(log_sum / count);
+  light.exposure_gain = static_cast<float>(
+      std::clamp(config.target_key / key, 1.0, double{config.max_exposure_gain}));
+  std::array<double, 3> illuminant{1.0, 1.0, 1.0};
+  if (unclipped > 0) {
+    for (int c = 0; c < 3; ++c) {
+      illuminant[static_cast<size_t>(c)] =
+          std::pow(norm_sums[static_cast<size_t>(c)] / unclipped, 1.0 / kMinkowskiP);
+    }
+  }
+  const double mean = (illuminant[0] + illuminant[1] + illuminant[2]) / 3.0;
+  for (size_t c = 0; c < 3; ++c) {
+    const double balance = illuminant[c] > 0.0 ? mean / illuminant[c] : 1.0;
+    const double limit = config.max_white_balance_gain;
+    light.gain[c] =
+        light.exposure_gain * static_cast<float>(std::clamp(balance, 1.0 / limit, limit));
+  }
+  return light;
+}
+
+}  // namespace pmf::color
