@@ -49,9 +49,12 @@ PersonStageCosts TimePersonStages(pose::MoveNetDetector& detector,
         how = geometry::ClassifyPosture(s.person, s.image->rows, posture_config).posture;
       });
       const double g = Time([&] { (void)geometry::ClassifyGestures(s.person, gesture_config); });
+      // The scene's light is estimated once per frame in the pipeline; timed
+      // here with every person, so this is an upper bound of the stage.
       const double c = Time([&] {
-        (void)color::AnalyzeShirt(*s.image, s.person, color_config);
-        (void)color::AnalyzeTrousers(*s.image, s.person, color_config);
+        const color::SceneLight light = color::EstimateSceneLight(*s.image, color_config.light);
+        (void)color::AnalyzeShirt(*s.image, s.person, color_config, light);
+        (void)color::AnalyzeTrousers(*s.image, s.person, color_config, light);
       });
       const double h = Time([&] {
         (void)geometry::EstimateStature(s.person, camera, how, where, stature_config);
