@@ -211,10 +211,14 @@ core::Status CheckReEstimates(const std::vector<MeasuredImage>& measured,
   int failed = 0;
   std::string worst;
   double worst_error = -1.0;
+  // The profile alone is checked: the ground contact (position.h) would pull
+  // a bad profile's distances toward the floor's and hide it.
+  geometry::PositionConfig limbs_only;
+  limbs_only.ground_contact = false;
   for (const MeasuredImage& m : measured) {
     const double given = m.image->distance_m;
     const std::optional<geometry::Position> position =
-        geometry::EstimatePosition(m.person, profile, m.camera, geometry::PositionConfig());
+        geometry::EstimatePosition(m.person, profile, m.camera, limbs_only);
     log << "  " << m.image->path << ": given " << Format("%.2f", given) << " m, ";
     if (!position) {
       log << "no estimate (none of its limbs is left in the profile)\n";

@@ -47,7 +47,8 @@ namespace fs = std::filesystem;
 
 constexpr std::string_view kUsage =
     "usage: pmf analyze IMAGE... [--server ADDR] [--json] [--annotate DIR] [--no-clothing]\n"
-    "                   [--profile NAME] [--hfov DEG] [--timeout SECONDS]\n"
+    "                   [--profile NAME] [--hfov DEG] [--camera-height M] [--pitch DEG]\n"
+    "                   [--timeout SECONDS]\n"
     "       pmf health [--server ADDR] [--timeout SECONDS]\n"
     "       pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] IMAGE=DISTANCE_M...\n"
     "         (pmf calibrate --help)\n"
@@ -64,6 +65,8 @@ constexpr std::string_view kUsage =
     "  --no-clothing      leave the clothing regions and colour swatches out of --annotate\n"
     "  --profile NAME     the server's calibration profile NAME for the position stage\n"
     "  --hfov DEG         the camera's horizontal field of view (default: the server's)\n"
+    "  --camera-height M  the camera's height above the floor (default: the server's)\n"
+    "  --pitch DEG        the camera's pitch, > 0 = looking down (default: level)\n"
     "  --timeout SECONDS  deadline of each call (default 30)\n";
 
 struct CliOptions {
@@ -73,7 +76,8 @@ struct CliOptions {
   bool json = false;
   std::optional<fs::path> annotate_dir;
   AnnotateOptions drawing;
-  // AnalyzeRequest.camera: set only when --profile or --hfov is given, so the
+  // AnalyzeRequest.camera: set only when --profile, --hfov, --camera-height or
+  // --pitch is given, so the
   // server's defaults apply otherwise.
   std::optional<pmf::v1::CameraInfo> camera;
 };
@@ -86,6 +90,18 @@ std::string ParseFieldOfView(const std::string& text, pmf::v1::CameraInfo& camer
     return "--hfov needs degrees between 0 and 180, got '" + text + "'";
   }
   camera.set_horizontal_fov_deg(degrees);
+  return "";
+}
+
+// A number within [low, high] for `flag`, or an error message naming `range`.
+std::string ParseNumber(const std::string& flag, const std::string& text, double low, double high,
+                        const std::string& range, double& out) {
+  char* end = nullptr;
+  const double number = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(number >= low && number <= high)) {
+    return flag + " needs " + range + ", got '" + text + "'";
+  }
+  out = number;
   return "";
 }
 
@@ -120,6 +136,23 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
       if (std::string error = ParseFieldOfView(text, *options.camera); !error.empty()) {
         return error;
       }
+    } else if (arg == "--camera-height" || arg == "--pitch") {
+      if (!value(text)) return arg + " needs a number";
+      if (!options.camera) options.camera.emplace();
+      double number = 0.0;
+      // The server's bounds (server/analyze_request.cc).
+      const bool height = arg == "--camera-height";
+      if (std::string error =
+              height ? ParseNumber(arg, text, 0.01, 10.0, "metres in (0, 10]", number)
+                     : ParseNumber(arg, text, -60.0, 60.0, "degrees in [-60, 60]", number);
+          !error.empty()) {
+        return error;
+      }
+      if (height) {
+        options.camera->set_height_m(number);
+      } else {
+        options.camera->set_pitch_deg(number);
+      }
     } else if (arg.rfind("--", 0) == 0 || (arg.size() > 1 && arg[0] == '-')) {
       return "unknown option '" + arg + "'";
     } else {
@@ -132,7 +165,8 @@ std::string ParseArgs(int argc, char** argv, CliOptions& options) {
   }
   if (options.command == "health" &&
       (options.json || options.annotate_dir || options.camera || !options.drawing.draw_clothing)) {
-    return "--json, --annotate, --no-clothing, --profile and --hfov only apply to analyze";
+    return "--json, --annotate, --no-clothing, --profile, --hfov, --camera-height and --pitch "
+           "only apply to analyze";
   }
   if (!options.drawing.draw_clothing && !options.annotate_dir) {
     return "--no-clothing needs --annotate DIR";
@@ -212,7 +246,11 @@ void PrintSummary(const std::string& image, const pmf::v1::AnalyzeResponse& resp
                 << FormatNumber(p.bearing() * 180.0 / 3.14159265358979, "%+.0f") << " deg (x "
                 << FormatNumber(p.x(), "%.2f") << ", y " << FormatNumber(p.y(), "%+.2f")
                 << ", theta " << FormatNumber(p.theta(), "%+.2f") << " rad, by "
-                << p.reference_limb() << ")";
+                << p.reference_limb()
+                << (p.distance_source() == pmf::v1::DISTANCE_SOURCE_LIMBS_AND_GROUND_CONTACT
+                        ? " and the ground contact"
+                        : "")
+                << ", sd " << FormatNumber(p.distance_sd(), "%.2f") << " m)";
     }
     const std::string left = GestureWord(person.left_arm());
     const std::string right = GestureWord(person.right_arm());

@@ -38,6 +38,13 @@ core::Status ValidateCamera(const pmf::v1::AnalyzeRequest& request) {
     return absl::InvalidArgumentError(
         absl::StrCat("camera.height_m = ", height, " must be in [0, 10] metres (0 = default)"));
   }
+  // Pepper's head pitches between about -40 and +36 degrees; past 60 the
+  // floor or ceiling fills the view and a levelled image is mostly empty.
+  const double pitch = request.camera().pitch_deg();
+  if (!std::isfinite(pitch) || std::abs(pitch) > 60.0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "camera.pitch_deg = ", pitch, " must be in [-60, 60] degrees (> 0 = looking down)"));
+  }
   return absl::OkStatus();
 }
 

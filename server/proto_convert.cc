@@ -25,6 +25,10 @@ void ToProto(const geometry::Position& position, pmf::v1::Position* out) {
   out->set_distance(position.distance);
   out->set_bearing(position.bearing);
   out->set_reference_limb(std::string(geometry::LimbName(position.reference_limb)));
+  out->set_distance_source(position.distance_source == geometry::DistanceSource::kLimbs
+                               ? pmf::v1::DISTANCE_SOURCE_LIMBS
+                               : pmf::v1::DISTANCE_SOURCE_LIMBS_AND_GROUND_CONTACT);
+  out->set_distance_sd(position.distance_sd);
 }
 
 void ToProto(const geometry::PostureResult& posture, pmf::v1::Person* out) {
@@ -275,6 +279,7 @@ core::StatusOr<pipeline::AnalyzeOptions> OptionsFromRequest(
     options.horizontal_fov_deg = request.camera().horizontal_fov_deg();
     options.calibration_profile = request.camera().calibration_profile();
     options.camera_height_m = request.camera().height_m();
+    options.camera_pitch_deg = request.camera().pitch_deg();
   }
   return options;
 }

@@ -9,5 +9,7 @@ pmf_add_module(NAME geometry
        src/posture.cc
        src/gesture.cc
        src/stature.cc
+       src/ground_contact.cc
+       src/distance_fusion.cc
   DEPS pmf::core
   PRIVATE_DEPS absl::strings)

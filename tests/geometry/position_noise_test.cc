@@ -90,14 +90,22 @@ void PrintCurve(const PositionConfig& config, const char* title, bool check) {
   }
 }
 
+// The limb distance alone: the ground contact and its fusion have their own
+// synthetic set (position_fusion_test.cc).
+PositionConfig LimbsOnly() {
+  PositionConfig config;
+  config.ground_contact = false;
+  return config;
+}
+
 TEST(PositionNoiseTest, DistanceErrorCurve) {
-  PrintCurve(PositionConfig(), "pmf default (agreement_band 0.15)", /*check=*/true);
+  PrintCurve(LimbsOnly(), "pmf default limb distance (agreement_band 0.15)", /*check=*/true);
 }
 
 // The paper's rule alone, printed for comparison: taking the largest noisy
 // ratio biases the distance short (docs/calibration.md).
 TEST(PositionNoiseTest, DistanceErrorCurveOfTheReferenceLimbAlone) {
-  PositionConfig paper;
+  PositionConfig paper = LimbsOnly();
   paper.agreement_band = 0.0;
   PrintCurve(paper, "reference limb alone (agreement_band 0)", /*check=*/false);
 }

@@ -142,6 +142,7 @@ TEST(PositionTest, NeckToNoseCompetingWithBodyLimbsReadsTurnedPeopleShort) {
   PositionConfig original;
   original.neck_to_nose_with_body_limbs = true;
   original.agreement_band = 0.0;
+  original.ground_contact = false;  // the limb rule alone, as the paper
   const core::Person person = Project(PepperCamera(), FacingCameraAt(4.0, 0.0, DegToRad(60.0)));
   const auto position =
       EstimatePosition(person, DefaultProfile(PepperCamera()), PepperCamera(), original);

@@ -21,9 +21,9 @@ constexpr double kH = kAverageAdultStatureM;
 constexpr double kShoulderHeight = 0.818 * kH;                 // glenohumeral joint
 constexpr double kElbowHeight = kShoulderHeight - 0.186 * kH;  // upper arm 0.186 H
 constexpr double kWristHeight = kElbowHeight - 0.146 * kH;     // forearm 0.146 H
-constexpr double kHipHeight = 0.530 * kH;    // hip joint (greater trochanter level)
-constexpr double kKneeHeight = 0.285 * kH;   // thigh 0.245 H
-constexpr double kAnkleHeight = 0.039 * kH;  // leg 0.246 H
+constexpr double kHipHeight = 0.530 * kH;                    // hip joint (greater trochanter level)
+constexpr double kKneeHeight = 0.285 * kH;                   // thigh 0.245 H
+constexpr double kAnkleHeight = kAnkleHeightOfStature * kH;  // leg 0.246 H
 // Eye level midway between the vertex (1.0 H) and the chin (1.0 H minus the
 // 0.130 H head height), the classical canon.
 constexpr double kEyeHeight = (1.0 + (1.0 - 0.130)) / 2.0 * kH;
@@ -120,15 +120,23 @@ core::Person ProjectBody(const CameraModel& camera, const BodyPlacement& placeme
   // The person's left is their forward turned +90 degrees.
   const double left_x = -forward_y;
   const double left_y = forward_x;
+  const double cos_pitch = std::cos(camera.pitch_rad);
+  const double sin_pitch = std::sin(camera.pitch_rad);
   core::Person person;
   person.score = 1.0f;
   for (std::size_t k = 0; k < core::kNumCocoKeypoints; ++k) {
     const BodyPoint& p = body[k];
     const double x = placement.x_m + p.forward * forward_x + p.left * left_x;
     const double y = placement.y_m + p.forward * forward_y + p.left * left_y;
-    if (x <= 0.0) continue;  // behind the camera: not seen
-    person.keypoints[k] = {static_cast<float>(cx - f * y / x),
-                           static_cast<float>(cy - f * (p.up - camera.height_m) / x), 1.0f};
+    // Level camera frame (right, down, forward), then the camera pitched
+    // down by pitch_rad about its x axis (camera.h).
+    const double right = -y;
+    const double down = camera.height_m - p.up;
+    const double depth = x * cos_pitch + down * sin_pitch;
+    const double image_down = down * cos_pitch - x * sin_pitch;
+    if (depth <= 0.0) continue;  // behind the camera: not seen
+    person.keypoints[k] = {static_cast<float>(cx + f * right / depth),
+                           static_cast<float>(cy + f * image_down / depth), 1.0f};
   }
   const core::Keypoint& left = person.at(KeypointId::kLeftShoulder);
   const core::Keypoint& right = person.at(KeypointId::kRightShoulder);
@@ -147,8 +155,9 @@ core::Person ProjectBody(const CameraModel& camera, const BodyPlacement& placeme
   return person;
 }
 
-CalibrationProfile DefaultProfile(const CameraModel& camera) {
-  if (!camera.Validate().ok()) return CalibrationProfile();
+CalibrationProfile DefaultProfile(const CameraModel& pitched_camera) {
+  if (!pitched_camera.Validate().ok()) return CalibrationProfile();
+  const CameraModel camera = LevelCamera(pitched_camera);
   core::StatusOr<CalibrationProfile> profile = CalibrationProfile::Create(
       camera.image_width, camera.horizontal_fov_rad,
       std::vector<double>(kDefaultProfileDistancesM.begin(), kDefaultProfileDistancesM.end()));

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/geometry/distance_fusion.h"
 
 namespace pmf::geometry {
 namespace {
@@ -193,6 +194,23 @@ double VisibleScore(const core::Person& person, KeypointId id, float min_score) 
   return Visible(person, id, min_score) ? person.at(id).score : 0.0;
 }
 
+// Fuses the ground contact distance into `position` (limb distance set),
+// when an ankle is in view and the two agree within the gate.
+void FuseGroundContact(const core::Person& raw_person, const CameraModel& pitched_camera,
+                       const PositionConfig& config, Position& position) {
+  const std::optional<GroundContact> contact =
+      EstimateGroundContact(raw_person, pitched_camera, config.GroundContactParameters());
+  if (!contact) return;
+  position.ground_contact_distance = contact->distance_m;
+  const std::optional<DistanceEstimate> fused =
+      FuseDistances({position.distance, position.distance_sd}, {contact->distance_m, contact->sd_m},
+                    config.fusion_gate_sd);
+  if (!fused) return;
+  position.distance = fused->distance_m;
+  position.distance_sd = fused->sd_m;
+  position.distance_source = DistanceSource::kLimbsAndGroundContact;
+}
+
 }  // namespace
 
 core::Status PositionConfig::Validate() const {
@@ -216,7 +234,33 @@ core::Status PositionConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("position min_limb_length_px must be >= 0, got ", min_limb_length_px));
   }
+  if (!(ground_contact_min_score >= 0.0f && ground_contact_min_score < 1.0f)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "position ground_contact_min_score must be in [0, 1), got ", ground_contact_min_score));
+  }
+  if (!(std::isfinite(ankle_row_sd_px) && ankle_row_sd_px > 0.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("position ankle_row_sd_px must be > 0, got ", ankle_row_sd_px));
+  }
+  if (!(pitch_sd_deg > 0.0 && pitch_sd_deg < 45.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("position pitch_sd_deg must be in (0, 45), got ", pitch_sd_deg));
+  }
+  if (!(limb_distance_sd > 0.0 && limb_distance_sd < 1.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("position limb_distance_sd must be in (0, 1), got ", limb_distance_sd));
+  }
+  if (!(std::isfinite(fusion_gate_sd) && fusion_gate_sd > 0.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("position fusion_gate_sd must be > 0, got ", fusion_gate_sd));
+  }
   return absl::OkStatus();
+}
+
+GroundContactParams PositionConfig::GroundContactParameters() const {
+  return {.min_ankle_score = ground_contact_min_score,
+          .ankle_row_sd_px_at_640 = ankle_row_sd_px,
+          .pitch_sd_rad = DegToRad(pitch_sd_deg)};
 }
 
 double NormalizeAngle(double angle_rad) {
@@ -266,10 +310,13 @@ double OrientationRad(const core::Person& person, double bearing_rad, float min_
   return NormalizeAngle(alpha * psi + beta + bearing_rad);
 }
 
-std::optional<Position> EstimatePosition(const core::Person& person,
+std::optional<Position> EstimatePosition(const core::Person& raw_person,
                                          const CalibrationProfile& profile,
-                                         const CameraModel& camera, const PositionConfig& config) {
-  if (!camera.Validate().ok() || !config.Validate().ok()) return std::nullopt;
+                                         const CameraModel& pitched_camera,
+                                         const PositionConfig& config) {
+  if (!pitched_camera.Validate().ok() || !config.Validate().ok()) return std::nullopt;
+  const CameraModel camera = LevelCamera(pitched_camera);
+  const core::Person person = Levelled(raw_person, pitched_camera);
   const bool same_camera =
       profile.image_width() == camera.image_width &&
       std::abs(profile.horizontal_fov_rad() - camera.horizontal_fov_rad) < 1e-9;
@@ -291,11 +338,16 @@ std::optional<Position> EstimatePosition(const core::Person& person,
 
   Position position;
   position.reference_limb = reference->limb;
-  // x = Z = D cos(phi) is the depth along the optical axis and
-  // y = Z (cx - u) / f = D sin(phi): paper 001 eq. 1 with the exact bearing.
-  position.x = *distance * std::cos(bearing);
-  position.y = *distance * std::sin(bearing);
+  position.limb_distance = *distance;
   position.distance = *distance;
+  position.distance_sd = config.limb_distance_sd * *distance;
+  if (config.ground_contact) {
+    FuseGroundContact(raw_person, pitched_camera, config, position);
+  }
+  // x = Z = D cos(phi) is the depth along the level camera's axis and
+  // y = Z (cx - u) / f = D sin(phi): paper 001 eq. 1 with the exact bearing.
+  position.x = position.distance * std::cos(bearing);
+  position.y = position.distance * std::sin(bearing);
   position.bearing = bearing;
   position.theta = OrientationRad(person, position.bearing, config.min_keypoint_score);
   if (!std::isfinite(position.distance) || !std::isfinite(position.theta)) return std::nullopt;

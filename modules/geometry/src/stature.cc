@@ -79,11 +79,14 @@ core::Status StatureConfig::Validate() const {
   return absl::OkStatus();
 }
 
-std::optional<StatureEstimate> EstimateStature(const core::Person& person,
-                                               const CameraModel& camera, Posture posture,
+std::optional<StatureEstimate> EstimateStature(const core::Person& raw_person,
+                                               const CameraModel& pitched_camera, Posture posture,
                                                const std::optional<Position>& position,
                                                const StatureConfig& config) {
-  if (!camera.Validate().ok() || camera.height_m <= 0.0) return std::nullopt;
+  if (!pitched_camera.Validate().ok() || pitched_camera.height_m <= 0.0) return std::nullopt;
+  // The rows below are those of a level camera (camera.h).
+  const CameraModel camera = LevelCamera(pitched_camera);
+  const core::Person person = Levelled(raw_person, pitched_camera);
   if (posture != Posture::kStanding && posture != Posture::kSitting) return std::nullopt;
   const float min_score = config.min_keypoint_score;
   const std::optional<Level> feet =

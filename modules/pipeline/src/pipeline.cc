@@ -205,6 +205,8 @@ core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> P
   camera.height_m =
       options.camera_height_m == 0.0 ? config_.camera_height_m : options.camera_height_m;
   PMF_RETURN_IF_ERROR(ValidateCameraHeight(camera.height_m, "camera.height_m"));
+  camera.pitch_rad = geometry::DegToRad(options.camera_pitch_deg);
+  PMF_RETURN_IF_ERROR(camera.Validate());
 
   const std::string& name =
       options.calibration_profile.empty() ? config_.default_profile : options.calibration_profile;

@@ -33,6 +33,9 @@ struct BodyPoint {
 // (~1.76 m) and women (~1.63 m) in Europe and North America (NCD Risk Factor
 // Collaboration, "A century of trends in adult human height", eLife 2016).
 inline constexpr double kAverageAdultStatureM = 1.70;
+// The ankle joint centre above the floor as a share of stature (Drillis &
+// Contini via Winter fig. 4.1: the foot's height below the ankle, 0.039 H).
+inline constexpr double kAnkleHeightOfStature = 0.039;
 
 // The average adult standing straight, arms hanging, feet under the hips, as
 // MoveNet labels a body (COCO-17 points plus the derived mid-shoulder neck),
@@ -54,7 +57,8 @@ struct BodyPlacement {
 };
 
 // The average adult at `placement` through `camera` (height camera.height_m,
-// image centre = principal point, y down): every COCO keypoint in front of
+// pitched by camera.pitch_rad, image centre = principal point, y down): every
+// COCO keypoint in front of
 // the camera gets score 1 (including those outside the image: clipping is the
 // caller's business), the rest score 0; the neck is the 2D mid-shoulder
 // point, as the pose stage derives it. Box = extent of the scored keypoints.
@@ -73,7 +77,9 @@ Body AdultOfStature(double stature_m);
 inline constexpr std::array<double, 8> kDefaultProfileDistancesM = {1, 2, 3, 4, 5, 6, 7, 8};
 
 // Every limb at every default distance, measured on ProjectAverageAdult at
-// (d, 0, pi). An invalid camera gives an empty profile.
+// (d, 0, pi) through the camera made level (a profile describes the level
+// camera; the position stage levels a pitched camera's image before using
+// it). An invalid camera gives an empty profile.
 CalibrationProfile DefaultProfile(const CameraModel& camera);
 
 }  // namespace pmf::geometry

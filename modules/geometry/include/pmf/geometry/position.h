@@ -26,6 +26,13 @@
 //    = D sin(phi) (paper eq. 1 with the exact bearing), distance = D =
 //    hypot(x, y), bearing = phi = atan2(y, x).
 // 5. theta from the balance of right and left face/shoulder confidences (eq. 2).
+// Before step 1 a pitched camera's image is levelled (camera.h, Levelled).
+// After step 4, where an ankle is in view, the ground contact distance
+// (ground_contact.h: the ankle's row through the camera's height and pitch,
+// free of the person's size) is fused with the limb distance by inverse
+// variance (distance_fusion.h), the limb one taken to err in proportion to the
+// distance (limb_distance_sd), the ground contact one with its square; when
+// the two disagree beyond fusion_gate_sd the limb distance is kept.
 #pragma once
 
 #include <optional>
@@ -34,9 +41,15 @@
 #include "pmf/core/status.h"
 #include "pmf/geometry/calibration_profile.h"
 #include "pmf/geometry/camera.h"
+#include "pmf/geometry/ground_contact.h"
 #include "pmf/geometry/limbs.h"
 
 namespace pmf::geometry {
+
+enum class DistanceSource {
+  kLimbs,                  // the limb lengths alone (no ankle in view, or the two disagreed)
+  kLimbsAndGroundContact,  // limbs and ground contact, fused
+};
 
 struct PositionConfig {
   // A keypoint counts when its score is above this (original: 0.1).
@@ -74,6 +87,25 @@ struct PositionConfig {
   // [px] Shorter limbs are ignored: below a pixel (e.g. a shoulder seen edge
   // on) the length says nothing about depth and 1/length blows up.
   double min_limb_length_px = 1.0;
+  // Fuse the ground contact distance in where an ankle is in view; false =
+  // the limb distance alone (the paper).
+  bool ground_contact = true;
+  // The ground contact's ankle threshold, row noise and horizon uncertainty
+  // (ground_contact.h). 1 degree of horizon: the head joint's own reading is
+  // finer, but a floor's slope, the robot's lean and the lens's principal
+  // point add to it; 1 degree is the pitch error that makes a Pepper
+  // camera's ground contact read 8-12 % short at 5-9 m (docs/calibration.md).
+  float ground_contact_min_score = 0.3f;
+  double ankle_row_sd_px = 2.0;  // [px] at a 640 px wide image
+  double pitch_sd_deg = 1.0;     // [deg]
+  // Relative standard deviation of the limb distance: the spread of adult
+  // size around the profile's person (stature sd ~7 cm within a sex, the
+  // sexes 13 cm apart: ~9.5 cm, 5.6 % of 1.70 m; NCD-RisC, eLife 2016) and
+  // keypoint noise (2-4 % at 4-8 m with 2 px, docs/calibration.md), combined.
+  double limb_distance_sd = 0.07;
+  // The two distances are fused only when they differ by at most this many
+  // standard deviations of their difference (distance_fusion.h).
+  double fusion_gate_sd = 3.0;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -85,7 +117,14 @@ struct PositionConfig {
     f("arms_with_body_limbs", arms_with_body_limbs);
     f("agreement_band", agreement_band);
     f("min_limb_length_px", min_limb_length_px);
+    f("ground_contact", ground_contact);
+    f("ground_contact_min_score", ground_contact_min_score);
+    f("ankle_row_sd_px", ankle_row_sd_px);
+    f("pitch_sd_deg", pitch_sd_deg);
+    f("limb_distance_sd", limb_distance_sd);
+    f("fusion_gate_sd", fusion_gate_sd);
   }
+  GroundContactParams GroundContactParameters() const;
   core::Status Validate() const;
 };
 
@@ -98,6 +137,12 @@ struct Position {
   // The least foreshortened limb (largest measured / calibrated ratio); the
   // distance is the median over it and the limbs within agreement_band of it.
   Limb reference_limb = Limb::kRightFlank;
+  // Which estimates `distance` combines.
+  DistanceSource distance_source = DistanceSource::kLimbs;
+  double distance_sd = 0.0;    // [m] standard deviation by the error models
+  double limb_distance = 0.0;  // [m] the limb estimate alone
+  // [m] the ground contact estimate, when an ankle was in view (used or not)
+  std::optional<double> ground_contact_distance;
 };
 
 // The person's position, or nullopt when no limb is both visible (at least

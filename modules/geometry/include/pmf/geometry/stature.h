@@ -1,7 +1,8 @@
 // Body height (stature) from one camera image.
 //
-// The camera is level at a known height above the floor (CameraModel::
-// height_m; Pepper's head camera 1.15 m) and the person stands on that floor.
+// The camera is at a known height above the floor (CameraModel::height_m;
+// Pepper's head camera 1.15 m), its image levelled first when it is pitched
+// (camera.h, Levelled), and the person stands on that floor.
 // A point at height Y above the floor and depth Z then images at row
 //   y = cy + f (h_cam - Y) / Z.
 // Two body points whose heights are known fractions of stature H, a low one

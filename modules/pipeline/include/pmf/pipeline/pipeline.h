@@ -114,6 +114,7 @@ struct AnalyzeOptions {
   double horizontal_fov_deg = 0.0;  // [deg] 0 = PipelineConfig::horizontal_fov_deg
   std::string calibration_profile;  // empty = PipelineConfig::default_profile
   double camera_height_m = 0.0;     // [m] 0 = PipelineConfig::camera_height_m
+  double camera_pitch_deg = 0.0;    // [deg] > 0 = looking down; 0 = level (geometry/camera.h)
   // [ms] Unix epoch of the frame: the stream memory's clock, and the
   // gallery's first/last seen unless gallery_now_ms is set.
   std::int64_t now_ms = 0;
