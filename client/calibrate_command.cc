@@ -12,6 +12,7 @@
 
 #include "cli_args.h"
 #include "pmf/geometry/calibration.h"
+#include "pmf/geometry/floor_fit.h"
 #include "pmf/geometry/limbs.h"
 #include "pmf/geometry/position.h"
 
@@ -94,8 +95,8 @@ std::size_t CentredPersonIndex(const AnalyzedImage& analyzed) {
 }
 
 // The person to measure: the only one, or the one `pick` names.
-core::StatusOr<std::size_t> PickPerson(const CalibrationImage& image,
-                                       const AnalyzedImage& analyzed, PersonPick pick) {
+core::StatusOr<std::size_t> PickPerson(const CalibrationImage& image, const AnalyzedImage& analyzed,
+                                       PersonPick pick) {
   if (analyzed.people.empty()) {
     return absl::FailedPreconditionError(
         image.path + ": no person detected; calibration needs one person in full view");
@@ -189,8 +190,8 @@ void DropLimbsNotShrinking(geometry::CalibrationProfile& profile, std::ostream& 
   std::set<geometry::Limb> dropped;
   for (const geometry::LimbGrowth& growth : geometry::LimbsNotShrinkingWithDistance(profile)) {
     log << "warning: " << geometry::LimbName(growth.limb) << " is "
-        << Format("%.1f", growth.near_px) << " px at " << Format("%g", growth.near_m)
-        << " m but " << Format("%.1f", growth.far_px) << " px at " << Format("%g", growth.far_m)
+        << Format("%.1f", growth.near_px) << " px at " << Format("%g", growth.near_m) << " m but "
+        << Format("%.1f", growth.far_px) << " px at " << Format("%g", growth.far_m)
         << " m; a limb shrinks with distance (length x distance is constant), so one of them is "
            "a bad measurement: left out of the profile\n";
     dropped.insert(growth.limb);
@@ -236,8 +237,8 @@ core::Status CheckReEstimates(const std::vector<MeasuredImage>& measured,
     ++failed;
     if (std::abs(relative) > worst_error) {
       worst_error = std::abs(relative);
-      worst = m.image->path + " comes out at " + Format("%.2f", position->distance) +
-              " m, not " + Format("%g", given) + " m (" + Format("%+.0f", 100 * relative) + " %)";
+      worst = m.image->path + " comes out at " + Format("%.2f", position->distance) + " m, not " +
+              Format("%g", given) + " m (" + Format("%+.0f", 100 * relative) + " %)";
     }
   }
   if (failed == 0) return absl::OkStatus();
@@ -254,11 +255,42 @@ core::Status CheckReEstimates(const std::vector<MeasuredImage>& measured,
       "; retake those photos or check their distances, or pass --force");
 }
 
+// Prints the camera height and pitch that put the photos' ankles at their
+// given distances (geometry::FitFloor), for CameraInfo; nothing without feet.
+void ReportFloorFit(const std::vector<MeasuredImage>& measured, const CalibrateOptions& options,
+                    std::ostream& log) {
+  if (measured.empty()) return;
+  std::vector<geometry::FloorPhoto> photos;
+  for (const MeasuredImage& m : measured) photos.push_back({m.image->distance_m, m.person});
+  geometry::CameraModel camera = measured.front().camera;
+  camera.height_m = options.camera_height_m;
+  const std::optional<geometry::FloorFit> fit =
+      geometry::FitFloor(photos, camera, geometry::PositionConfig().GroundContactParameters());
+  if (!fit) {
+    log << "floor: no ankle in view in any image, so no camera height or pitch from the floor\n";
+    return;
+  }
+  const double pitch_deg = geometry::RadToDeg(fit->pitch_rad);
+  log << "floor: the ankles in " << fit->photos << " of " << measured.size()
+      << " images stand at their distances with the camera " << Format("%.2f", fit->height_m)
+      << " m high"
+      << (fit->height_fitted ? ""
+                             : " (--camera-height; not fitted: fewer than 3 images, or "
+                               "distances spanning less than 1.8x)")
+      << " and pitched " << Format("%.1f", std::abs(pitch_deg)) << " deg "
+      << (pitch_deg >= 0.0 ? "down" : "up") << " (rms error "
+      << Format("%.1f", 100 * fit->rms_log_error)
+      << " %): send CameraInfo.height_m = " << Format("%.2f", fit->height_m)
+      << ", pitch_deg = " << Format("%.1f", pitch_deg)
+      << " with this camera pose (pmf analyze --camera-height, --pitch)\n";
+}
+
 }  // namespace
 
 const char kCalibrateUsage[] =
     "usage: pmf calibrate --out PROFILE [--server ADDR] [--hfov DEG] [--timeout SECONDS]\n"
-    "                     [--pick largest|centre] [--force] IMAGE=DISTANCE_M...\n"
+    "                     [--pick largest|centre] [--force] [--camera-height M]\n"
+    "                     IMAGE=DISTANCE_M...\n"
     "  Builds a limb calibration profile (docs/calibration.md) from photos of one person\n"
     "  standing straight, facing the camera, in the middle of the image, at known\n"
     "  distances (metres from the camera along the floor, e.g. hall.jpg=2.5). Each image\n"
@@ -268,11 +300,14 @@ const char kCalibrateUsage[] =
     "  a person more than 13.9 deg off the optical axis, distances out of order. A limb\n"
     "  that is not shorter farther away is left out. Each image's distance is then\n"
     "  re-estimated with the new profile; more than 10 % off and the profile is not\n"
-    "  written.\n"
+    "  written. Where the feet are in view, the camera's height and pitch that put the\n"
+    "  ankles at the given distances are printed, for CameraInfo.height_m and pitch_deg.\n"
     "  --out PROFILE      file to write (required)\n"
     "  --server ADDR      pmf-server address (default 127.0.0.1:50051)\n"
     "  --hfov DEG         the camera's horizontal field of view (default 57.2, Pepper)\n"
     "  --timeout SECONDS  deadline of each call (default 30)\n"
+    "  --camera-height M  the camera's height above the floor, for the pitch when the\n"
+    "                     height cannot be fitted (default 1.15, Pepper)\n"
     "  --pick largest|centre  with several people in an image, measure the one with the\n"
     "                     largest box, or the one nearest the image centre\n"
     "  --force            write the profile despite an off-axis person or a re-estimate\n"
@@ -310,6 +345,12 @@ core::StatusOr<CalibrateOptions> ParseCalibrateArgs(std::span<const std::string>
       if (!value(text) || !ParseNumber(text, &options.timeout_s) || options.timeout_s <= 0.0) {
         return absl::InvalidArgumentError("--timeout needs a positive number of seconds, got '" +
                                           text + "'");
+      }
+    } else if (arg == "--camera-height") {
+      if (!value(text) || !ParseNumber(text, &options.camera_height_m) ||
+          !(options.camera_height_m > 0.0 && options.camera_height_m <= 10.0)) {
+        return absl::InvalidArgumentError("--camera-height needs metres in (0, 10], got '" + text +
+                                          "'");
       }
     } else if (arg == "--pick") {
       if (!value(text) || (text != "largest" && text != "centre")) {
@@ -353,8 +394,8 @@ core::StatusOr<geometry::CalibrationProfile> Calibrate(const CalibrateOptions& o
     PMF_ASSIGN_OR_RETURN(const std::size_t index, PickPerson(image, analyzed, options.pick));
     const core::Person& person = analyzed.people[index];
     log << image.path << " (" << Format("%g", image.distance_m) << " m): " << analyzed.people.size()
-        << (analyzed.people.size() == 1 ? " person" : " people") << ", measured #" << index
-        << ": " << CountLimbs(person) << " of " << geometry::kNumLimbs << " limbs\n";
+        << (analyzed.people.size() == 1 ? " person" : " people") << ", measured #" << index << ": "
+        << CountLimbs(person) << " of " << geometry::kNumLimbs << " limbs\n";
     geometry::CameraModel camera;
     camera.image_width = analyzed.width;
     camera.image_height = analyzed.height;
@@ -375,6 +416,7 @@ core::StatusOr<geometry::CalibrationProfile> Calibrate(const CalibrateOptions& o
         "no limb shrinks with distance across the images; check the distances given");
   }
   PMF_RETURN_IF_ERROR(CheckReEstimates(measured, profile, options, log));
+  ReportFloorFit(measured, options, log);
   return profile;
 }
 

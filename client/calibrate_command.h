@@ -67,6 +67,8 @@ struct CalibrateOptions {
   std::vector<CalibrationImage> images;
   PersonPick pick = PersonPick::kOnlyOne;  // --pick largest|centre
   bool force = false;  // --force: write despite an off-axis person or a large re-estimate error
+  // [m] --camera-height: the height kept when the floor fit cannot fit it.
+  double camera_height_m = geometry::kPepperCameraHeightM;
 };
 
 extern const char kCalibrateUsage[];

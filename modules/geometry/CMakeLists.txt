@@ -11,5 +11,6 @@ pmf_add_module(NAME geometry
        src/stature.cc
        src/ground_contact.cc
        src/distance_fusion.cc
+       src/floor_fit.cc
   DEPS pmf::core
   PRIVATE_DEPS absl::strings)

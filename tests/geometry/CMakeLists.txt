@@ -3,7 +3,7 @@
 pmf_add_test(NAME geometry_position_test
   SRCS limbs_test.cc camera_test.cc calibration_profile_test.cc calibration_test.cc
        default_profile_test.cc position_test.cc position_noise_test.cc ground_contact_test.cc
-       distance_fusion_test.cc position_fusion_test.cc projected_skeleton.cc
+       distance_fusion_test.cc position_fusion_test.cc floor_fit_test.cc projected_skeleton.cc
   DEPS pmf::geometry)
 target_compile_definitions(geometry_position_test PRIVATE
   PMF_GEOMETRY_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
