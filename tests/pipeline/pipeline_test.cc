@@ -107,7 +107,9 @@ TEST(PipelineTest, CameraOptionsAreCheckedBeforeTheNetworkRuns) {
 TEST(PipelineTest, ANamedProfileSetsTheDistanceScale) {
   // A profile whose limbs are all twice as long in pixels as the average
   // adult's (a person twice as tall) puts the same people twice as far away.
+  // The limb distance alone: the ground contact does not depend on a profile.
   PipelineConfig config;
+  config.position.ground_contact = false;
   geometry::CameraModel camera;
   camera.image_width = 640;
   camera.image_height = 480;
@@ -232,9 +234,13 @@ TEST(PipelineTest, DistanceGrowsWithTheShrinkOfARealPerson) {
   for (double k : {1.5, 2.0, 3.0, 4.0}) {
     const double d = distance_at(k);
     std::printf("          ratio %.2f (error %+.1f %%)\n", d / base, 100 * (d / base - k) / k);
-    // Measured: -0.5 % at k = 1.5, +7.5 % at 2, -0.6 % at 3, -1.3 % at 4 (with
-    // the arms competing, as in the original, a forearm won: -9 % and -19 %
-    // at 1.5 and 2; PositionConfig::arms_with_body_limbs).
+    // Measured by the limbs alone: -0.5 % at k = 1.5, +7.5 % at 2, -0.6 % at
+    // 3, -1.3 % at 4 (with the arms competing, as in the original, a forearm
+    // won: -9 % and -19 % at 1.5 and 2; PositionConfig::arms_with_body_limbs).
+    // Fused with the ground contact (the default): -2.0, +3.2, -7.0, -8.8 %:
+    // the floor is taken through Pepper's level 1.15 m camera, which
+    // basketball1's camera is not (pmf calibrate's floor fit on these frames:
+    // 1.08 m, 1.0 deg down; docs/calibration.md).
     EXPECT_NEAR(d / base, k, 0.12 * k) << "k = " << k;
   }
 }

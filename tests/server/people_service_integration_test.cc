@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <thread>
@@ -191,6 +192,38 @@ TEST_F(RealModelServerTest, SocialCuesComeAloneAndABadCameraHeightIsRefused) {
   const grpc::Status refused = Analyze(running_, request, &response);
   EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("camera.height_m"));
+}
+
+// CameraInfo.pitch_deg reaches the position stage; outside [-60, 60] it is
+// refused. Every position says which estimates its distance combines.
+TEST_F(RealModelServerTest, CameraPitchReachesThePositionAndABadPitchIsRefused) {
+  pmf::v1::AnalyzeRequest request;
+  request.set_image(photo_);
+  request.add_features(pmf::v1::FEATURE_POSITION);
+  pmf::v1::AnalyzeResponse level;
+  ASSERT_TRUE(Analyze(running_, request, &level).ok());
+  ExpectPeopleInPhoto(level);
+  for (const pmf::v1::Person& person : level.people()) {
+    ASSERT_TRUE(person.has_position());
+    EXPECT_NE(person.position().distance_source(), pmf::v1::DISTANCE_SOURCE_UNSPECIFIED);
+    EXPECT_GT(person.position().distance_sd(), 0.0);
+  }
+  // Pitched 20 deg down, the same pixels are rays 20 deg lower: the people
+  // sit below the level axis and their bearings and distances change.
+  request.mutable_camera()->set_pitch_deg(20.0);
+  pmf::v1::AnalyzeResponse pitched;
+  ASSERT_TRUE(Analyze(running_, request, &pitched).ok());
+  ASSERT_EQ(pitched.people_size(), level.people_size());
+  bool changed = false;
+  for (int i = 0; i < level.people_size(); ++i) {
+    changed = changed || std::abs(pitched.people(i).position().distance() -
+                                  level.people(i).position().distance()) > 0.01;
+  }
+  EXPECT_TRUE(changed);
+  request.mutable_camera()->set_pitch_deg(61.0);
+  const grpc::Status refused = Analyze(running_, request, &pitched);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("camera.pitch_deg"));
 }
 
 TEST_F(RealModelServerTest, UnknownCalibrationProfileIsNotFoundAndTheServerGoesOn) {
