@@ -1,6 +1,7 @@
 // pmf-bench: how fast is people management on this machine?
 //
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
+//             [--far-people-only]
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
@@ -16,8 +17,9 @@
 // tracker Update with 20 observations against 200 live tracks (1 ms target);
 // the
 // second look at small people per frame, on opencv's vtest.avi (walkers
-// 60-120 px tall); then a whole Analyze through a real pmf server on loopback
-// (JPEG encode on the client side excluded; decode, pipeline, proto
+// 60-120 px tall), and the far-people tiles per frame beside the whole-frame
+// pass on the same frames (--far-people-only: those two rows alone); then a whole Analyze through a
+// real pmf server on loopback (JPEG encode on the client side excluded; decode, pipeline, proto
 // conversion and gRPC included). --serving runs the serving scenarios
 // instead (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame
 // stream, 2 and 4 concurrent streams, start-up and memory, fast against
@@ -45,6 +47,7 @@
 
 #include "bench_stats.h"
 #include "face_stages.h"
+#include "far_people_stage.h"
 #include "frames.h"
 #include "person_stages.h"
 #include "pmf/core/paths.h"
@@ -71,8 +74,9 @@ struct Options {
   int input_height = 192;
   int threads = 0;  // pose network threads (MoveNetConfig::num_threads); 0 = its default
   pose::MoveNetConfig::Backend backend = pose::MoveNetConfig{}.backend;
-  bool faces_only = false;  // only the face stage rows (no detectors, no server)
-  int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
+  bool faces_only = false;       // only the face stage rows (no detectors, no server)
+  bool far_people_only = false;  // only the far-people pass against the whole-frame pass
+  int face_workers = 0;          // FaceEmbedderConfig::workers; 0 = its default
   face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
   bool identify_only = false;  // only the SIFT identification rows
   bool serving = false;        // only the serving scenarios (serving.h)
@@ -129,6 +133,8 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
       options->faces_only = true;
+    } else if (arg == "--far-people-only") {
+      options->far_people_only = true;
     } else if (arg == "--backend" && has_value) {
       const auto backend = pose::ParseBackend(argv[++i]);
       if (!backend.ok()) return false;
@@ -170,6 +176,22 @@ std::vector<cv::Mat> WalkerFrames() {
     if (i % 50 == 0) frames.push_back(frame.clone());
   }
   return frames;
+}
+
+// The far-people rows: the pass and the whole-frame pass it follows, per
+// vtest frame, and their ratio (what the pass adds to the pose stage).
+void PrintFarPeopleCosts(const FarPeopleCosts& costs) {
+  std::printf("%s\n", FormatHeader().c_str());
+  std::printf(
+      "%s\n",
+      FormatRow("whole-frame pose pass, per vtest frame (768x576)", costs.whole_frame).c_str());
+  std::printf("%s\n", FormatRow("far-people pass (" + std::to_string(costs.tiles) +
+                                    " tiles), per vtest frame",
+                                costs.far_pass)
+                          .c_str());
+  std::printf("far-people pass: %d people added over %d vtest frames\n", costs.added, costs.frames);
+  std::printf("ratio far-people pass / whole-frame pass (medians): %.2f\n",
+              costs.far_pass.median / costs.whole_frame.median);
 }
 
 // The OpenBLAS kernels dlib's face network runs on ("Cooperlake", "Haswell",
@@ -308,6 +330,11 @@ int Run(const Options& options) {
       cv::getNumThreads(), options.input_width, options.input_height, options.runs, photos.size(),
       BlasKernels().c_str());
   TimePose(**detector, frames, 2);  // warm caches and the allocator
+  if (options.far_people_only) {
+    PrintFarPeopleCosts(
+        TimeFarPeople(**detector, WalkerFrames(), pose::FarPeopleConfig{}, options.runs));
+    return 0;
+  }
   std::vector<cv::Mat> frame_images;
   for (const Photo& frame : frames) frame_images.push_back(frame.image);
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / "pmf-bench-data";
@@ -336,6 +363,8 @@ int Run(const Options& options) {
   int frames_with_small = 0;
   const Summary small_look =
       TimeSmallPeopleLook(**detector, walkers, std::max(1, options.runs / 4), &frames_with_small);
+  const FarPeopleCosts far_people =
+      TimeFarPeople(**detector, walkers, pose::FarPeopleConfig{}, std::max(1, options.runs / 4));
   // Issue 5's target: one Update with 20 observations against 200 live tracks <= 1 ms.
   const Summary tracker_update =
       TimeTrackerUpdate(/*observations=*/20, /*live_tracks=*/200, options.runs * 10);
@@ -419,6 +448,7 @@ int Run(const Options& options) {
   std::printf("  %-44s %9.1f %8.1f %8.1f\n", "social on a stream (zone, waving, attention)",
               1000 * social_events.median, 1000 * social_events.p10, 1000 * social_events.p90);
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
+  PrintFarPeopleCosts(far_people);
   PrintFaceCosts(*face_costs, options.face_backend);
   if (!PrintIdentifyCosts(1)) return 1;
   std::printf("face detectors, per 640x480 frame                  median_ms   p10_ms   p90_ms\n");
@@ -446,7 +476,7 @@ int main(int argc, char** argv) {
   if (!pmf::bench::ParseOptions(argc, argv, &options)) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
-                 "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
+                 "[--backend xnnpack|opencv] [--faces-only] [--far-people-only] [--face-workers N] "
                  "[--face-backend xnnpack|dlib] [--identify-only]\n"
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
                  "[--server-config FILE]]\n"

@@ -24,3 +24,19 @@ target_compile_features(pmf-eval-following PRIVATE cxx_std_20)
 target_compile_definitions(pmf-eval-following PRIVATE
   PMF_EVAL_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/vtest_walkers.txt"
   PMF_EVAL_PHOTO_LABELS="${PROJECT_SOURCE_DIR}/tests/target_id/labels/appearances.txt")
+
+# pmf-eval-people (build/bin): the pose stages (whole frame, far-people tiles,
+# second look) on the labelled people of vtest.avi (labels/vtest_people.txt):
+# recall and false people for the tuning and the held-out half (docs/speed.md).
+# The scoring is a library: tests/pipeline/people_found_test.cc asserts it.
+add_library(pmf_people_found_eval STATIC people_found.cc)
+target_include_directories(pmf_people_found_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pmf_people_found_eval PUBLIC pmf::pipeline pmf::pose PRIVATE opencv_videoio
+                      pmf_warnings)
+target_compile_features(pmf_people_found_eval PUBLIC cxx_std_20)
+add_executable(pmf-eval-people eval_people_main.cc)
+target_link_libraries(pmf-eval-people PRIVATE pmf_people_found_eval pmf::config pmf::core
+                      pmf_warnings)
+target_compile_features(pmf-eval-people PRIVATE cxx_std_20)
+target_compile_definitions(pmf-eval-people PRIVATE
+  PMF_EVAL_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/vtest_people.txt")

@@ -29,7 +29,8 @@ TEST(FindPeopleTest, RunsThePoseAndClothingStagesOnly) {
   ASSERT_TRUE(analysis.ok()) << analysis.status();
   std::vector<std::string> stages;
   for (const pipeline::StageTiming& timing : analysis->timings) stages.push_back(timing.stage);
-  EXPECT_THAT(stages, ::testing::ElementsAre("pose", "pose_small_people", "clothing"));
+  EXPECT_THAT(stages,
+              ::testing::ElementsAre("pose", "pose_far_people", "pose_small_people", "clothing"));
   ASSERT_EQ(analysis->people.size(), 2u);
   for (const pipeline::PersonAnalysis& person : analysis->people) {
     EXPECT_FALSE(person.position.has_value());

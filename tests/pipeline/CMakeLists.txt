@@ -30,3 +30,12 @@ pmf_add_test(NAME pipeline_face_identity_test
   LABELS model)
 target_compile_definitions(pipeline_face_identity_test PRIVATE
   PMF_FACE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/faces.txt")
+
+# People found on vtest.avi's labelled frames (tools/labels/vtest_people.txt),
+# scored by tools/people_found.h as pmf-eval-people scores them.
+pmf_add_test(NAME pipeline_people_found_test
+  SRCS people_found_test.cc
+  DEPS pmf::pipeline pmf_people_found_eval
+  LABELS model)
+target_compile_definitions(pipeline_people_found_test PRIVATE
+  PMF_PEOPLE_FOUND_LABELS="${PROJECT_SOURCE_DIR}/tools/labels/vtest_people.txt")

@@ -39,8 +39,9 @@ TEST(PipelineTest, AnalyzeReportsPeopleSizeTimingsAndModels) {
     stages.push_back(timing.stage);
     EXPECT_GE(timing.milliseconds, 0.0) << timing.stage;
   }
-  EXPECT_THAT(stages, ::testing::ElementsAre("pose", "pose_small_people", "position", "posture",
-                                             "gestures", "clothing", "social"));
+  EXPECT_THAT(stages,
+              ::testing::ElementsAre("pose", "pose_far_people", "pose_small_people", "position",
+                                     "posture", "gestures", "clothing", "social"));
   EXPECT_GT(analysis->timings[0].milliseconds, 0.0);
   // Both men are large in the frame: each has a position, a posture, arms and a shirt.
   for (const PersonAnalysis& person : analysis->people) {

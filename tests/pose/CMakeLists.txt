@@ -1,5 +1,5 @@
 pmf_add_test(NAME pose_unit_test
-  SRCS decoder_test.cc letterbox_test.cc movenet_config_test.cc
+  SRCS decoder_test.cc far_people_test.cc letterbox_test.cc movenet_config_test.cc
   DEPS pmf::pose)
 
 # Real photos through the real converted model (needs scripts/setup).

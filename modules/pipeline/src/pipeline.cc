@@ -116,6 +116,7 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
 
 core::Status PipelineConfig::Validate() const {
   PMF_RETURN_IF_ERROR(pose.Validate());
+  PMF_RETURN_IF_ERROR(far_people.Validate());
   PMF_RETURN_IF_ERROR(small_people.Validate());
   PMF_RETURN_IF_ERROR(position.Validate());
   PMF_RETURN_IF_ERROR(posture.Validate());
@@ -248,6 +249,11 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
   analysis.timings.push_back({"pose", MillisecondsSince(pose_start)});
   analysis.model_versions.emplace_back("pose", pose_->ModelVersion());
+  if (config_.far_people.tiles > 0) {
+    const auto far_pass = Clock::now();
+    PMF_RETURN_IF_ERROR(pose::FindFarPeople(*pose_, bgr, config_.far_people, bodies));
+    analysis.timings.push_back({"pose_far_people", MillisecondsSince(far_pass)});
+  }
   if (config_.small_people.max_people > 0 && !bodies.empty()) {
     const auto second_look = Clock::now();
     PMF_RETURN_IF_ERROR(pose::LookAgainAtSmallPeople(*pose_, bgr, config_.small_people, bodies));

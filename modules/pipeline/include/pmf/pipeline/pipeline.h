@@ -31,6 +31,7 @@
 #include "pmf/geometry/stature.h"
 #include "pmf/pipeline/face_stage.h"
 #include "pmf/pipeline/stream_memory.h"
+#include "pmf/pose/far_people.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/small_people.h"
 #include "pmf/social/attention.h"
@@ -39,6 +40,7 @@ namespace pmf::pipeline {
 
 struct PipelineConfig {
   pose::MoveNetConfig pose;
+  pose::FarPeopleConfig far_people;      // tiles for people the whole frame misses
   pose::SmallPeopleConfig small_people;  // second look at people seen small
   geometry::PositionConfig position;
   geometry::PostureConfig posture;
@@ -71,6 +73,7 @@ struct PipelineConfig {
   void VisitFields(Fields& f) {
     f("limits.max_people_per_frame", max_people_per_frame);
     f.Section("pose", pose);
+    f.Prefix("pose.far_people_", far_people);
     f.Prefix("pose.second_look_", small_people);
     f("camera.horizontal_fov_deg", horizontal_fov_deg);
     f("camera.default_profile", default_profile);
@@ -133,7 +136,7 @@ struct AnalyzeOptions {
 };
 
 struct StageTiming {
-  // "pose", "pose_small_people", "position", "posture", "gestures", "clothing",
+  // "pose", "pose_far_people", "pose_small_people", "position", "posture", "gestures", "clothing",
   // "social", "face"
   std::string stage;
   double milliseconds = 0;  // [ms] wall time of that stage for this frame, all people
