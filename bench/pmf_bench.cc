@@ -2,6 +2,7 @@
 //
 //   pmf-bench [--runs N] [--input WxH] [--threads N] [--backend xnnpack|opencv] [--faces-only]
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
+//             [--head-orientation-only]
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
 //              [--server-config FILE]]
@@ -14,17 +15,15 @@
 // against a SQLite gallery of 1000 identities) against its 12 ms / 20 ms
 // targets, and the HOG, CNN and Haar face detectors per 640x480 frame; one
 // tracker Update with 20 observations against 200 live tracks (1 ms target);
-// the
-// second look at small people per frame, on opencv's vtest.avi (walkers
-// 60-120 px tall); then a whole Analyze through a real pmf server on loopback
-// (JPEG encode on the client side excluded; decode, pipeline, proto
-// conversion and gRPC included). --serving runs the serving scenarios
-// instead (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame
-// stream, 2 and 4 concurrent streams, start-up and memory, fast against
-// full-recompute). --turn-memory runs the CreateTargetModel memory scenario
-// instead (turn_memory.h: three concurrent 200-frame 1080p turns against the
-// stated bound, then the idle resident size). Needs scripts/setup (model and
-// photos).
+// head orientation per face (face mesh + solvePnP, 2 ms target;
+// --head-orientation-only prints that row alone); the second look at small people per frame, on
+// opencv's vtest.avi (walkers 60-120 px tall); then a whole Analyze through a real pmf server on
+// loopback (JPEG encode on the client side excluded; decode, pipeline, proto conversion and gRPC
+// included). --serving runs the serving scenarios instead (serving.h: a pmf-server process, cold
+// and warm Analyze, a 300-frame stream, 2 and 4 concurrent streams, start-up and memory, fast
+// against full-recompute). --turn-memory runs the CreateTargetModel memory scenario instead
+// (turn_memory.h: three concurrent 200-frame 1080p turns against the stated bound, then the idle
+// resident size). Needs scripts/setup (model and photos).
 #include <dlfcn.h>
 
 #include <chrono>
@@ -71,8 +70,9 @@ struct Options {
   int input_height = 192;
   int threads = 0;  // pose network threads (MoveNetConfig::num_threads); 0 = its default
   pose::MoveNetConfig::Backend backend = pose::MoveNetConfig{}.backend;
-  bool faces_only = false;  // only the face stage rows (no detectors, no server)
-  int face_workers = 0;     // FaceEmbedderConfig::workers; 0 = its default
+  bool faces_only = false;             // only the face stage rows (no detectors, no server)
+  bool head_orientation_only = false;  // only the head orientation rows
+  int face_workers = 0;                // FaceEmbedderConfig::workers; 0 = its default
   face::EmbeddingBackend face_backend = face::FaceEmbedderConfig{}.backend;
   bool identify_only = false;  // only the SIFT identification rows
   bool serving = false;        // only the serving scenarios (serving.h)
@@ -129,6 +129,8 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
       options->faces_only = true;
+    } else if (arg == "--head-orientation-only") {
+      options->head_orientation_only = true;
     } else if (arg == "--backend" && has_value) {
       const auto backend = pose::ParseBackend(argv[++i]);
       if (!backend.ok()) return false;
@@ -184,6 +186,18 @@ std::string BlasKernels() {
   const char* forced = std::getenv("OPENBLAS_CORETYPE");
   return std::string(name()) +
          (forced != nullptr ? " (OPENBLAS_CORETYPE=" + std::string(forced) + ")" : " (detected)");
+}
+
+// Issue 21: head orientation per face, against its 2 ms target.
+void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
+  std::printf("head orientation, %d faces of the 640x480 frames   median_ms   p10_ms   p90_ms\n",
+              costs.faces);
+  std::printf("  %-44s %9.2f %8.2f %8.2f\n", "per face (crop, face mesh, solvePnP)",
+              costs.per_face.median, costs.per_face.p10, costs.per_face.p90);
+  std::printf("  %-44s %9.3f %8.3f %8.3f\n", "solvePnP and angles alone", costs.solve.median,
+              costs.solve.p10, costs.solve.p90);
+  std::printf("ratio head orientation per face / 2 ms target (median): %.2f\n",
+              costs.per_face.median / 2.0);
 }
 
 Summary TimePose(pose::MoveNetDetector& detector, const std::vector<Photo>& photos, int runs) {
@@ -319,6 +333,16 @@ int Run(const Options& options) {
     std::fprintf(stderr, "pmf-bench: %s\n", embedder.status().ToString().c_str());
     return 1;
   }
+  const auto head_orientation = TimeHeadOrientation(**detector, frame_images, options.runs);
+  if (!head_orientation.ok()) {
+    std::fprintf(stderr, "pmf-bench: head orientation: %s\n",
+                 head_orientation.status().ToString().c_str());
+    return 1;
+  }
+  if (options.head_orientation_only) {
+    PrintHeadOrientationCosts(*head_orientation);
+    return 0;
+  }
   const auto face_costs = TimeFaceStages(**detector, **embedder, frame_images, options.runs,
                                          scratch / "gallery", kGalleryIdentities);
   if (!face_costs.ok()) {
@@ -418,6 +442,7 @@ int Run(const Options& options) {
   std::printf("per tracked person, 20 tracks at 10 Hz            median_us   p10_us   p90_us\n");
   std::printf("  %-44s %9.1f %8.1f %8.1f\n", "social on a stream (zone, waving, attention)",
               1000 * social_events.median, 1000 * social_events.p10, 1000 * social_events.p90);
+  PrintHeadOrientationCosts(*head_orientation);
   std::printf("vtest frames with small people: %d/%zu\n", frames_with_small, walkers.size());
   PrintFaceCosts(*face_costs, options.face_backend);
   if (!PrintIdentifyCosts(1)) return 1;
@@ -447,7 +472,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: pmf-bench [--runs N] [--input WxH] [--threads N] "
                  "[--backend xnnpack|opencv] [--faces-only] [--face-workers N] "
-                 "[--face-backend xnnpack|dlib] [--identify-only]\n"
+                 "[--face-backend xnnpack|dlib] [--identify-only] [--head-orientation-only]\n"
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
                  "[--server-config FILE]]\n"
                  "                 [--turn-memory [--turn-calls N] [--turn-frames N] "

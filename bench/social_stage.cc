@@ -9,6 +9,7 @@
 #include "pmf/geometry/camera.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
+#include "pmf/social/head_orientation.h"
 #include "pmf/stream/social_events.h"
 
 namespace pmf::bench {
@@ -67,6 +68,51 @@ Summary TimeSocialEvents(int people, int runs) {
     if (frame >= kWarmUpFrames) per_person_ms.push_back(ms / people);
   }
   return Summarise(per_person_ms);
+}
+
+core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
+                                                         const std::vector<cv::Mat>& images,
+                                                         int runs) {
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face::FaceMesh> mesh, face::FaceMesh::Create());
+  const social::HeadOrientation orientation(std::move(mesh));
+  const social::AttentionConfig config;
+  std::vector<double> per_face, solve;
+  HeadOrientationCosts costs;
+  for (const cv::Mat& image : images) {
+    geometry::CameraModel camera;
+    camera.image_width = image.cols;
+    camera.image_height = image.rows;
+    const social::Pinhole pinhole{camera.FocalLengthPx(), camera.CentreXPx(), camera.CentreYPx()};
+    PMF_ASSIGN_OR_RETURN(const std::vector<core::Person> people, detector.Detect(image));
+    for (const core::Person& person : people) {
+      // Only the faces the mesh answers for: the rest cost the keypoint cues.
+      PMF_ASSIGN_OR_RETURN(std::optional<social::Attention> first,
+                           orientation.Estimate(image, person, pinhole, config));
+      if (!first || !first->head) continue;
+      ++costs.faces;
+      for (int run = 0; run < runs; ++run) {
+        core::Status status;
+        per_face.push_back(
+            Time([&] { status = orientation.Estimate(image, person, pinhole, config).status(); }));
+        PMF_RETURN_IF_ERROR(status);
+      }
+      // solvePnP alone, on the landmarks of a face seen looking at the camera.
+      social::FaceLandmarks landmarks;
+      const cv::Point2f nose(image.cols * 0.5f, image.rows * 0.5f);
+      for (int i = 0; i < social::kFaceLandmarks; ++i) {
+        const cv::Point3d& p = social::CanonicalFace()[i];
+        landmarks[i] =
+            nose + cv::Point2f(static_cast<float>(p.x * 0.3), static_cast<float>(p.y * 0.3));
+      }
+      for (int run = 0; run < runs; ++run) {
+        solve.push_back(Time([&] { (void)social::SolveHeadAngles(landmarks, pinhole); }));
+      }
+    }
+  }
+  if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
+  costs.per_face = Summarise(per_face);
+  costs.solve = Summarise(solve);
+  return costs;
 }
 
 }  // namespace pmf::bench

@@ -4,7 +4,13 @@
 // height and attention that person_stages.h times.
 #pragma once
 
+#include <vector>
+
+#include <opencv2/core.hpp>
+
 #include "bench_stats.h"
+#include "pmf/core/status.h"
+#include "pmf/pose/movenet.h"
 
 namespace pmf::bench {
 
@@ -13,5 +19,18 @@ namespace pmf::bench {
 // waving window (2 s) and attention window: projected average adults at 1-3 m,
 // every other one with a hand held up (IsWaving reads its whole window).
 Summary TimeSocialEvents(int people, int runs);
+
+// Head orientation per face (social/head_orientation.h, default config):
+// the people of `images` are found once by `detector`; each face the mesh
+// takes (eyes >= 8 px apart) is timed `runs` times through the whole of it
+// (crop and warp, face mesh, solvePnP) and through solvePnP alone.
+struct HeadOrientationCosts {
+  Summary per_face;  // [ms] crop + mesh + solvePnP
+  Summary solve;     // [ms] solvePnP and the angles alone
+  int faces = 0;
+};
+core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
+                                                         const std::vector<cv::Mat>& images,
+                                                         int runs);
 
 }  // namespace pmf::bench

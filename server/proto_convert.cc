@@ -192,6 +192,20 @@ pmf::v1::ColorFamily ToProto(color::ColorFamily family) {
   return pmf::v1::COLOR_FAMILY_UNSPECIFIED;
 }
 
+void ToProto(const social::Attention& attention, pmf::v1::Attention* out) {
+  out->set_score(static_cast<float>(attention.score));
+  out->set_attending(attention.attending);
+  out->set_source(attention.source == social::AttentionSource::kFaceMesh
+                      ? pmf::v1::ATTENTION_SOURCE_FACE_MESH
+                      : pmf::v1::ATTENTION_SOURCE_KEYPOINTS);
+  if (attention.head) {
+    out->set_yaw_deg(static_cast<float>(attention.head->yaw_deg));
+    out->set_pitch_deg(static_cast<float>(attention.head->pitch_deg));
+    out->set_roll_deg(static_cast<float>(attention.head->roll_deg));
+    out->set_off_camera_deg(static_cast<float>(attention.head->off_camera_deg));
+  }
+}
+
 void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   ToProto(person.body, out);
   if (person.position) ToProto(*person.position, out->mutable_position());
@@ -204,10 +218,7 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   if (person.trousers) ToProto(*person.trousers, out->mutable_trousers());
   if (person.face) ToProto(*person.face, out->mutable_face());
   if (person.stature) out->set_height(static_cast<float>(person.stature->stature_m));
-  if (person.attention) {
-    out->mutable_attention()->set_score(static_cast<float>(person.attention->score));
-    out->mutable_attention()->set_attending(person.attention->attending);
-  }
+  if (person.attention) ToProto(*person.attention, out->mutable_attention());
   if (person.face && person.face_age_ms) {
     pmf::v1::CarriedResult* carried = out->add_carried();
     carried->set_feature(pmf::v1::FEATURE_FACE);

@@ -47,6 +47,8 @@ pmf::v1::Gesture ToProto(geometry::Gesture gesture);
 pmf::v1::ColorFamily ToProto(color::ColorFamily family);
 
 // The body plus every stage's result the pipeline produced; unset otherwise.
+// Score, attending, how they were obtained and the head's angles.
+void ToProto(const social::Attention& attention, pmf::v1::Attention* out);
 void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out);
 void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out);
 // created = first seen, last_seen = last seen (ms since the Unix epoch).

@@ -24,6 +24,10 @@ pmf::v1::SocialEventKind ToProto(stream::SocialEventKind kind) {
       return pmf::v1::SOCIAL_EVENT_STARTED_WAVING;
     case stream::SocialEventKind::kStoppedWaving:
       return pmf::v1::SOCIAL_EVENT_STOPPED_WAVING;
+    case stream::SocialEventKind::kStartedLooking:
+      return pmf::v1::SOCIAL_EVENT_STARTED_LOOKING;
+    case stream::SocialEventKind::kStoppedLooking:
+      return pmf::v1::SOCIAL_EVENT_STOPPED_LOOKING;
   }
   return pmf::v1::SOCIAL_EVENT_UNSPECIFIED;
 }
@@ -96,10 +100,7 @@ void ToProto(const stream::TrackedPerson& person, pmf::v1::Person* out) {
   if (person.height_m) out->set_height(static_cast<float>(*person.height_m));
   out->set_zone(person.zone);
   out->set_waving(person.waving);
-  if (person.attention) {
-    out->mutable_attention()->set_score(static_cast<float>(person.attention->score));
-    out->mutable_attention()->set_attending(person.attention->attending);
-  }
+  if (person.attention) ToProto(*person.attention, out->mutable_attention());
 }
 
 void ToProto(const stream::SocialEvent& event, pmf::v1::SocialEvent* out) {

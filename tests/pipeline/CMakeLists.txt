@@ -23,6 +23,14 @@ pmf_add_test(NAME pipeline_attention_test
 target_compile_definitions(pipeline_attention_test PRIVATE
   PMF_ATTENTION_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/attention.txt")
 
+# Where heads point in real photos (labels/head_orientation.txt), face mesh.
+pmf_add_test(NAME pipeline_head_orientation_test
+  SRCS head_orientation_photos_test.cc
+  DEPS pmf::pipeline opencv_imgcodecs
+  LABELS model)
+target_compile_definitions(pipeline_head_orientation_test PRIVATE
+  PMF_HEAD_ORIENTATION_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/head_orientation.txt")
+
 # Auto-learned face identities over real group photos (labels/faces.txt).
 pmf_add_test(NAME pipeline_face_identity_test
   SRCS face_identity_photos_test.cc

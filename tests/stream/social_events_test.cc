@@ -94,6 +94,10 @@ std::string KindName(SocialEventKind kind) {
       return "STARTED_WAVING";
     case SocialEventKind::kStoppedWaving:
       return "STOPPED_WAVING";
+    case SocialEventKind::kStartedLooking:
+      return "STARTED_LOOKING";
+    case SocialEventKind::kStoppedLooking:
+      return "STOPPED_LOOKING";
   }
   return "?";
 }
@@ -251,6 +255,79 @@ TEST(SocialEventsTest, AttentionOnATrackIgnoresAGlanceAndFollowsATurn) {
   // Frame 5's window (frames 1-5) holds 2 attending, 2 not and frame 3's
   // nothing: a tie, still attending; frame 6's (2-6) 1 of 4: not.
   EXPECT_EQ(gap_answers, (std::vector<bool>{true, true, true, false, true, true, false, false}));
+}
+
+// A frame whose head points `off_deg` from the camera, judged by the mesh
+// with a 22-degree tolerance.
+social::Attention MeshLook(double off_deg) {
+  social::AttentionConfig config;
+  config.tolerance_deg = 22.0;
+  return social::AttentionFromHead(
+      social::HeadAngles{.yaw_deg = off_deg, .off_camera_deg = off_deg}, config);
+}
+
+TEST(SocialEventsTest, LookingEventsHaveHysteresisPastTheTolerance) {
+  // Per frame (no window), hysteresis 5 degrees: a head turning from 30 to
+  // 10 degrees off the camera, then drifting back out to 25 and 30.
+  SocialConfig config;
+  config.attention_window_ms = 0;
+  config.looking_hysteresis_deg = 5.0;
+  const std::vector<double> off = {30, 23, 21, 10, 24, 26.5, 21, 30};
+  SocialEvents social;
+  std::vector<std::string> kinds;
+  std::vector<bool> answers;
+  for (std::size_t i = 0; i < off.size(); ++i) {
+    pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    person.attention = MeshLook(off[i]);
+    std::vector<SocialEvent> events;
+    const SocialCues cues =
+        social.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, person, &events);
+    answers.push_back(cues.attention->attending);
+    for (const SocialEvent& event : events) {
+      if (event.kind == SocialEventKind::kStartedLooking ||
+          event.kind == SocialEventKind::kStoppedLooking) {
+        kinds.push_back(KindName(event.kind) + "@" + std::to_string(i));
+      }
+    }
+    // The frame's angles come through the smoothing.
+    ASSERT_TRUE(cues.attention->head.has_value());
+    EXPECT_DOUBLE_EQ(cues.attention->head->off_camera_deg, off[i]);
+  }
+  // 23 is past 22: not yet; 21 starts; 24 (< 27) keeps it; 26.5 (< 27) too;
+  // 30 stops it.
+  EXPECT_EQ(answers, (std::vector<bool>{false, false, true, true, true, true, true, false}));
+  EXPECT_EQ(kinds, (std::vector<std::string>{"STARTED_LOOKING@2", "STOPPED_LOOKING@7"}));
+
+  // Without hysteresis 24 already stops it.
+  config.looking_hysteresis_deg = 0.0;
+  SocialEvents strict;
+  std::vector<bool> strict_answers;
+  for (std::size_t i = 0; i < off.size(); ++i) {
+    pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, i * kFrameMs / 1000.0);
+    person.attention = MeshLook(off[i]);
+    std::vector<SocialEvent> events;
+    strict_answers.push_back(
+        strict.Observe("ada", static_cast<std::int64_t>(i) * kFrameMs, config, person, &events)
+            .attention->attending);
+  }
+  EXPECT_EQ(strict_answers,
+            (std::vector<bool>{false, false, true, true, false, false, true, false}));
+
+  // A track forgotten while attending stops looking.
+  SocialEvents forgotten;
+  pipeline::PersonAnalysis person = Frame(2.0, Arm::kDown, 0.0);
+  person.attention = MeshLook(5.0);
+  std::vector<SocialEvent> events;
+  forgotten.Observe("ada", 0, config, person, &events);
+  events.clear();
+  forgotten.ForgetGone([](std::string_view) { return false; }, 1000, &events);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.front().kind, SocialEventKind::kStoppedLooking);
+  EXPECT_EQ(events.front().t_ms, 1000);
+
+  SocialConfig bad;
+  bad.looking_hysteresis_deg = -1.0;
+  EXPECT_FALSE(bad.Validate().ok());
 }
 
 TEST(SocialEventsTest, ATieInTheWindowKeepsTheAnswerBefore) {

@@ -54,10 +54,13 @@ TEST(StreamTest, SocialCuesGiveZonesAndEvents) {
   const TrackedFrame frame = stream.Track({Someone(1.0, 1.7, true)}, 0, /*social=*/true);
   ASSERT_EQ(frame.people.size(), 1u);
   EXPECT_EQ(frame.people[0].zone, 1);
-  ASSERT_EQ(frame.events.size(), 1u);
+  // Entering zone 1, and facing the robot from the first frame on.
+  ASSERT_EQ(frame.events.size(), 2u);
   EXPECT_EQ(frame.events[0].kind, SocialEventKind::kEnteredZone);
   EXPECT_EQ(frame.events[0].track_id, frame.people[0].track_id);
   EXPECT_EQ(frame.events[0].zone, 1);
+  EXPECT_EQ(frame.events[1].kind, SocialEventKind::kStartedLooking);
+  EXPECT_EQ(frame.events[1].track_id, frame.people[0].track_id);
 }
 
 TEST(StreamTest, FindsDescribesResetsAndNamesUnknownTracks) {

@@ -147,14 +147,18 @@ core::StatusOr<std::unique_ptr<Pipeline>> Pipeline::Create(
           ? core::StatusOr<std::unique_ptr<FaceStage>>(absl::FailedPreconditionError(
                 "the face stage has no gallery (the server opens <data-dir>/faces.db)"))
           : FaceStage::Create(config.face, gallery, std::move(face_embedder));
-  return std::unique_ptr<Pipeline>(new Pipeline(config, std::move(pose), std::move(face)));
+  return std::unique_ptr<Pipeline>(
+      new Pipeline(config, std::move(pose), std::move(face), face::FaceMesh::Create()));
 }
 
 Pipeline::Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose,
-                   core::StatusOr<std::unique_ptr<FaceStage>> face)
+                   core::StatusOr<std::unique_ptr<FaceStage>> face,
+                   core::StatusOr<std::unique_ptr<face::FaceMesh>> face_mesh)
     : config_(std::move(config)),
       pose_(std::move(pose)),
       face_(std::move(face)),
+      face_mesh_status_(face_mesh.status()),
+      head_orientation_(face_mesh.ok() ? std::move(*face_mesh) : nullptr),
       last_analysis_end_(std::chrono::steady_clock::now().time_since_epoch().count()) {}
 
 core::Status Pipeline::WarmUp() {
@@ -292,6 +296,8 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
         }));
   }
   if (options.features.social) {
+    const social::Pinhole pinhole{camera->first.FocalLengthPx(), camera->first.CentreXPx(),
+                                  camera->first.CentreYPx()};
     PMF_RETURN_IF_ERROR(TimeStage("social", people, timings, [&](PersonAnalysis& p) {
       // The height's method depends on the posture; a request without
       // FEATURE_POSTURE still gets its height, the posture stays unsent.
@@ -300,7 +306,8 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
                     : geometry::ClassifyPosture(p.body, bgr.rows, config_.posture).posture;
       p.stature =
           geometry::EstimateStature(p.body, camera->first, posture, p.position, config_.stature);
-      p.attention = social::EstimateAttention(p.body, config_.attention);
+      PMF_ASSIGN_OR_RETURN(p.attention,
+                           head_orientation_.Estimate(bgr, p.body, pinhole, config_.attention));
       return absl::OkStatus();
     }));
   }

@@ -24,6 +24,19 @@ core::Status AttentionConfig::Validate() const {
   if (!(min_score > 0.0 && min_score <= 1.0)) {
     return absl::InvalidArgumentError("attention.min_score must be in (0, 1]");
   }
+  if (!(tolerance_deg > 0.0 && tolerance_deg < 90.0)) {
+    return absl::InvalidArgumentError("attention.tolerance_deg must be in (0, 90)");
+  }
+  if (!(mesh_min_eye_distance_px >= 0.0 && std::isfinite(mesh_min_eye_distance_px))) {
+    return absl::InvalidArgumentError(
+        "attention.mesh_min_eye_distance_px must be >= 0 (0 = the mesh for every face)");
+  }
+  if (!(mesh_crop_eye_distances >= 1.0 && mesh_crop_eye_distances <= 10.0)) {
+    return absl::InvalidArgumentError("attention.mesh_crop_eye_distances must be in [1, 10]");
+  }
+  if (!(mesh_min_face_flag >= 0.0 && mesh_min_face_flag < 1.0)) {
+    return absl::InvalidArgumentError("attention.mesh_min_face_flag must be in [0, 1)");
+  }
   return absl::OkStatus();
 }
 
@@ -59,6 +72,16 @@ std::optional<Attention> EstimateAttention(const core::Person& person,
   Attention attention;
   attention.score = frontal * level;
   attention.attending = attention.score >= config.min_score;
+  return attention;
+}
+
+Attention AttentionFromHead(const HeadAngles& head, const AttentionConfig& config) {
+  Attention attention;
+  attention.score = Clamp01(1.0 - head.off_camera_deg / (2.0 * config.tolerance_deg));
+  attention.attending = head.off_camera_deg <= config.tolerance_deg;
+  attention.source = AttentionSource::kFaceMesh;
+  attention.head = head;
+  attention.tolerance_deg = config.tolerance_deg;
   return attention;
 }
 

@@ -26,6 +26,8 @@ bool Placed(const pipeline::PersonAnalysis& person) {
 
 // [ms] Longer would answer "is she looking at me" with what she did seconds ago.
 constexpr std::int64_t kMaxAttentionWindowMs = 10'000;
+// [deg] More would keep a head turned well away "looking".
+constexpr double kMaxLookingHysteresisDeg = 30.0;
 
 }  // namespace
 
@@ -40,6 +42,10 @@ core::Status SocialConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("social.attention_window_ms must be in [0, ",
                                                    kMaxAttentionWindowMs, "], got ",
                                                    attention_window_ms));
+  }
+  if (!(looking_hysteresis_deg >= 0.0 && looking_hysteresis_deg <= kMaxLookingHysteresisDeg)) {
+    return absl::InvalidArgumentError(absl::StrCat("social.looking_hysteresis_deg must be in [0, ",
+                                                   kMaxLookingHysteresisDeg, "]"));
   }
   return absl::OkStatus();
 }
@@ -80,7 +86,15 @@ SocialCues SocialEvents::Observe(const std::string& track_id, std::int64_t t_ms,
   SocialCues cues;
   cues.zone = state.zone;
   cues.waving = waving;
-  if (person.attention) cues.attention = SmoothAttention(*person.attention, t_ms, config, state);
+  if (person.attention) {
+    const bool was_attending = state.attending;
+    cues.attention = SmoothAttention(*person.attention, t_ms, config, state);
+    if (state.attending != was_attending) {
+      events->push_back(
+          {state.attending ? SocialEventKind::kStartedLooking : SocialEventKind::kStoppedLooking,
+           track_id, state.zone, t_ms});
+    }
+  }
   return cues;
 }
 
@@ -88,7 +102,14 @@ social::Attention SocialEvents::SmoothAttention(const social::Attention& frame, 
                                                 const SocialConfig& config, TrackState& state) {
   // The score kept at the precision a frame reports it (Attention.score is a
   // float), so the mean is that of the scores the frames showed.
-  state.looks.push_back({t_ms, static_cast<float>(frame.score), frame.attending});
+  // Hysteresis: while the track attends, a mesh frame a little past the
+  // tolerance still counts as attending.
+  bool frame_attending = frame.attending;
+  if (frame.head && state.attending) {
+    frame_attending =
+        frame.head->off_camera_deg <= frame.tolerance_deg + config.looking_hysteresis_deg;
+  }
+  state.looks.push_back({t_ms, static_cast<float>(frame.score), frame_attending});
   // The window (t - window, t]: 5 frames of 0.5 s at 10 Hz; 0 keeps this frame's alone.
   const std::int64_t window_ms = std::max<std::int64_t>(config.attention_window_ms, 1);
   std::erase_if(state.looks,
@@ -100,8 +121,10 @@ social::Attention SocialEvents::SmoothAttention(const social::Attention& frame, 
     attending += look.attending ? 1 : 0;
   }
   if (2 * attending != state.looks.size()) state.attending = 2 * attending > state.looks.size();
-  return social::Attention{.score = score_sum / static_cast<double>(state.looks.size()),
-                           .attending = state.attending};
+  social::Attention smoothed = frame;
+  smoothed.score = score_sum / static_cast<double>(state.looks.size());
+  smoothed.attending = state.attending;
+  return smoothed;
 }
 
 void SocialEvents::ForgetGone(const std::function<bool(std::string_view)>& alive, std::int64_t t_ms,
@@ -113,6 +136,9 @@ void SocialEvents::ForgetGone(const std::function<bool(std::string_view)>& alive
     }
     if (it->second.waving) {
       events->push_back({SocialEventKind::kStoppedWaving, it->first, it->second.zone, t_ms});
+    }
+    if (it->second.attending) {
+      events->push_back({SocialEventKind::kStoppedLooking, it->first, it->second.zone, t_ms});
     }
     if (it->second.zone != 0) {
       events->push_back({SocialEventKind::kLeftZone, it->first, it->second.zone, t_ms});

@@ -34,6 +34,7 @@
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/small_people.h"
 #include "pmf/social/attention.h"
+#include "pmf/social/head_orientation.h"
 
 namespace pmf::pipeline {
 
@@ -198,10 +199,14 @@ class Pipeline {
                                                    std::int64_t now_ms);
   // OK when the face stage runs; else why not (no gallery, a missing model).
   core::Status FaceStatus() const;
+  // OK when attention has head angles from the face mesh; else why not (the
+  // model is missing: the keypoint cues answer for every face).
+  core::Status FaceMeshStatus() const { return face_mesh_status_; }
 
  private:
   Pipeline(PipelineConfig config, std::unique_ptr<pose::MoveNetDetector> pose,
-           core::StatusOr<std::unique_ptr<FaceStage>> face);
+           core::StatusOr<std::unique_ptr<FaceStage>> face,
+           core::StatusOr<std::unique_ptr<face::FaceMesh>> face_mesh);
 
   // The camera of this frame and the profile scaled to it.
   core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> CameraFor(
@@ -212,6 +217,8 @@ class Pipeline {
   PipelineConfig config_;
   std::unique_ptr<pose::MoveNetDetector> pose_;
   core::StatusOr<std::unique_ptr<FaceStage>> face_;
+  core::Status face_mesh_status_;
+  social::HeadOrientation head_orientation_;
   // steady_clock ticks when the last analysis ended.
   std::atomic<std::chrono::steady_clock::rep> last_analysis_end_;
 };

@@ -1,5 +1,8 @@
-// Whether a person faces the robot's camera, from the head keypoints alone
-// (nose, eyes, ears: what MoveNet gives every person, at any size).
+// Whether a person faces the robot's camera. Faces big enough for the face
+// mesh get head angles (head_orientation.h: attending = the head points at
+// the camera within `tolerance_deg`); the rest, and a face the mesh does not
+// recognise, get the cues below, from the head keypoints alone (nose, eyes,
+// ears: what MoveNet gives every person, at any size).
 //
 // Two cues, each 1 when the head is turned to the camera and falling to 0:
 //   frontal: yaw. The nose's offset from the mid-eye point in half eye
@@ -27,12 +30,24 @@
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
 #include "pmf/geometry/limbs.h"
+#include "pmf/social/head_pose.h"
 
 namespace pmf::social {
+
+// How an Attention was obtained.
+enum class AttentionSource {
+  kKeypoints,  // the keypoint cues above: a face too small for the mesh, or no mesh
+  kFaceMesh,   // the head's angles from the face mesh (head_orientation.h)
+};
 
 struct Attention {
   double score = 0.0;  // [0, 1]
   bool attending = false;
+  AttentionSource source = AttentionSource::kKeypoints;
+  std::optional<HeadAngles> head;  // set with kFaceMesh
+  // [deg] the tolerance `attending` was judged with (kFaceMesh), so a
+  // stream can add its hysteresis to it (stream/social_events.h).
+  double tolerance_deg = 0.0;
 };
 
 struct AttentionConfig {
@@ -42,6 +57,21 @@ struct AttentionConfig {
   double level_pitch = -0.2;  // [eye distances] ears this far above the eyes: bowed
   double pitch_band = 0.2;    // [eye distances] from bowed to level
   double min_score = 0.5;     // attending from this score on
+  // Head orientation from the face mesh (head_orientation.h), for faces
+  // whose eyes are at least `mesh_min_eye_distance_px` apart:
+  // [deg] attending when the face's forward direction is within this of the
+  // line to the camera (NAOqi's LookingAtRobot is head angles within a
+  // tolerance too; issue 21 asks for "about 20 degrees").
+  double tolerance_deg = 22.0;
+  // [px] eye-to-eye distance (keypoints) from which the mesh runs; below it the
+  // keypoint cues answer. Chosen on half A of labels/head_orientation.txt.
+  double mesh_min_eye_distance_px = 8.0;
+  // [eye distances] side of the square crop the mesh sees. MediaPipe crops
+  // its detector's face box enlarged 1.5x, about 3.5 eye distances.
+  double mesh_crop_eye_distances = 3.5;
+  // [0, 1] the mesh's face flag below which its landmarks are not used (a
+  // back of the head, a hand over the face): the keypoint cues answer.
+  double mesh_min_face_flag = 0.5;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -52,12 +82,22 @@ struct AttentionConfig {
     f("level_pitch", level_pitch);
     f("pitch_band", pitch_band);
     f("min_score", min_score);
+    f("tolerance_deg", tolerance_deg);
+    f("mesh_min_eye_distance_px", mesh_min_eye_distance_px);
+    f("mesh_crop_eye_distances", mesh_crop_eye_distances);
+    f("mesh_min_face_flag", mesh_min_face_flag);
   }
   core::Status Validate() const;
 };
 
-// nullopt when the person shows no head keypoint at all (nothing to judge).
+// The keypoint cues. nullopt when the person shows no head keypoint at all
+// (nothing to judge).
 std::optional<Attention> EstimateAttention(const core::Person& person,
                                            const AttentionConfig& config);
+
+// The attention of a head whose angles are known: attending within
+// `tolerance_deg` of the camera; score 1 pointing at it, 0.5 at the
+// tolerance, 0 from twice the tolerance (linear in between).
+Attention AttentionFromHead(const HeadAngles& head, const AttentionConfig& config);
 
 }  // namespace pmf::social

@@ -28,6 +28,13 @@ struct SocialConfig {
   // keypoint noise and a blink of a head turn; 0.5 s is 5 frames at 10 Hz, so
   // a turn to the robot shows after 3. 0 = each frame's own.
   std::int64_t attention_window_ms = 500;
+  // [deg] While a track is attending, a frame whose head angles come from the
+  // face mesh still counts as attending up to this far past the tolerance
+  // (social.attention_tolerance_deg), as a zone is left only this much past
+  // its boundary: a head held at the tolerance does not flicker in and out.
+  // 5 degrees is about the spread of the mesh's angle between the frames of
+  // one still head (docs/social.md).
+  double looking_hysteresis_deg = 5.0;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -35,11 +42,19 @@ struct SocialConfig {
     f.Prefix("zone_", zones);
     f.Prefix("waving_", waving);
     f("attention_window_ms", attention_window_ms);
+    f("looking_hysteresis_deg", looking_hysteresis_deg);
   }
   core::Status Validate() const;
 };
 
-enum class SocialEventKind { kEnteredZone, kLeftZone, kStartedWaving, kStoppedWaving };
+enum class SocialEventKind {
+  kEnteredZone,
+  kLeftZone,
+  kStartedWaving,
+  kStoppedWaving,
+  kStartedLooking,
+  kStoppedLooking,
+};
 
 // A change of one tracked person's social state.
 struct SocialEvent {
@@ -64,12 +79,13 @@ class SocialEvents {
   // zone (kept when the frame has no position), waving, and the attention
   // smoothed over the track; appends an event per change to `events`:
   // kLeftZone of the old zone before kEnteredZone of the new one,
-  // kStartedWaving / kStoppedWaving.
+  // kStartedWaving / kStoppedWaving, kStartedLooking / kStoppedLooking (the
+  // smoothed attending changed).
   SocialCues Observe(const std::string& track_id, std::int64_t t_ms, const SocialConfig& config,
                      const pipeline::PersonAnalysis& person, std::vector<SocialEvent>* events);
 
-  // Tracks the tracker forgot: kStoppedWaving (when waving) and kLeftZone
-  // (when placed) each, at `t_ms`.
+  // Tracks the tracker forgot: kStoppedWaving (when waving), kStoppedLooking
+  // (when attending) and kLeftZone (when placed) each, at `t_ms`.
   void ForgetGone(const std::function<bool(std::string_view)>& alive, std::int64_t t_ms,
                   std::vector<SocialEvent>* events);
 
@@ -92,7 +108,8 @@ class SocialEvents {
     bool attending = false;
   };
   // Adds this frame's attention to the track's window; the window's mean
-  // score, attending by majority (a tie keeps the answer before).
+  // score, attending by majority (a tie keeps the answer before), the
+  // frame's source and head angles.
   static social::Attention SmoothAttention(const social::Attention& frame, std::int64_t t_ms,
                                            const SocialConfig& config, TrackState& state);
   std::unordered_map<std::string, TrackState> tracks_;

@@ -1,0 +1,157 @@
+// Where heads point (social/head_orientation.h) in real photos through the
+// whole pipeline with the real pose model and face mesh, against
+// labels/head_orientation.txt: prints each person's angles and, per half of
+// the set, a confusion table of "points at the camera within ~20 degrees"
+// (the label) against Attention.attending, and asserts floors a little under
+// what was measured on each half (docs/social.md). Half A is the one the
+// constants were chosen on; half B is held out.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pmf/core/paths.h"
+#include "pmf/pipeline/pipeline.h"
+
+namespace pmf::pipeline {
+namespace {
+
+// [share right] per half, one person fewer right than measured still passes
+// each floor, one more fails it (measured: A 27/31, B 24/30, all 51/61).
+// Issue 21 asks >= 90 % on the held-out half B: not reached (docs/social.md).
+const std::map<std::string, double> kMinAccuracy = {{"A", 0.83}, {"B", 0.76}, {"all", 0.80}};
+// A labelled nose further than this share of the image's longer side from
+// every detected nose counts as a person not found (scored wrong).
+constexpr double kMatchTolerance = 0.05;
+
+struct Head {
+  cv::Point2f nose;
+  bool points = false;  // at the camera within ~20 degrees
+  std::string note;
+};
+struct Photo {
+  std::string file;
+  std::string half;  // "A" (tuned on) or "B" (held out)
+  std::vector<Head> people;
+};
+
+// The confusion table of one half.
+struct Tally {
+  int cells[2][3] = {};  // [points, points away][attending, not attending, not found]
+  int mesh = 0;          // people whose attention came from the face mesh
+  void Add(bool points, int column) { ++cells[points ? 0 : 1][column]; }
+  int Right() const { return cells[0][0] + cells[1][1]; }
+  int Total() const {
+    int total = 0;
+    for (const auto& row : cells) total += row[0] + row[1] + row[2];
+    return total;
+  }
+  double Accuracy() const { return Total() == 0 ? 0.0 : static_cast<double>(Right()) / Total(); }
+  void Print(const std::string& half) const {
+    std::printf("head orientation, half %s: %d/%d right (%.1f %%), %d from the face mesh\n",
+                half.c_str(), Right(), Total(), 100.0 * Accuracy(), mesh);
+    std::printf("%-26s%12s%16s%12s\n", "", "attending", "not attending", "not found");
+    std::printf("%-26s%12d%16d%12d\n%-26s%12d%16d%12d\n", "points at the camera", cells[0][0],
+                cells[0][1], cells[0][2], "points away", cells[1][0], cells[1][1], cells[1][2]);
+  }
+};
+
+std::vector<Photo> LoadLabels(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<Photo> photos;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string kind;
+    if (!(words >> kind) || kind[0] == '#') continue;
+    if (kind == "image") {
+      photos.emplace_back();
+      words >> photos.back().file;
+    } else if (kind == "half" && !photos.empty()) {
+      words >> photos.back().half;
+    } else if (kind == "person" && !photos.empty()) {
+      Head head;
+      std::string nose_word, points_word, answer;
+      words >> nose_word >> head.nose.x >> head.nose.y >> points_word >> answer;
+      head.points = answer == "yes";
+      std::getline(words, head.note);
+      photos.back().people.push_back(head);
+    }
+  }
+  return photos;
+}
+
+TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
+  const std::vector<Photo> photos = LoadLabels(PMF_HEAD_ORIENTATION_LABELS);
+  ASSERT_FALSE(photos.empty()) << PMF_HEAD_ORIENTATION_LABELS;
+  auto pipeline = Pipeline::Create(PipelineConfig{});
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status() << " (run scripts/setup)";
+  ASSERT_TRUE((*pipeline)->FaceMeshStatus().ok()) << (*pipeline)->FaceMeshStatus();
+  AnalyzeOptions options;
+  options.features = {.position = false,
+                      .posture = false,
+                      .gestures = false,
+                      .clothing = false,
+                      .face = false,
+                      .social = true};
+  std::map<std::string, Tally> tallies;  // per half, and "all"
+  for (const Photo& photo : photos) {
+    ASSERT_TRUE(photo.half == "A" || photo.half == "B") << photo.file << ": no half";
+    const cv::Mat image = cv::imread((core::DataDir() / photo.file).string());
+    ASSERT_FALSE(image.empty()) << photo.file << ": run scripts/setup";
+    auto analysis = (*pipeline)->Analyze(image, options);
+    ASSERT_TRUE(analysis.ok()) << analysis.status();
+    const double tolerance = kMatchTolerance * std::max(image.cols, image.rows);
+    for (const Head& head : photo.people) {
+      int found = -1;
+      double nearest = tolerance;
+      for (std::size_t i = 0; i < analysis->people.size(); ++i) {
+        const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
+        const double d = std::hypot(nose.x - head.nose.x, nose.y - head.nose.y);
+        if (d <= nearest) {
+          nearest = d;
+          found = static_cast<int>(i);
+        }
+      }
+      const std::optional<social::Attention>& attention =
+          found < 0 ? std::nullopt : analysis->people[found].attention;
+      const int column = found < 0 ? 2 : (attention && attention->attending ? 0 : 1);
+      const bool mesh = attention && attention->head.has_value();
+      for (const std::string& set : {photo.half, std::string("all")}) {
+        tallies[set].Add(head.points, column);
+        tallies[set].mesh += mesh ? 1 : 0;
+      }
+      const bool correct = column != 2 && (column == 0) == head.points;
+      const social::HeadAngles angles = mesh ? *attention->head : social::HeadAngles{};
+      double eyes_px = 0.0;  // [px] the keypoints' eye distance: the mesh's size rule
+      if (found >= 0) {
+        const core::Person& body = analysis->people[found].body;
+        const core::Keypoint& left = body.at(core::KeypointId::kLeftEye);
+        const core::Keypoint& right = body.at(core::KeypointId::kRightEye);
+        eyes_px = std::hypot(left.x - right.x, left.y - right.y);
+      }
+      std::printf(
+          "  %s %-26s (%4.0f, %4.0f) %-3s eyes %5.1f px %-9s yaw %6.1f pitch %6.1f roll %6.1f off "
+          "%5.1f"
+          "%s %s\n",
+          photo.half.c_str(), photo.file.c_str(), head.nose.x, head.nose.y,
+          head.points ? "yes" : "no", eyes_px, mesh ? "mesh" : (found < 0 ? "-" : "keypoints"),
+          angles.yaw_deg, angles.pitch_deg, angles.roll_deg, angles.off_camera_deg,
+          correct ? "" : "  <- wrong", head.note.c_str());
+    }
+  }
+  for (const auto& [set, tally] : tallies) tally.Print(set);
+  for (const auto& [set, floor] : kMinAccuracy) {
+    EXPECT_GE(tallies[set].Accuracy(), floor) << "half " << set;
+  }
+}
+
+}  // namespace
+}  // namespace pmf::pipeline
