@@ -1,10 +1,14 @@
-// Attention (geometry/attention.h) of the people in real photos through the
-// whole pipeline with the real pose model, against labels/attention.txt:
-// prints each person's score and a confusion table per set of photos, and
-// asserts that no set falls below a floor a little under what was measured:
-// the set the constants were chosen on 39/44 (88.6 %), the held-out set
-// 12/17 (70.6 %), all 51/61 (83.6 %). The issue's bar is 90 %: not reached by
-// head keypoints alone (docs/social.md says why).
+// Attention (social/attention.h, head_orientation.h) of the people in real
+// photos through the whole pipeline with the real pose model and face mesh,
+// against labels/attention.txt (issue 10's label: the eyes look into the
+// camera): prints each person's score and a confusion table per set of
+// photos, and asserts that no set falls below a floor a little under what was
+// measured. Since issue 21 attending is where the head points (the face
+// mesh), not the keypoint cues: the set the keypoint constants were chosen on
+// 33/44 (75.0 %; 39/44 with the keypoint cues), the held-out set 14/17
+// (82.4 %; 12/17), all 47/61 (77.0 %; 51/61). Kept for the record: the eyes'
+// direction is not what attending measures now (labels/head_orientation.txt
+// and its test are; docs/social.md).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -26,7 +30,7 @@ namespace {
 // [share right] per set: one person fewer right than measured still passes
 // each floor (two for "all"), one more fails it.
 const std::map<std::string, double> kMinAccuracy = {
-    {"fitted", 0.85}, {"held-out", 0.64}, {"all", 0.80}};
+    {"fitted", 0.72}, {"held-out", 0.76}, {"all", 0.73}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;
