@@ -101,7 +101,12 @@ class FaceMeshReader(tfjs.GraphReader):
 
 
 class FaceMeshWriter(tfjs.OnnxWriter):
-    """tfjs.OnnxWriter plus the layers FaceMeshReader adds."""
+    """tfjs.OnnxWriter plus the layers FaceMeshReader adds; the input is
+    [1, 3, input_side, input_side] (the mesh's 192; smaller in the tests)."""
+
+    def __init__(self, input_side=INPUT_SIDE):
+        super().__init__()
+        self.input_side = input_side
 
     def write(self, layers, heads):
         for layer in layers:
@@ -113,9 +118,11 @@ class FaceMeshWriter(tfjs.OnnxWriter):
             self.onnx_nodes.append(
                 helper.make_node("Identity", [self.names[value]], [out_name], name=out_name))
         image = helper.make_tensor_value_info("image", TensorProto.FLOAT,
-                                              [1, 3, INPUT_SIDE, INPUT_SIDE])
+                                              [1, 3, self.input_side, self.input_side])
+        # OpenCV's importer wants a shape on every graph output (1x1 for the mesh's heads).
         outs = [
-            helper.make_tensor_value_info(out_name, TensorProto.FLOAT, [1, channels, 1, 1])
+            helper.make_tensor_value_info(out_name, TensorProto.FLOAT,
+                                          [1, channels, "grid_height", "grid_width"])
             for out_name, _, channels in heads
         ]
         graph = helper.make_graph(self.onnx_nodes, "mediapipe_face_mesh", [image], outs,
@@ -148,13 +155,14 @@ class FaceMeshWriter(tfjs.OnnxWriter):
         return name
 
 
-def convert(graph_path):
-    """ONNX model of the face mesh graph."""
+def convert(graph_path, outputs=None, input_side=INPUT_SIDE):
+    """ONNX model of the face mesh graph (`outputs` as tfjs.read_layers's;
+    default: the mesh and the face flag)."""
     with open(graph_path) as f:
         graph_json = json.load(f)
     weights = tfjs.load_weights(graph_json, os.path.dirname(os.path.abspath(graph_path)))
-    layers, heads = FaceMeshReader(graph_json, weights, INPUT_NODE).read(HEAD_OUTPUTS)
-    return FaceMeshWriter().write(layers, heads)
+    layers, heads = FaceMeshReader(graph_json, weights, INPUT_NODE).read(outputs or HEAD_OUTPUTS)
+    return FaceMeshWriter(input_side).write(layers, heads)
 
 
 def main(argv):
