@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "nearest_nose.h"
 #include "pmf/core/paths.h"
 #include "pmf/pipeline/pipeline.h"
 
@@ -111,16 +112,7 @@ TEST(AttentionPhotosTest, PeopleLookingAtTheCameraAreAttending) {
     const double tolerance = kMatchTolerance * std::max(image.cols, image.rows);
     std::vector<bool> labelled(analysis->people.size(), false);
     for (const Looker& looker : photo.people) {
-      int found = -1;
-      double nearest = tolerance;
-      for (std::size_t i = 0; i < analysis->people.size(); ++i) {
-        const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
-        const double d = std::hypot(nose.x - looker.nose.x, nose.y - looker.nose.y);
-        if (d <= nearest) {
-          nearest = d;
-          found = static_cast<int>(i);
-        }
-      }
+      const int found = testing::NearestNose(*analysis, looker.nose, tolerance);
       const std::optional<social::Attention>& attention =
           found < 0 ? std::nullopt : analysis->people[found].attention;
       if (found >= 0) labelled[found] = true;

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "nearest_nose.h"
 #include "pmf/core/paths.h"
 #include "pmf/pipeline/pipeline.h"
 
@@ -110,16 +111,7 @@ TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
     ASSERT_TRUE(analysis.ok()) << analysis.status();
     const double tolerance = kMatchTolerance * std::max(image.cols, image.rows);
     for (const Head& head : photo.people) {
-      int found = -1;
-      double nearest = tolerance;
-      for (std::size_t i = 0; i < analysis->people.size(); ++i) {
-        const core::Keypoint& nose = analysis->people[i].body.at(core::KeypointId::kNose);
-        const double d = std::hypot(nose.x - head.nose.x, nose.y - head.nose.y);
-        if (d <= nearest) {
-          nearest = d;
-          found = static_cast<int>(i);
-        }
-      }
+      const int found = testing::NearestNose(*analysis, head.nose, tolerance);
       const std::optional<social::Attention>& attention =
           found < 0 ? std::nullopt : analysis->people[found].attention;
       const int column = found < 0 ? 2 : (attention && attention->attending ? 0 : 1);
