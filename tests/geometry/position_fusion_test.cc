@@ -24,6 +24,7 @@ using testing::AddKeypointNoise;
 using testing::FacingCameraAt;
 using testing::PepperCamera;
 using testing::Project;
+using testing::Quantile;
 
 constexpr unsigned kSeed = 20261220;
 constexpr int kPeoplePerBand = 300;
@@ -50,15 +51,6 @@ struct BandErrors {
   int ground_contact_used = 0;
   int people = 0;
 };
-
-double Quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double index = q * static_cast<double>(values.size() - 1);
-  const auto below = static_cast<std::size_t>(std::floor(index));
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  return values[below] + (index - static_cast<double>(below)) * (values[above] - values[below]);
-}
 
 std::vector<double> Absolute(std::vector<double> values) {
   for (double& v : values) v = std::abs(v);

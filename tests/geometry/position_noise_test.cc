@@ -21,17 +21,10 @@ using testing::AddKeypointNoise;
 using testing::FacingCameraAt;
 using testing::PepperCamera;
 using testing::Project;
+using testing::Quantile;
 
 constexpr int kTrials = 200;
 constexpr unsigned kSeed = 20240501;
-
-double Quantile(std::vector<double> values, double q) {
-  std::sort(values.begin(), values.end());
-  const double index = q * static_cast<double>(values.size() - 1);
-  const auto below = static_cast<std::size_t>(std::floor(index));
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  return values[below] + (index - static_cast<double>(below)) * (values[above] - values[below]);
-}
 
 struct ErrorStats {
   double median = 0.0;

@@ -58,4 +58,13 @@ void AddKeypointNoise(core::Person& person, double sigma_px, std::mt19937& rando
   DeriveNeck(person);
 }
 
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double index = q * static_cast<double>(values.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(index));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  return values[below] + (index - static_cast<double>(below)) * (values[above] - values[below]);
+}
+
 }  // namespace pmf::geometry::testing

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <random>
+#include <vector>
 
 #include "pmf/core/person.h"
 #include "pmf/geometry/camera.h"
@@ -35,5 +36,9 @@ void DeriveNeck(core::Person& person);
 
 // Adds N(0, sigma_px) to x and y of every visible COCO keypoint, then derives the neck.
 void AddKeypointNoise(core::Person& person, double sigma_px, std::mt19937& random);
+
+// The q-quantile of `values` (q in [0, 1]), linear between the two nearest
+// ranks; 0 for no values. For the error statistics of the synthetic sets.
+double Quantile(std::vector<double> values, double q);
 
 }  // namespace pmf::geometry::testing
