@@ -106,10 +106,10 @@ struct Results {
   std::vector<std::string> errors;
 };
 
+// Scores one garment into its own table (`table`) and the half's combined one.
 void Score(const GarmentLabel& label, const std::optional<color::ClothingColors>& found,
-           const char* garment, const std::string& where, HalfResults& half) {
+           const char* garment, const std::string& where, Confusion& table, HalfResults& half) {
   if (label.families.empty()) return;
-  Confusion& table = garment[0] == 's' ? half.shirt : half.trousers;
   if (!found || found->colors.empty()) {
     table.Add(label.Row(), "missed", false);
     half.both.Add(label.Row(), "missed", false);
@@ -177,8 +177,9 @@ const Results& AllResults() {
       const std::string where = where_text.str();
       HalfResults& half = r->halves[label.half];
       static const std::optional<color::ClothingColors> kNone;
-      Score(label.shirt, found ? found->shirt : kNone, "shirt", where, half);
-      Score(label.trousers, found ? found->trousers : kNone, "trousers", where, half);
+      Score(label.shirt, found ? found->shirt : kNone, "shirt", where, half.shirt, half);
+      Score(label.trousers, found ? found->trousers : kNone, "trousers", where, half.trousers,
+            half);
     }
     const std::vector<std::string> columns = FamilyColumns();
     for (const auto& [name, half] : r->halves) {
