@@ -1,6 +1,9 @@
-// The scene-light estimate and correction, and the two naming rules of issue
-// 21 it works with: dark chromatic colours by hue, the fabric before a print.
+// The scene-light estimate and correction, and the naming rules of issue 21
+// it works with: dark chromatic colours by hue, the fabric before a print, a
+// shadowed hue before black.
 #include "pmf/color/scene_light.h"
+
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +14,8 @@
 
 namespace pmf::color {
 namespace {
+
+using FamilyOrError = std::optional<ColorFamily>;
 
 // A frame of one BGR colour.
 cv::Mat Uniform(cv::Vec3b bgr) {
@@ -25,13 +30,36 @@ TEST(SceneLightTest, ANormallyExposedNeutralFrameIsLeftAlone) {
   EXPECT_EQ(light.Correct({200, 30, 30}), cv::Vec3b(200, 30, 30));
 }
 
-TEST(SceneLightTest, ADimFrameIsBrightenedUpToTheLimit) {
+TEST(SceneLightTest, ADimFrameWithALampIsBrightenedUpToTheExposureLimit) {
   const SceneLightConfig config;
-  // sRGB 40 is linear 0.021: 8.5x below the key, so the gain stops at the limit.
-  const SceneLight light = EstimateSceneLight(Uniform({40, 40, 40}), config);
+  // sRGB 40 is linear 0.021: 8.5x below the key; a clipped lamp on 2 % of the
+  // frame is its white point, so the gain stops at max_exposure_gain.
+  cv::Mat frame = Uniform({40, 40, 40});
+  frame(cv::Rect(0, 0, 16, 24)).setTo(cv::Scalar(255, 255, 255));
+  const SceneLight light = EstimateSceneLight(frame, config);
   EXPECT_FLOAT_EQ(light.exposure_gain, config.max_exposure_gain);
   const cv::Vec3b corrected = light.Correct({40, 40, 40});
   EXPECT_NEAR(LinearFromSrgb(corrected[0]), config.max_exposure_gain * LinearFromSrgb(40), 0.003);
+}
+
+TEST(SceneLightTest, ADimFrameWithoutBrightPartsIsBrightenedUntilItsWhitePointNearsClipping) {
+  const SceneLightConfig config;
+  // A dim room whose brightest thing, a white shirt in shade on 4 % of the
+  // frame, reaches sRGB 170 (linear 0.40): the frame may be brightened past
+  // max_exposure_gain until that shirt is at white_point_target.
+  cv::Mat frame = Uniform({40, 40, 40});
+  frame(cv::Rect(0, 0, 24, 32)).setTo(cv::Scalar(170, 170, 170));
+  const SceneLight light = EstimateSceneLight(frame, config);
+  EXPECT_NEAR(light.exposure_gain, config.white_point_target / LinearFromSrgb(170), 0.01);
+  EXPECT_GT(light.exposure_gain, config.max_exposure_gain);
+  EXPECT_EQ(NameColor(light.Correct({170, 170, 170})).family, ColorFamily::kWhite);
+  // A frame dark throughout stops at max_white_point_gain.
+  EXPECT_FLOAT_EQ(EstimateSceneLight(Uniform({40, 40, 40}), config).exposure_gain,
+                  config.max_white_point_gain);
+  // Without the extension it stops at max_exposure_gain.
+  SceneLightConfig capped;
+  capped.max_white_point_gain = 1.0f;
+  EXPECT_FLOAT_EQ(EstimateSceneLight(frame, capped).exposure_gain, capped.max_exposure_gain);
 }
 
 TEST(SceneLightTest, ABrightFrameIsNeverDarkened) {
@@ -72,6 +100,15 @@ TEST(SceneLightTest, ConfigBoundsAreChecked) {
   config = {};
   config.max_white_balance_gain = 0.9f;
   EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.max_white_point_gain = 0.9f;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.white_point_share = 0.0f;
+  EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.white_point_target = 1.5f;
+  EXPECT_FALSE(config.Validate().ok());
 }
 
 // Colours from the unseen colour set's clusters (docs/clothing.md).
@@ -100,6 +137,36 @@ TEST(FabricFirstTest, AWhiteShirtWithALargeBlackPrintIsWhite) {
   const auto by_size = DominantColors(region, {0, 0, 60, 60}, largest_first);
   ASSERT_TRUE(by_size.ok());
   EXPECT_EQ(by_size->front().family, ColorFamily::kBlack);
+}
+
+// A 60 x 60 region, `top` on its upper `top_rows` rows and `bottom` below (BGR).
+cv::Mat TwoTone(cv::Vec3b top, int top_rows, cv::Vec3b bottom) {
+  cv::Mat region(60, 60, CV_8UC3, cv::Scalar(bottom[0], bottom[1], bottom[2]));
+  region(cv::Rect(0, 0, 60, top_rows)).setTo(cv::Scalar(top[0], top[1], top[2]));
+  return region;
+}
+
+FamilyOrError FirstFamily(const cv::Mat& region) {
+  const auto colors = DominantColors(region, {0, 0, 60, 60}, ColorConfig{});
+  if (!colors.ok() || colors->empty()) return std::nullopt;
+  return colors->front().family;
+}
+
+TEST(ShadowedHueTest, NavyClothMostlyInShadowIsBlue) {
+  // 70 % folds at BGR (8, 4, 4), near black, 30 % lit navy (70, 30, 20): L* 13.
+  EXPECT_EQ(FirstFamily(TwoTone({70, 30, 20}, 18, {8, 4, 4})), ColorFamily::kBlue);
+  // Burgundy the same way.
+  EXPECT_EQ(FirstFamily(TwoTone({35, 20, 120}, 18, {6, 4, 8})), ColorFamily::kRed);
+}
+
+TEST(ShadowedHueTest, BlackClothStaysBlack) {
+  // Black cloth's lit parts are gray, not coloured.
+  EXPECT_EQ(FirstFamily(TwoTone({90, 90, 90}, 18, {8, 8, 8})), ColorFamily::kBlack);
+  // A light hue beside black is another garment or the background (L* > 30).
+  EXPECT_EQ(FirstFamily(TwoTone({230, 190, 120}, 18, {8, 8, 8})), ColorFamily::kBlack);
+  // A dark hue on 15 % (9 of 60 rows), under min_shadowed_hue_share, is a
+  // strap or a shadowed arm.
+  EXPECT_EQ(FirstFamily(TwoTone({70, 30, 20}, 9, {8, 4, 4})), ColorFamily::kBlack);
 }
 
 TEST(TrouserFloorTest, ASmallWalkersThighPatchIsGrownNotDropped) {

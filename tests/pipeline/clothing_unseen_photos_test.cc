@@ -198,13 +198,13 @@ TEST(ClothingUnseenPhotosTest, EveryLabelParsesAndEveryImageRuns) {
   for (const std::string& error : AllResults().errors) ADD_FAILURE() << error;
 }
 
-// Issue 21 asks for 85 % on the held-out half; measured 80.6 % (50/62) with
-// the far-people tiles on (82.3 % before them: they move small walkers'
-// keypoints), docs/clothing.md, "What still fails". The floors sit one or two
-// garments under what was reached, so a regression fails the test.
-constexpr double kHeldOutFloor = 0.78;
-// Half A, the tuning half, was at 75.0 % (57/76).
-constexpr double kTuningFloor = 0.72;
+// Issue 21 asks for 85 % on the held-out half; measured 82.3 % (51/62) with
+// the white point and the shadowed hue (docs/clothing.md, "What still
+// fails"). The floors sit one or two garments under what was reached, so a
+// regression fails the test.
+constexpr double kHeldOutFloor = 0.80;
+// Half A, the tuning half, was at 78.9 % (60/76).
+constexpr double kTuningFloor = 0.76;
 
 TEST(ClothingUnseenPhotosTest, HeldOutColourFamilyAccuracyHoldsWhatWasReached) {
   const Results& r = AllResults();

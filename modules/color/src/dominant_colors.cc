@@ -20,7 +20,15 @@ constexpr int kMaxClusters = 16;
 constexpr int kMaxSamples = 1 << 20;  // [px] a 1024 x 1024 region unsampled
 constexpr int kMaxIterations = 1000;
 constexpr int kMaxAttempts = 100;
-constexpr std::uint32_t kKMeansSeed = 1;  // any fixed value: determinism is what matters
+constexpr std::uint32_t kKMeansSeed = 1;
+// [CIELAB L*] how much lighter than a black cluster a dark hue must be to be
+// read as the same fabric where the light falls (PutShadowedHueFirst): about
+// two just-noticeable lightness steps. Noise alone does not make it: the
+// achromatic test's blue-black patch (25, 25, 40) with noise sigma 6 splits
+// into black (L* 10.0, 69 %) and midnight blue (L* 8.6, 31 %), the hue no
+// lighter than the black; the folds and lit parts of half A's navy and
+// burgundy garments are 6-15 apart.
+constexpr float kLitOverShadowLightness = 5.0f;  // any fixed value: determinism is what matters
 
 struct Sample {
   cv::Vec3b rgb;
@@ -190,6 +198,27 @@ void PutFabricFirst(float min_share, std::size_t total, std::vector<Cluster>* cl
   std::rotate(clusters->begin(), fabric, std::next(fabric));
 }
 
+// A black first colour gives way to a dark hue that covers at least
+// `min_share` of the region (ColorConfig::min_shadowed_hue_share) and is
+// lighter than the black by kLitOverShadowLightness: the same dark fabric,
+// lit. The largest such hue is moved first.
+void PutShadowedHueFirst(float min_share, float max_lightness, std::size_t total,
+                         std::vector<Cluster>* clusters) {
+  if (min_share <= 0.0f || clusters->empty() ||
+      clusters->front().named.family != ColorFamily::kBlack) {
+    return;
+  }
+  const float shadow_lightness = clusters->front().lab.l;
+  for (auto it = std::next(clusters->begin()); it != clusters->end(); ++it) {
+    const bool large = it->sums.count >= min_share * static_cast<float>(total);
+    const bool lit = it->lab.l >= shadow_lightness + kLitOverShadowLightness;
+    if (large && lit && !IsAchromatic(it->named.family) && it->lab.l <= max_lightness) {
+      std::rotate(clusters->begin(), it, std::next(it));
+      return;
+    }
+  }
+}
+
 // The reported colour: name and mean RGB of the cluster, its hue centre
 // (chroma-weighted circular mean), mean S and V, and share of the samples.
 NamedColor Describe(const Cluster& cluster, std::size_t total) {
@@ -235,6 +264,12 @@ core::Status ColorConfig::Validate() const {
   if (!(min_fabric_share >= 0.0f && min_fabric_share <= 1.0f)) {
     return absl::InvalidArgumentError("color min_fabric_share must be in [0, 1]");
   }
+  if (!(min_shadowed_hue_share >= 0.0f && min_shadowed_hue_share <= 1.0f)) {
+    return absl::InvalidArgumentError("color min_shadowed_hue_share must be in [0, 1]");
+  }
+  if (!(shadowed_hue_max_lightness >= 0.0f && shadowed_hue_max_lightness <= 100.0f)) {
+    return absl::InvalidArgumentError("color shadowed_hue_max_lightness must be in [0, 100]");
+  }
   return light.Validate();
 }
 
@@ -252,6 +287,8 @@ core::StatusOr<std::vector<NamedColor>> DominantColors(const cv::Mat& bgr, const
       return a.sums.count > b.sums.count;
     });
     PutFabricFirst(config.min_fabric_share, samples.size(), &clusters);
+    PutShadowedHueFirst(config.min_shadowed_hue_share, config.shadowed_hue_max_lightness,
+                        samples.size(), &clusters);
     std::vector<NamedColor> colors;
     colors.reserve(clusters.size());
     for (const Cluster& cluster : clusters) colors.push_back(Describe(cluster, samples.size()));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "pmf/color/color_space.h"
 
@@ -33,6 +34,15 @@ core::Status SceneLightConfig::Validate() const {
   if (!(max_white_balance_gain >= 1.0f && max_white_balance_gain <= 4.0f)) {
     return absl::InvalidArgumentError("color light_max_white_balance_gain must be in [1, 4]");
   }
+  if (!(max_white_point_gain >= 1.0f && max_white_point_gain <= 16.0f)) {
+    return absl::InvalidArgumentError("color light_max_white_point_gain must be in [1, 16]");
+  }
+  if (!(white_point_share > 0.0f && white_point_share < 1.0f)) {
+    return absl::InvalidArgumentError("color light_white_point_share must be in (0, 1)");
+  }
+  if (!(white_point_target > 0.0f && white_point_target <= 1.0f)) {
+    return absl::InvalidArgumentError("color light_white_point_target must be in (0, 1]");
+  }
   return absl::OkStatus();
 }
 
@@ -50,6 +60,8 @@ SceneLight EstimateSceneLight(const cv::Mat& bgr, const SceneLightConfig& config
   const double step = std::max(1.0, std::sqrt(static_cast<double>(bgr.total()) / kSamples));
   double log_sum = 0.0;
   int count = 0;
+  std::vector<double> luminances;
+  luminances.reserve(kSamples + 2 * static_cast<size_t>(bgr.cols / step + bgr.rows / step) + 4);
   std::array<double, 3> norm_sums{0.0, 0.0, 0.0};
   int unclipped = 0;
   for (double y = step / 2; y < bgr.rows; y += step) {
@@ -58,7 +70,9 @@ SceneLight EstimateSceneLight(const cv::Mat& bgr, const SceneLightConfig& config
       const cv::Vec3b pixel = row[static_cast<int>(x)];
       const double r = LinearFromSrgb(pixel[2]), g = LinearFromSrgb(pixel[1]),
                    b = LinearFromSrgb(pixel[0]);
-      log_sum += std::log(kKeyFloor + Luminance(r, g, b));
+      const double luminance = Luminance(r, g, b);
+      log_sum += std::log(kKeyFloor + luminance);
+      luminances.push_back(luminance);
       ++count;
       if (std::max({r, g, b}) >= kClipped) continue;
       norm_sums[0] += std::pow(r, kMinkowskiP);
@@ -69,8 +83,20 @@ SceneLight EstimateSceneLight(const cv::Mat& bgr, const SceneLightConfig& config
   }
   if (count == 0) return light;
   const double key = std::exp(log_sum / count);
-  light.exposure_gain = static_cast<float>(
-      std::clamp(config.target_key / key, 1.0, double{config.max_exposure_gain}));
+  const double key_gain = config.target_key / key;
+  double exposure_gain = std::clamp(key_gain, 1.0, double{config.max_exposure_gain});
+  if (key_gain > exposure_gain) {
+    // The brightest white_point_share of the samples: where a white in the
+    // frame is. Clipped pixels count (a lamp bounds the gain too).
+    const auto top = luminances.begin() +
+                     static_cast<std::ptrdiff_t>(static_cast<double>(luminances.size() - 1) *
+                                                 (1.0 - config.white_point_share));
+    std::nth_element(luminances.begin(), top, luminances.end());
+    const double white_point_gain = *top > 0.0 ? config.white_point_target / *top : 1.0;
+    exposure_gain = std::max(
+        exposure_gain, std::min({key_gain, white_point_gain, double{config.max_white_point_gain}}));
+  }
+  light.exposure_gain = static_cast<float>(exposure_gain);
   std::array<double, 3> illuminant{1.0, 1.0, 1.0};
   if (unclipped > 0) {
     for (int c = 0; c < 3; ++c) {

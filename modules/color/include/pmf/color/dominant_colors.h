@@ -47,6 +47,19 @@ struct ColorConfig {
   // this share of the region. A quarter: the same floor as min_garment_share;
   // on half A of the unseen colour set 0.15-0.35 gave the same answers.
   float min_fabric_share = 0.25f;
+  // A region whose first colour is black but which also holds a dark hue
+  // (chromatic family, CIELAB L* at most shadowed_hue_max_lightness) on at
+  // least min_shadowed_hue_share of its pixels reports the hue first: navy,
+  // dark green or burgundy cloth in poor light is near black in its folds
+  // and keeps its hue where the light falls, while black cloth's lit parts
+  // are gray, not coloured. 0 = off. Fitted on half A of
+  // tests/pipeline/labels/clothing_unseen.txt with labels/people.txt, which
+  // must still pass: share 0.15 named a black shirt of people.txt "dark slate
+  // blue" (18/21), 0.2 and 0.25 keep it black (19/21) with the same 60/76 on
+  // half A; L* 30 rather than 25 adds one of half A's navy trousers (a lit
+  // hue is rarely darker than that), 35 gives the same.
+  float min_shadowed_hue_share = 0.2f;
+  float shadowed_hue_max_lightness = 30.0f;
   // How the frame's light is corrected before clustering (scene_light.h).
   SceneLightConfig light;
 
@@ -63,6 +76,8 @@ struct ColorConfig {
     f("exclude_skin", exclude_skin);
     f("min_garment_share", min_garment_share);
     f("min_fabric_share", min_fabric_share);
+    f("min_shadowed_hue_share", min_shadowed_hue_share);
+    f("shadowed_hue_max_lightness", shadowed_hue_max_lightness);
     light.VisitFields(f);
   }
   core::Status Validate() const;

@@ -10,6 +10,9 @@
 //    SIGGRAPH 2002, eq. 1), is brought up to a normal key. Only brightened,
 //    never darkened: a bright frame's colours are already readable, and a
 //    frame that is mostly sky would otherwise darken the people in it.
+//    Past max_exposure_gain only while the frame's white point (its brightest
+//    1 %) stays below clipping: the white-patch assumption (Land's retinex,
+//    "max-RGB") that the brightest part of a scene is white.
 //  - White balance: the illuminant as the Minkowski p-norm of each linear
 //    channel ("shades of gray", Finlayson and Trezzi, CIC 2004; p = 6 is their
 //    best on real photos), each channel scaled to the three's mean, the gains
@@ -39,6 +42,20 @@ struct SceneLightConfig {
   // brightened into light blue). Past that a black jacket in a dim room is
   // lifted to dim gray and a pale pink to white.
   float max_exposure_gain = 1.7f;
+  // [x] past max_exposure_gain, a frame whose key asks for more is brightened
+  // further while its white point (the luminance of its brightest
+  // white_point_share, clipped pixels included) stays below white_point_target:
+  // a frame that is dark throughout, its brightest thing a white shirt in
+  // shade, is underexposed, not dark. 1 = no such extension.
+  float max_white_point_gain = 3.0f;
+  // [0, 1] the share of the frame's pixels that make its white point: the
+  // brightest 1 %, a white collar or a lamp, not a single specular glint.
+  float white_point_share = 0.01f;
+  // [linear luminance] where the white point may be brought to: just below
+  // clipping (sRGB 250, scene_light.cc's kClipped), the white-patch
+  // assumption (Land's retinex; "max-RGB") that the brightest part of a
+  // frame is white.
+  float white_point_target = 0.95f;
   // [x] a channel's white-balance gain stays within [1 / this, this]: 1.25
   // corrects a tungsten or shade cast by about a third of the way and leaves a
   // frame dominated by one colour largely alone (on half A: 1 = no balance,
@@ -50,6 +67,9 @@ struct SceneLightConfig {
     f("correct_light", correct);
     f("light_target_key", target_key);
     f("light_max_exposure_gain", max_exposure_gain);
+    f("light_max_white_point_gain", max_white_point_gain);
+    f("light_white_point_share", white_point_share);
+    f("light_white_point_target", white_point_target);
     f("light_max_white_balance_gain", max_white_balance_gain);
   }
   core::Status Validate() const;
