@@ -214,10 +214,17 @@ std::string BlasKernels() {
 void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
   std::printf("head orientation, %d faces of the 640x480 frames   median_ms   p10_ms   p90_ms\n",
               costs.faces);
-  std::printf("  %-44s %9.2f %8.2f %8.2f\n", "per face (crop, face mesh, solvePnP)",
-              costs.per_face.median, costs.per_face.p10, costs.per_face.p90);
-  std::printf("  %-44s %9.3f %8.3f %8.3f\n", "solvePnP and angles alone", costs.solve.median,
-              costs.solve.p10, costs.solve.p90);
+  const auto row = [](const char* name, const Summary& summary) {
+    std::printf("  %-44s %9.3f %8.3f %8.3f\n", name, summary.median, summary.p10, summary.p90);
+  };
+  row("per face (crop, face mesh XNNPACK, solvePnP)", costs.per_face);
+  row("face mesh alone, XNNPACK (crop, network)", costs.mesh_xnnpack);
+  row("face mesh alone, OpenCV dnn (same ONNX net)", costs.mesh_opencv);
+  row("solvePnP and angles alone", costs.solve);
+  row("network alone, XNNPACK on the caller thread", costs.network_caller);
+  row("network alone, XNNPACK pool or caller", costs.network_pool);
+  std::printf("ratio face mesh XNNPACK / OpenCV dnn (median): %.2f\n",
+              costs.mesh_xnnpack.median / costs.mesh_opencv.median);
   std::printf("ratio head orientation per face / 2 ms target (median): %.2f\n",
               costs.per_face.median / 2.0);
 }

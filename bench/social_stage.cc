@@ -2,13 +2,18 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
 
+#include "pmf/core/paths.h"
+#include "pmf/face/face_mesh.h"
+#include "pmf/face/face_mesh_opencv.h"
 #include "pmf/geometry/camera.h"
 #include "pmf/geometry/default_profile.h"
 #include "pmf/geometry/gesture.h"
+#include "pmf/nn/xnnpack_graph.h"
 #include "pmf/social/head_orientation.h"
 #include "pmf/stream/social_events.h"
 
@@ -70,13 +75,40 @@ Summary TimeSocialEvents(int people, int runs) {
   return Summarise(per_person_ms);
 }
 
+namespace {
+
+// The face mesh's network alone on one crop's input, on the calling thread and
+// with a pool of the machine's threads (XnnpackGraph::Invoke: the pool or the
+// caller, whichever has lately been faster), alternating.
+core::Status TimeMeshThreads(int runs, std::vector<double>* caller, std::vector<double>* pool) {
+  PMF_ASSIGN_OR_RETURN(nn::FlatModel model, nn::LoadFlatModel(core::ModelsDir() / "facemesh.xnn"));
+  PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threads, nn::MakeXnnpackThreadpool(0));
+  PMF_ASSIGN_OR_RETURN(
+      std::unique_ptr<nn::XnnpackGraph> graph,
+      nn::XnnpackGraph::Create(std::make_shared<const nn::FlatModel>(std::move(model)),
+                               face::kFaceMeshInputSide, face::kFaceMeshInputSide, threads));
+  std::fill_n(graph->input(), face::kFaceMeshInputSide * face::kFaceMeshInputSide * 3, 0.5f);
+  core::Status status;
+  for (int run = 0; run < runs; ++run) {
+    caller->push_back(Time([&] { status.Update(graph->InvokeOnCaller()); }));
+    pool->push_back(Time([&] { status.Update(graph->Invoke()); }));
+  }
+  return status;
+}
+
+}  // namespace
+
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
                                                          const std::vector<cv::Mat>& images,
                                                          int runs) {
   PMF_ASSIGN_OR_RETURN(std::unique_ptr<face::FaceMesh> mesh, face::FaceMesh::Create());
+  face::FaceMesh& xnnpack_mesh = *mesh;
   const social::HeadOrientation orientation(std::move(mesh));
+  // The peer: the same network's ONNX file through OpenCV dnn, same crops.
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face::OpenCvFaceMesh> opencv_mesh,
+                       face::OpenCvFaceMesh::Create());
   const social::AttentionConfig config;
-  std::vector<double> per_face, solve;
+  std::vector<double> per_face, solve, mesh_xnnpack, mesh_opencv, caller, pool;
   HeadOrientationCosts costs;
   for (const cv::Mat& image : images) {
     geometry::CameraModel camera;
@@ -90,10 +122,17 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
                            orientation.Estimate(image, person, pinhole, config));
       if (!first || !first->head) continue;
       ++costs.faces;
+      const std::optional<face::FaceCrop> crop = social::MeshCropFromHead(person, config);
+      if (!crop) return absl::InternalError("a face the mesh answered for has no crop");
+      // Interleaved, so that the machine's load falls on all three alike.
       for (int run = 0; run < runs; ++run) {
         core::Status status;
         per_face.push_back(
             Time([&] { status = orientation.Estimate(image, person, pinhole, config).status(); }));
+        mesh_xnnpack.push_back(
+            Time([&] { status.Update(xnnpack_mesh.Run(image, *crop).status()); }));
+        mesh_opencv.push_back(
+            Time([&] { status.Update(opencv_mesh->Run(image, *crop).status()); }));
         PMF_RETURN_IF_ERROR(status);
       }
       // solvePnP alone, on the landmarks of a face seen looking at the camera.
@@ -110,8 +149,13 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
     }
   }
   if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
+  PMF_RETURN_IF_ERROR(TimeMeshThreads(runs * costs.faces, &caller, &pool));
   costs.per_face = Summarise(per_face);
   costs.solve = Summarise(solve);
+  costs.mesh_xnnpack = Summarise(mesh_xnnpack);
+  costs.mesh_opencv = Summarise(mesh_opencv);
+  costs.network_caller = Summarise(caller);
+  costs.network_pool = Summarise(pool);
   return costs;
 }
 

@@ -23,10 +23,18 @@ Summary TimeSocialEvents(int people, int runs);
 // Head orientation per face (social/head_orientation.h, default config):
 // the people of `images` are found once by `detector`; each face the mesh
 // takes (eyes >= 8 px apart) is timed `runs` times through the whole of it
-// (crop and warp, face mesh, solvePnP) and through solvePnP alone.
+// (crop and warp, face mesh on XNNPACK, solvePnP), through the face mesh
+// alone on XNNPACK and, the peer, the same network's ONNX file through OpenCV
+// dnn on the same crop, and through solvePnP alone. Then the network alone
+// (no crop) on the calling thread against a pool of the machine's threads,
+// as many times.
 struct HeadOrientationCosts {
-  Summary per_face;  // [ms] crop + mesh + solvePnP
-  Summary solve;     // [ms] solvePnP and the angles alone
+  Summary per_face;        // [ms] crop + mesh (XNNPACK) + solvePnP
+  Summary mesh_xnnpack;    // [ms] crop + mesh (XNNPACK) + mapping back
+  Summary mesh_opencv;     // [ms] the same through OpenCV dnn
+  Summary solve;           // [ms] solvePnP and the angles alone
+  Summary network_caller;  // [ms] the XNNPACK network alone, calling thread
+  Summary network_pool;    // [ms] the same, pool or caller (XnnpackGraph::Invoke)
   int faces = 0;
 };
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Converts MediaPipe's face mesh (468 landmarks) from its TensorFlow.js graph
-to ONNX for OpenCV dnn.
+to pmf's flat XNNPACK file and to ONNX.
 
 Build-time tool of pmf (Debian's /usr/bin/python3 with python3-onnx and
 python3-numpy; nothing here runs in the server). The graph is the one in npm
@@ -12,7 +12,15 @@ the zero padding of channels in front of a residual add, and the final
 reshapes (dropped: the heads are 1x1 convolutions, so NCHW [1, C, 1, 1] is
 already the flat vector).
 
-ONNX model (--out; run by modules/face/src/face_mesh.cc):
+Both files describe one list of layers (the same reading of the graph):
+
+Flat XNNPACK file (--xnnpack-out; run by modules/face/src/face_mesh.cc): the
+format of convert_movenet.py's docstring, written by its write_flat. Input NHWC
+[1, 192, 192, 3]; the layers need version 2 (PReLU); outputs as below, NHWC
+[1, 1, 1, C].
+
+ONNX model (--out; the reference the flat file is checked against, run by
+OpenCV dnn in modules/face/src/face_mesh_opencv.cc for the tests and pmf-bench):
   input  "image": float32 NCHW [1, 3, 192, 192], RGB scaled to [0, 1]
          (what the graph was trained on; checked on real faces, whose face
          flag is > 0.9 so scaled and < 0.1 at [-1, 1]).
@@ -155,29 +163,45 @@ class FaceMeshWriter(tfjs.OnnxWriter):
         return name
 
 
-def convert(graph_path, outputs=None, input_side=INPUT_SIDE):
-    """ONNX model of the face mesh graph (`outputs` as tfjs.read_layers's;
+def read_layers(graph_path, outputs=None):
+    """(layers, heads) of the face mesh graph (`outputs` as tfjs.read_layers's;
     default: the mesh and the face flag)."""
     with open(graph_path) as f:
         graph_json = json.load(f)
     weights = tfjs.load_weights(graph_json, os.path.dirname(os.path.abspath(graph_path)))
-    layers, heads = FaceMeshReader(graph_json, weights, INPUT_NODE).read(outputs or HEAD_OUTPUTS)
-    return FaceMeshWriter(input_side).write(layers, heads)
+    return FaceMeshReader(graph_json, weights, INPUT_NODE).read(outputs or HEAD_OUTPUTS)
+
+
+def convert(graph_path, outputs=None, input_side=INPUT_SIDE):
+    """ONNX model of the face mesh graph (arguments as read_layers)."""
+    return FaceMeshWriter(input_side).write(*read_layers(graph_path, outputs))
+
+
+def convert_flat(graph_path, outputs=None):
+    """Flat XNNPACK file (bytes) of the face mesh graph (arguments as read_layers)."""
+    return tfjs.write_flat(*read_layers(graph_path, outputs))
 
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--graph", required=True, help="facemesh.json (tfjs graph model)")
     parser.add_argument("--out", required=True, help="ONNX file to write")
+    parser.add_argument("--xnnpack-out", help="flat XNNPACK file to write as well")
     args = parser.parse_args(argv)
     try:
-        model = convert(args.graph)
+        layers, heads = read_layers(args.graph)
+        model = FaceMeshWriter().write(layers, heads)
+        flat = tfjs.write_flat(layers, heads) if args.xnnpack_out else None
     except (tfjs.ConversionError, OSError, KeyError, ValueError) as error:
         print(f"convert_facemesh: {error}", file=sys.stderr)
         return 1
     digest = tfjs._write_atomically(args.out, model.SerializeToString())
     print(f"convert_facemesh: wrote {args.out} ({len(model.graph.node)} nodes, "
           f"sha256 {digest[:16]})")
+    if flat is not None:
+        digest = tfjs._write_atomically(args.xnnpack_out, flat)
+        print(f"convert_facemesh: wrote {args.xnnpack_out} ({len(layers)} layers, "
+              f"sha256 {digest[:16]})")
     return 0
 
 

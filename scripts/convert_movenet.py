@@ -26,17 +26,24 @@ explicit, possibly asymmetric, ONNX pads (TF puts the extra row/column at the
 end; for stride 2 on the even sizes a multiple-of-32 input guarantees, that is
 the same for every input size, so the model keeps a dynamic H and W).
 
-Flat XNNPACK file (--xnnpack-out; read by modules/pose/src/flat_model.cc, which
-must change with FLAT_VERSION). XNNPACK has no model format of its own: its
-subgraph API takes each op with its weights, so the file holds the data of
-those calls, in order. Little-endian, no alignment padding:
-  header   8 bytes magic b"PMF-XNN\0", then uint32 version (1),
-           input_channels (3), layer_count, output_count
+Flat XNNPACK file (--xnnpack-out; read by modules/nn/src/flat_model.cc, which
+must change with FLAT_VERSION; also written for the face mesh by
+convert_facemesh.py through write_flat). XNNPACK has no model format of its
+own: its subgraph API takes each op with its weights, so the file holds the
+data of those calls, in order. Little-endian, no alignment padding:
+  header   8 bytes magic b"PMF-XNN\0", then uint32 version, input_channels (3),
+           layer_count, output_count. The version is the oldest that has
+           every op the file uses (a file without PReLU is still version 1,
+           so MoveNet's file is the same bytes for builds before version 2);
+           a reader takes every version up to its own.
   layers   layer_count records in topological order. Value ids: 0 is the input
            image (NHWC [1, H, W, input_channels], normalised as the ONNX
            input), layer i (from 0) produces value i + 1. A record is 15 uint32
-             op (1 conv2d, 2 depthwise conv2d, 3 add, 4 bilinear resize,
-                 5 sigmoid), input0, input1 (value ids; 0xFFFFFFFF = unused),
+             op (version 1: 1 conv2d, 2 depthwise conv2d, 3 add, 4 bilinear
+                 resize, 5 sigmoid, 6 max pool, 10 zero pad; 7-9, average and
+                 global average pool, fully connected, are only built in
+                 memory, by modules/face for dlib's ResNet; version 2: 11
+                 PReLU), input0, input1 (value ids; 0xFFFFFFFF = unused),
              input_channels, output_channels, kernel_height, kernel_width,
              stride_height, stride_width (resize: the upscale factor),
              pad_top, pad_right, pad_bottom, pad_left (XNNPACK's argument order;
@@ -48,9 +55,13 @@ those calls, in order. Little-endian, no alignment padding:
              conv2d     filter [output_channels, kernel_h, kernel_w, input_channels] (OHWI)
              depthwise  filter [1, kernel_h, kernel_w, input_channels * depth_multiplier]
                         (channel c * depth_multiplier + m: TF's [H, W, C, M] flattened)
+             prelu      slopes [channels]: x >= 0 ? x : slope[c] * x; no clamp
+                        (output_min/max -inf..inf: XNNPACK's PReLU has none)
            and then bias [output_channels] when has_bias. Add sums two equal
            shapes; resize is bilinear with half-pixel centres (TF's
-           half_pixel_centers=True), output size = factor x input size.
+           half_pixel_centers=True), output size = factor x input size; zero
+           pad adds the pads in pixels and output_channels - input_channels
+           zero channels after the input's (the face mesh pads only channels).
   outputs  output_count entries: uint32 value_id, uint32 channels, uint32
            name_length, name (UTF-8; the ONNX output names above)
   trailer  uint32 CRC-32 (zlib's) of every byte before it, so that a truncated
@@ -85,8 +96,11 @@ HEAD_OUTPUTS = {
 OPSET = 11
 
 FLAT_MAGIC = b"PMF-XNN\0"
-FLAT_VERSION = 1
-FLAT_OPS = {"conv": 1, "depthwise": 2, "add": 3, "resize": 4, "sigmoid": 5}
+FLAT_VERSION = 2  # the newest; a file carries the oldest its ops allow
+FLAT_OPS = {"conv": 1, "depthwise": 2, "add": 3, "resize": 4, "sigmoid": 5, "maxpool": 6,
+            "pad_channels": 10, "prelu": 11}
+# Ops added after version 1 -> the version that added them.
+FLAT_OP_VERSIONS = {"prelu": 2}
 FLAT_UNUSED = 0xFFFFFFFF
 # Fused activation -> XNNPACK's output clamp.
 FLAT_CLAMPS = {None: (-np.inf, np.inf), "Relu": (0.0, np.inf), "Relu6": (0.0, 6.0)}
@@ -447,6 +461,10 @@ def flat_layer_record(layer, input_channels):
     kernel_h = kernel_w = stride = multiplier = 1
     pads = [0, 0, 0, 0]  # top, left, bottom, right
     weights = []
+    if layer.op == "prelu":
+        weights.append(layer.weight)  # one slope per channel
+    elif layer.op == "maxpool":
+        kernel_h = kernel_w = layer.stride  # non-overlapping windows (the face mesh's 2x2/2)
     if layer.op == "conv":
         kernel_h, kernel_w = layer.weight.shape[:2]
         weights.append(layer.weight.transpose(3, 0, 1, 2))  # HWIO -> OHWI
@@ -458,8 +476,8 @@ def flat_layer_record(layer, input_channels):
         pads = tf_same_pads(layer)
         if layer.bias is not None:
             weights.append(layer.bias)
-    elif layer.op == "resize":
-        stride = layer.factor
+    elif layer.op in ("resize", "maxpool"):
+        stride = layer.factor if layer.op == "resize" else layer.stride
     top, left, bottom, right = pads
     output_min, output_max = FLAT_CLAMPS[layer.activation]
     record = struct.pack("<15I2f", FLAT_OPS[layer.op], inputs[0], inputs[1], input_channels,
@@ -471,7 +489,8 @@ def flat_layer_record(layer, input_channels):
 def write_flat(layers, heads, input_channels=3):
     """The flat XNNPACK file (bytes) of the layers and their heads."""
     channels = [input_channels] + [layer.channels for layer in layers]
-    parts = [FLAT_MAGIC, struct.pack("<4I", FLAT_VERSION, input_channels, len(layers), len(heads))]
+    version = max([1] + [FLAT_OP_VERSIONS.get(layer.op, 1) for layer in layers])
+    parts = [FLAT_MAGIC, struct.pack("<4I", version, input_channels, len(layers), len(heads))]
     for layer in layers:
         parts.append(flat_layer_record(layer, channels[layer.inputs[0]]))
     for out_name, value, out_channels in heads:

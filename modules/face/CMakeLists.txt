@@ -4,6 +4,6 @@
 # and the quality gate in front of the gallery.
 pmf_add_module(NAME face
   SRCS src/face_detector.cc src/keypoint_face_detector.cc src/dlib_face_detectors.cc
-       src/haar_face_detector.cc src/face_mesh.cc src/face_embedder.cc src/resnet_flat_model.cc src/face_quality.cc src/dlib_image.cc
+       src/haar_face_detector.cc src/face_mesh.cc src/face_mesh_opencv.cc src/face_embedder.cc src/resnet_flat_model.cc src/face_quality.cc src/dlib_image.cc
   DEPS pmf::core pmf::nn opencv_imgproc opencv_dnn
   PRIVATE_DEPS dlib::dlib opencv_objdetect)

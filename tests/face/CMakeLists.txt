@@ -10,3 +10,10 @@ pmf_add_test(NAME face_models_test
   SRCS face_embedder_test.cc face_detectors_photo_test.cc face_quality_measure_test.cc
   DEPS pmf::face pmf::pose opencv_imgcodecs opencv_imgproc
   LABELS model)
+
+# The face mesh on XNNPACK against its ONNX file through OpenCV dnn, on the
+# crops the head orientation stage cuts in real photos (needs scripts/setup).
+pmf_add_test(NAME face_mesh_xnnpack_test
+  SRCS face_mesh_xnnpack_test.cc
+  DEPS pmf::face pmf::pose pmf::social opencv_imgcodecs
+  LABELS model)

@@ -66,4 +66,12 @@ inline FlatLayer ZeroPadLayer(std::uint32_t input_channels, std::uint32_t output
   return layer;
 }
 
+// PReLU with one slope per channel (filter = slopes), no clamp.
+inline FlatLayer PReluLayer(std::uint32_t input, std::vector<float> slopes) {
+  FlatLayer layer =
+      ElementwiseLayer(FlatOp::kPRelu, static_cast<std::uint32_t>(slopes.size()), input);
+  layer.filter = std::move(slopes);
+  return layer;
+}
+
 }  // namespace pmf::nn::testing

@@ -3,6 +3,7 @@
 #include "pmf/nn/flat_model.h"
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "flat_layers.h"
 
@@ -128,6 +130,8 @@ TEST(FlatModelTest, BadMagicVersionAndChecksumAreRefused) {
   std::string bad_version = good;
   bad_version[8] = 9;
   EXPECT_THAT(ParseFlatModel(bad_version).status().message(), HasSubstr("version 9"));
+  bad_version[8] = 0;
+  EXPECT_THAT(ParseFlatModel(bad_version).status().message(), HasSubstr("version 0"));
   std::string flipped = good;
   flipped[good.size() / 2] ^= 0x10;  // inside the weights
   EXPECT_THAT(ParseFlatModel(flipped).status().message(), HasSubstr("checksum"));
@@ -255,6 +259,91 @@ TEST(FlatModelTest, NewOpsRoundTripThroughTheFileFormat) {
   EXPECT_TRUE(parsed->layers[3].bias.empty());
   // Every field is in the bytes: equal bytes again mean nothing changed.
   EXPECT_EQ(SerializeFlatModel(*parsed), bytes);
+}
+
+// input (2 ch) -> 1x1 convolution to 3 ch -> PReLU (the face mesh's pair).
+FlatModel PReluModel() {
+  FlatModel model;
+  model.input_channels = 2;
+  FlatLayer conv = testing::ElementwiseLayer(FlatOp::kConv2d, 2, kFlatInputValue);
+  conv.output_channels = 3;
+  conv.filter = {0.1f, 0.2f, 0.3f, -0.4f, -0.5f, 0.6f};
+  conv.bias = {0.0f, 0.5f, -0.5f};
+  model.layers = {conv, testing::PReluLayer(/*input=*/1, {0.25f, 0.0f, 2.0f})};
+  model.outputs = {{"out", 2, 3}};
+  return model;
+}
+
+std::uint32_t FileVersion(const std::string& bytes) {
+  std::uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, sizeof(version));
+  return version;
+}
+
+// The bytes with another version field and the checksum made right again, as
+// a writer of that version would have produced them.
+std::string WithVersion(std::string bytes, std::uint32_t version) {
+  std::memcpy(bytes.data() + 8, &version, sizeof(version));
+  const std::uint32_t crc = static_cast<std::uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), bytes.size() - 4));
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, sizeof(crc));
+  return bytes;
+}
+
+TEST(FlatModelTest, PReluRoundTripsAndMakesTheFileVersionTwo) {
+  const FlatModel model = PReluModel();
+  const std::string bytes = SerializeFlatModel(model);
+  EXPECT_EQ(FileVersion(bytes), 2u);
+  const auto parsed = ParseFlatModel(bytes);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->layers.size(), 2u);
+  EXPECT_EQ(parsed->layers[1].op, FlatOp::kPRelu);
+  EXPECT_EQ(parsed->layers[1].filter, model.layers[1].filter);
+  EXPECT_TRUE(parsed->layers[1].bias.empty());
+  EXPECT_EQ(SerializeFlatModel(*parsed), bytes);
+  const auto shapes = InferFlatShapes(*parsed, 4, 5);
+  ASSERT_TRUE(shapes.ok()) << shapes.status();
+  EXPECT_EQ((*shapes)[2].height, 4u);
+  EXPECT_EQ((*shapes)[2].width, 5u);
+  EXPECT_EQ((*shapes)[2].channels, 3u);
+}
+
+TEST(FlatModelTest, FilesWithoutPReluStayVersionOneAndVersionOneStillLoads) {
+  // MoveNet's file (written before version 2) must load unchanged, and a
+  // model without the new op is written as version 1 for older builds.
+  const std::string tiny = SerializeFlatModel(TinyModel());
+  EXPECT_EQ(FileVersion(tiny), 1u);
+  EXPECT_TRUE(ParseFlatModel(tiny).ok());
+  EXPECT_EQ(FileVersion(SerializeFlatModel(PoolingModel())), 1u);
+  // Version 2 of the same layers is as good.
+  EXPECT_TRUE(ParseFlatModel(WithVersion(tiny, 2)).ok());
+}
+
+TEST(FlatModelTest, APReluInAVersionOneFileIsRefused) {
+  const auto parsed = ParseFlatModel(WithVersion(SerializeFlatModel(PReluModel()), 1));
+  EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(parsed.status().message(), HasSubstr("layer 1"));
+  EXPECT_THAT(parsed.status().message(), HasSubstr("needs format version 2"));
+}
+
+TEST(FlatModelTest, PReluNeedsOneSlopePerChannelAndNoClamp) {
+  FlatModel short_slopes = PReluModel();
+  short_slopes.layers[1].filter.pop_back();
+  EXPECT_THAT(CheckFlatModel(short_slopes).message(), HasSubstr("filter"));
+  // From a file the missing slope runs into the outputs: still refused.
+  EXPECT_EQ(ParseFlatModel(SerializeFlatModel(short_slopes)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  FlatModel clamped = PReluModel();
+  clamped.layers[1].output_min = 0.0f;  // XNNPACK's PReLU could not apply it
+  EXPECT_THAT(CheckFlatModel(clamped).message(), HasSubstr("no output clamp"));
+  FlatModel with_bias = PReluModel();
+  with_bias.layers[1].bias = {1.0f, 1.0f, 1.0f};
+  EXPECT_THAT(CheckFlatModel(with_bias).message(), HasSubstr("bias"));
+  FlatModel new_channels = PReluModel();
+  new_channels.layers[1].output_channels = 4;
+  new_channels.layers[1].filter.push_back(1.0f);
+  new_channels.outputs[0].channels = 4;
+  EXPECT_THAT(CheckFlatModel(new_channels).message(), HasSubstr("keep its channel count"));
 }
 
 TEST(FlatModelTest, MissingFileIsAFailedPreconditionNamingSetup) {

@@ -4,7 +4,8 @@
 // depthwise-multiplier layouts, clamps, and the bilinear resize's half-pixel
 // centres (TF half_pixel_centers=True; no XNNPACK flag, see xnnpack_graph.cc);
 // and, for dlib's face ResNet, its pools, fully connected layer and the zero
-// pads that make its residual adds of unequal shapes equal.
+// pads that make its residual adds of unequal shapes equal; for MediaPipe's
+// face mesh, PReLU's per-channel slopes.
 #include "pmf/nn/xnnpack_graph.h"
 
 #include <algorithm>
@@ -381,6 +382,43 @@ TEST(XnnpackGraphTest, ResidualDownBlockAddsTopLeftAlignedLikeDlib) {
     }
   }
   ExpectNear(RunModel(model, in, input), want);
+}
+
+// x where x >= 0, else slope[c] * x (TF's Prelu, per channel c).
+Tensor ReferencePRelu(const Tensor& input, const std::vector<float>& slopes) {
+  Tensor result(input.size());
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    const float x = input[i];
+    result[i] = x >= 0.0f ? x : slopes[i % slopes.size()] * x;
+  }
+  return result;
+}
+
+TEST(XnnpackGraphTest, PReluScalesNegativesByTheirChannelsSlope) {
+  // The face mesh's pair: a convolution, then PReLU on its output. Slopes
+  // differ per channel (0 = Relu, 1 = identity, 2.5 a slope steeper than 1) so
+  // a slope taken from the wrong channel shows.
+  FlatModel model;
+  model.input_channels = 3;
+  FlatLayer conv = Convolution(FlatOp::kConv2d, 3, 4, 3, 1, {1, 1, 1, 1});
+  conv.bias = {0.1f, -0.1f, 0.2f, -0.2f};
+  const std::vector<float> slopes = {0.25f, 0.0f, 1.0f, 2.5f};
+  model.layers = {conv, testing::PReluLayer(/*input=*/1, slopes)};
+  model.outputs = {{"out", 2, 4}};
+  const FlatShape in{5, 6, 3};
+  const Tensor input = Random(5 * 6 * 3, 17);
+  const Tensor conv_out = ReferenceConvolution(input, in, conv, {5, 6, 4});
+  const Tensor got = RunModel(model, in, input);
+  ExpectNear(got, ReferencePRelu(conv_out, slopes));
+  // By hand: channel 1 (slope 0) is never negative, channel 2 (slope 1) is
+  // the convolution itself, and some of channel 0's outputs are negative.
+  int negatives = 0;
+  for (std::size_t p = 0; p < 5 * 6; ++p) {
+    EXPECT_GE(got[p * 4 + 1], 0.0f);
+    EXPECT_NEAR(got[p * 4 + 2], conv_out[p * 4 + 2], kTolerance);
+    negatives += got[p * 4] < 0.0f;
+  }
+  EXPECT_GT(negatives, 0);
 }
 
 TEST(XnnpackGraphTest, TooSmallInputIsAnError) {

@@ -1,12 +1,12 @@
 #include "pmf/face/face_mesh.h"
 
 #include <cmath>
-#include <filesystem>
+#include <string_view>
 #include <utility>
-#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
+#include "absl/strings/str_cat.h"
 #include "pmf/core/paths.h"
 #include "pmf/face/face_detector.h"
 
@@ -14,71 +14,65 @@ namespace pmf::face {
 namespace {
 
 // The graph was trained on RGB scaled to [0, 1] (scripts/convert_facemesh.py).
-constexpr double kInputScale = 1.0 / 255.0;
-const std::vector<std::string> kOutputNames = {"mesh", "face_flag"};
+constexpr float kInputScale = 1.0f / 255.0f;
+constexpr std::uint32_t kMeshChannels = 3 * kFaceMeshPoints;
+constexpr std::string_view kMeshOutput = "mesh";
+constexpr std::string_view kFlagOutput = "face_flag";
 
 // Image -> crop: rotate by -angle about the centre, scale side -> 192.
-cv::Mat ImageToCrop(const FaceCrop& crop) {
+cv::Matx23d ImageToCrop(const FaceCrop& crop) {
   const double scale = kFaceMeshInputSide / static_cast<double>(crop.side);
   const double degrees = crop.angle_rad * 180.0 / CV_PI;
   cv::Mat affine = cv::getRotationMatrix2D(crop.centre, degrees, scale);
   affine.at<double>(0, 2) += kFaceMeshInputSide * 0.5 - crop.centre.x;
   affine.at<double>(1, 2) += kFaceMeshInputSide * 0.5 - crop.centre.y;
-  return affine;
+  return cv::Matx23d(affine);
+}
+
+// Index of the output called `name` with `channels` channels.
+core::StatusOr<std::size_t> FindOutput(const nn::FlatModel& model, std::string_view name,
+                                       std::uint32_t channels, const std::string& path) {
+  for (std::size_t k = 0; k < model.outputs.size(); ++k) {
+    if (model.outputs[k].name == name && model.outputs[k].channels == channels) return k;
+  }
+  return absl::FailedPreconditionError(absl::StrCat("face mesh model ", path, " has no output ",
+                                                    std::string(name), " of ", channels,
+                                                    " values; run scripts/setup to convert it"));
+}
+
+// BGR bytes -> RGB / 255 floats, NHWC, in one pass.
+void FillInput(const cv::Mat& patch_bgr, float* out) {
+  for (int y = 0; y < patch_bgr.rows; ++y) {
+    const uchar* pixel = patch_bgr.ptr<uchar>(y);
+    for (int x = 0; x < patch_bgr.cols; ++x, pixel += 3, out += 3) {
+      out[0] = pixel[2] * kInputScale;
+      out[1] = pixel[1] * kInputScale;
+      out[2] = pixel[0] * kInputScale;
+    }
+  }
 }
 
 }  // namespace
 
-core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& onnx_path) {
-  const std::string path =
-      onnx_path.empty() ? (core::ModelsDir() / "facemesh.onnx").string() : onnx_path;
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) {
-    return absl::FailedPreconditionError("face mesh model not found at " + path +
-                                         "; run scripts/setup to fetch and convert it");
-  }
-  cv::dnn::Net net;
-  try {
-    net = cv::dnn::readNetFromONNX(path);
-    net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-    net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-  } catch (const cv::Exception& e) {
-    return absl::FailedPreconditionError("cannot load face mesh model " + path + ": " + e.what());
-  }
-  if (net.empty()) return absl::FailedPreconditionError("face mesh model " + path + " is empty");
-  return std::unique_ptr<FaceMesh>(new FaceMesh(std::move(net)));
-}
-
-core::StatusOr<FaceMeshResult> FaceMesh::Run(const cv::Mat& bgr, const FaceCrop& crop) {
+core::StatusOr<cv::Mat> CutFaceMeshInput(const cv::Mat& bgr, const FaceCrop& crop) {
   PMF_RETURN_IF_ERROR(CheckBgrImage(bgr, "face mesh"));
   if (!(crop.side > 1.0f) || !std::isfinite(crop.side) || !std::isfinite(crop.angle_rad) ||
       !std::isfinite(crop.centre.x) || !std::isfinite(crop.centre.y)) {
     return absl::InvalidArgumentError("face mesh crop needs a finite side > 1 px");
   }
-  const cv::Mat to_crop = ImageToCrop(crop);
   cv::Mat patch;
-  cv::warpAffine(bgr, patch, to_crop, {kFaceMeshInputSide, kFaceMeshInputSide}, cv::INTER_LINEAR,
-                 cv::BORDER_CONSTANT);
-  const cv::Mat blob = cv::dnn::blobFromImage(patch, kInputScale, {}, {}, /*swapRB=*/true);
-  std::vector<cv::Mat> outputs;
-  try {
-    std::lock_guard lock(mutex_);
-    net_.setInput(blob);
-    net_.forward(outputs, kOutputNames);
-  } catch (const cv::Exception& e) {
-    return absl::InternalError(std::string("face mesh network failed: ") + e.what());
-  }
-  if (outputs.size() != 2 || outputs[0].total() != 3 * kFaceMeshPoints || outputs[1].total() != 1 ||
-      outputs[0].type() != CV_32F || outputs[1].type() != CV_32F) {
-    return absl::InternalError("face mesh network returned unexpected outputs");
-  }
-  cv::Mat to_image;
-  cv::invertAffineTransform(to_crop, to_image);
+  cv::warpAffine(bgr, patch, cv::Mat(ImageToCrop(crop)), {kFaceMeshInputSide, kFaceMeshInputSide},
+                 cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  return patch;
+}
+
+FaceMeshResult FaceMeshToImage(const float* mesh, float face_flag, const FaceCrop& crop) {
+  cv::Matx23d to_image;
+  cv::invertAffineTransform(ImageToCrop(crop), to_image);
   const double scale = crop.side / static_cast<double>(kFaceMeshInputSide);  // crop px -> image px
-  const float* mesh = outputs[0].ptr<float>();
   FaceMeshResult result;
-  result.face_flag = *outputs[1].ptr<float>();
-  const cv::Matx23d m(to_image);
+  result.face_flag = face_flag;
+  const cv::Matx23d& m = to_image;
   for (int i = 0; i < kFaceMeshPoints; ++i) {
     const double x = mesh[3 * i], y = mesh[3 * i + 1];
     result.points[i] = cv::Point3f(static_cast<float>(m(0, 0) * x + m(0, 1) * y + m(0, 2)),
@@ -86,6 +80,42 @@ core::StatusOr<FaceMeshResult> FaceMesh::Run(const cv::Mat& bgr, const FaceCrop&
                                    static_cast<float>(mesh[3 * i + 2] * scale));
   }
   return result;
+}
+
+core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& flat_path) {
+  const std::string path =
+      flat_path.empty() ? (core::ModelsDir() / "facemesh.xnn").string() : flat_path;
+  PMF_ASSIGN_OR_RETURN(nn::FlatModel model, nn::LoadFlatModel(path));
+  if (model.input_channels != 3) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("face mesh model ", path, " takes ", model.input_channels,
+                     " channels, not RGB; run scripts/setup to convert it again"));
+  }
+  PMF_ASSIGN_OR_RETURN(const std::size_t mesh, FindOutput(model, kMeshOutput, kMeshChannels, path));
+  PMF_ASSIGN_OR_RETURN(const std::size_t flag, FindOutput(model, kFlagOutput, 1, path));
+  // One face at a time on the calling thread: no pool (see docs/social.md,
+  // Head orientation, Cost, for pool against caller).
+  PMF_ASSIGN_OR_RETURN(
+      std::unique_ptr<nn::XnnpackGraph> graph,
+      nn::XnnpackGraph::Create(std::make_shared<const nn::FlatModel>(std::move(model)),
+                               kFaceMeshInputSide, kFaceMeshInputSide, /*threadpool=*/nullptr));
+  for (const std::size_t k : {mesh, flag}) {
+    const nn::FlatShape& shape = graph->output_shape(k);
+    if (shape.height != 1 || shape.width != 1) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("face mesh model ", path, " gives a ", shape.height, "x", shape.width,
+                       " output, not one vector; run scripts/setup to convert it again"));
+    }
+  }
+  return std::unique_ptr<FaceMesh>(new FaceMesh(std::move(graph), mesh, flag));
+}
+
+core::StatusOr<FaceMeshResult> FaceMesh::Run(const cv::Mat& bgr, const FaceCrop& crop) {
+  PMF_ASSIGN_OR_RETURN(const cv::Mat patch, CutFaceMeshInput(bgr, crop));
+  std::lock_guard lock(mutex_);
+  FillInput(patch, graph_->input());
+  PMF_RETURN_IF_ERROR(graph_->InvokeOnCaller());
+  return FaceMeshToImage(graph_->output(mesh_output_), *graph_->output(flag_output_), crop);
 }
 
 }  // namespace pmf::face

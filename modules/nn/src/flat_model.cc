@@ -1,9 +1,11 @@
 #include "pmf/nn/flat_model.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <set>
 
 #include <zlib.h>
@@ -105,15 +107,22 @@ std::uint64_t FilterCount(const FlatLayer& layer) {
   if (layer.op == FlatOp::kFullyConnected) {
     return std::uint64_t{layer.output_channels} * layer.input_channels;
   }
+  if (layer.op == FlatOp::kPRelu) return layer.output_channels;  // one slope per channel
   return 0;
 }
 
 // Everything about a layer that does not depend on the input size.
+// `version`: the file's (kFlatModelVersion for a model built in memory).
 absl::Status CheckLayer(const FlatLayer& layer, std::uint32_t has_bias, std::size_t index,
-                        const std::vector<std::uint32_t>& channels) {
+                        const std::vector<std::uint32_t>& channels, std::uint32_t version) {
   const std::uint32_t op = static_cast<std::uint32_t>(layer.op);
-  if (op < 1 || op > static_cast<std::uint32_t>(FlatOp::kZeroPad)) {
+  if (op < 1 || op > static_cast<std::uint32_t>(FlatOp::kPRelu)) {
     return LayerError(index, absl::StrCat("unknown op ", op));
+  }
+  if (FlatOpVersion(layer.op) > version) {
+    return LayerError(index,
+                      absl::StrCat("op ", op, " needs format version ", FlatOpVersion(layer.op),
+                                   ", the file is version ", version));
   }
   // Bounds far above MoveNet's (3x3 kernels, stride 2, 1280 channels) that
   // keep every size product below 2^63 and every shape product below 2^32.
@@ -158,16 +167,22 @@ absl::Status CheckLayer(const FlatLayer& layer, std::uint32_t has_bias, std::siz
     return LayerError(index, "has_bias must be 0, or 1 on a convolution or fully connected layer");
   }
   if (!(layer.output_min < layer.output_max)) return LayerError(index, "empty output clamp");
+  // XNNPACK's PReLU node has no clamp: refuse one rather than drop it.
+  if (layer.op == FlatOp::kPRelu && (layer.output_min != -std::numeric_limits<float>::infinity() ||
+                                     layer.output_max != std::numeric_limits<float>::infinity())) {
+    return LayerError(index, "a PReLU takes no output clamp");
+  }
   return absl::OkStatus();
 }
 
-absl::Status ReadLayers(ByteReader* reader, std::uint32_t count, FlatModel* model) {
+absl::Status ReadLayers(ByteReader* reader, std::uint32_t count, std::uint32_t version,
+                        FlatModel* model) {
   std::vector<std::uint32_t> channels = {model->input_channels};
   for (std::uint32_t i = 0; i < count; ++i) {
     FlatLayer layer;
     std::uint32_t has_bias = 0;
     if (!ReadRecord(reader, &layer, &has_bias)) return LayerError(i, "record runs past the end");
-    PMF_RETURN_IF_ERROR(CheckLayer(layer, has_bias, i, channels));
+    PMF_RETURN_IF_ERROR(CheckLayer(layer, has_bias, i, channels, version));
     if (!reader->Floats(FilterCount(layer), &layer.filter)) {
       return LayerError(i, "filter runs past the end");
     }
@@ -226,9 +241,9 @@ absl::Status CheckEnvelope(std::string_view bytes) {
   }
   std::uint32_t version = 0;
   std::memcpy(&version, bytes.data() + 8, sizeof(version));
-  if (version != kFlatModelVersion) {
-    return Invalid(
-        absl::StrCat("format version ", version, ", this build reads version ", kFlatModelVersion));
+  if (version < 1 || version > kFlatModelVersion) {
+    return Invalid(absl::StrCat("format version ", version, ", this build reads versions 1 to ",
+                                kFlatModelVersion));
   }
   std::uint32_t stored_crc = 0;
   std::memcpy(&stored_crc, bytes.data() + bytes.size() - kCrcBytes, sizeof(stored_crc));
@@ -246,14 +261,24 @@ void AppendFloats(const float* values, std::size_t count, std::string* out) {
   out->append(reinterpret_cast<const char*>(values), count * sizeof(float));
 }
 
+// The oldest version that knows every op of the model.
+std::uint32_t FileVersion(const FlatModel& model) {
+  std::uint32_t version = 1;
+  for (const FlatLayer& layer : model.layers) version = std::max(version, FlatOpVersion(layer.op));
+  return version;
+}
+
 }  // namespace
+
+std::uint32_t FlatOpVersion(FlatOp op) { return op == FlatOp::kPRelu ? 2 : 1; }
 
 core::Status CheckFlatModel(const FlatModel& model) {
   if (model.input_channels == 0) return Invalid("no input channels");
   std::vector<std::uint32_t> channels = {model.input_channels};
   for (std::size_t i = 0; i < model.layers.size(); ++i) {
     const FlatLayer& layer = model.layers[i];
-    PMF_RETURN_IF_ERROR(CheckLayer(layer, layer.bias.empty() ? 0 : 1, i, channels));
+    PMF_RETURN_IF_ERROR(
+        CheckLayer(layer, layer.bias.empty() ? 0 : 1, i, channels, kFlatModelVersion));
     if (layer.filter.size() != FilterCount(layer)) return LayerError(i, "wrong filter size");
     if (!layer.bias.empty() && layer.bias.size() != layer.output_channels) {
       return LayerError(i, "wrong bias size");
@@ -280,7 +305,7 @@ core::StatusOr<FlatModel> ParseFlatModel(std::string_view bytes) {
       !reader.U32(&layer_count) || !reader.U32(&output_count) || model.input_channels == 0) {
     return Invalid("damaged header");
   }
-  PMF_RETURN_IF_ERROR(ReadLayers(&reader, layer_count, &model));
+  PMF_RETURN_IF_ERROR(ReadLayers(&reader, layer_count, version, &model));
   PMF_RETURN_IF_ERROR(ReadOutputs(&reader, output_count, &model));
   if (reader.Remaining() != 0) {
     return Invalid(absl::StrCat(reader.Remaining(), " unexpected bytes after the outputs"));
@@ -358,7 +383,7 @@ core::StatusOr<std::vector<FlatShape>> InferFlatShapes(const FlatModel& model, s
 std::string SerializeFlatModel(const FlatModel& model) {
   std::string out(kFlatModelMagic);
   for (std::uint32_t value :
-       {kFlatModelVersion, model.input_channels, static_cast<std::uint32_t>(model.layers.size()),
+       {FileVersion(model), model.input_channels, static_cast<std::uint32_t>(model.layers.size()),
         static_cast<std::uint32_t>(model.outputs.size())}) {
     AppendU32(value, &out);
   }

@@ -87,6 +87,8 @@ const char* OpName(FlatOp op) {
       return "fully connected";
     case FlatOp::kZeroPad:
       return "zero pad";
+    case FlatOp::kPRelu:
+      return "prelu";
   }
   return "unknown op";
 }
@@ -192,6 +194,12 @@ class SubgraphBuilder {
             0, layer.pad_bottom, layer.pad_right, layer.output_channels - layer.input_channels};
         return xnn_define_static_constant_pad(subgraph_, before.data(), after.data(), 0.0f, input,
                                               output, 0);
+      }
+      case FlatOp::kPRelu: {
+        std::uint32_t slope = XNN_INVALID_VALUE_ID;
+        const xnn_status status = Weights({layer.output_channels}, layer.filter.data(), &slope);
+        if (status != xnn_status_success) return status;
+        return xnn_define_prelu(subgraph_, input, slope, output, 0);
       }
     }
     return xnn_status_invalid_parameter;

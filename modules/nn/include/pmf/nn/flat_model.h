@@ -17,9 +17,12 @@
 
 namespace pmf::nn {
 
-// Must match FLAT_MAGIC / FLAT_VERSION in scripts/convert_movenet.py.
+// Must match FLAT_MAGIC / FLAT_VERSION in scripts/convert_movenet.py. A file
+// carries the oldest version that knows every op it uses (FlatOpVersion), so
+// files without the ops a version added stay readable by older builds; this
+// build reads versions 1 to kFlatModelVersion.
 inline constexpr std::string_view kFlatModelMagic{"PMF-XNN\0", 8};
-inline constexpr std::uint32_t kFlatModelVersion = 1;
+inline constexpr std::uint32_t kFlatModelVersion = 2;
 // Value id 0 is the input image; layer i produces value i + 1.
 inline constexpr std::uint32_t kFlatInputValue = 0;
 inline constexpr std::uint32_t kFlatUnusedValue = 0xFFFFFFFF;
@@ -37,7 +40,12 @@ enum class FlatOp : std::uint32_t {
   kGlobalAveragePool = 8,  // -> 1x1, channels kept
   kFullyConnected = 9,     // 1x1 input; filter [out, in]
   kZeroPad = 10,           // pads in px, then output_channels - input_channels zero channels
+  // Version 2 (MediaPipe's face mesh, scripts/convert_facemesh.py):
+  kPRelu = 11,  // x >= 0 ? x : slope[c] * x; filter = slope [channels]; channels kept
 };
+
+// The first file version that has `op` (1 for ops 1-10, 2 for kPRelu).
+std::uint32_t FlatOpVersion(FlatOp op);
 
 struct FlatLayer {
   FlatOp op = FlatOp::kConv2d;
