@@ -39,7 +39,7 @@ WORKDIR /src
 # change, not on every source edit. PMF_SETUP_LINT_TOOLS=0: this stage lints
 # nothing, so setup skips the Dockerfile linters.
 ENV PMF_CACHE_DIR=/opt/pmf
-COPY scripts/setup scripts/convert_movenet.py scripts/
+COPY scripts/setup scripts/convert_movenet.py scripts/convert_facemesh.py scripts/
 COPY scripts/lib/ scripts/lib/
 RUN PMF_SETUP_LINT_TOOLS=0 scripts/setup --no-build
 
@@ -104,10 +104,11 @@ RUN groupadd --gid 10001 pmf \
 COPY --from=build /build/bin/pmf-server /build/bin/pmf /usr/local/bin/
 # The server looks for its models in $PMF_CACHE_DIR/models
 # (modules/core/src/paths.cc): MoveNet as ONNX (OpenCV dnn) and as the flat
-# XNNPACK file next to it, and dlib's three face models. Root-owned, read-only
-# for pmf.
+# XNNPACK file next to it, the face mesh's flat XNNPACK file (head
+# orientation; its ONNX file is only the tests' reference), and dlib's three
+# face models. Root-owned, read-only for pmf.
 COPY --from=build /opt/pmf/models/movenet_multipose_lightning.onnx \
-  /opt/pmf/models/movenet_multipose_lightning.xnn /opt/pmf/models/
+  /opt/pmf/models/movenet_multipose_lightning.xnn /opt/pmf/models/facemesh.xnn /opt/pmf/models/
 COPY --from=build /opt/pmf/models/dlib/dlib_face_recognition_resnet_model_v1.dat \
   /opt/pmf/models/dlib/shape_predictor_5_face_landmarks.dat \
   /opt/pmf/models/dlib/mmod_human_face_detector.dat /opt/pmf/models/dlib/

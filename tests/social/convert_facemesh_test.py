@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Tests scripts/convert_facemesh.py on a small hand-made tfjs graph.
+"""Tests scripts/convert_facemesh.py on small hand-made tfjs graphs.
 
 The ops the face mesh adds to the MoveNet reader (a convolution with PReLU
 fused, PReLU on its own, 2x2 max pooling, zero channels appended before a
@@ -12,6 +12,7 @@ runtime pmf uses. Runs with Debian's /usr/bin/python3 (python3-onnx, -numpy,
 import base64
 import json
 import os
+import struct
 import sys
 import tempfile
 import unittest
@@ -134,6 +135,43 @@ class ConvertFaceMeshTest(unittest.TestCase):
                      + conv_same(pooled, w2) + b2, a2.ravel())
         self.assertEqual(got.shape, want.shape)
         np.testing.assert_allclose(got, want, atol=1e-4)
+
+    def test_flat_file_holds_the_same_layers_as_version_two(self):
+        # The flat writer's records for the ops the face mesh adds (run on
+        # XNNPACK and compared with OpenCV dnn on real crops by
+        # tests/face/face_mesh_xnnpack_test.cc): op codes, channel counts,
+        # the pool's window, the slopes as the layer's weights.
+        rng = np.random.default_rng(22)
+        g = Graph()
+        alpha = rng.uniform(0, 0.5, 4)
+        conv = g.node("conv", "_FusedConv2D",
+                      ["input_1", g.const("w", rng.normal(size=(3, 3, 3, 4))),
+                       g.const("b", rng.normal(size=4)), g.const("a", alpha)],
+                      **conv_attr(["BiasAdd", "Prelu"]))
+        pool = g.node("pool", "MaxPool", [conv],
+                      ksize={"list": {"i": ["1", "2", "2", "1"]}},
+                      strides={"list": {"i": ["1", "2", "2", "1"]}}, padding={"s": b64("VALID")})
+        pad = g.node("pad", "Pad", [pool, g.const("pads", np.array(
+            [[0, 0], [0, 0], [0, 0], [0, 2]], np.int32))])
+        with tempfile.TemporaryDirectory() as folder:
+            flat = convert_facemesh.convert_flat(g.write(folder), {pad: ("out", 6)})
+        magic, version, in_ch, layers, outputs = struct.unpack_from("<8s4I", flat)
+        self.assertEqual((magic, version, in_ch, layers, outputs),
+                         (convert_movenet.FLAT_MAGIC, 2, 3, 4, 1))
+        offset, records = 24, []
+        for _ in range(layers):
+            record = struct.unpack_from("<15I2f", flat, offset)
+            offset += 68
+            op, _, _, cin, cout, kh, kw = record[:7]
+            count = {1: kh * kw * cin * cout, 11: cout}.get(op, 0) + (cout if record[14] else 0)
+            weights = np.frombuffer(flat, "<f4", count, offset)
+            offset += 4 * count
+            records.append((op, cin, cout, kh, kw, record[7]))
+            if op == 11:
+                np.testing.assert_array_equal(weights, alpha.astype(np.float32))
+        # conv (3 -> 4, 3x3 stride 1), its PReLU, the 2x2/2 max pool, 2 zero channels.
+        self.assertEqual(records, [(1, 3, 4, 3, 3, 1), (11, 4, 4, 1, 1, 1), (6, 4, 4, 2, 2, 2),
+                                   (10, 4, 6, 1, 1, 1)])
 
     def test_unsupported_padding_is_refused(self):
         g = Graph()

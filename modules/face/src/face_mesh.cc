@@ -93,12 +93,14 @@ core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& fl
   }
   PMF_ASSIGN_OR_RETURN(const std::size_t mesh, FindOutput(model, kMeshOutput, kMeshChannels, path));
   PMF_ASSIGN_OR_RETURN(const std::size_t flag, FindOutput(model, kFlagOutput, 1, path));
-  // One face at a time on the calling thread: no pool (see docs/social.md,
-  // Head orientation, Cost, for pool against caller).
+  // A pool of the machine's threads, used only while it is faster than the
+  // calling thread alone (XnnpackGraph::Invoke; docs/social.md, Head
+  // orientation, Cost, has both measured).
+  PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(0));
   PMF_ASSIGN_OR_RETURN(
       std::unique_ptr<nn::XnnpackGraph> graph,
       nn::XnnpackGraph::Create(std::make_shared<const nn::FlatModel>(std::move(model)),
-                               kFaceMeshInputSide, kFaceMeshInputSide, /*threadpool=*/nullptr));
+                               kFaceMeshInputSide, kFaceMeshInputSide, std::move(threadpool)));
   for (const std::size_t k : {mesh, flag}) {
     const nn::FlatShape& shape = graph->output_shape(k);
     if (shape.height != 1 || shape.width != 1) {
@@ -114,7 +116,7 @@ core::StatusOr<FaceMeshResult> FaceMesh::Run(const cv::Mat& bgr, const FaceCrop&
   PMF_ASSIGN_OR_RETURN(const cv::Mat patch, CutFaceMeshInput(bgr, crop));
   std::lock_guard lock(mutex_);
   FillInput(patch, graph_->input());
-  PMF_RETURN_IF_ERROR(graph_->InvokeOnCaller());
+  PMF_RETURN_IF_ERROR(graph_->Invoke());
   return FaceMeshToImage(graph_->output(mesh_output_), *graph_->output(flag_output_), crop);
 }
 
