@@ -1,7 +1,8 @@
 // The face mesh's ONNX file (scripts/convert_facemesh.py --out) run by OpenCV
 // 4.6 dnn: the reference the XNNPACK runs of face_mesh.h are checked against
 // (tests/face/face_mesh_xnnpack_test.cc) and their peer in pmf-bench. The
-// server does not use it: same crop, same mapping back, ~4x the cost.
+// server does not use it: same crop, same mapping back, about twice the time
+// (pmf-bench --head-orientation-only).
 #pragma once
 
 #include <memory>
