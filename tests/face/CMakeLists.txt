@@ -1,7 +1,8 @@
 # Geometry, config and quality-gate rules on hand-built inputs; the HOG and
-# Haar detectors on synthetic images (no model files needed).
+# Haar detectors on synthetic images, the face mesh's crop and its way back
+# (no model files needed).
 pmf_add_test(NAME face_unit_test
-  SRCS face_detector_test.cc keypoint_face_detector_test.cc face_quality_test.cc
+  SRCS face_detector_test.cc keypoint_face_detector_test.cc face_quality_test.cc face_mesh_crop_test.cc
   DEPS pmf::face)
 
 # The real dlib models on real photos (needs scripts/setup): dlib's johns
