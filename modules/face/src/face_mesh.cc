@@ -109,6 +109,12 @@ core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& fl
                        " output, not one vector; run scripts/setup to convert it again"));
     }
   }
+  // Warm-up on the (zero) input: each runtime's first run pays page faults
+  // and PoolOrCaller then times each mode once (2 x (warm-up + 1) runs, ~12
+  // ms at start-up); keep that out of requests.
+  for (int run = 0; run < 2 * (nn::PoolOrCaller::kWarmUpRuns + 1); ++run) {
+    PMF_RETURN_IF_ERROR(graph->Invoke());
+  }
   return std::unique_ptr<FaceMesh>(new FaceMesh(std::move(graph), mesh, flag));
 }
 
