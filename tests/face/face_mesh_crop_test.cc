@@ -60,7 +60,11 @@ TEST(FaceMeshCropTest, BadImagesAndCropsAreRefused) {
        {FaceCrop{.centre = {50, 50}, .side = 0}, FaceCrop{.centre = {50, 50}, .side = 1},
         FaceCrop{.centre = {50, 50}, .side = std::nanf("")},
         FaceCrop{.centre = {INFINITY, 50}, .side = 40},
-        FaceCrop{.centre = {50, 50}, .side = 40, .angle_rad = NAN}}) {
+        FaceCrop{.centre = {50, 50}, .side = 40, .angle_rad = NAN},
+        // Finite but absurd (a damaged keypoint): OpenCV's fixed-point warp
+        // would wrap and read image pixels into an all-outside crop.
+        FaceCrop{.centre = {1e30f, -1e30f}, .side = 40},
+        FaceCrop{.centre = {50, 50}, .side = 1e20f}}) {
     EXPECT_EQ(CutFaceMeshInput(image, crop).status().code(), absl::StatusCode::kInvalidArgument);
   }
   EXPECT_EQ(CutFaceMeshInput(cv::Mat(), {.centre = {0, 0}, .side = 40}).status().code(),

@@ -18,6 +18,11 @@ constexpr float kInputScale = 1.0f / 255.0f;
 constexpr std::uint32_t kMeshChannels = 3 * kFaceMeshPoints;
 constexpr std::string_view kMeshOutput = "mesh";
 constexpr std::string_view kFlagOutput = "face_flag";
+// [px] bound on a crop's centre and side: cv::warpAffine keeps source
+// coordinates in 32-bit fixed point with 10 fractional bits, so beyond ~2^21
+// px they wrap and sample the image where the crop is not (measured: a crop
+// at 1e30 px read image pixels). No camera frame comes near it.
+constexpr float kMaxCropPx = 1 << 20;
 
 // Image -> crop: rotate by -angle about the centre, scale side -> 192.
 cv::Matx23d ImageToCrop(const FaceCrop& crop) {
@@ -60,9 +65,17 @@ core::StatusOr<cv::Mat> CutFaceMeshInput(const cv::Mat& bgr, const FaceCrop& cro
       !std::isfinite(crop.centre.x) || !std::isfinite(crop.centre.y)) {
     return absl::InvalidArgumentError("face mesh crop needs a finite side > 1 px");
   }
+  if (crop.side > kMaxCropPx || std::abs(crop.centre.x) > kMaxCropPx ||
+      std::abs(crop.centre.y) > kMaxCropPx) {
+    return absl::InvalidArgumentError("face mesh crop is out of range (beyond 2^20 px)");
+  }
   cv::Mat patch;
-  cv::warpAffine(bgr, patch, cv::Mat(ImageToCrop(crop)), {kFaceMeshInputSide, kFaceMeshInputSide},
-                 cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  try {
+    cv::warpAffine(bgr, patch, cv::Mat(ImageToCrop(crop)), {kFaceMeshInputSide, kFaceMeshInputSide},
+                   cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  } catch (const cv::Exception& e) {  // allocation; a crop OpenCV cannot map
+    return absl::InternalError(std::string("face mesh crop could not be cut: ") + e.what());
+  }
   return patch;
 }
 
