@@ -16,7 +16,7 @@
 // against a SQLite gallery of 1000 identities) against its 12 ms / 20 ms
 // targets, and the HOG, CNN and Haar face detectors per 640x480 frame; one
 // tracker Update with 20 observations against 200 live tracks (1 ms target);
-// head orientation per face (face mesh + solvePnP, 2 ms target;
+// head orientation per face (two face mesh passes + the pose, 2 ms target;
 // --head-orientation-only prints that row alone); the second look at small people per frame, on
 // opencv's vtest.avi (walkers 60-120 px tall), and the far-people tiles per frame beside the
 // whole-frame pass on the same frames (--far-people-only: those two rows alone); then a whole
@@ -214,12 +214,16 @@ std::string BlasKernels() {
 void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
   std::printf("head orientation, %d faces of the 640x480 frames   median_ms   p10_ms   p90_ms\n",
               costs.faces);
-  std::printf("  %-44s %9.2f %8.2f %8.2f\n", "per face (crop, face mesh, solvePnP)",
+  std::printf("  %-44s %9.2f %8.2f %8.2f\n", "per face (2 x crop and face mesh, pose)",
               costs.per_face.median, costs.per_face.p10, costs.per_face.p90);
-  std::printf("  %-44s %9.3f %8.3f %8.3f\n", "solvePnP and angles alone", costs.solve.median,
-              costs.solve.p10, costs.solve.p90);
+  std::printf("  %-44s %9.2f %8.2f %8.2f\n", "per face, one mesh pass", costs.one_pass.median,
+              costs.one_pass.p10, costs.one_pass.p90);
+  std::printf("  %-44s %9.3f %8.3f %8.3f\n", "pose from the mesh and angles alone",
+              costs.solve.median, costs.solve.p10, costs.solve.p90);
   std::printf("ratio head orientation per face / 2 ms target (median): %.2f\n",
               costs.per_face.median / 2.0);
+  std::printf("ratio two mesh passes / one (median): %.2f\n",
+              costs.per_face.median / costs.one_pass.median);
 }
 
 Summary TimePose(pose::MoveNetDetector& detector, const std::vector<Photo>& photos, int runs) {

@@ -76,7 +76,9 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   PMF_ASSIGN_OR_RETURN(std::unique_ptr<face::FaceMesh> mesh, face::FaceMesh::Create());
   const social::HeadOrientation orientation(std::move(mesh));
   const social::AttentionConfig config;
-  std::vector<double> per_face, solve;
+  social::AttentionConfig one_pass_config;
+  one_pass_config.mesh_passes = 1;
+  std::vector<double> per_face, one_pass, solve;
   HeadOrientationCosts costs;
   for (const cv::Mat& image : images) {
     geometry::CameraModel camera;
@@ -95,22 +97,27 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
         per_face.push_back(
             Time([&] { status = orientation.Estimate(image, person, pinhole, config).status(); }));
         PMF_RETURN_IF_ERROR(status);
+        one_pass.push_back(Time([&] {
+          status = orientation.Estimate(image, person, pinhole, one_pass_config).status();
+        }));
+        PMF_RETURN_IF_ERROR(status);
       }
-      // solvePnP alone, on the landmarks of a face seen looking at the camera.
-      social::FaceLandmarks landmarks;
-      const cv::Point2f nose(image.cols * 0.5f, image.rows * 0.5f);
-      for (int i = 0; i < social::kFaceLandmarks; ++i) {
-        const cv::Point3d& p = social::CanonicalFace()[i];
-        landmarks[i] =
-            nose + cv::Point2f(static_cast<float>(p.x * 0.3), static_cast<float>(p.y * 0.3));
+      // The pose solver alone (line of sight, Kabsch on the 468 points), on
+      // the canonical face seen looking at the camera.
+      social::MeshPoints points;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const cv::Point3f& p = social::CanonicalMeshFace()[i];
+        points[i] =
+            cv::Point3f(image.cols * 0.5f + p.x * 0.3f, image.rows * 0.5f + p.y * 0.3f, p.z * 0.3f);
       }
       for (int run = 0; run < runs; ++run) {
-        solve.push_back(Time([&] { (void)social::SolveHeadAngles(landmarks, pinhole); }));
+        solve.push_back(Time([&] { (void)social::SolveHeadAngles(points, pinhole); }));
       }
     }
   }
   if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
   costs.per_face = Summarise(per_face);
+  costs.one_pass = Summarise(one_pass);
   costs.solve = Summarise(solve);
   return costs;
 }

@@ -23,10 +23,12 @@ Summary TimeSocialEvents(int people, int runs);
 // Head orientation per face (social/head_orientation.h, default config):
 // the people of `images` are found once by `detector`; each face the mesh
 // takes (eyes >= 8 px apart) is timed `runs` times through the whole of it
-// (crop and warp, face mesh, solvePnP) and through solvePnP alone.
+// (two crops and face mesh runs, the pose from the mesh), again with one mesh
+// pass (social.attention_mesh_passes = 1), and through the pose alone.
 struct HeadOrientationCosts {
-  Summary per_face;  // [ms] crop + mesh + solvePnP
-  Summary solve;     // [ms] solvePnP and the angles alone
+  Summary per_face;  // [ms] 2 x (crop + mesh) + pose
+  Summary one_pass;  // [ms] crop + mesh + pose
+  Summary solve;     // [ms] the pose from the mesh's points and the angles alone
   int faces = 0;
 };
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,

@@ -7,8 +7,10 @@
 // constants were chosen on; half B is held out.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -19,7 +21,10 @@
 
 #include "nearest_nose.h"
 #include "pmf/core/paths.h"
+#include "pmf/face/face_mesh.h"
+#include "pmf/geometry/camera.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/social/head_orientation.h"
 
 namespace pmf::pipeline {
 namespace {
@@ -64,6 +69,41 @@ struct Tally {
   }
 };
 
+// With PMF_HEAD_ORIENTATION_MESH_DUMP naming a file, the mesh of every
+// labelled person the mesh answers for, as the solver sees it
+// (social::AlongLineOfSight), is written there for
+// scripts/fit_canonical_mesh_face.py, which fits the canonical face from
+// half A's "yes" heads.
+class MeshDump {
+ public:
+  MeshDump() {
+    const char* path = std::getenv("PMF_HEAD_ORIENTATION_MESH_DUMP");
+    if (path == nullptr) return;
+    out_.open(path);
+    auto mesh = face::FaceMesh::Create();
+    if (mesh.ok()) orientation_ = std::make_unique<social::HeadOrientation>(std::move(*mesh));
+  }
+  void Write(const Photo& photo, const Head& head, const cv::Mat& image,
+             const core::Person& person) {
+    if (orientation_ == nullptr || !out_) return;
+    auto mesh = orientation_->Mesh(image, person, social::AttentionConfig{});
+    if (!mesh.ok() || !mesh->has_value()) return;
+    geometry::CameraModel camera;  // the pipeline's default camera for this frame
+    camera.image_width = image.cols;
+    camera.image_height = image.rows;
+    const social::Pinhole pinhole{camera.FocalLengthPx(), camera.CentreXPx(), camera.CentreYPx()};
+    out_ << "face " << photo.file << " " << photo.half << " " << (head.points ? "yes" : "no")
+         << "\n";
+    for (const cv::Point3f& p : social::AlongLineOfSight((*mesh)->points, pinhole)) {
+      out_ << p.x << " " << p.y << " " << p.z << "\n";
+    }
+  }
+
+ private:
+  std::ofstream out_;
+  std::unique_ptr<social::HeadOrientation> orientation_;
+};
+
 std::vector<Photo> LoadLabels(const std::string& path) {
   std::ifstream in(path);
   std::vector<Photo> photos;
@@ -103,6 +143,7 @@ TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
                       .face = false,
                       .social = true};
   std::map<std::string, Tally> tallies;  // per half, and "all"
+  MeshDump dump;
   for (const Photo& photo : photos) {
     ASSERT_TRUE(photo.half == "A" || photo.half == "B") << photo.file << ": no half";
     const cv::Mat image = cv::imread((core::DataDir() / photo.file).string());
@@ -120,6 +161,7 @@ TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
         tallies[set].Add(head.points, column);
         tallies[set].mesh += mesh ? 1 : 0;
       }
+      if (mesh) dump.Write(photo, head, image, analysis->people[found].body);
       const bool correct = column != 2 && (column == 0) == head.points;
       const social::HeadAngles angles = mesh ? *attention->head : social::HeadAngles{};
       double eyes_px = 0.0;  // [px] the keypoints' eye distance: the mesh's size rule

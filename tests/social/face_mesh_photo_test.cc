@@ -43,9 +43,21 @@ TEST(FaceMeshPhotoTest, FindsTheAstronautsFaceAndItPointsAtTheCamera) {
   EXPECT_NEAR(again->at(face::MeshLandmark::kNoseTip).y, nose.y, 4);
 
   const Pinhole camera{512 / 2 / std::tan(28.6 * CV_PI / 180.0), 256, 256};
-  const std::optional<HeadAngles> angles = SolveHeadAngles(LandmarksFromMesh(*result), camera);
+  const std::optional<HeadAngles> angles = SolveHeadAngles(result->points, camera);
   ASSERT_TRUE(angles.has_value());
   EXPECT_LT(angles->off_camera_deg, 15.0) << "she looks into the camera";
+  // The second pass's crop from these landmarks holds her whole face: about
+  // the face's size enlarged 1.5x, centred within a few pixels of her nose.
+  const std::optional<face::FaceCrop> second = MeshCropFromLandmarks(*result);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_NEAR(second->centre.x, kNoseX, 12);
+  EXPECT_NEAR(second->centre.y, kNoseY, 20);
+  EXPECT_GT(second->side, 1.5f * (kChinY - kNoseY) * 2);
+  EXPECT_LT(second->side, 250.0f);
+  auto again_second = (*mesh)->Run(image, *second);
+  ASSERT_TRUE(again_second.ok());
+  EXPECT_GT(again_second->face_flag, 0.9f);
+  EXPECT_NEAR(again_second->at(face::MeshLandmark::kNoseTip).x, nose.x, 4);
 
   // Plain wall above her head: no face.
   auto wall = (*mesh)->Run(image, {.centre = {420, 40}, .side = 60, .angle_rad = 0});

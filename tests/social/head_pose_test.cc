@@ -1,6 +1,8 @@
-// The head pose solver on the canonical face projected through a pinhole at
-// known angles and places in the frame, the attention it gives, and the mesh
-// crop cut from head keypoints.
+// The head pose solver on the canonical mesh face turned by known angles,
+// placed in the frame and seen through a pinhole as the face mesh reports a
+// face (x, y projected, z the depth in the same pixels), the attention it
+// gives, and the two mesh crops: from head keypoints and from a first
+// pass's landmarks.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -19,9 +21,13 @@ const Pinhole kCamera{320.0 / std::tan(28.6 * CV_PI / 180.0), 320.0, 240.0};
 double Rad(double deg) { return deg * CV_PI / 180.0; }
 
 // The canonical face turned by roll, pitch (> 0 chin up) and yaw (about the
-// vertical axis, > 0 toward the image's right), relative to the line of sight, its nose tip at
-// `nose_mm` in the camera frame, projected.
-FaceLandmarks Project(double yaw_deg, double pitch_deg, double roll_deg, cv::Vec3d nose_mm) {
+// vertical axis, > 0 toward the image's right), relative to the line of
+// sight, its nose tip at `nose_mm` in the camera frame, seen as the mesh
+// reports it: x, y through the pinhole; z the depth behind the nose tip along
+// the line of sight (the network reads depth from the face's appearance,
+// which is the face as seen from the camera's direction), in the pixels of a
+// millimetre at the nose's distance.
+MeshPoints Project(double yaw_deg, double pitch_deg, double roll_deg, cv::Vec3d nose_mm) {
   // The head's own turn, seen along the optical axis.
   const cv::Matx33d yaw(std::cos(Rad(yaw_deg)), 0, -std::sin(Rad(yaw_deg)), 0, 1, 0,
                         std::sin(Rad(yaw_deg)), 0, std::cos(Rad(yaw_deg)));
@@ -41,14 +47,40 @@ FaceLandmarks Project(double yaw_deg, double pitch_deg, double roll_deg, cv::Vec
   // forward direction is (cos p sin y, -sin p, -cos p cos y) as head_pose.h
   // reads it.
   const cv::Matx33d head = sight * yaw * pitch * roll;
-  FaceLandmarks landmarks;
-  for (int i = 0; i < kFaceLandmarks; ++i) {
-    const cv::Vec3d p = head * cv::Vec3d(CanonicalFace()[i]) + nose_mm;
-    landmarks[i] =
-        cv::Point2f(static_cast<float>(kCamera.focal_px * p[0] / p[2] + kCamera.centre_x_px),
-                    static_cast<float>(kCamera.focal_px * p[1] / p[2] + kCamera.centre_y_px));
+  const double distance_mm = cv::norm(nose_mm);
+  const double px_per_mm = kCamera.focal_px / distance_mm;
+  MeshPoints points;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const cv::Point3f& c = CanonicalMeshFace()[i];
+    const cv::Vec3d p = head * cv::Vec3d(c.x, c.y, c.z) + nose_mm;
+    points[i] =
+        cv::Point3f(static_cast<float>(kCamera.focal_px * p[0] / p[2] + kCamera.centre_x_px),
+                    static_cast<float>(kCamera.focal_px * p[1] / p[2] + kCamera.centre_y_px),
+                    static_cast<float>(((sight.t() * p)[2] - distance_mm) * px_per_mm));
   }
-  return landmarks;
+  return points;
+}
+
+// [deg] how close the angles come back: the projection's own perspective
+// (the face's depth, ~10 cm, against 1.5-3 m) is all the solver does not
+// model; measured at most 0.4 on these cases.
+constexpr double kAngleTolerance = 1.0;
+
+TEST(HeadPoseTest, CanonicalFaceIsMirrorSymmetricWithTheNoseAtTheOrigin) {
+  const MeshPoints& face = CanonicalMeshFace();
+  using face::MeshLandmark;
+  const auto at = [&](MeshLandmark id) { return face[static_cast<int>(id)]; };
+  EXPECT_EQ(at(MeshLandmark::kNoseTip), cv::Point3f(0, 0, 0));
+  // The outer eye corners 90 mm apart, mirror images; the chin on the midline
+  // below the nose; everything behind the nose tip.
+  EXPECT_NEAR(at(MeshLandmark::kLeftEyeOuter).x - at(MeshLandmark::kRightEyeOuter).x, 90.0f, 0.02f);
+  EXPECT_NEAR(at(MeshLandmark::kLeftEyeOuter).x, -at(MeshLandmark::kRightEyeOuter).x, 0.02f);
+  EXPECT_NEAR(at(MeshLandmark::kLeftEyeOuter).z, at(MeshLandmark::kRightEyeOuter).z, 0.02f);
+  EXPECT_NEAR(at(MeshLandmark::kMouthLeft).x, -at(MeshLandmark::kMouthRight).x, 0.02f);
+  EXPECT_NEAR(at(MeshLandmark::kChin).x, 0.0f, 0.02f);
+  EXPECT_GT(at(MeshLandmark::kChin).y, 50.0f);
+  EXPECT_LT(at(MeshLandmark::kLeftEyeOuter).y, -20.0f);
+  for (const cv::Point3f& p : face) EXPECT_GT(p.z, -5.0f);
 }
 
 TEST(HeadPoseTest, RecoversTurnsRelativeToTheLineOfSight) {
@@ -64,17 +96,21 @@ TEST(HeadPoseTest, RecoversTurnsRelativeToTheLineOfSight) {
       {15, -10, 0, {-600, -100, 2500}},  // turned and bowed, left of the frame
       {0, 0, 20, {300, -100, 2500}},     // tilted toward its left shoulder
       {0, 0, 0, {900, 0, 2000}},         // off-axis, pointing at the camera
+      {-10, 5, -15, {-800, 500, 2000}},  // off-axis in both directions, all three
   };
   for (const Case& c : cases) {
     const std::optional<HeadAngles> angles =
         SolveHeadAngles(Project(c.yaw, c.pitch, c.roll, c.nose_mm), kCamera);
     ASSERT_TRUE(angles.has_value());
-    EXPECT_NEAR(angles->yaw_deg, c.yaw, 0.5) << c.yaw << " " << c.pitch << " " << c.roll;
-    EXPECT_NEAR(angles->pitch_deg, c.pitch, 0.5) << c.yaw << " " << c.pitch << " " << c.roll;
-    EXPECT_NEAR(angles->roll_deg, c.roll, 0.5) << c.yaw << " " << c.pitch << " " << c.roll;
+    EXPECT_NEAR(angles->yaw_deg, c.yaw, kAngleTolerance)
+        << c.yaw << " " << c.pitch << " " << c.roll;
+    EXPECT_NEAR(angles->pitch_deg, c.pitch, kAngleTolerance)
+        << c.yaw << " " << c.pitch << " " << c.roll;
+    EXPECT_NEAR(angles->roll_deg, c.roll, kAngleTolerance)
+        << c.yaw << " " << c.pitch << " " << c.roll;
     // yaw then pitch: the forward direction's angle from the line of sight.
     const double off = std::acos(std::cos(Rad(c.yaw)) * std::cos(Rad(c.pitch))) * 180.0 / CV_PI;
-    EXPECT_NEAR(angles->off_camera_deg, off, 0.5);
+    EXPECT_NEAR(angles->off_camera_deg, off, kAngleTolerance);
   }
 }
 
@@ -85,8 +121,8 @@ TEST(HeadPoseTest, AnOffAxisHeadFacingTheCameraAxisIsNotLookingAtIt) {
   const std::optional<HeadAngles> angles =
       SolveHeadAngles(Project(side_deg, 0, 0, {1000, 0, 2000}), kCamera);
   ASSERT_TRUE(angles.has_value());
-  EXPECT_NEAR(angles->off_camera_deg, side_deg, 0.5);
-  const AttentionConfig config;  // tolerance 22 degrees
+  EXPECT_NEAR(angles->off_camera_deg, side_deg, kAngleTolerance);
+  const AttentionConfig config;  // tolerance 20 degrees
   EXPECT_FALSE(AttentionFromHead(*angles, config).attending);
 }
 
@@ -105,14 +141,45 @@ TEST(HeadPoseTest, AttentionFromHeadIsTheToleranceAndAScoreThatFallsWithTheAngle
   EXPECT_DOUBLE_EQ(AttentionFromHead({.off_camera_deg = 60.0}, config).score, 0.0);
 }
 
-TEST(HeadPoseTest, DegenerateLandmarksGiveNoAngles) {
-  FaceLandmarks same;
-  same.fill(cv::Point2f(100, 100));
+TEST(HeadPoseTest, DegenerateMeshesGiveNoAngles) {
+  MeshPoints same;
+  same.fill(cv::Point3f(100, 100, 0));
   EXPECT_FALSE(SolveHeadAngles(same, kCamera).has_value());
-  FaceLandmarks bad = Project(0, 0, 0, {0, 0, 2000});
-  bad[0].x = std::nanf("");
+  MeshPoints line;  // all on one line: no turn about it is defined
+  for (std::size_t i = 0; i < line.size(); ++i) line[i] = cv::Point3f(100.0f + i, 100, 0);
+  EXPECT_FALSE(SolveHeadAngles(line, kCamera).has_value());
+  MeshPoints bad = Project(0, 0, 0, {0, 0, 2000});
+  bad[0].z = std::nanf("");
   EXPECT_FALSE(SolveHeadAngles(bad, kCamera).has_value());
   EXPECT_FALSE(SolveHeadAngles(Project(0, 0, 0, {0, 0, 2000}), Pinhole{}).has_value());
+}
+
+TEST(HeadPoseTest, SecondCropIsTheLandmarksBoxEnlargedAndTurnedWithTheEyeCorners) {
+  // Landmarks filling a box 80 px wide and 100 px tall, turned by 20 degrees
+  // about (300, 200), the outer eye corners level in the box's own frame.
+  const double angle = Rad(20);
+  const cv::Point2d centre(300, 200);
+  const auto place = [&](double u, double v) {
+    return cv::Point3f(static_cast<float>(centre.x + std::cos(angle) * u - std::sin(angle) * v),
+                       static_cast<float>(centre.y + std::sin(angle) * u + std::cos(angle) * v),
+                       0.0f);
+  };
+  face::FaceMeshResult mesh;
+  for (std::size_t i = 0; i < mesh.points.size(); ++i) {
+    const int corner = static_cast<int>(i % 4);
+    mesh.points[i] = place(corner % 2 == 0 ? -40 : 40, corner < 2 ? -50 : 50);
+  }
+  mesh.points[static_cast<int>(face::MeshLandmark::kRightEyeOuter)] = place(-30, -20);
+  mesh.points[static_cast<int>(face::MeshLandmark::kLeftEyeOuter)] = place(30, -20);
+  const std::optional<face::FaceCrop> crop = MeshCropFromLandmarks(mesh);
+  ASSERT_TRUE(crop.has_value());
+  EXPECT_NEAR(crop->angle_rad, angle, 1e-5);
+  EXPECT_NEAR(crop->centre.x, centre.x, 1e-3);
+  EXPECT_NEAR(crop->centre.y, centre.y, 1e-3);
+  EXPECT_NEAR(crop->side, kMeshRecropScale * 100, 1e-3);
+  // A mesh with no extent gives no crop.
+  mesh.points.fill(cv::Point3f(10, 10, 0));
+  EXPECT_FALSE(MeshCropFromLandmarks(mesh).has_value());
 }
 
 TEST(HeadPoseTest, MeshCropIsCentredBelowTheEyesAndTurnedWithThem) {
@@ -159,6 +226,11 @@ TEST(HeadPoseTest, ConfigRejectsOutOfRangeKnobs) {
   config = {};
   config.mesh_min_face_flag = 1.0;
   EXPECT_FALSE(config.Validate().ok());
+  config = {};
+  config.mesh_passes = 3;
+  EXPECT_FALSE(config.Validate().ok());
+  config.mesh_passes = 1;
+  EXPECT_TRUE(config.Validate().ok());
 }
 
 }  // namespace

@@ -37,6 +37,9 @@ core::Status AttentionConfig::Validate() const {
   if (!(mesh_min_face_flag >= 0.0 && mesh_min_face_flag < 1.0)) {
     return absl::InvalidArgumentError("attention.mesh_min_face_flag must be in [0, 1)");
   }
+  if (mesh_passes != 1 && mesh_passes != 2) {
+    return absl::InvalidArgumentError("attention.mesh_passes must be 1 or 2");
+  }
   return absl::OkStatus();
 }
 

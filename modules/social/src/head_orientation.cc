@@ -48,34 +48,61 @@ std::optional<face::FaceCrop> MeshCropFromHead(const core::Person& person,
   return crop;
 }
 
-FaceLandmarks LandmarksFromMesh(const face::FaceMeshResult& mesh) {
+std::optional<face::FaceCrop> MeshCropFromLandmarks(const face::FaceMeshResult& mesh) {
   using face::MeshLandmark;
-  const auto at = [&](MeshLandmark id) {
-    const cv::Point3f& p = mesh.at(id);
-    return cv::Point2f(p.x, p.y);
-  };
-  FaceLandmarks landmarks;
-  landmarks[static_cast<int>(FaceLandmark::kNoseTip)] = at(MeshLandmark::kNoseTip);
-  landmarks[static_cast<int>(FaceLandmark::kChin)] = at(MeshLandmark::kChin);
-  landmarks[static_cast<int>(FaceLandmark::kRightEyeOuter)] = at(MeshLandmark::kRightEyeOuter);
-  landmarks[static_cast<int>(FaceLandmark::kLeftEyeOuter)] = at(MeshLandmark::kLeftEyeOuter);
-  landmarks[static_cast<int>(FaceLandmark::kMouthRight)] = at(MeshLandmark::kMouthRight);
-  landmarks[static_cast<int>(FaceLandmark::kMouthLeft)] = at(MeshLandmark::kMouthLeft);
-  return landmarks;
+  const cv::Point3f& right = mesh.at(MeshLandmark::kRightEyeOuter);
+  const cv::Point3f& left = mesh.at(MeshLandmark::kLeftEyeOuter);
+  const double angle = std::atan2(left.y - right.y, left.x - right.x);
+  if (!std::isfinite(angle)) return std::nullopt;
+  // The landmarks' box in the frame turned by -angle (eye corners level).
+  const double c = std::cos(angle), s = std::sin(angle);
+  double min_u = HUGE_VAL, max_u = -HUGE_VAL, min_v = HUGE_VAL, max_v = -HUGE_VAL;
+  for (const cv::Point3f& p : mesh.points) {
+    const double u = c * p.x + s * p.y, v = -s * p.x + c * p.y;
+    min_u = std::min(min_u, u), max_u = std::max(max_u, u);
+    min_v = std::min(min_v, v), max_v = std::max(max_v, v);
+  }
+  const double side = kMeshRecropScale * std::max(max_u - min_u, max_v - min_v);
+  if (!(side > 1.0) || !std::isfinite(side)) return std::nullopt;
+  const double mid_u = 0.5 * (min_u + max_u), mid_v = 0.5 * (min_v + max_v);
+  face::FaceCrop crop;
+  crop.centre = {static_cast<float>(c * mid_u - s * mid_v),
+                 static_cast<float>(s * mid_u + c * mid_v)};
+  crop.side = static_cast<float>(side);
+  crop.angle_rad = static_cast<float>(angle);
+  return crop;
+}
+
+core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
+    const cv::Mat& bgr, const core::Person& person, const AttentionConfig& config) const {
+  using Answer = std::optional<face::FaceMeshResult>;
+  if (mesh_ == nullptr) return Answer();
+  std::optional<face::FaceCrop> crop = MeshCropFromHead(person, config);
+  if (!crop) return Answer();
+  const double eye_distance =
+      Distance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
+  if (eye_distance < config.mesh_min_eye_distance_px) return Answer();
+  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult mesh, mesh_->Run(bgr, *crop));
+  if (mesh.face_flag < config.mesh_min_face_flag) return Answer();
+  if (config.mesh_passes < 2) return Answer(std::move(mesh));
+  crop = MeshCropFromLandmarks(mesh);
+  if (!crop) return Answer(std::move(mesh));
+  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult second, mesh_->Run(bgr, *crop));
+  // A second look less sure of a face than `mesh_min_face_flag` (a small,
+  // blurred face whose first crop held more context) keeps the first pass's
+  // landmarks, which passed it.
+  if (second.face_flag < config.mesh_min_face_flag) return Answer(std::move(mesh));
+  return Answer(std::move(second));
 }
 
 core::StatusOr<std::optional<Attention>> HeadOrientation::Estimate(
     const cv::Mat& bgr, const core::Person& person, const Pinhole& camera,
     const AttentionConfig& config) const {
   std::optional<Attention> keypoints = EstimateAttention(person, config);
-  if (!keypoints || mesh_ == nullptr) return keypoints;
-  const std::optional<face::FaceCrop> crop = MeshCropFromHead(person, config);
-  const double eye_distance =
-      Distance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
-  if (!crop || eye_distance < config.mesh_min_eye_distance_px) return keypoints;
-  PMF_ASSIGN_OR_RETURN(const face::FaceMeshResult mesh, mesh_->Run(bgr, *crop));
-  if (mesh.face_flag < config.mesh_min_face_flag) return keypoints;
-  const std::optional<HeadAngles> head = SolveHeadAngles(LandmarksFromMesh(mesh), camera);
+  if (!keypoints) return keypoints;
+  PMF_ASSIGN_OR_RETURN(const std::optional<face::FaceMeshResult> mesh, Mesh(bgr, person, config));
+  if (!mesh) return keypoints;
+  const std::optional<HeadAngles> head = SolveHeadAngles(mesh->points, camera);
   if (!head) return keypoints;
   return std::optional<Attention>(AttentionFromHead(*head, config));
 }

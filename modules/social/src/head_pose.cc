@@ -2,32 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 #include <opencv2/calib3d.hpp>
 
 namespace pmf::social {
 namespace {
 
-// The canonical face [mm], in the camera's axes for a face looking straight
-// into it (x to the image's right = the person's left, y down, z away from
-// the camera), origin at the nose tip (pronasale). Widths and heights are
-// adult anthropometric averages (Farkas' head and face norms): outer eye
-// corners 90 mm apart (ex-ex) and 38 mm above the nose tip, mouth corners
-// 52 mm apart (ch-ch) and 25 mm below it, the chin (menton) 65 mm below it.
-// Depths behind the nose tip (eye corners 38 mm, mouth corners 32 mm, chin
-// 35 mm) agree within ~5 mm with the face mesh's own relative depth on
-// scikit-image's astronaut (frontal) scaled to the same eye-corner width.
-const std::array<cv::Point3d, kFaceLandmarks> kCanonicalFace = {{
-    {0.0, 0.0, 0.0},       // nose tip
-    {0.0, 65.0, 35.0},     // chin
-    {-45.0, -38.0, 38.0},  // right eye, outer corner (the person's right: image left)
-    {45.0, -38.0, 38.0},   // left eye, outer corner
-    {-26.0, 25.0, 32.0},   // right mouth corner
-    {26.0, 25.0, 32.0},    // left mouth corner
+// [mm] 468 points {x, y, z}, MediaPipe's mesh numbering; written by
+// scripts/fit_canonical_mesh_face.py (head_pose.h says from what).
+const MeshPoints kCanonicalMeshFace = {{
+#include "canonical_mesh_face.inc"
+    // clang-format on
 }};
 
 constexpr double kDegPerRad = 180.0 / CV_PI;
+constexpr int kNoseTip = static_cast<int>(face::MeshLandmark::kNoseTip);
 
 // The rotation that turns the optical axis (0, 0, 1) onto `direction`
 // (unit), about their common normal: the camera frame "looking at" the head.
@@ -43,51 +32,40 @@ cv::Matx33d LineOfSight(const cv::Vec3d& direction) {
   return rotation;
 }
 
-}  // namespace
+cv::Vec3d Centroid(const MeshPoints& points) {
+  cv::Vec3d sum(0.0, 0.0, 0.0);
+  for (const cv::Point3f& p : points) sum += cv::Vec3d(p.x, p.y, p.z);
+  return sum / static_cast<double>(points.size());
+}
 
-const std::array<cv::Point3d, kFaceLandmarks>& CanonicalFace() { return kCanonicalFace; }
+// The rotation R that best turns `model` onto `seen` (seen ~ s R model + t,
+// least squares over all points: Kabsch's SVD of the cross-covariance, the
+// reflection excluded). nullopt when the points span no plane.
+std::optional<cv::Matx33d> BestRotation(const MeshPoints& model, const MeshPoints& seen) {
+  const cv::Vec3d model_centre = Centroid(model), seen_centre = Centroid(seen);
+  cv::Matx33d covariance = cv::Matx33d::zeros();
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const cv::Vec3d a = cv::Vec3d(model[i].x, model[i].y, model[i].z) - model_centre;
+    const cv::Vec3d b = cv::Vec3d(seen[i].x, seen[i].y, seen[i].z) - seen_centre;
+    covariance += a * b.t();
+  }
+  cv::Matx31d values;
+  cv::Matx33d u, vt;
+  cv::SVD::compute(covariance, values, u, vt);
+  // Two directions at least, or the turn about the third is not defined.
+  if (!(values(0) > 0.0) || !(values(1) > 1e-9 * values(0))) return std::nullopt;
+  const cv::Matx33d v = vt.t();
+  const double handedness = cv::determinant(v * u.t()) < 0.0 ? -1.0 : 1.0;
+  return v * cv::Matx33d::diag(cv::Vec3d(1.0, 1.0, handedness)) * u.t();
+}
 
-std::optional<HeadAngles> SolveHeadAngles(const FaceLandmarks& landmarks, const Pinhole& camera) {
-  if (!(camera.focal_px > 0.0)) return std::nullopt;
-  std::vector<cv::Point3d> model(kCanonicalFace.begin(), kCanonicalFace.end());
-  std::vector<cv::Point2d> image;
-  for (const cv::Point2f& point : landmarks) {
-    if (!std::isfinite(point.x) || !std::isfinite(point.y)) return std::nullopt;
-    image.emplace_back(point.x, point.y);
-  }
-  const cv::Matx33d intrinsics(camera.focal_px, 0.0, camera.centre_x_px, 0.0, camera.focal_px,
-                               camera.centre_y_px, 0.0, 0.0, 1.0);
-  // Start from a face looking straight into the camera at the depth its eye
-  // corners' spread gives, through the nose tip: Levenberg-Marquardt from there
-  // stays in front of the camera, where a start from scratch (DLT on 6 points)
-  // sometimes lands behind it.
-  const cv::Point2f& nose = landmarks[static_cast<int>(FaceLandmark::kNoseTip)];
-  const double eye_span_px = cv::norm(landmarks[static_cast<int>(FaceLandmark::kLeftEyeOuter)] -
-                                      landmarks[static_cast<int>(FaceLandmark::kRightEyeOuter)]);
-  const double eye_span_mm = kCanonicalFace[static_cast<int>(FaceLandmark::kLeftEyeOuter)].x -
-                             kCanonicalFace[static_cast<int>(FaceLandmark::kRightEyeOuter)].x;
-  if (!(eye_span_px > 1.0)) return std::nullopt;
-  const double depth = camera.focal_px * eye_span_mm / eye_span_px;
-  cv::Vec3d rotation_vector(0.0, 0.0, 0.0);
-  cv::Vec3d translation((nose.x - camera.centre_x_px) * depth / camera.focal_px,
-                        (nose.y - camera.centre_y_px) * depth / camera.focal_px, depth);
-  try {
-    if (!cv::solvePnP(model, image, intrinsics, cv::noArray(), rotation_vector, translation,
-                      /*useExtrinsicGuess=*/true, cv::SOLVEPNP_ITERATIVE)) {
-      return std::nullopt;
-    }
-  } catch (const cv::Exception&) {
-    return std::nullopt;
-  }
-  if (!(translation[2] > 0.0) || !std::isfinite(cv::norm(translation))) return std::nullopt;
-  cv::Matx33d head;
-  cv::Rodrigues(rotation_vector, head);
-  // The head's axes seen along the line of sight.
-  const cv::Matx33d relative = LineOfSight(cv::normalize(translation)).t() * head;
+// The angles of a head whose canonical axes are turned by `head` in the
+// line-of-sight frame.
+HeadAngles AnglesOf(const cv::Matx33d& head) {
   // Forward: out of the face, toward a camera it faces (-z of the canonical
   // face); up: from the chin to the eyes (-y).
-  const cv::Vec3d forward = relative * cv::Vec3d(0.0, 0.0, -1.0);
-  const cv::Vec3d up = relative * cv::Vec3d(0.0, -1.0, 0.0);
+  const cv::Vec3d forward = head * cv::Vec3d(0.0, 0.0, -1.0);
+  const cv::Vec3d up = head * cv::Vec3d(0.0, -1.0, 0.0);
   HeadAngles angles;
   angles.yaw_deg = std::atan2(forward[0], -forward[2]) * kDegPerRad;
   angles.pitch_deg = std::atan2(-forward[1], std::hypot(forward[0], forward[2])) * kDegPerRad;
@@ -101,6 +79,41 @@ std::optional<HeadAngles> SolveHeadAngles(const FaceLandmarks& landmarks, const 
   }
   angles.off_camera_deg = std::acos(std::clamp(-forward[2], -1.0, 1.0)) * kDegPerRad;
   return angles;
+}
+
+}  // namespace
+
+const MeshPoints& CanonicalMeshFace() { return kCanonicalMeshFace; }
+
+MeshPoints AlongLineOfSight(const MeshPoints& points, const Pinhole& camera) {
+  const double f = camera.focal_px;
+  const cv::Point3f& nose = points[kNoseTip];
+  const cv::Vec3d nose_ray((nose.x - camera.centre_x_px) / f, (nose.y - camera.centre_y_px) / f,
+                           1.0);
+  const cv::Matx33d into_sight = LineOfSight(cv::normalize(nose_ray)).t();
+  MeshPoints seen;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const cv::Vec3d ray((points[i].x - camera.centre_x_px) / f,
+                        (points[i].y - camera.centre_y_px) / f, 1.0);
+    const cv::Vec3d turned = into_sight * ray;
+    seen[i] = cv::Point3f(static_cast<float>(f * turned[0] / turned[2]),
+                          static_cast<float>(f * turned[1] / turned[2]), points[i].z);
+  }
+  return seen;
+}
+
+std::optional<HeadAngles> SolveHeadAngles(const MeshPoints& points, const Pinhole& camera) {
+  if (!(camera.focal_px > 0.0) || !std::isfinite(camera.focal_px) ||
+      !std::isfinite(camera.centre_x_px) || !std::isfinite(camera.centre_y_px)) {
+    return std::nullopt;
+  }
+  for (const cv::Point3f& p : points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return std::nullopt;
+  }
+  const std::optional<cv::Matx33d> head =
+      BestRotation(kCanonicalMeshFace, AlongLineOfSight(points, camera));
+  if (!head) return std::nullopt;
+  return AnglesOf(*head);
 }
 
 }  // namespace pmf::social

@@ -62,7 +62,7 @@ struct AttentionConfig {
   // [deg] attending when the face's forward direction is within this of the
   // line to the camera (NAOqi's LookingAtRobot is head angles within a
   // tolerance too; issue 21 asks for "about 20 degrees").
-  double tolerance_deg = 22.0;
+  double tolerance_deg = 20.0;
   // [px] eye-to-eye distance (keypoints) from which the mesh runs; below it the
   // keypoint cues answer. Chosen on half A of labels/head_orientation.txt.
   double mesh_min_eye_distance_px = 8.0;
@@ -72,6 +72,10 @@ struct AttentionConfig {
   // [0, 1] the mesh's face flag below which its landmarks are not used (a
   // back of the head, a hand over the face): the keypoint cues answer.
   double mesh_min_face_flag = 0.5;
+  // Runs of the mesh per face: 1 (on the crop from the keypoints) or 2 (then
+  // on a crop re-centred from the first run's landmarks, as MediaPipe does;
+  // twice the cost). Chosen on half A of labels/head_orientation.txt.
+  int mesh_passes = 2;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -86,6 +90,7 @@ struct AttentionConfig {
     f("mesh_min_eye_distance_px", mesh_min_eye_distance_px);
     f("mesh_crop_eye_distances", mesh_crop_eye_distances);
     f("mesh_min_face_flag", mesh_min_face_flag);
+    f("mesh_passes", mesh_passes);
   }
   core::Status Validate() const;
 };

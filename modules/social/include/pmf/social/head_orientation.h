@@ -1,9 +1,11 @@
 // A person's attention from where the head points: the face mesh on a crop
-// cut from the pose stage's head keypoints (no face detector needed), its six
-// landmarks through the frame's camera (head_pose.h), attending within
-// AttentionConfig::tolerance_deg of the line to the camera. A face whose eyes
-// are closer than `mesh_min_eye_distance_px`, or that the mesh does not take
-// for a face, gets the keypoint cues (attention.h) instead.
+// cut from the pose stage's head keypoints (no face detector needed), run
+// again on a crop re-centred and re-sized from its own landmarks (as
+// MediaPipe does), its 468 points turned onto a canonical face (head_pose.h),
+// attending within AttentionConfig::tolerance_deg of the line to the camera.
+// A face whose eyes are closer than `mesh_min_eye_distance_px`, or that the
+// mesh does not take for a face, gets the keypoint cues (attention.h)
+// instead.
 #pragma once
 
 #include <memory>
@@ -28,8 +30,17 @@ namespace pmf::social {
 std::optional<face::FaceCrop> MeshCropFromHead(const core::Person& person,
                                                const AttentionConfig& config);
 
-// The six landmarks head_pose.h solves from, out of the mesh.
-FaceLandmarks LandmarksFromMesh(const face::FaceMeshResult& mesh);
+// The second pass's crop, from the first pass's landmarks as MediaPipe makes
+// it from a previous frame's mesh: turned so the outer eye corners (33, 263)
+// are level, centred on the landmarks' box in that turned frame, its side
+// kMeshRecropScale times the box's longer side. nullopt for a degenerate
+// mesh (no extent, non-finite points).
+std::optional<face::FaceCrop> MeshCropFromLandmarks(const face::FaceMeshResult& mesh);
+
+// MediaPipe's face landmark graph re-crops a face from its landmarks' box
+// enlarged 1.5x (its "landmarks to ROI" step); half A of the orientation set
+// came out the same for 1.3 to 1.7 (docs/social.md).
+inline constexpr double kMeshRecropScale = 1.5;
 
 class HeadOrientation {
  public:
@@ -37,6 +48,16 @@ class HeadOrientation {
   explicit HeadOrientation(std::unique_ptr<face::FaceMesh> mesh) : mesh_(std::move(mesh)) {}
 
   bool HasMesh() const { return mesh_ != nullptr; }
+
+  // The mesh the angles are solved from: `config.mesh_passes` runs of the
+  // network, the first on MeshCropFromHead, the second on
+  // MeshCropFromLandmarks of the first (kept when the second's face flag is
+  // below `mesh_min_face_flag`). nullopt when the keypoint cues answer
+  // instead (no mesh, no crop, eyes closer than the size rule, a first
+  // pass's face flag below `mesh_min_face_flag`). Thread-safe.
+  core::StatusOr<std::optional<face::FaceMeshResult>> Mesh(const cv::Mat& bgr,
+                                                           const core::Person& person,
+                                                           const AttentionConfig& config) const;
 
   // Thread-safe. nullopt as EstimateAttention: no head keypoint seen. An
   // error only from the mesh network itself.
