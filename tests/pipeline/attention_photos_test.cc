@@ -29,9 +29,10 @@ namespace pmf::pipeline {
 namespace {
 
 // [share right] per set: one person fewer right than measured still passes
-// each floor (two for "all"), one more fails it.
+// each floor (two for "all"), one more fails it (measured with the head
+// orientation's two mesh passes: fitted 34/44, held-out 15/17, all 49/61).
 const std::map<std::string, double> kMinAccuracy = {
-    {"fitted", 0.72}, {"held-out", 0.76}, {"all", 0.73}};
+    {"fitted", 0.74}, {"held-out", 0.80}, {"all", 0.76}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;

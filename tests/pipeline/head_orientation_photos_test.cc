@@ -30,9 +30,9 @@ namespace pmf::pipeline {
 namespace {
 
 // [share right] per half, one person fewer right than measured still passes
-// each floor, one more fails it (measured: A 27/31, B 24/30, all 51/61).
+// each floor, one more fails it (measured: A 29/31, B 24/30, all 53/61).
 // Issue 21 asks >= 90 % on the held-out half B: not reached (docs/social.md).
-const std::map<std::string, double> kMinAccuracy = {{"A", 0.83}, {"B", 0.76}, {"all", 0.80}};
+const std::map<std::string, double> kMinAccuracy = {{"A", 0.88}, {"B", 0.76}, {"all", 0.84}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;
