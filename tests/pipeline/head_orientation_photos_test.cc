@@ -7,8 +7,10 @@
 // constants were chosen on; half B is held out.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -19,15 +21,18 @@
 
 #include "nearest_nose.h"
 #include "pmf/core/paths.h"
+#include "pmf/face/face_mesh.h"
+#include "pmf/geometry/camera.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/social/head_orientation.h"
 
 namespace pmf::pipeline {
 namespace {
 
 // [share right] per half, one person fewer right than measured still passes
-// each floor, one more fails it (measured: A 27/31, B 24/30, all 51/61).
+// each floor, one more fails it (measured: A 29/31, B 24/30, all 53/61).
 // Issue 21 asks >= 90 % on the held-out half B: not reached (docs/social.md).
-const std::map<std::string, double> kMinAccuracy = {{"A", 0.83}, {"B", 0.76}, {"all", 0.80}};
+const std::map<std::string, double> kMinAccuracy = {{"A", 0.88}, {"B", 0.76}, {"all", 0.84}};
 // A labelled nose further than this share of the image's longer side from
 // every detected nose counts as a person not found (scored wrong).
 constexpr double kMatchTolerance = 0.05;
@@ -62,6 +67,41 @@ struct Tally {
     std::printf("%-26s%12d%16d%12d\n%-26s%12d%16d%12d\n", "points at the camera", cells[0][0],
                 cells[0][1], cells[0][2], "points away", cells[1][0], cells[1][1], cells[1][2]);
   }
+};
+
+// With PMF_HEAD_ORIENTATION_MESH_DUMP naming a file, the mesh of every
+// labelled person the mesh answers for, as the solver sees it
+// (social::AlongLineOfSight), is written there for
+// scripts/fit_canonical_mesh_face.py, which fits the canonical face from
+// half A's "yes" heads.
+class MeshDump {
+ public:
+  MeshDump() {
+    const char* path = std::getenv("PMF_HEAD_ORIENTATION_MESH_DUMP");
+    if (path == nullptr) return;
+    out_.open(path);
+    auto mesh = face::FaceMesh::Create();
+    if (mesh.ok()) orientation_ = std::make_unique<social::HeadOrientation>(std::move(*mesh));
+  }
+  void Write(const Photo& photo, const Head& head, const cv::Mat& image,
+             const core::Person& person) {
+    if (orientation_ == nullptr || !out_) return;
+    auto mesh = orientation_->Mesh(image, person, social::AttentionConfig{});
+    if (!mesh.ok() || !mesh->has_value()) return;
+    geometry::CameraModel camera;  // the pipeline's default camera for this frame
+    camera.image_width = image.cols;
+    camera.image_height = image.rows;
+    const social::Pinhole pinhole{camera.FocalLengthPx(), camera.CentreXPx(), camera.CentreYPx()};
+    out_ << "face " << photo.file << " " << photo.half << " " << (head.points ? "yes" : "no")
+         << "\n";
+    for (const cv::Point3f& p : social::AlongLineOfSight((*mesh)->points, pinhole)) {
+      out_ << p.x << " " << p.y << " " << p.z << "\n";
+    }
+  }
+
+ private:
+  std::ofstream out_;
+  std::unique_ptr<social::HeadOrientation> orientation_;
 };
 
 std::vector<Photo> LoadLabels(const std::string& path) {
@@ -103,6 +143,7 @@ TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
                       .face = false,
                       .social = true};
   std::map<std::string, Tally> tallies;  // per half, and "all"
+  MeshDump dump;
   for (const Photo& photo : photos) {
     ASSERT_TRUE(photo.half == "A" || photo.half == "B") << photo.file << ": no half";
     const cv::Mat image = cv::imread((core::DataDir() / photo.file).string());
@@ -120,6 +161,7 @@ TEST(HeadOrientationPhotosTest, HeadsPointingAtTheCameraAreAttending) {
         tallies[set].Add(head.points, column);
         tallies[set].mesh += mesh ? 1 : 0;
       }
+      if (mesh) dump.Write(photo, head, image, analysis->people[found].body);
       const bool correct = column != 2 && (column == 0) == head.points;
       const social::HeadAngles angles = mesh ? *attention->head : social::HeadAngles{};
       double eyes_px = 0.0;  // [px] the keypoints' eye distance: the mesh's size rule
