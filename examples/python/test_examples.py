@@ -33,9 +33,13 @@ from python_interop_test import PmfServer, cache_root  # noqa: E402
 
 STARTUP_TIMEOUT_S = 120.0  # [s] the server loads its models before serving
 EXAMPLE_TIMEOUT_S = 300.0  # [s] one example run; registering a turn takes ~15 s here
-# [s] A bad input path must end an example at once (Python, gRPC and OpenCV
-# load in ~1 s); waiting out a call's deadline (30 s by default) is a hang.
-BAD_INPUT_TIMEOUT_S = 5.0
+# [s] A bad input path must end an example at once; waiting out a call's
+# deadline (30 s by default) is a hang. Python, gRPC and OpenCV load in
+# ~1.3 s on an idle 2-core machine; 15 s leaves room for a machine shared with
+# builds (load 8 on 2 cores: about 4x that; at 5 s this test failed once at
+# load ~7, output not kept, and this bound is the part of it load alone can
+# break) while staying clear of the 30 s deadline it tells apart.
+BAD_INPUT_TIMEOUT_S = 15.0
 
 
 def load_labels():
