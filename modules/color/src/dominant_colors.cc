@@ -20,7 +20,7 @@ constexpr int kMaxClusters = 16;
 constexpr int kMaxSamples = 1 << 20;  // [px] a 1024 x 1024 region unsampled
 constexpr int kMaxIterations = 1000;
 constexpr int kMaxAttempts = 100;
-constexpr std::uint32_t kKMeansSeed = 1;
+constexpr std::uint32_t kKMeansSeed = 1;  // any fixed value: determinism is what matters
 // [CIELAB L*] how much lighter than a black cluster a dark hue must be to be
 // read as the same fabric where the light falls (PutShadowedHueFirst): about
 // two just-noticeable lightness steps. Noise alone does not make it: the
@@ -28,7 +28,7 @@ constexpr std::uint32_t kKMeansSeed = 1;
 // into black (L* 10.0, 69 %) and midnight blue (L* 8.6, 31 %), the hue no
 // lighter than the black; the folds and lit parts of half A's navy and
 // burgundy garments are 6-15 apart.
-constexpr float kLitOverShadowLightness = 5.0f;  // any fixed value: determinism is what matters
+constexpr float kLitOverShadowLightness = 5.0f;
 
 struct Sample {
   cv::Vec3b rgb;
@@ -183,6 +183,11 @@ void MergeSameColors(float merge_delta_e, std::vector<Cluster>* clusters) {
   }
 }
 
+// Whether `cluster` holds at least `share` of the region's `total` samples.
+bool Covers(const Cluster& cluster, float share, std::size_t total) {
+  return cluster.sums.count >= share * static_cast<float>(total);
+}
+
 // The fabric's colour first: a print or logo sits inside the region, the
 // fabric around it, so the colour with the most pixels at the region's
 // edges (outside its central half) is the garment's, when it covers at least
@@ -192,8 +197,9 @@ void MergeSameColors(float merge_delta_e, std::vector<Cluster>* clusters) {
 void PutFabricFirst(float min_share, std::size_t total, std::vector<Cluster>* clusters) {
   auto fabric = clusters->begin();
   for (auto it = clusters->begin(); it != clusters->end(); ++it) {
-    const bool large = it->sums.count >= min_share * static_cast<float>(total);
-    if (large && it->sums.edge_count > fabric->sums.edge_count) fabric = it;
+    if (Covers(*it, min_share, total) && it->sums.edge_count > fabric->sums.edge_count) {
+      fabric = it;
+    }
   }
   std::rotate(clusters->begin(), fabric, std::next(fabric));
 }
@@ -210,9 +216,9 @@ void PutShadowedHueFirst(float min_share, float max_lightness, std::size_t total
   }
   const float shadow_lightness = clusters->front().lab.l;
   for (auto it = std::next(clusters->begin()); it != clusters->end(); ++it) {
-    const bool large = it->sums.count >= min_share * static_cast<float>(total);
     const bool lit = it->lab.l >= shadow_lightness + kLitOverShadowLightness;
-    if (large && lit && !IsAchromatic(it->named.family) && it->lab.l <= max_lightness) {
+    if (Covers(*it, min_share, total) && lit && !IsAchromatic(it->named.family) &&
+        it->lab.l <= max_lightness) {
       std::rotate(clusters->begin(), it, std::next(it));
       return;
     }

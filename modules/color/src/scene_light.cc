@@ -22,6 +22,55 @@ constexpr double kKeyFloor = 1e-4;
 // Rec. 709 / sRGB luminance of linear RGB.
 double Luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
+// What the estimate needs of the frame's sampled pixels.
+struct FrameSamples {
+  std::vector<double> luminances;  // [linear] every sample's, for the key and the white point
+  std::array<double, 3> norm_sums{0.0, 0.0, 0.0};  // sum of channel^p over unclipped samples
+  int unclipped = 0;
+};
+
+// The frame's pixels on a grid of about kSamples.
+FrameSamples SampleFrame(const cv::Mat& bgr) {
+  const double step = std::max(1.0, std::sqrt(static_cast<double>(bgr.total()) / kSamples));
+  FrameSamples samples;
+  samples.luminances.reserve(kSamples);  // about that many; the grid's edges may add a few
+  for (double y = step / 2; y < bgr.rows; y += step) {
+    const auto* row = bgr.ptr<cv::Vec3b>(static_cast<int>(y));
+    for (double x = step / 2; x < bgr.cols; x += step) {
+      const cv::Vec3b pixel = row[static_cast<int>(x)];
+      const double r = LinearFromSrgb(pixel[2]), g = LinearFromSrgb(pixel[1]),
+                   b = LinearFromSrgb(pixel[0]);
+      samples.luminances.push_back(Luminance(r, g, b));
+      if (std::max({r, g, b}) >= kClipped) continue;
+      samples.norm_sums[0] += std::pow(r, kMinkowskiP);
+      samples.norm_sums[1] += std::pow(g, kMinkowskiP);
+      samples.norm_sums[2] += std::pow(b, kMinkowskiP);
+      ++samples.unclipped;
+    }
+  }
+  return samples;
+}
+
+// The key's gain, within max_exposure_gain, and past it while the white
+// point allows (SceneLightConfig). Reorders `luminances`.
+double ExposureGain(std::vector<double>& luminances, const SceneLightConfig& config) {
+  double log_sum = 0.0;
+  for (const double luminance : luminances) log_sum += std::log(kKeyFloor + luminance);
+  const double key = std::exp(log_sum / static_cast<double>(luminances.size()));
+  const double key_gain = config.target_key / key;
+  const double gain = std::clamp(key_gain, 1.0, double{config.max_exposure_gain});
+  if (key_gain <= gain) return gain;
+  // The brightest white_point_share of the samples: where a white in the
+  // frame is. Clipped pixels count (a lamp bounds the gain too).
+  const auto top =
+      luminances.begin() + static_cast<std::ptrdiff_t>(static_cast<double>(luminances.size() - 1) *
+                                                       (1.0 - config.white_point_share));
+  std::nth_element(luminances.begin(), top, luminances.end());
+  const double white_point_gain = *top > 0.0 ? config.white_point_target / *top : 1.0;
+  return std::max(gain,
+                  std::min({key_gain, white_point_gain, double{config.max_white_point_gain}}));
+}
+
 }  // namespace
 
 core::Status SceneLightConfig::Validate() const {
@@ -57,51 +106,13 @@ cv::Vec3b SceneLight::Correct(cv::Vec3b rgb) const {
 SceneLight EstimateSceneLight(const cv::Mat& bgr, const SceneLightConfig& config) {
   SceneLight light;
   if (!config.correct || bgr.empty() || bgr.type() != CV_8UC3) return light;
-  const double step = std::max(1.0, std::sqrt(static_cast<double>(bgr.total()) / kSamples));
-  double log_sum = 0.0;
-  int count = 0;
-  std::vector<double> luminances;
-  luminances.reserve(kSamples + 2 * static_cast<size_t>(bgr.cols / step + bgr.rows / step) + 4);
-  std::array<double, 3> norm_sums{0.0, 0.0, 0.0};
-  int unclipped = 0;
-  for (double y = step / 2; y < bgr.rows; y += step) {
-    const auto* row = bgr.ptr<cv::Vec3b>(static_cast<int>(y));
-    for (double x = step / 2; x < bgr.cols; x += step) {
-      const cv::Vec3b pixel = row[static_cast<int>(x)];
-      const double r = LinearFromSrgb(pixel[2]), g = LinearFromSrgb(pixel[1]),
-                   b = LinearFromSrgb(pixel[0]);
-      const double luminance = Luminance(r, g, b);
-      log_sum += std::log(kKeyFloor + luminance);
-      luminances.push_back(luminance);
-      ++count;
-      if (std::max({r, g, b}) >= kClipped) continue;
-      norm_sums[0] += std::pow(r, kMinkowskiP);
-      norm_sums[1] += std::pow(g, kMinkowskiP);
-      norm_sums[2] += std::pow(b, kMinkowskiP);
-      ++unclipped;
-    }
-  }
-  if (count == 0) return light;
-  const double key = std::exp(log_sum / count);
-  const double key_gain = config.target_key / key;
-  double exposure_gain = std::clamp(key_gain, 1.0, double{config.max_exposure_gain});
-  if (key_gain > exposure_gain) {
-    // The brightest white_point_share of the samples: where a white in the
-    // frame is. Clipped pixels count (a lamp bounds the gain too).
-    const auto top = luminances.begin() +
-                     static_cast<std::ptrdiff_t>(static_cast<double>(luminances.size() - 1) *
-                                                 (1.0 - config.white_point_share));
-    std::nth_element(luminances.begin(), top, luminances.end());
-    const double white_point_gain = *top > 0.0 ? config.white_point_target / *top : 1.0;
-    exposure_gain = std::max(
-        exposure_gain, std::min({key_gain, white_point_gain, double{config.max_white_point_gain}}));
-  }
-  light.exposure_gain = static_cast<float>(exposure_gain);
+  FrameSamples samples = SampleFrame(bgr);
+  if (samples.luminances.empty()) return light;
+  light.exposure_gain = static_cast<float>(ExposureGain(samples.luminances, config));
   std::array<double, 3> illuminant{1.0, 1.0, 1.0};
-  if (unclipped > 0) {
-    for (int c = 0; c < 3; ++c) {
-      illuminant[static_cast<size_t>(c)] =
-          std::pow(norm_sums[static_cast<size_t>(c)] / unclipped, 1.0 / kMinkowskiP);
+  if (samples.unclipped > 0) {
+    for (size_t c = 0; c < 3; ++c) {
+      illuminant[c] = std::pow(samples.norm_sums[c] / samples.unclipped, 1.0 / kMinkowskiP);
     }
   }
   const double mean = (illuminant[0] + illuminant[1] + illuminant[2]) / 3.0;
