@@ -1,7 +1,6 @@
 #include "pmf/face/keypoint_face_detector.h"
 
 #include <algorithm>
-#include <cmath>
 
 namespace pmf::face {
 namespace {
@@ -20,10 +19,6 @@ constexpr float kCentreBelowEyes = 0.55f;
 // are foreshortened by a turn of the head.
 constexpr float kEarsPerEyeDistance = 2.25f;
 
-float Distance(const core::Keypoint& a, const core::Keypoint& b) {
-  return std::hypot(a.x - b.x, a.y - b.y);
-}
-
 }  // namespace
 
 std::optional<FaceBox> FaceBoxFromHead(const core::Person& person, float min_keypoint_score) {
@@ -40,13 +35,15 @@ std::optional<FaceBox> FaceBoxFromHead(const core::Person& person, float min_key
   int used = 0;
   cv::Point2f centre;
   if (eyes) {
-    eye_distance = Distance(left_eye, right_eye);
+    eye_distance = static_cast<float>(core::KeypointDistance(left_eye, right_eye));
     centre = {(left_eye.x + right_eye.x) * 0.5f, (left_eye.y + right_eye.y) * 0.5f};
     score_sum += left_eye.score + right_eye.score;
     used += 2;
   }
   if (ears) {
-    eye_distance = std::max(eye_distance, Distance(left_ear, right_ear) / kEarsPerEyeDistance);
+    eye_distance =
+        std::max(eye_distance, static_cast<float>(core::KeypointDistance(left_ear, right_ear)) /
+                                   kEarsPerEyeDistance);
     // The eyes sit about level with the ears; their midpoint stands in for the eyes'.
     if (!eyes) centre = {(left_ear.x + right_ear.x) * 0.5f, (left_ear.y + right_ear.y) * 0.5f};
     score_sum += left_ear.score + right_ear.score;

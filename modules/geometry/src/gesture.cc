@@ -29,10 +29,6 @@ std::optional<Arm> VisibleArm(const core::Person& person, const ArmIds& ids, flo
   return Arm{person.at(ids.shoulder), person.at(ids.elbow), person.at(ids.wrist)};
 }
 
-double Distance(const core::Keypoint& a, const core::Keypoint& b) {
-  return std::hypot(a.x - b.x, a.y - b.y);
-}
-
 // Original: forearm mostly horizontal (|dx| > |dy|), upper arm |dx| > 0.5 |dy|,
 // elbow and wrist both beyond the shoulder on one image side. pmf adds that the
 // arm is stretched (GestureConfig::min_pointing_extension).
@@ -43,8 +39,9 @@ Gesture Pointing(const Arm& arm, const GestureConfig& config) {
   const double upper_dy = arm.elbow.y - arm.shoulder.y;
   if (std::abs(forearm_dx) <= std::abs(forearm_dy)) return Gesture::kUndefined;
   if (std::abs(upper_dx) <= 0.5 * std::abs(upper_dy)) return Gesture::kUndefined;
-  const double reach = Distance(arm.shoulder, arm.wrist);
-  const double length = Distance(arm.shoulder, arm.elbow) + Distance(arm.elbow, arm.wrist);
+  const double reach = core::KeypointDistance(arm.shoulder, arm.wrist);
+  const double length = core::KeypointDistance(arm.shoulder, arm.elbow) +
+                        core::KeypointDistance(arm.elbow, arm.wrist);
   if (length <= 0.0 || reach < config.min_pointing_extension * length) return Gesture::kUndefined;
   if (arm.elbow.x > arm.shoulder.x && arm.wrist.x > arm.elbow.x) return Gesture::kPointingRight;
   if (arm.elbow.x < arm.shoulder.x && arm.wrist.x < arm.elbow.x) return Gesture::kPointingLeft;
@@ -77,13 +74,13 @@ bool HandAtFace(const Arm& arm, const core::Person& person, float min_score) {
   }
   if (eyes > 0) eye_y = eye_sum / eyes;
   if (arm.wrist.y <= eye_y) return false;  // at or above the eyes: raised
-  double scale = Distance(arm.shoulder, arm.elbow);
+  double scale = core::KeypointDistance(arm.shoulder, arm.elbow);
   if (Visible(person, KeypointId::kLeftShoulder, min_score) &&
       Visible(person, KeypointId::kRightShoulder, min_score)) {
-    scale = std::max(scale, Distance(person.at(KeypointId::kLeftShoulder),
-                                     person.at(KeypointId::kRightShoulder)));
+    scale = std::max(scale, core::KeypointDistance(person.at(KeypointId::kLeftShoulder),
+                                                   person.at(KeypointId::kRightShoulder)));
   }
-  return Distance(arm.wrist, nose) < kHandAtFaceReach * scale;
+  return core::KeypointDistance(arm.wrist, nose) < kHandAtFaceReach * scale;
 }
 
 // Original: forearm mostly vertical and the wrist above the shoulder, or the
@@ -96,7 +93,7 @@ bool Calling(const Arm& arm, const core::Person& person, const ArmIds& ids, floa
   const double forearm_dx = arm.wrist.x - arm.elbow.x;
   const double forearm_dy = arm.wrist.y - arm.elbow.y;
   if (std::abs(forearm_dy) <= std::abs(forearm_dx) || forearm_dy >= 0.0) return false;
-  const double margin = 0.2 * Distance(arm.shoulder, arm.elbow);
+  const double margin = 0.2 * core::KeypointDistance(arm.shoulder, arm.elbow);
   const auto elbow_above_head = [&] {
     if (Visible(person, KeypointId::kNose, min_score)) {
       return arm.elbow.y < person.at(KeypointId::kNose).y;

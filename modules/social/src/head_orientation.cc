@@ -15,10 +15,6 @@ constexpr double kEarsPerEyeDistance = 2.25;
 // mid-eye point, along the face's own down direction.
 constexpr double kCentreBelowEyes = 0.5;
 
-double Distance(const core::Keypoint& a, const core::Keypoint& b) {
-  return std::hypot(a.x - b.x, a.y - b.y);
-}
-
 }  // namespace
 
 std::optional<face::FaceCrop> MeshCropFromHead(const core::Person& person,
@@ -27,11 +23,11 @@ std::optional<face::FaceCrop> MeshCropFromHead(const core::Person& person,
   if (!seen(KeypointId::kLeftEye) || !seen(KeypointId::kRightEye)) return std::nullopt;
   const core::Keypoint& left_eye = person.at(KeypointId::kLeftEye);
   const core::Keypoint& right_eye = person.at(KeypointId::kRightEye);
-  double size = Distance(left_eye, right_eye);
+  double size = core::KeypointDistance(left_eye, right_eye);
   if (seen(KeypointId::kLeftEar) && seen(KeypointId::kRightEar)) {
-    size =
-        std::max(size, Distance(person.at(KeypointId::kLeftEar), person.at(KeypointId::kRightEar)) /
-                           kEarsPerEyeDistance);
+    size = std::max(size, core::KeypointDistance(person.at(KeypointId::kLeftEar),
+                                                 person.at(KeypointId::kRightEar)) /
+                              kEarsPerEyeDistance);
   }
   if (!(size > 0.0)) return std::nullopt;
   // The eye line from the person's right eye to the left: level for a
@@ -80,7 +76,7 @@ core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
   std::optional<face::FaceCrop> crop = MeshCropFromHead(person, config);
   if (!crop) return Answer();
   const double eye_distance =
-      Distance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
+      core::KeypointDistance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
   if (eye_distance < config.mesh_min_eye_distance_px) return Answer();
   PMF_ASSIGN_OR_RETURN(face::FaceMeshResult mesh, mesh_->Run(bgr, *crop));
   if (mesh.face_flag < config.mesh_min_face_flag) return Answer();

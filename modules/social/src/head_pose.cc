@@ -5,6 +5,8 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "pmf/geometry/camera.h"
+
 namespace pmf::social {
 namespace {
 
@@ -15,7 +17,6 @@ const MeshPoints kCanonicalMeshFace = {{
     // clang-format on
 }};
 
-constexpr double kDegPerRad = 180.0 / CV_PI;
 constexpr int kNoseTip = static_cast<int>(face::MeshLandmark::kNoseTip);
 
 // The rotation that turns the optical axis (0, 0, 1) onto `direction`
@@ -67,17 +68,18 @@ HeadAngles AnglesOf(const cv::Matx33d& head) {
   const cv::Vec3d forward = head * cv::Vec3d(0.0, 0.0, -1.0);
   const cv::Vec3d up = head * cv::Vec3d(0.0, -1.0, 0.0);
   HeadAngles angles;
-  angles.yaw_deg = std::atan2(forward[0], -forward[2]) * kDegPerRad;
-  angles.pitch_deg = std::atan2(-forward[1], std::hypot(forward[0], forward[2])) * kDegPerRad;
+  angles.yaw_deg = geometry::RadToDeg(std::atan2(forward[0], -forward[2]));
+  angles.pitch_deg =
+      geometry::RadToDeg(std::atan2(-forward[1], std::hypot(forward[0], forward[2])));
   // Roll: the head's up against the up it would have untilted (the image's up
   // made perpendicular to the forward direction), signed about forward.
   const cv::Vec3d image_up(0.0, -1.0, 0.0);
   const cv::Vec3d untilted = image_up - forward * image_up.dot(forward);
   if (cv::norm(untilted) > 1e-9) {
     const cv::Vec3d level = cv::normalize(untilted);
-    angles.roll_deg = std::atan2(-level.cross(up).dot(forward), level.dot(up)) * kDegPerRad;
+    angles.roll_deg = geometry::RadToDeg(std::atan2(-level.cross(up).dot(forward), level.dot(up)));
   }
-  angles.off_camera_deg = std::acos(std::clamp(-forward[2], -1.0, 1.0)) * kDegPerRad;
+  angles.off_camera_deg = geometry::RadToDeg(std::acos(std::clamp(-forward[2], -1.0, 1.0)));
   return angles;
 }
 

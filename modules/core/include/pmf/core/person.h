@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <string_view>
 
@@ -44,6 +45,12 @@ struct Keypoint {
   float y = 0.0f;      // [px]
   float score = 0.0f;  // [0, 1] network confidence
 };
+
+// [px] The straight-line distance between two keypoints in the image
+// (computed in float, the keypoints' precision).
+inline double KeypointDistance(const Keypoint& a, const Keypoint& b) {
+  return std::hypot(a.x - b.x, a.y - b.y);
+}
 
 struct Box {
   float x = 0.0f;       // [px] left
