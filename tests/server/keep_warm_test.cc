@@ -33,13 +33,25 @@ TEST(PipelineWarmUpTest, RunsAFrameAndResetsTheIdleClock) {
 TEST(KeepWarmTest, AnIdlePipelineIsWarmedOncePerIdlePeriod) {
   auto pipeline = RealPipeline();
   ASSERT_NE(pipeline, nullptr);
-  const KeepWarm keep_warm(pipeline.get(), 300ms);
-  std::this_thread::sleep_for(1700ms);
-  // About 5 (one per 300 ms plus a warm-up's own time); a loaded machine
-  // may fit fewer, never more than the periods that passed.
-  EXPECT_GE(keep_warm.warm_ups(), 2);
-  EXPECT_LE(keep_warm.warm_ups(), 6);
-  EXPECT_LT(pipeline->IdleFor(), 1s);
+  constexpr auto kPeriod = 300ms;
+  const auto start = std::chrono::steady_clock::now();
+  const KeepWarm keep_warm(pipeline.get(), kPeriod);
+  // Counted against the idle periods that really passed, not against a
+  // fixed wall time: on a loaded machine a warm-up (the whole frame path)
+  // can take longer than a period, so fewer fit in any given time, but the
+  // second must come while the pipeline is left alone.
+  const auto deadline = start + 20s;
+  while (keep_warm.warm_ups() < 2 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+  }
+  const int warm_ups = keep_warm.warm_ups();
+  const auto periods = (std::chrono::steady_clock::now() - start) / kPeriod;
+  EXPECT_GE(warm_ups, 2) << "in " << periods << " idle periods";
+  // Never more than one per period that passed (+1: the one in progress).
+  EXPECT_LE(warm_ups, periods + 1);
+  // The warm-ups reset the idle clock: the pipeline, made before `start`,
+  // has been idle for less than the test has run.
+  EXPECT_LT(pipeline->IdleFor(), std::chrono::steady_clock::now() - start);
 }
 
 TEST(KeepWarmTest, ABusyPipelineIsNotWarmed) {

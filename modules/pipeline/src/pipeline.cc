@@ -170,6 +170,9 @@ core::Status Pipeline::WarmUp() {
 }
 
 std::chrono::steady_clock::duration Pipeline::IdleFor() const {
+  if (analyses_running_.load(std::memory_order_acquire) > 0) {
+    return std::chrono::steady_clock::duration::zero();
+  }
   const std::chrono::steady_clock::time_point end{
       std::chrono::steady_clock::duration(last_analysis_end_.load(std::memory_order_relaxed))};
   return std::chrono::steady_clock::now() - end;
@@ -227,9 +230,13 @@ core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> P
 }
 
 core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const AnalyzeOptions& options) {
+  analyses_running_.fetch_add(1, std::memory_order_relaxed);
   core::StatusOr<FrameAnalysis> analysis = AnalyzeFrame(bgr, options);
+  // The end is stored before the count drops, so IdleFor never sees an
+  // idle pipeline with the previous request's end time.
   last_analysis_end_.store(std::chrono::steady_clock::now().time_since_epoch().count(),
                            std::memory_order_relaxed);
+  analyses_running_.fetch_sub(1, std::memory_order_release);
   return analysis;
 }
 

@@ -193,7 +193,8 @@ class Pipeline {
   // The networks' own first-run costs are paid when they are created; this
   // covers the rest of the frame path. Touches no gallery. Thread-safe.
   core::Status WarmUp();
-  // Since the last Analyze or WarmUp ended (since Create before any).
+  // Since the last Analyze or WarmUp ended (since Create before any); zero
+  // while one is running, so a long request is never taken for idle time.
   std::chrono::steady_clock::duration IdleFor() const;
 
   // LearnFace: the one usable face of `bgr` (or the one in `hint`) gets
@@ -225,6 +226,8 @@ class Pipeline {
   social::HeadOrientation head_orientation_;
   // steady_clock ticks when the last analysis ended.
   std::atomic<std::chrono::steady_clock::rep> last_analysis_end_;
+  // Analyses running now (requests of several threads and warm-ups).
+  std::atomic<int> analyses_running_{0};
 };
 
 }  // namespace pmf::pipeline
