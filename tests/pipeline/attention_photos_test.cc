@@ -78,7 +78,7 @@ std::vector<Photo> LoadLabels(const std::string& path) {
     if (kind == "set") {
       words >> set;
     } else if (kind == "image") {
-      photos.push_back({.set = set});
+      photos.emplace_back().set = set;
       words >> photos.back().file;
     } else if (kind == "person" && !photos.empty()) {
       Looker looker;

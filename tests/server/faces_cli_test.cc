@@ -182,7 +182,9 @@ TEST_F(FacesCliTest, LabelsOfRealPhotosStayInsideAndApart) {
         EXPECT_EQ((rects[i] & rects[j]).area(), 0) << image << ": " << i << " on " << j;
       }
     }
-    if (image == group_) EXPECT_THAT(texts, HasSubstr(" Ada ")) << "her name on her label";
+    if (image == group_) {
+      EXPECT_THAT(texts, HasSubstr(" Ada ")) << "her name on her label";
+    }
     const CliRun drawn =
         Pmf({"analyze", image, "--annotate", (dir_ / "out").string(), "--no-clothing", server_});
     EXPECT_EQ(drawn.exit_code, 0) << drawn.output;

@@ -152,7 +152,7 @@ class Gallery {
     bool may_learn = true;
     // The identity a stream saw this person as a moment ago (empty: none):
     // matched up to tracked_match_threshold.
-    std::string_view expected_id;
+    std::string_view expected_id{};
   };
   struct Sighted {
     std::optional<Match> match;  // nullopt: nobody, and not learned

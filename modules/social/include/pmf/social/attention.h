@@ -44,7 +44,7 @@ struct Attention {
   double score = 0.0;  // [0, 1]
   bool attending = false;
   AttentionSource source = AttentionSource::kKeypoints;
-  std::optional<HeadAngles> head;  // set with kFaceMesh
+  std::optional<HeadAngles> head{};  // set with kFaceMesh
   // [deg] the tolerance `attending` was judged with (kFaceMesh), so a
   // stream can add its hysteresis to it (stream/social_events.h).
   double tolerance_deg = 0.0;
