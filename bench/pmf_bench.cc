@@ -16,7 +16,7 @@
 // against a SQLite gallery of 1000 identities) against its 12 ms / 20 ms
 // targets, and the HOG, CNN and Haar face detectors per 640x480 frame; one
 // tracker Update with 20 observations against 200 live tracks (1 ms target);
-// head orientation per face (two face mesh passes + the pose, 2 ms target;
+// head orientation per face (one or two face mesh passes + the pose, 2 ms target;
 // --head-orientation-only prints that row alone); the second look at small people per frame, on
 // opencv's vtest.avi (walkers 60-120 px tall), and the far-people tiles per frame beside the
 // whole-frame pass on the same frames (--far-people-only: those two rows alone); then a whole
@@ -217,7 +217,7 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
   const auto row = [](const char* name, const Summary& summary) {
     std::printf("  %-44s %9.3f %8.3f %8.3f\n", name, summary.median, summary.p10, summary.p90);
   };
-  row("per face (2 x crop and face mesh, pose)", costs.per_face);
+  row("per face as configured (1-2 x crop and mesh)", costs.per_face);
   row("per face, one mesh pass", costs.one_pass);
   row("face mesh alone, XNNPACK (crop, network)", costs.mesh_xnnpack);
   row("face mesh alone, OpenCV dnn (same ONNX net)", costs.mesh_opencv);
@@ -228,7 +228,8 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
               costs.mesh_xnnpack.median / costs.mesh_opencv.median);
   std::printf("ratio head orientation per face / 2 ms target (median): %.2f\n",
               costs.per_face.median / 2.0);
-  std::printf("ratio two mesh passes / one (median): %.2f\n",
+  std::printf("mean face mesh passes per face as configured: %.2f\n", costs.mean_passes);
+  std::printf("ratio as configured / one mesh pass (median): %.2f\n",
               costs.per_face.median / costs.one_pass.median);
 }
 

@@ -112,6 +112,7 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   one_pass_config.mesh_passes = 1;
   std::vector<double> per_face, one_pass, solve, mesh_xnnpack, mesh_opencv, caller, pool;
   HeadOrientationCosts costs;
+  std::int64_t passes = 0;  // mesh runs of the faces' first, untimed estimates
   for (const cv::Mat& image : images) {
     geometry::CameraModel camera;
     camera.image_width = image.cols;
@@ -120,10 +121,12 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
     PMF_ASSIGN_OR_RETURN(const std::vector<core::Person> people, detector.Detect(image));
     for (const core::Person& person : people) {
       // Only the faces the mesh answers for: the rest cost the keypoint cues.
+      const std::int64_t runs_before = orientation.MeshRuns();
       PMF_ASSIGN_OR_RETURN(std::optional<social::Attention> first,
                            orientation.Estimate(image, person, pinhole, config));
       if (!first || !first->head) continue;
       ++costs.faces;
+      passes += orientation.MeshRuns() - runs_before;
       const std::optional<face::FaceCrop> crop = social::MeshCropFromHead(person, config);
       if (!crop) return absl::InternalError("a face the mesh answered for has no crop");
       // Interleaved, so that the machine's load falls on all four alike.
@@ -156,6 +159,7 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   }
   if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
   PMF_RETURN_IF_ERROR(TimeMeshThreads(runs * costs.faces, &caller, &pool));
+  costs.mean_passes = static_cast<double>(passes) / costs.faces;
   costs.per_face = Summarise(per_face);
   costs.one_pass = Summarise(one_pass);
   costs.solve = Summarise(solve);

@@ -22,15 +22,16 @@ Summary TimeSocialEvents(int people, int runs);
 
 // Head orientation per face (social/head_orientation.h, default config):
 // the people of `images` are found once by `detector`; each face the mesh
-// takes (eyes >= 8 px apart) is timed `runs` times through the whole of it
-// (two crops and face mesh runs on XNNPACK, the pose from the mesh), again
-// with one mesh pass (social.attention_mesh_passes = 1), through the face mesh
-// alone on XNNPACK and, the peer, the same network's ONNX file through OpenCV
-// dnn on the same crop, and through the pose alone. Then the network alone
-// (no crop) on the calling thread against a pool of the machine's threads,
-// as many times.
+// takes (eyes >= 8 px apart) is timed `runs` times through the whole of it as
+// configured (the crop and face mesh on XNNPACK, again on the landmarks' crop
+// when it moves more than social::kMeshRecropMinMove, the pose from the
+// mesh), again with one mesh pass (social.attention_mesh_passes = 1), through
+// the face mesh alone on XNNPACK and, the peer, the same network's ONNX file
+// through OpenCV dnn on the same crop, and through the pose alone. Then the
+// network alone (no crop) on the calling thread against a pool of the
+// machine's threads, as many times.
 struct HeadOrientationCosts {
-  Summary per_face;        // [ms] 2 x (crop + mesh on XNNPACK) + pose
+  Summary per_face;        // [ms] as configured: 1-2 x (crop + mesh on XNNPACK) + pose
   Summary one_pass;        // [ms] crop + mesh + pose
   Summary mesh_xnnpack;    // [ms] crop + mesh (XNNPACK) + mapping back
   Summary mesh_opencv;     // [ms] the same through OpenCV dnn
@@ -38,6 +39,7 @@ struct HeadOrientationCosts {
   Summary network_caller;  // [ms] the XNNPACK network alone, calling thread
   Summary network_pool;    // [ms] the same, pool or caller (XnnpackGraph::Invoke)
   int faces = 0;
+  double mean_passes = 0.0;  // mesh runs per face as configured, over the faces
 };
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
                                                          const std::vector<cv::Mat>& images,

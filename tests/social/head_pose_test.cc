@@ -4,6 +4,7 @@
 // gives, and the two mesh crops: from head keypoints and from a first
 // pass's landmarks.
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -180,6 +181,29 @@ TEST(HeadPoseTest, SecondCropIsTheLandmarksBoxEnlargedAndTurnedWithTheEyeCorners
   // A mesh with no extent gives no crop.
   mesh.points.fill(cv::Point3f(10, 10, 0));
   EXPECT_FALSE(MeshCropFromLandmarks(mesh).has_value());
+}
+
+TEST(HeadPoseTest, MeshCropMoveIsTheShiftPlusHalfTheTurnInSides) {
+  const face::FaceCrop first{/*centre=*/{100, 100}, /*side=*/50, /*angle_rad=*/0.0f};
+  EXPECT_NEAR(MeshCropMove(first, first), 0.0, 1e-9);
+  // A 5 px shift on a 50 px side: 0.1 of a side.
+  face::FaceCrop second = first;
+  second.centre = {103, 104};
+  EXPECT_NEAR(MeshCropMove(first, second), 0.1, 1e-6);
+  // A turn of 0.2 rad moves the edges' middles by 0.1 of a side, either way
+  // and across +-pi.
+  second = first;
+  second.angle_rad = -0.2f;
+  EXPECT_NEAR(MeshCropMove(first, second), 0.1, 1e-6);
+  face::FaceCrop upside_down = first;
+  upside_down.angle_rad = static_cast<float>(std::numbers::pi - 0.1);
+  second = upside_down;
+  second.angle_rad = static_cast<float>(-std::numbers::pi + 0.1);
+  EXPECT_NEAR(MeshCropMove(upside_down, second), 0.1, 1e-6);
+  // A larger crop at the same place and turn has not moved.
+  second = first;
+  second.side = 60;
+  EXPECT_NEAR(MeshCropMove(first, second), 0.0, 1e-9);
 }
 
 TEST(HeadPoseTest, MeshCropIsCentredBelowTheEyesAndTurnedWithThem) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace pmf::social {
 namespace {
@@ -69,6 +70,20 @@ std::optional<face::FaceCrop> MeshCropFromLandmarks(const face::FaceMeshResult& 
   return crop;
 }
 
+double MeshCropMove(const face::FaceCrop& first, const face::FaceCrop& second) {
+  const double shift =
+      std::hypot(second.centre.x - first.centre.x, second.centre.y - first.centre.y);
+  const double turn = std::abs(std::remainder(
+      static_cast<double>(second.angle_rad) - first.angle_rad, 2.0 * std::numbers::pi));
+  return shift / first.side + 0.5 * turn;
+}
+
+core::StatusOr<face::FaceMeshResult> HeadOrientation::RunMesh(const cv::Mat& bgr,
+                                                              const face::FaceCrop& crop) const {
+  mesh_runs_.fetch_add(1, std::memory_order_relaxed);
+  return mesh_->Run(bgr, crop);
+}
+
 core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
     const cv::Mat& bgr, const core::Person& person, const AttentionConfig& config) const {
   using Answer = std::optional<face::FaceMeshResult>;
@@ -78,12 +93,13 @@ core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
   const double eye_distance =
       core::KeypointDistance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
   if (eye_distance < config.mesh_min_eye_distance_px) return Answer();
-  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult mesh, mesh_->Run(bgr, *crop));
+  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult mesh, RunMesh(bgr, *crop));
   if (mesh.face_flag < config.mesh_min_face_flag) return Answer();
   if (config.mesh_passes < 2) return Answer(std::move(mesh));
-  crop = MeshCropFromLandmarks(mesh);
-  if (!crop) return Answer(std::move(mesh));
-  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult second, mesh_->Run(bgr, *crop));
+  const std::optional<face::FaceCrop> recrop = MeshCropFromLandmarks(mesh);
+  // A crop where the first one was would see the same pixels again.
+  if (!recrop || MeshCropMove(*crop, *recrop) <= kMeshRecropMinMove) return Answer(std::move(mesh));
+  PMF_ASSIGN_OR_RETURN(face::FaceMeshResult second, RunMesh(bgr, *recrop));
   // A second look less sure of a face than `mesh_min_face_flag` (a small,
   // blurred face whose first crop held more context) keeps the first pass's
   // landmarks, which passed it.

@@ -1,13 +1,14 @@
 // A person's attention from where the head points: the face mesh on a crop
 // cut from the pose stage's head keypoints (no face detector needed), run
 // again on a crop re-centred and re-sized from its own landmarks (as
-// MediaPipe does), its 468 points turned onto a canonical face (head_pose.h),
-// attending within AttentionConfig::tolerance_deg of the line to the camera.
-// A face whose eyes are closer than `mesh_min_eye_distance_px`, or that the
-// mesh does not take for a face, gets the keypoint cues (attention.h)
-// instead.
+// MediaPipe does) when that crop lies clearly elsewhere, its 468 points turned onto a canonical
+// face (head_pose.h), attending within AttentionConfig::tolerance_deg of the line to the camera. A
+// face whose eyes are closer than `mesh_min_eye_distance_px`, or that the mesh does not take for a
+// face, gets the keypoint cues (attention.h) instead.
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +43,22 @@ std::optional<face::FaceCrop> MeshCropFromLandmarks(const face::FaceMeshResult& 
 // came out the same for 1.3 to 1.7 (docs/social.md).
 inline constexpr double kMeshRecropScale = 1.5;
 
+// How far `second`'s edges lie from `first`'s, in `first`'s sides: the
+// centres' distance plus half a side times the turn between them [rad] (a
+// turn about the centre moves the middles of the edges by that much). The
+// sides' difference is left out: the keypoint crop comes out smaller than
+// the landmarks' on nearly every face (median 9 % on half A of the
+// orientation set), so it says nothing about a particular face.
+double MeshCropMove(const face::FaceCrop& first, const face::FaceCrop& second);
+
+// The second pass runs only when its crop moves more than this
+// (MeshCropMove). Fitted on half A of the orientation set: the two heads the
+// second pass puts right there moved 0.135 and 0.155 (both in
+// 2007_007763.jpg); of the 26 faces the mesh takes, 8 move more than 0.12
+// (the rest 0.02-0.115 gain nothing from it), so A keeps its 29/31 at 1.31
+// passes a face instead of 2.
+inline constexpr double kMeshRecropMinMove = 0.12;
+
 class HeadOrientation {
  public:
   // `mesh` null: the keypoint cues for everyone.
@@ -49,10 +66,11 @@ class HeadOrientation {
 
   bool HasMesh() const { return mesh_ != nullptr; }
 
-  // The mesh the angles are solved from: `config.mesh_passes` runs of the
-  // network, the first on MeshCropFromHead, the second on
-  // MeshCropFromLandmarks of the first (kept when the second's face flag is
-  // below `mesh_min_face_flag`). nullopt when the keypoint cues answer
+  // The mesh the angles are solved from: up to `config.mesh_passes` runs of
+  // the network, the first on MeshCropFromHead, the second on
+  // MeshCropFromLandmarks of the first when that crop moves more than
+  // kMeshRecropMinMove (the first is kept when it does not, or when the
+  // second's face flag is below `mesh_min_face_flag`). nullopt when the keypoint cues answer
   // instead (no mesh, no crop, eyes closer than the size rule, a first
   // pass's face flag below `mesh_min_face_flag`). Thread-safe.
   core::StatusOr<std::optional<face::FaceMeshResult>> Mesh(const cv::Mat& bgr,
@@ -65,8 +83,16 @@ class HeadOrientation {
                                                     const Pinhole& camera,
                                                     const AttentionConfig& config) const;
 
+  // Runs of the face mesh network so far, all callers together (what the
+  // bench divides by the faces it timed).
+  std::int64_t MeshRuns() const { return mesh_runs_.load(std::memory_order_relaxed); }
+
  private:
+  core::StatusOr<face::FaceMeshResult> RunMesh(const cv::Mat& bgr,
+                                               const face::FaceCrop& crop) const;
+
   std::unique_ptr<face::FaceMesh> mesh_;
+  mutable std::atomic<std::int64_t> mesh_runs_{0};
 };
 
 }  // namespace pmf::social
