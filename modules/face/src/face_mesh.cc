@@ -106,14 +106,17 @@ core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& fl
   }
   PMF_ASSIGN_OR_RETURN(const std::size_t mesh, FindOutput(model, kMeshOutput, kMeshChannels, path));
   PMF_ASSIGN_OR_RETURN(const std::size_t flag, FindOutput(model, kFlagOutput, 1, path));
-  // A pool of the machine's threads, used only while it is faster than the
-  // calling thread alone (XnnpackGraph::Invoke; docs/social.md, Head
-  // orientation, Cost, has both measured).
-  PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(0));
+  // The calling thread alone, no pool: on the AVX-512 EPYC (2 cores) the
+  // network takes 0.92 ms there. With builds sharing the machine (load ~3) a
+  // pool of its 2 threads took 1.28 ms median, 5.4 ms p90, and each of
+  // PoolOrCaller's probes of the pool ~0.55 s (the parked worker waits for a
+  // core before each of the 98 layers), with XNN_FLAG_YIELD_WORKERS or
+  // without; and the pool's runtime would hold a second 2.4 MB of packed
+  // weights (docs/social.md, Head orientation, Cost).
   PMF_ASSIGN_OR_RETURN(
       std::unique_ptr<nn::XnnpackGraph> graph,
       nn::XnnpackGraph::Create(std::make_shared<const nn::FlatModel>(std::move(model)),
-                               kFaceMeshInputSide, kFaceMeshInputSide, std::move(threadpool)));
+                               kFaceMeshInputSide, kFaceMeshInputSide, /*threadpool=*/nullptr));
   for (const std::size_t k : {mesh, flag}) {
     const nn::FlatShape& shape = graph->output_shape(k);
     if (shape.height != 1 || shape.width != 1) {
@@ -122,12 +125,9 @@ core::StatusOr<std::unique_ptr<FaceMesh>> FaceMesh::Create(const std::string& fl
                        " output, not one vector; run scripts/setup to convert it again"));
     }
   }
-  // Warm-up on the (zero) input: each runtime's first run pays page faults
-  // and PoolOrCaller then times each mode once (2 x (warm-up + 1) runs, ~12
-  // ms at start-up); keep that out of requests.
-  for (int run = 0; run < 2 * (nn::PoolOrCaller::kWarmUpRuns + 1); ++run) {
-    PMF_RETURN_IF_ERROR(graph->Invoke());
-  }
+  // Warm-up on the (zero) input: the runtime's first run pays page faults
+  // (~1 ms at start-up); keep that out of requests.
+  PMF_RETURN_IF_ERROR(graph->InvokeOnCaller());
   return std::unique_ptr<FaceMesh>(new FaceMesh(std::move(graph), mesh, flag));
 }
 
@@ -135,7 +135,7 @@ core::StatusOr<FaceMeshResult> FaceMesh::Run(const cv::Mat& bgr, const FaceCrop&
   PMF_ASSIGN_OR_RETURN(const cv::Mat patch, CutFaceMeshInput(bgr, crop));
   std::lock_guard lock(mutex_);
   FillInput(patch, graph_->input());
-  PMF_RETURN_IF_ERROR(graph_->Invoke());
+  PMF_RETURN_IF_ERROR(graph_->InvokeOnCaller());
   return FaceMeshToImage(graph_->output(mesh_output_), *graph_->output(flag_output_), crop);
 }
 
