@@ -219,6 +219,7 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
   };
   row("per face as configured (1-2 x crop and mesh)", costs.per_face);
   row("per face, one mesh pass", costs.one_pass);
+  row("per face on a stream (previous crop carried)", costs.on_stream);
   row("face mesh alone, XNNPACK (crop, network)", costs.mesh_xnnpack);
   row("face mesh alone, OpenCV dnn (same ONNX net)", costs.mesh_opencv);
   row("pose from the mesh and angles alone", costs.solve);
@@ -228,7 +229,8 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
               costs.mesh_xnnpack.median / costs.mesh_opencv.median);
   std::printf("ratio head orientation per face / 2 ms target (median): %.2f\n",
               costs.per_face.median / 2.0);
-  std::printf("mean face mesh passes per face as configured: %.2f\n", costs.mean_passes);
+  std::printf("mean face mesh passes per face as configured: %.2f, on a stream: %.2f\n",
+              costs.mean_passes, costs.stream_passes);
   std::printf("ratio as configured / one mesh pass (median): %.2f\n",
               costs.per_face.median / costs.one_pass.median);
 }

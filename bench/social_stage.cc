@@ -110,9 +110,10 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   const social::AttentionConfig config;
   social::AttentionConfig one_pass_config;
   one_pass_config.mesh_passes = 1;
-  std::vector<double> per_face, one_pass, solve, mesh_xnnpack, mesh_opencv, caller, pool;
+  std::vector<double> per_face, one_pass, on_stream, solve, mesh_xnnpack, mesh_opencv, caller, pool;
   HeadOrientationCosts costs;
   std::int64_t passes = 0;  // mesh runs of the faces' first, untimed estimates
+  std::int64_t stream_passes = 0;
   for (const cv::Mat& image : images) {
     geometry::CameraModel camera;
     camera.image_width = image.cols;
@@ -129,6 +130,13 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
       passes += orientation.MeshRuns() - runs_before;
       const std::optional<face::FaceCrop> crop = social::MeshCropFromHead(person, config);
       if (!crop) return absl::InternalError("a face the mesh answered for has no crop");
+      PMF_ASSIGN_OR_RETURN(
+          const social::StreamLook look,
+          orientation.EstimateOnStream(image, person, pinhole, config, std::nullopt));
+      const std::int64_t stream_before = orientation.MeshRuns();
+      PMF_RETURN_IF_ERROR(
+          orientation.EstimateOnStream(image, person, pinhole, config, look.next_crop).status());
+      stream_passes += orientation.MeshRuns() - stream_before;
       // Interleaved, so that the machine's load falls on all four alike.
       for (int run = 0; run < runs; ++run) {
         core::Status status;
@@ -141,6 +149,10 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
         PMF_RETURN_IF_ERROR(status);
         one_pass.push_back(Time([&] {
           status = orientation.Estimate(image, person, pinhole, one_pass_config).status();
+        }));
+        on_stream.push_back(Time([&] {
+          status.Update(orientation.EstimateOnStream(image, person, pinhole, config, look.next_crop)
+                            .status());
         }));
         PMF_RETURN_IF_ERROR(status);
       }
@@ -160,6 +172,8 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
   PMF_RETURN_IF_ERROR(TimeMeshThreads(runs * costs.faces, &caller, &pool));
   costs.mean_passes = static_cast<double>(passes) / costs.faces;
+  costs.stream_passes = static_cast<double>(stream_passes) / costs.faces;
+  costs.on_stream = Summarise(on_stream);
   costs.per_face = Summarise(per_face);
   costs.one_pass = Summarise(one_pass);
   costs.solve = Summarise(solve);

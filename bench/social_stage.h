@@ -26,20 +26,25 @@ Summary TimeSocialEvents(int people, int runs);
 // configured (the crop and face mesh on XNNPACK, again on the landmarks' crop
 // when it moves more than social::kMeshRecropMinMove, the pose from the
 // mesh), again with one mesh pass (social.attention_mesh_passes = 1), through
-// the face mesh alone on XNNPACK and, the peer, the same network's ONNX file
-// through OpenCV dnn on the same crop, and through the pose alone. Then the
+// again as a stream's continuing person (HeadOrientation::EstimateOnStream
+// with the crop the face's own look left, the same frame standing in for the
+// next), through the face mesh alone on XNNPACK and, the peer, the same
+// network's ONNX file through OpenCV dnn on the same crop, and through the
+// pose alone. Then the
 // network alone (no crop) on the calling thread against a pool of the
 // machine's threads, as many times.
 struct HeadOrientationCosts {
   Summary per_face;        // [ms] as configured: 1-2 x (crop + mesh on XNNPACK) + pose
   Summary one_pass;        // [ms] crop + mesh + pose
+  Summary on_stream;       // [ms] the previous frame's crop carried: mesh + pose
   Summary mesh_xnnpack;    // [ms] crop + mesh (XNNPACK) + mapping back
   Summary mesh_opencv;     // [ms] the same through OpenCV dnn
   Summary solve;           // [ms] the pose from the mesh's points and the angles alone
   Summary network_caller;  // [ms] the XNNPACK network alone, calling thread
   Summary network_pool;    // [ms] the same, pool or caller (XnnpackGraph::Invoke)
   int faces = 0;
-  double mean_passes = 0.0;  // mesh runs per face as configured, over the faces
+  double mean_passes = 0.0;    // mesh runs per face as configured, over the faces
+  double stream_passes = 0.0;  // the same on a stream (crop carried)
 };
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
                                                          const std::vector<cv::Mat>& images,

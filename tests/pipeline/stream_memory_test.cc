@@ -89,6 +89,28 @@ TEST(StreamMemoryTest, APauseOrTimeGoingBackCarriesNothing) {
   EXPECT_EQ(memory.FacesToCarry({At(0, 0)}, 10'500)[0]->value.identity_id, "ada");
 }
 
+TEST(StreamMemoryTest, AMeshCropGoesToTheContinuingPersonApartFromTheFaces) {
+  StreamMemory memory;
+  Remember(memory, {At(0, 0)}, {Known("ada")}, 1000);
+  const face::FaceCrop ada_crop{/*centre=*/{50, 30}, /*side=*/40, /*angle_rad=*/0.1f};
+  memory.RememberMeshCrops({{At(0, 0).bbox, ada_crop}, {At(300, 0).bbox, std::nullopt}}, 1000);
+  // 100 ms later both moved 5 px, in the other order.
+  const auto carried = memory.MeshCropsToCarry({At(305, 0), At(5, 0)}, 1100);
+  ASSERT_EQ(carried.size(), 2u);
+  EXPECT_FALSE(carried[0].has_value()) << "the mesh did not answer for him";
+  ASSERT_TRUE(carried[1].has_value());
+  EXPECT_FLOAT_EQ(carried[1]->centre.x, 50.0f);
+  EXPECT_FLOAT_EQ(carried[1]->side, 40.0f);
+  // The crops did not replace the faces, nor the other way round.
+  EXPECT_TRUE(memory.FacesToCarry({At(5, 0)}, 1100)[0].has_value());
+  Remember(memory, {At(5, 0)}, {Known("ada")}, 1100);
+  EXPECT_TRUE(memory.MeshCropsToCarry({At(8, 0)}, 1200)[0].has_value());
+  // A pause, time going back or a stranger's place carry nothing.
+  EXPECT_FALSE(memory.MeshCropsToCarry({At(0, 0)}, 2001)[0].has_value());
+  EXPECT_FALSE(memory.MeshCropsToCarry({At(0, 0)}, 900)[0].has_value());
+  EXPECT_FALSE(memory.MeshCropsToCarry({At(600, 0)}, 1100)[0].has_value());
+}
+
 TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
   EXPECT_TRUE(ReuseConfig{}.Validate().ok());
   ReuseConfig config;

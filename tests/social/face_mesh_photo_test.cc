@@ -3,6 +3,10 @@
 // them on the photo (nose tip, eye corners, chin: checked on a 2x crop
 // with the points drawn), a head pointing at the camera; a crop of plain
 // background is not a face. Also the keypoint fallback when there is no mesh.
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -67,6 +71,56 @@ TEST(FaceMeshPhotoTest, FindsTheAstronautsFaceAndItPointsAtTheCamera) {
   EXPECT_EQ((*mesh)->Run(image, {.centre = {0, 0}, .side = 0}).status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_FALSE(face::FaceMesh::Create("/nonexistent/facemesh.onnx").ok());
+}
+
+// On a stream the astronaut's face takes one mesh pass on the crop her
+// previous frame left, and points at the camera as on a fresh look; a
+// carried crop far from her keypoints' (0.25 of a side, kMaxCarriedCropMove)
+// is not used.
+TEST(FaceMeshPhotoTest, AFaceOnAStreamTakesOnePassOnItsCarriedCrop) {
+  const cv::Mat image = cv::imread((core::DataDir() / "skimage/astronaut.png").string());
+  ASSERT_FALSE(image.empty()) << "run scripts/setup";
+  auto mesh = face::FaceMesh::Create();
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  const HeadOrientation orientation(std::move(*mesh));
+  // Her eyes and nose where MoveNet puts them (nose 222, 122), 35 px apart.
+  core::Person person;
+  person.at(core::KeypointId::kNose) = {222, 122, 0.9f};
+  person.at(core::KeypointId::kRightEye) = {205, 108, 0.9f};
+  person.at(core::KeypointId::kLeftEye) = {240, 108, 0.9f};
+  const Pinhole camera{512 / 2 / std::tan(28.6 * CV_PI / 180.0), 256, 256};
+  const AttentionConfig config;
+  auto fresh = orientation.EstimateOnStream(image, person, camera, config, std::nullopt);
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  ASSERT_TRUE(fresh->attention && fresh->attention->head && fresh->next_crop);
+
+  // The tracked look is one pass, on the carried crop itself.
+  auto reference = face::FaceMesh::Create();
+  ASSERT_TRUE(reference.ok());
+  auto on_carried = (*reference)->Run(image, *fresh->next_crop);
+  ASSERT_TRUE(on_carried.ok());
+  const std::int64_t runs = orientation.MeshRuns();
+  auto tracked = orientation.MeshOnStream(image, person, config, fresh->next_crop);
+  ASSERT_TRUE(tracked.ok()) << tracked.status();
+  EXPECT_EQ(orientation.MeshRuns() - runs, 1);
+  ASSERT_TRUE(tracked->has_value());
+  EXPECT_EQ((*tracked)->points, on_carried->points);
+  auto look = orientation.EstimateOnStream(image, person, camera, config, fresh->next_crop);
+  ASSERT_TRUE(look.ok()) << look.status();
+  ASSERT_TRUE(look->attention && look->attention->head && look->next_crop);
+  EXPECT_TRUE(look->attention->attending);
+  // [deg] the carried crop is about the one a fresh look's landmarks give.
+  EXPECT_NEAR(look->attention->head->off_camera_deg, fresh->attention->head->off_camera_deg, 3.0);
+
+  // A crop a side away from her keypoints' is the wrong place: a fresh look.
+  face::FaceCrop elsewhere = *fresh->next_crop;
+  elsewhere.centre.x += elsewhere.side;
+  auto moved = orientation.MeshOnStream(image, person, config, elsewhere);
+  auto again = orientation.Mesh(image, person, config);
+  ASSERT_TRUE(moved.ok() && again.ok());
+  ASSERT_TRUE(moved->has_value() && again->has_value());
+  EXPECT_EQ((*moved)->points, (*again)->points);
+  EXPECT_NE((*moved)->points, on_carried->points);
 }
 
 TEST(FaceMeshPhotoTest, WithoutAMeshTheKeypointCuesAnswer) {

@@ -309,7 +309,17 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
   if (options.features.social) {
     const social::Pinhole pinhole{camera->first.FocalLengthPx(), camera->first.CentreXPx(),
                                   camera->first.CentreYPx()};
+    // On a stream, each continuing person's mesh starts from the crop their
+    // previous frame's landmarks gave (one pass), and leaves the next one.
+    std::vector<std::optional<face::FaceCrop>> carried(people.size());
+    if (options.memory != nullptr && !options.recompute_all) {
+      std::vector<core::Person> social_bodies;
+      for (const PersonAnalysis& p : people) social_bodies.push_back(p.body);
+      carried = options.memory->MeshCropsToCarry(social_bodies, options.now_ms);
+    }
+    std::vector<StreamMemory::MeshSeen> mesh_seen;
     PMF_RETURN_IF_ERROR(TimeStage("social", people, timings, [&](PersonAnalysis& p) {
+      const std::size_t index = mesh_seen.size();
       // The height's method depends on the posture; a request without
       // FEATURE_POSTURE still gets its height, the posture stays unsent.
       const geometry::Posture posture =
@@ -317,10 +327,16 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
                     : geometry::ClassifyPosture(p.body, bgr.rows, config_.posture).posture;
       p.stature =
           geometry::EstimateStature(p.body, camera->first, posture, p.position, config_.stature);
-      PMF_ASSIGN_OR_RETURN(p.attention,
-                           head_orientation_.Estimate(bgr, p.body, pinhole, config_.attention));
+      PMF_ASSIGN_OR_RETURN(social::StreamLook look,
+                           head_orientation_.EstimateOnStream(bgr, p.body, pinhole,
+                                                              config_.attention, carried[index]));
+      p.attention = std::move(look.attention);
+      mesh_seen.push_back({p.body.bbox, look.next_crop});
       return absl::OkStatus();
     }));
+    if (options.memory != nullptr) {
+      options.memory->RememberMeshCrops(std::move(mesh_seen), options.now_ms);
+    }
   }
   // Without its models or gallery (FaceStatus says why, the server logs it at
   // start) the face stage is skipped and the other stages still answer.

@@ -47,38 +47,50 @@ std::optional<std::size_t> ClearBest(const core::Box& box, std::size_t count, Bo
   return best;
 }
 
-}  // namespace
-
-std::optional<std::size_t> StreamMemory::Continues(const std::vector<core::Person>& people,
-                                                   std::size_t person) const {
-  const std::optional<std::size_t> previous = ClearBest(
-      people[person].bbox, previous_.size(), [&](std::size_t j) { return previous_[j].box; },
-      config_.min_overlap, config_.min_overlap_ratio);
-  if (!previous) return std::nullopt;
+// Index into `previous` (entries with a .box) of the person `person`
+// continues, if unambiguous.
+template <typename Entry>
+std::optional<std::size_t> Continues(const std::vector<core::Person>& people, std::size_t person,
+                                     const std::vector<Entry>& previous,
+                                     const ReuseConfig& config) {
+  const std::optional<std::size_t> match = ClearBest(
+      people[person].bbox, previous.size(), [&](std::size_t j) { return previous[j].box; },
+      config.min_overlap, config.min_overlap_ratio);
+  if (!match) return std::nullopt;
   // And the other way round: that previous box's clear best is this person.
   const std::optional<std::size_t> back = ClearBest(
-      previous_[*previous].box, people.size(), [&](std::size_t k) { return people[k].bbox; },
-      config_.min_overlap, config_.min_overlap_ratio);
+      previous[*match].box, people.size(), [&](std::size_t k) { return people[k].bbox; },
+      config.min_overlap, config.min_overlap_ratio);
   if (back != person) return std::nullopt;
-  return previous;
+  return match;
 }
 
-std::vector<std::optional<std::size_t>> StreamMemory::ContinuedLocked(
-    const std::vector<core::Person>& people, std::int64_t now_ms) const {
+// Per person, Continues(); all nullopt when the stream paused (no previous
+// frame, one out of order, or more than max_frame_gap_ms ago).
+template <typename Entry>
+std::vector<std::optional<std::size_t>> Continued(const std::vector<core::Person>& people,
+                                                  std::int64_t now_ms,
+                                                  const std::vector<Entry>& previous,
+                                                  std::optional<std::int64_t> previous_ms,
+                                                  const ReuseConfig& config) {
   std::vector<std::optional<std::size_t>> continued(people.size());
-  if (!previous_ms_ || now_ms < *previous_ms_ ||
-      now_ms - *previous_ms_ > config_.max_frame_gap_ms) {
+  if (!previous_ms || now_ms < *previous_ms || now_ms - *previous_ms > config.max_frame_gap_ms) {
     return continued;
   }
-  for (std::size_t i = 0; i < people.size(); ++i) continued[i] = Continues(people, i);
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    continued[i] = Continues(people, i, previous, config);
+  }
   return continued;
 }
+
+}  // namespace
 
 std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
     const std::vector<core::Person>& people, std::int64_t now_ms) const {
   std::vector<std::optional<Carried<FaceResult>>> carried(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
-  const std::vector<std::optional<std::size_t>> continued = ContinuedLocked(people, now_ms);
+  const std::vector<std::optional<std::size_t>> continued =
+      Continued(people, now_ms, previous_, previous_ms_, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
     if (!continued[i]) continue;
     const std::optional<Carried<FaceResult>>& face = previous_[*continued[i]].face;
@@ -97,13 +109,33 @@ std::vector<std::string> StreamMemory::PreviousIdentities(const std::vector<core
                                                           std::int64_t now_ms) const {
   std::vector<std::string> identities(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
-  const std::vector<std::optional<std::size_t>> continued = ContinuedLocked(people, now_ms);
+  const std::vector<std::optional<std::size_t>> continued =
+      Continued(people, now_ms, previous_, previous_ms_, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
     if (continued[i] && previous_[*continued[i]].face) {
       identities[i] = previous_[*continued[i]].face->value.identity_id;
     }
   }
   return identities;
+}
+
+std::vector<std::optional<face::FaceCrop>> StreamMemory::MeshCropsToCarry(
+    const std::vector<core::Person>& people, std::int64_t now_ms) const {
+  std::vector<std::optional<face::FaceCrop>> carried(people.size());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::vector<std::optional<std::size_t>> continued =
+      Continued(people, now_ms, previous_mesh_, previous_mesh_ms_, config_);
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    if (continued[i]) carried[i] = previous_mesh_[*continued[i]].next_crop;
+  }
+  return carried;
+}
+
+void StreamMemory::RememberMeshCrops(std::vector<MeshSeen> people, std::int64_t now_ms) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (previous_mesh_ms_ && now_ms < *previous_mesh_ms_) return;  // out of order: keep the newer
+  previous_mesh_ = std::move(people);
+  previous_mesh_ms_ = now_ms;
 }
 
 void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {

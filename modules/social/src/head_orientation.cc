@@ -78,6 +78,16 @@ double MeshCropMove(const face::FaceCrop& first, const face::FaceCrop& second) {
   return shift / first.side + 0.5 * turn;
 }
 
+std::optional<face::FaceCrop> HeadOrientation::FirstCrop(const core::Person& person,
+                                                         const AttentionConfig& config) {
+  std::optional<face::FaceCrop> crop = MeshCropFromHead(person, config);
+  if (!crop) return std::nullopt;
+  const double eye_distance =
+      core::KeypointDistance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
+  if (eye_distance < config.mesh_min_eye_distance_px) return std::nullopt;
+  return crop;
+}
+
 core::StatusOr<face::FaceMeshResult> HeadOrientation::RunMesh(const cv::Mat& bgr,
                                                               const face::FaceCrop& crop) const {
   mesh_runs_.fetch_add(1, std::memory_order_relaxed);
@@ -88,11 +98,8 @@ core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
     const cv::Mat& bgr, const core::Person& person, const AttentionConfig& config) const {
   using Answer = std::optional<face::FaceMeshResult>;
   if (mesh_ == nullptr) return Answer();
-  std::optional<face::FaceCrop> crop = MeshCropFromHead(person, config);
+  const std::optional<face::FaceCrop> crop = FirstCrop(person, config);
   if (!crop) return Answer();
-  const double eye_distance =
-      core::KeypointDistance(person.at(KeypointId::kLeftEye), person.at(KeypointId::kRightEye));
-  if (eye_distance < config.mesh_min_eye_distance_px) return Answer();
   PMF_ASSIGN_OR_RETURN(face::FaceMeshResult mesh, RunMesh(bgr, *crop));
   if (mesh.face_flag < config.mesh_min_face_flag) return Answer();
   if (config.mesh_passes < 2) return Answer(std::move(mesh));
@@ -107,16 +114,41 @@ core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
   return Answer(std::move(second));
 }
 
+core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::MeshOnStream(
+    const cv::Mat& bgr, const core::Person& person, const AttentionConfig& config,
+    const std::optional<face::FaceCrop>& carried) const {
+  if (mesh_ == nullptr) return std::optional<face::FaceMeshResult>();
+  const std::optional<face::FaceCrop> crop = FirstCrop(person, config);
+  if (carried && crop && MeshCropMove(*crop, *carried) <= kMaxCarriedCropMove) {
+    PMF_ASSIGN_OR_RETURN(face::FaceMeshResult tracked, RunMesh(bgr, *carried));
+    if (tracked.face_flag >= config.mesh_min_face_flag) {
+      return std::optional<face::FaceMeshResult>(std::move(tracked));
+    }
+  }
+  return Mesh(bgr, person, config);
+}
+
 core::StatusOr<std::optional<Attention>> HeadOrientation::Estimate(
     const cv::Mat& bgr, const core::Person& person, const Pinhole& camera,
     const AttentionConfig& config) const {
-  std::optional<Attention> keypoints = EstimateAttention(person, config);
-  if (!keypoints) return keypoints;
-  PMF_ASSIGN_OR_RETURN(const std::optional<face::FaceMeshResult> mesh, Mesh(bgr, person, config));
-  if (!mesh) return keypoints;
+  PMF_ASSIGN_OR_RETURN(StreamLook look,
+                       EstimateOnStream(bgr, person, camera, config, std::nullopt));
+  return std::move(look.attention);
+}
+
+core::StatusOr<StreamLook> HeadOrientation::EstimateOnStream(
+    const cv::Mat& bgr, const core::Person& person, const Pinhole& camera,
+    const AttentionConfig& config, const std::optional<face::FaceCrop>& carried) const {
+  StreamLook look;
+  look.attention = EstimateAttention(person, config);
+  if (!look.attention) return look;
+  PMF_ASSIGN_OR_RETURN(const std::optional<face::FaceMeshResult> mesh,
+                       MeshOnStream(bgr, person, config, carried));
+  if (!mesh) return look;
+  look.next_crop = MeshCropFromLandmarks(*mesh);
   const std::optional<HeadAngles> head = SolveHeadAngles(mesh->points, camera);
-  if (!head) return keypoints;
-  return std::optional<Attention>(AttentionFromHead(*head, config));
+  if (head) look.attention = AttentionFromHead(*head, config);
+  return look;
 }
 
 }  // namespace pmf::social

@@ -4,7 +4,9 @@
 // ResNet, gallery match), the other per-person stages together ~0.5 ms, and a
 // person's identity does not change between frames. A face is embedded again
 // when the person is new, had no identity, or the identity is due for its
-// re-check.
+// re-check. And the face mesh's crop (social/head_orientation.h): a person
+// the previous frame's mesh answered for starts from the crop its landmarks
+// gave, one mesh pass instead of up to two.
 //
 // A person of this frame is the same as one of the previous frame when their
 // boxes are each other's best overlap, that overlap is at least min_overlap
@@ -21,6 +23,7 @@
 
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
+#include "pmf/face/face_mesh.h"
 #include "pmf/pipeline/face_stage.h"
 
 namespace pmf::pipeline {
@@ -92,22 +95,27 @@ class StreamMemory {
   };
   void Remember(std::vector<Seen> people, std::int64_t now_ms);
 
+  // Per person of this frame, the face mesh crop their continuing person of
+  // the previous social frame left (social::StreamLook::next_crop), or
+  // nullopt. Kept apart from the faces: a frame without the face stage does
+  // not forget them, nor one without the social stage the crops. Thread-safe.
+  std::vector<std::optional<face::FaceCrop>> MeshCropsToCarry(
+      const std::vector<core::Person>& people, std::int64_t now_ms) const;
+  struct MeshSeen {
+    core::Box box;
+    std::optional<face::FaceCrop> next_crop;
+  };
+  void RememberMeshCrops(std::vector<MeshSeen> people, std::int64_t now_ms);
+
   const ReuseConfig& config() const { return config_; }
 
  private:
-  // Index into previous_ of the person `box` continues, if unambiguous.
-  std::optional<std::size_t> Continues(const std::vector<core::Person>& people,
-                                       std::size_t person) const;
-  // Per person, Continues(); all nullopt when the stream paused (no previous
-  // frame, one out of order, or more than max_frame_gap_ms ago). Call with
-  // mutex_ held.
-  std::vector<std::optional<std::size_t>> ContinuedLocked(const std::vector<core::Person>& people,
-                                                          std::int64_t now_ms) const;
-
   const ReuseConfig config_;
   mutable std::mutex mutex_;
   std::vector<Seen> previous_;
   std::optional<std::int64_t> previous_ms_;
+  std::vector<MeshSeen> previous_mesh_;
+  std::optional<std::int64_t> previous_mesh_ms_;
 };
 
 }  // namespace pmf::pipeline

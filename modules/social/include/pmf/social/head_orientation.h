@@ -59,6 +59,20 @@ double MeshCropMove(const face::FaceCrop& first, const face::FaceCrop& second);
 // passes a face instead of 2.
 inline constexpr double kMeshRecropMinMove = 0.12;
 
+// [MeshCropMove] how far a crop carried from a person's previous frame may
+// lie from this frame's keypoint crop and still be used: on one frame the
+// landmarks' crops lie up to 0.155 from the keypoint crops (half A of the
+// orientation set); further than this, the head has moved since and its crop
+// is cut afresh.
+inline constexpr double kMaxCarriedCropMove = 0.25;
+
+// A face on a stream: its attention, and the crop its next frame's mesh
+// starts from (MeshCropFromLandmarks of the mesh used; nullopt without one).
+struct StreamLook {
+  std::optional<Attention> attention;
+  std::optional<face::FaceCrop> next_crop;
+};
+
 class HeadOrientation {
  public:
   // `mesh` null: the keypoint cues for everyone.
@@ -77,17 +91,34 @@ class HeadOrientation {
                                                            const core::Person& person,
                                                            const AttentionConfig& config) const;
 
+  // Mesh() on a stream, as MediaPipe tracks a face: with `carried` (the
+  // person's previous frame's StreamLook::next_crop) within
+  // kMaxCarriedCropMove of this frame's keypoint crop, one pass on it; else,
+  // or when that pass's face flag is below `mesh_min_face_flag`, Mesh().
+  // Thread-safe.
+  core::StatusOr<std::optional<face::FaceMeshResult>> MeshOnStream(
+      const cv::Mat& bgr, const core::Person& person, const AttentionConfig& config,
+      const std::optional<face::FaceCrop>& carried) const;
+
   // Thread-safe. nullopt as EstimateAttention: no head keypoint seen. An
   // error only from the mesh network itself.
   core::StatusOr<std::optional<Attention>> Estimate(const cv::Mat& bgr, const core::Person& person,
                                                     const Pinhole& camera,
                                                     const AttentionConfig& config) const;
+  // Estimate() with MeshOnStream(`carried`), and the crop for the next frame.
+  core::StatusOr<StreamLook> EstimateOnStream(const cv::Mat& bgr, const core::Person& person,
+                                              const Pinhole& camera, const AttentionConfig& config,
+                                              const std::optional<face::FaceCrop>& carried) const;
 
   // Runs of the face mesh network so far, all callers together (what the
   // bench divides by the faces it timed).
   std::int64_t MeshRuns() const { return mesh_runs_.load(std::memory_order_relaxed); }
 
  private:
+  // The first pass's crop: MeshCropFromHead, when the eyes are at least
+  // `mesh_min_eye_distance_px` apart.
+  static std::optional<face::FaceCrop> FirstCrop(const core::Person& person,
+                                                 const AttentionConfig& config);
   core::StatusOr<face::FaceMeshResult> RunMesh(const cv::Mat& bgr,
                                                const face::FaceCrop& crop) const;
 
