@@ -231,6 +231,7 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
               costs.per_face.median / 2.0);
   std::printf("mean face mesh passes per face as configured: %.2f, on a stream: %.2f\n",
               costs.mean_passes, costs.stream_passes);
+  std::printf("mean per face as configured: %.3f ms\n", costs.per_face_mean_ms);
   std::printf("ratio as configured / one mesh pass (median): %.2f\n",
               costs.per_face.median / costs.one_pass.median);
 }

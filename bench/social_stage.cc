@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <numbers>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -174,6 +175,8 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   costs.mean_passes = static_cast<double>(passes) / costs.faces;
   costs.stream_passes = static_cast<double>(stream_passes) / costs.faces;
   costs.on_stream = Summarise(on_stream);
+  costs.per_face_mean_ms =
+      std::accumulate(per_face.begin(), per_face.end(), 0.0) / static_cast<double>(per_face.size());
   costs.per_face = Summarise(per_face);
   costs.one_pass = Summarise(one_pass);
   costs.solve = Summarise(solve);

@@ -45,6 +45,9 @@ struct HeadOrientationCosts {
   int faces = 0;
   double mean_passes = 0.0;    // mesh runs per face as configured, over the faces
   double stream_passes = 0.0;  // the same on a stream (crop carried)
+  // [ms] the mean of per_face's samples: what the faces cost together, the
+  // second passes of the few included (the median is a one-pass face's).
+  double per_face_mean_ms = 0.0;
 };
 core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& detector,
                                                          const std::vector<cv::Mat>& images,
