@@ -72,9 +72,10 @@ struct AttentionConfig {
   // [0, 1] the mesh's face flag below which its landmarks are not used (a
   // back of the head, a hand over the face): the keypoint cues answer.
   double mesh_min_face_flag = 0.5;
-  // Runs of the mesh per face: 1 (on the crop from the keypoints) or 2 (then
-  // on a crop re-centred from the first run's landmarks, as MediaPipe does;
-  // twice the cost). Chosen on half A of labels/head_orientation.txt.
+  // Runs of the mesh per face at most: 1 (on the crop from the keypoints) or
+  // 2 (then on a crop re-centred from the first run's landmarks, as MediaPipe
+  // does, when that crop moves more than social::kMeshRecropMinMove: 1.17
+  // runs a face in pmf-bench). Chosen on half A of labels/head_orientation.txt.
   int mesh_passes = 2;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
