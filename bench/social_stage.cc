@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <numbers>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -110,8 +111,10 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   const social::AttentionConfig config;
   social::AttentionConfig one_pass_config;
   one_pass_config.mesh_passes = 1;
-  std::vector<double> per_face, one_pass, solve, mesh_xnnpack, mesh_opencv, caller, pool;
+  std::vector<double> per_face, one_pass, on_stream, solve, mesh_xnnpack, mesh_opencv, caller, pool;
   HeadOrientationCosts costs;
+  std::int64_t passes = 0;  // mesh runs of the faces' first, untimed estimates
+  std::int64_t stream_passes = 0;
   for (const cv::Mat& image : images) {
     geometry::CameraModel camera;
     camera.image_width = image.cols;
@@ -120,12 +123,21 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
     PMF_ASSIGN_OR_RETURN(const std::vector<core::Person> people, detector.Detect(image));
     for (const core::Person& person : people) {
       // Only the faces the mesh answers for: the rest cost the keypoint cues.
+      const std::int64_t runs_before = orientation.MeshRuns();
       PMF_ASSIGN_OR_RETURN(std::optional<social::Attention> first,
                            orientation.Estimate(image, person, pinhole, config));
       if (!first || !first->head) continue;
       ++costs.faces;
+      passes += orientation.MeshRuns() - runs_before;
       const std::optional<face::FaceCrop> crop = social::MeshCropFromHead(person, config);
       if (!crop) return absl::InternalError("a face the mesh answered for has no crop");
+      PMF_ASSIGN_OR_RETURN(
+          const social::StreamLook look,
+          orientation.EstimateOnStream(image, person, pinhole, config, std::nullopt));
+      const std::int64_t stream_before = orientation.MeshRuns();
+      PMF_RETURN_IF_ERROR(
+          orientation.EstimateOnStream(image, person, pinhole, config, look.next_crop).status());
+      stream_passes += orientation.MeshRuns() - stream_before;
       // Interleaved, so that the machine's load falls on all four alike.
       for (int run = 0; run < runs; ++run) {
         core::Status status;
@@ -138,6 +150,10 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
         PMF_RETURN_IF_ERROR(status);
         one_pass.push_back(Time([&] {
           status = orientation.Estimate(image, person, pinhole, one_pass_config).status();
+        }));
+        on_stream.push_back(Time([&] {
+          status.Update(orientation.EstimateOnStream(image, person, pinhole, config, look.next_crop)
+                            .status());
         }));
         PMF_RETURN_IF_ERROR(status);
       }
@@ -156,6 +172,11 @@ core::StatusOr<HeadOrientationCosts> TimeHeadOrientation(pose::MoveNetDetector& 
   }
   if (costs.faces == 0) return absl::FailedPreconditionError("no face for the face mesh");
   PMF_RETURN_IF_ERROR(TimeMeshThreads(runs * costs.faces, &caller, &pool));
+  costs.mean_passes = static_cast<double>(passes) / costs.faces;
+  costs.stream_passes = static_cast<double>(stream_passes) / costs.faces;
+  costs.on_stream = Summarise(on_stream);
+  costs.per_face_mean_ms =
+      std::accumulate(per_face.begin(), per_face.end(), 0.0) / static_cast<double>(per_face.size());
   costs.per_face = Summarise(per_face);
   costs.one_pass = Summarise(one_pass);
   costs.solve = Summarise(solve);
