@@ -24,7 +24,7 @@ Summary TimeSocialEvents(int people, int runs);
 // the people of `images` are found once by `detector`; each face the mesh
 // takes (eyes >= 8 px apart) is timed `runs` times through the whole of it as
 // configured (the crop and face mesh on XNNPACK, again on the landmarks' crop
-// when it moves more than social::kMeshRecropMinMove, the pose from the
+// when it moves more than social.attention_mesh_recrop_min_move, the pose from the
 // mesh), again with one mesh pass (social.attention_mesh_passes = 1), through
 // again as a stream's continuing person (HeadOrientation::EstimateOnStream
 // with the crop the face's own look left, the same frame standing in for the

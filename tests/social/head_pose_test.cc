@@ -255,6 +255,13 @@ TEST(HeadPoseTest, ConfigRejectsOutOfRangeKnobs) {
   EXPECT_FALSE(config.Validate().ok());
   config.mesh_passes = 1;
   EXPECT_TRUE(config.Validate().ok());
+  config = {};
+  config.mesh_recrop_min_move = -0.1;
+  EXPECT_FALSE(config.Validate().ok());
+  config.mesh_recrop_min_move = std::nan("");
+  EXPECT_FALSE(config.Validate().ok());
+  config.mesh_recrop_min_move = 0.0;  // always a second pass
+  EXPECT_TRUE(config.Validate().ok());
 }
 
 }  // namespace

@@ -40,6 +40,10 @@ core::Status AttentionConfig::Validate() const {
   if (mesh_passes != 1 && mesh_passes != 2) {
     return absl::InvalidArgumentError("attention.mesh_passes must be 1 or 2");
   }
+  if (!(mesh_recrop_min_move >= 0.0 && mesh_recrop_min_move <= 1.0)) {
+    return absl::InvalidArgumentError(
+        "attention.mesh_recrop_min_move must be in [0, 1] crop sides (0 = always a second pass)");
+  }
   return absl::OkStatus();
 }
 

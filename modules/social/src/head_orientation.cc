@@ -105,7 +105,8 @@ core::StatusOr<std::optional<face::FaceMeshResult>> HeadOrientation::Mesh(
   if (config.mesh_passes < 2) return Answer(std::move(mesh));
   const std::optional<face::FaceCrop> recrop = MeshCropFromLandmarks(mesh);
   // A crop where the first one was would see the same pixels again.
-  if (!recrop || MeshCropMove(*crop, *recrop) <= kMeshRecropMinMove) return Answer(std::move(mesh));
+  if (!recrop || MeshCropMove(*crop, *recrop) <= config.mesh_recrop_min_move)
+    return Answer(std::move(mesh));
   PMF_ASSIGN_OR_RETURN(face::FaceMeshResult second, RunMesh(bgr, *recrop));
   // A second look less sure of a face than `mesh_min_face_flag` (a small,
   // blurred face whose first crop held more context) keeps the first pass's

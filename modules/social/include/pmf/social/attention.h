@@ -74,9 +74,16 @@ struct AttentionConfig {
   double mesh_min_face_flag = 0.5;
   // Runs of the mesh per face at most: 1 (on the crop from the keypoints) or
   // 2 (then on a crop re-centred from the first run's landmarks, as MediaPipe
-  // does, when that crop moves more than social::kMeshRecropMinMove: 1.17
+  // does, when that crop moves more than `mesh_recrop_min_move`: 1.17
   // runs a face in pmf-bench). Chosen on half A of labels/head_orientation.txt.
   int mesh_passes = 2;
+  // [crop sides] the second pass runs only when its crop moves more than
+  // this from the first (MeshCropMove, head_orientation.h); 0 = always.
+  // Fitted on half A of the orientation set: the two heads the second pass
+  // puts right there moved 0.135 and 0.155 (both in 2007_007763.jpg); of the
+  // 26 faces the mesh takes, 8 move more than 0.12 (the rest 0.02-0.115 gain
+  // nothing from it), so A keeps its 29/31 at 1.31 passes a face instead of 2.
+  double mesh_recrop_min_move = 0.12;
   // Its keys in pmf-server's config file, relative to where the server places
   // this struct (docs/configuration.md).
   template <class Fields>
@@ -92,6 +99,7 @@ struct AttentionConfig {
     f("mesh_crop_eye_distances", mesh_crop_eye_distances);
     f("mesh_min_face_flag", mesh_min_face_flag);
     f("mesh_passes", mesh_passes);
+    f("mesh_recrop_min_move", mesh_recrop_min_move);
   }
   core::Status Validate() const;
 };

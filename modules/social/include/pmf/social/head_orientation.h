@@ -51,14 +51,6 @@ inline constexpr double kMeshRecropScale = 1.5;
 // orientation set), so it says nothing about a particular face.
 double MeshCropMove(const face::FaceCrop& first, const face::FaceCrop& second);
 
-// The second pass runs only when its crop moves more than this
-// (MeshCropMove). Fitted on half A of the orientation set: the two heads the
-// second pass puts right there moved 0.135 and 0.155 (both in
-// 2007_007763.jpg); of the 26 faces the mesh takes, 8 move more than 0.12
-// (the rest 0.02-0.115 gain nothing from it), so A keeps its 29/31 at 1.31
-// passes a face instead of 2.
-inline constexpr double kMeshRecropMinMove = 0.12;
-
 // [MeshCropMove] how far a crop carried from a person's previous frame may
 // lie from this frame's keypoint crop and still be used: on one frame the
 // landmarks' crops lie up to 0.155 from the keypoint crops (half A of the
@@ -83,7 +75,7 @@ class HeadOrientation {
   // The mesh the angles are solved from: up to `config.mesh_passes` runs of
   // the network, the first on MeshCropFromHead, the second on
   // MeshCropFromLandmarks of the first when that crop moves more than
-  // kMeshRecropMinMove (the first is kept when it does not, or when the
+  // `config.mesh_recrop_min_move` (the first is kept when it does not, or when the
   // second's face flag is below `mesh_min_face_flag`). nullopt when the keypoint cues answer
   // instead (no mesh, no crop, eyes closer than the size rule, a first
   // pass's face flag below `mesh_min_face_flag`). Thread-safe.
