@@ -1,0 +1,109 @@
+// The test PostgreSQL server (postgres_server.h) with libpqxx, the client
+// library the shared store (issue 22) will use: it starts, answers queries,
+// delivers LISTEN/NOTIFY between two sessions (how one pmf-server will tell
+// the others of a change), keeps committed rows over a stop and a start, and
+// refuses connections while stopped.
+#include "postgres_server.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pqxx/pqxx>
+
+namespace pmf::store::testing {
+namespace {
+
+// Collects NOTIFY payloads of one channel.
+class Listener : public pqxx::notification_receiver {
+ public:
+  Listener(pqxx::connection_base& connection, const std::string& channel)
+      : pqxx::notification_receiver(connection, channel) {}
+  void operator()(const std::string& payload, int /*backend_pid*/) override {
+    payloads.push_back(payload);
+  }
+  std::vector<std::string> payloads;
+};
+
+class PostgresServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto started = PostgresServer::Start();
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_.emplace(std::move(*started));
+  }
+  std::optional<PostgresServer> server_;
+};
+
+TEST_F(PostgresServerTest, AnswersQueriesOnLoopback) {
+  pqxx::connection connection(server_->ConnectionString());
+  pqxx::work work(connection);
+  work.exec0("CREATE TABLE people (id TEXT PRIMARY KEY, name TEXT NOT NULL)");
+  work.exec0("INSERT INTO people VALUES ('p1', 'Ada'), ('p2', 'Grace'), ('p3', 'Alan')");
+  work.commit();
+  pqxx::nontransaction read(connection);
+  EXPECT_EQ(read.exec1("SELECT count(*) FROM people")[0].as<int>(), 3);
+  EXPECT_EQ(read.exec1("SELECT name FROM people WHERE id = 'p2'")[0].as<std::string>(), "Grace");
+  // Only loopback: the server says where it listens.
+  EXPECT_EQ(read.exec1("SHOW listen_addresses")[0].as<std::string>(), "127.0.0.1");
+}
+
+TEST_F(PostgresServerTest, ANotifyReachesAListeningSession) {
+  pqxx::connection listening(server_->ConnectionString());
+  Listener listener(listening, "pmf_gallery_changes");
+  pqxx::connection writing(server_->ConnectionString());
+  pqxx::work work(writing);
+  work.exec0("NOTIFY pmf_gallery_changes, 'learned p1 seq 7'");
+  // Not before the commit: a NOTIFY is delivered with its transaction.
+  EXPECT_EQ(listening.get_notifs(), 0);
+  work.commit();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (listener.payloads.empty() && std::chrono::steady_clock::now() < deadline) {
+    listening.await_notification(1, 0);
+  }
+  ASSERT_EQ(listener.payloads.size(), 1u);
+  EXPECT_EQ(listener.payloads[0], "learned p1 seq 7");
+}
+
+TEST_F(PostgresServerTest, CommittedRowsOutliveAStopAndStart) {
+  {
+    pqxx::connection connection(server_->ConnectionString());
+    pqxx::work work(connection);
+    work.exec0("CREATE TABLE seen (n INT)");
+    work.exec0("INSERT INTO seen SELECT generate_series(1, 100)");
+    work.commit();
+  }
+  ASSERT_TRUE(server_->Stop().ok());
+  EXPECT_FALSE(server_->running());
+  EXPECT_THROW(pqxx::connection(server_->ConnectionString()), pqxx::broken_connection);
+  ASSERT_TRUE(server_->Restart().ok());
+  pqxx::connection connection(server_->ConnectionString());
+  pqxx::nontransaction read(connection);
+  EXPECT_EQ(read.exec1("SELECT sum(n) FROM seen")[0].as<int>(), 5050);
+}
+
+TEST(PostgresServerStartTest, MissingBinariesAreAFailedPreconditionNamingSetup) {
+  ::setenv("PMF_PG_BIN", "/nonexistent/postgresql/bin", 1);
+  const auto started = PostgresServer::Start();
+  ::unsetenv("PMF_PG_BIN");
+  ASSERT_FALSE(started.ok());
+  EXPECT_EQ(started.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(started.status().message().find("scripts/setup"), std::string::npos);
+}
+
+TEST(PostgresServerStartTest, TheFolderIsGoneAfterTheServer) {
+  std::filesystem::path folder;
+  {
+    auto started = PostgresServer::Start();
+    ASSERT_TRUE(started.ok()) << started.status();
+    folder = started->folder();
+    EXPECT_TRUE(std::filesystem::exists(folder / "data" / "PG_VERSION"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(folder));
+}
+
+}  // namespace
+}  // namespace pmf::store::testing
