@@ -1,4 +1,4 @@
-#include "pmf/face_gallery/gallery_store.h"
+#include "pmf/face_gallery/sqlite_gallery_store.h"
 
 #include <cstring>
 #include <fstream>
@@ -36,7 +36,7 @@ bool Contains(const core::Status& status, std::string_view needle) {
 TEST(GalleryStoreTest, CreatesSchemaWithWalAndVersion) {
   const auto path = FreshDir("store_schema") / "sub" / "dir" / "faces.db";
   {
-    auto store = GalleryStore::Open(path);
+    auto store = SqliteGalleryStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status();
   }
   ASSERT_TRUE(std::filesystem::exists(path));
@@ -53,7 +53,7 @@ TEST(GalleryStoreTest, StoresRowsAndVectorsLittleEndian) {
   const auto path = FreshDir("store_rows") / "faces.db";
   const Embedding e = testing::RandomEmbedding(/*seed=*/7);
   {
-    auto store = GalleryStore::Open(path);
+    auto store = SqliteGalleryStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status();
     Identity alice = MakeIdentity("a-id", "Alice");
     ASSERT_TRUE((*store)->Insert(alice, &e, "jpeg-bytes", /*seen_ms=*/1000).ok());
@@ -85,7 +85,7 @@ TEST(GalleryStoreTest, StoresRowsAndVectorsLittleEndian) {
 }
 
 TEST(GalleryStoreTest, UpdateAndDeleteOfUnknownIdAreNotFound) {
-  auto store = GalleryStore::Open(FreshDir("store_unknown") / "faces.db");
+  auto store = SqliteGalleryStore::Open(FreshDir("store_unknown") / "faces.db");
   ASSERT_TRUE(store.ok()) << store.status();
   EXPECT_EQ((*store)->Update(MakeIdentity("nobody", ""), nullptr, "", 0).code(),
             absl::StatusCode::kNotFound);
@@ -96,7 +96,7 @@ TEST(GalleryStoreTest, DeletingAnIdentityCascadesToItsEmbeddings) {
   const auto path = FreshDir("store_cascade") / "faces.db";
   const Embedding e = testing::RandomEmbedding(/*seed=*/8);
   {
-    auto store = GalleryStore::Open(path);
+    auto store = SqliteGalleryStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status();
     ASSERT_TRUE((*store)->Insert(MakeIdentity("a", "A"), &e, "", 1).ok());
     ASSERT_TRUE((*store)->Insert(MakeIdentity("b", "B"), &e, "", 1).ok());
@@ -113,7 +113,7 @@ TEST(GalleryStoreTest, GarbageFileIsDataLossNamingThePath) {
   std::string garbage;
   for (int i = 0; i < 10000; ++i) garbage.push_back(static_cast<char>((i * 7919) % 251));
   WriteFile(path, garbage);
-  const auto store = GalleryStore::Open(path);
+  const auto store = SqliteGalleryStore::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), absl::StatusCode::kDataLoss) << store.status();
   EXPECT_TRUE(Contains(store.status(), path.string())) << store.status();
@@ -123,7 +123,7 @@ TEST(GalleryStoreTest, GarbageFileIsDataLossNamingThePath) {
 TEST(GalleryStoreTest, DamagedPagesFailTheOpen) {
   const auto path = FreshDir("store_damaged") / "faces.db";
   {
-    auto store = GalleryStore::Open(path);
+    auto store = SqliteGalleryStore::Open(path);
     ASSERT_TRUE(store.ok()) << store.status();
     const Embedding e = testing::RandomEmbedding(/*seed=*/9);
     for (int i = 0; i < 50; ++i) {
@@ -138,7 +138,7 @@ TEST(GalleryStoreTest, DamagedPagesFailTheOpen) {
   ASSERT_GT(bytes.size(), 8192u);
   for (std::size_t i = 100; i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 31 % 256);
   WriteFile(path, bytes);
-  const auto store = GalleryStore::Open(path);
+  const auto store = SqliteGalleryStore::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_TRUE(store.status().code() == absl::StatusCode::kDataLoss ||
               store.status().code() == absl::StatusCode::kFailedPrecondition)
@@ -152,7 +152,7 @@ TEST(GalleryStoreTest, AnotherProgramsDatabaseIsFailedPrecondition) {
     RawDb raw(path);
     ASSERT_TRUE(raw.Exec("CREATE TABLE songs(title TEXT)"));
   }
-  const auto store = GalleryStore::Open(path);
+  const auto store = SqliteGalleryStore::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition) << store.status();
   EXPECT_TRUE(Contains(store.status(), "not a pmf face gallery")) << store.status();
@@ -160,12 +160,12 @@ TEST(GalleryStoreTest, AnotherProgramsDatabaseIsFailedPrecondition) {
 
 TEST(GalleryStoreTest, NewerSchemaVersionIsFailedPrecondition) {
   const auto path = FreshDir("store_newer") / "faces.db";
-  ASSERT_TRUE(GalleryStore::Open(path).ok());
+  ASSERT_TRUE(SqliteGalleryStore::Open(path).ok());
   {
     RawDb raw(path);
     ASSERT_TRUE(raw.Exec("PRAGMA user_version=" + std::to_string(kSchemaVersion + 1)));
   }
-  const auto store = GalleryStore::Open(path);
+  const auto store = SqliteGalleryStore::Open(path);
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition) << store.status();
   EXPECT_TRUE(Contains(store.status(), "schema version 2")) << store.status();
@@ -173,9 +173,9 @@ TEST(GalleryStoreTest, NewerSchemaVersionIsFailedPrecondition) {
 
 TEST(GalleryStoreTest, SecondOpenOfAHeldFileFails) {
   const auto path = FreshDir("store_held") / "faces.db";
-  auto first = GalleryStore::Open(path);
+  auto first = SqliteGalleryStore::Open(path);
   ASSERT_TRUE(first.ok()) << first.status();
-  const auto second = GalleryStore::Open(path);
+  const auto second = SqliteGalleryStore::Open(path);
   ASSERT_FALSE(second.ok());
   EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition) << second.status();
   EXPECT_TRUE(Contains(second.status(), "another process")) << second.status();
@@ -184,7 +184,7 @@ TEST(GalleryStoreTest, SecondOpenOfAHeldFileFails) {
 TEST(GalleryStoreTest, UncreatableDirectoryIsFailedPrecondition) {
   const auto dir = FreshDir("store_nodir");
   WriteFile(dir / "file", "not a directory");
-  const auto store = GalleryStore::Open(dir / "file" / "faces.db");
+  const auto store = SqliteGalleryStore::Open(dir / "file" / "faces.db");
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), absl::StatusCode::kFailedPrecondition) << store.status();
   EXPECT_TRUE(Contains(store.status(), "faces.db")) << store.status();

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "pmf/core/uuid.h"
+#include "pmf/face_gallery/sqlite_gallery_store.h"
 
 namespace pmf::face_gallery {
 namespace {
@@ -67,7 +68,7 @@ core::Status GalleryConfig::Validate() const {
 
 core::StatusOr<std::unique_ptr<Gallery>> Gallery::Open(const GalleryConfig& config) {
   PMF_RETURN_IF_ERROR(config.Validate());
-  PMF_ASSIGN_OR_RETURN(std::unique_ptr<GalleryStore> store, GalleryStore::Open(config.path));
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<GalleryStore> store, SqliteGalleryStore::Open(config.path));
   auto gallery = std::unique_ptr<Gallery>(new Gallery(config, std::move(store)));
   std::unique_lock lock(gallery->mutex_);
   PMF_RETURN_IF_ERROR(gallery->LoadLocked());
@@ -100,9 +101,8 @@ core::Status Gallery::LoadLocked() {
   for (const StoredEmbedding& stored : embeddings) {
     const std::optional<std::size_t> owner = IndexLocked(stored.identity_id);
     if (!owner) {
-      return absl::DataLossError(absl::StrCat(store_->path().string(),
-                                              ": face embedding of unknown identity \"",
-                                              stored.identity_id, "\""));
+      return absl::DataLossError(absl::StrCat(
+          store_->Describe(), ": face embedding of unknown identity \"", stored.identity_id, "\""));
     }
     AppendEmbeddingLocked(*owner, stored.vector);
   }
@@ -222,7 +222,7 @@ core::Status Gallery::Forget(std::string_view id) {
   EraseLocked(*index);
   // The rows are gone either way; an error here says copies may remain in
   // the WAL until the next checkpoint.
-  return store_->TruncateWal();
+  return store_->EraseDeletedTraces();
 }
 
 std::size_t Gallery::size() const {
@@ -342,7 +342,7 @@ core::StatusOr<bool> Gallery::MakeRoomLocked() {
   // As Forget: no copy of the strangers' faces stays in the WAL. Best
   // effort: the rows are gone either way, and a failed checkpoint must not
   // fail the Analyze that met a new face (the next one truncates it).
-  (void)store_->TruncateWal();
+  (void)store_->EraseDeletedTraces();
   return !Full();
 }
 

@@ -3,7 +3,8 @@
 // distance like face_recognition (match when distance <= 0.6), the nearest
 // identity winning (the original took the last match). Unknown faces become
 // new unnamed identities when auto-learn is on; everything persists in one
-// SQLite file (GalleryStore) so auto-learned faces survive a restart.
+// SQLite file (SqliteGalleryStore, behind the GalleryStore interface) so
+// auto-learned faces survive a restart.
 //
 // Every mutation is one SQLite transaction, committed (fsynced) before the
 // in-memory index changes and before the call returns OK. The exception is a

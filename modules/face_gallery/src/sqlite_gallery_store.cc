@@ -1,4 +1,4 @@
-#include "pmf/face_gallery/gallery_store.h"
+#include "pmf/face_gallery/sqlite_gallery_store.h"
 
 #include <sqlite3.h>
 
@@ -227,7 +227,7 @@ core::Status WithPath(const std::filesystem::path& path, const core::Status& sta
 
 }  // namespace
 
-core::StatusOr<std::unique_ptr<GalleryStore>> GalleryStore::Open(
+core::StatusOr<std::unique_ptr<SqliteGalleryStore>> SqliteGalleryStore::Open(
     const std::filesystem::path& path) {
   if (path.empty()) return absl::InvalidArgumentError("face gallery path is empty");
   if (path.has_parent_path()) {
@@ -247,7 +247,7 @@ core::StatusOr<std::unique_ptr<GalleryStore>> GalleryStore::Open(
   if (handle == nullptr) {
     return absl::ResourceExhaustedError(absl::StrCat(path.string(), ": cannot open: no memory"));
   }
-  auto store = std::unique_ptr<GalleryStore>(new GalleryStore(path, handle));
+  auto store = std::unique_ptr<SqliteGalleryStore>(new SqliteGalleryStore(path, handle));
   const Connection db(handle, store->path_);
   if (rc != SQLITE_OK) return db.Error(rc, "cannot open");
   sqlite3_extended_result_codes(handle, 1);
@@ -257,9 +257,9 @@ core::StatusOr<std::unique_ptr<GalleryStore>> GalleryStore::Open(
   return store;
 }
 
-GalleryStore::~GalleryStore() { sqlite3_close_v2(db_); }
+SqliteGalleryStore::~SqliteGalleryStore() { sqlite3_close_v2(db_); }
 
-core::StatusOr<std::vector<Identity>> GalleryStore::LoadIdentities() {
+core::StatusOr<std::vector<Identity>> SqliteGalleryStore::LoadIdentities() {
   const Connection db(db_, path_);
   Statement select;
   PMF_RETURN_IF_ERROR(
@@ -282,7 +282,7 @@ core::StatusOr<std::vector<Identity>> GalleryStore::LoadIdentities() {
   return identities;
 }
 
-core::StatusOr<std::vector<StoredEmbedding>> GalleryStore::LoadEmbeddings() {
+core::StatusOr<std::vector<StoredEmbedding>> SqliteGalleryStore::LoadEmbeddings() {
   const Connection db(db_, path_);
   Statement select;
   PMF_RETURN_IF_ERROR(
@@ -304,8 +304,8 @@ core::StatusOr<std::vector<StoredEmbedding>> GalleryStore::LoadEmbeddings() {
   return embeddings;
 }
 
-core::Status GalleryStore::Insert(const Identity& identity, const Embedding* embedding,
-                                  std::string_view thumbnail_jpeg, std::int64_t seen_ms) {
+core::Status SqliteGalleryStore::Insert(const Identity& identity, const Embedding* embedding,
+                                        std::string_view thumbnail_jpeg, std::int64_t seen_ms) {
   const Connection db(db_, path_);
   return db.Transaction([&]() -> core::Status {
     Statement insert;
@@ -324,8 +324,8 @@ core::Status GalleryStore::Insert(const Identity& identity, const Embedding* emb
   });
 }
 
-core::Status GalleryStore::Update(const Identity& identity, const Embedding* embedding,
-                                  std::string_view thumbnail_jpeg, std::int64_t seen_ms) {
+core::Status SqliteGalleryStore::Update(const Identity& identity, const Embedding* embedding,
+                                        std::string_view thumbnail_jpeg, std::int64_t seen_ms) {
   const Connection db(db_, path_);
   return db.Transaction([&]() -> core::Status {
     Statement update;
@@ -344,7 +344,7 @@ core::Status GalleryStore::Update(const Identity& identity, const Embedding* emb
   });
 }
 
-core::Status GalleryStore::Delete(std::string_view id) {
+core::Status SqliteGalleryStore::Delete(std::string_view id) {
   const Connection db(db_, path_);
   return db.Transaction([&]() -> core::Status {
     // The cascade would delete these too; deleting them by name does not
@@ -364,7 +364,7 @@ core::Status GalleryStore::Delete(std::string_view id) {
   });
 }
 
-core::Status GalleryStore::TruncateWal() {
+core::Status SqliteGalleryStore::EraseDeletedTraces() {
   const Connection db(db_, path_);
   int wal_frames = 0;
   int checkpointed = 0;
