@@ -9,6 +9,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "absl/strings/str_cat.h"
+
 namespace pmf::client {
 namespace {
 
@@ -107,15 +109,19 @@ std::string Fixed(double value, const char* format) {
 // of a scene; without a track, "#i" is the person's index in the response.
 std::string LabelText(int index, const AnnotatedPerson& person) {
   const PersonFacts& facts = person.facts;
+  // StrAppend rather than `"x" + std::string`: GCC 12 reports a false
+  // -Wrestrict inside libstdc++ for that operator (GCC bug 105329).
   std::string text =
-      facts.track_id.empty() ? "#" + std::to_string(index) : facts.track_id.substr(0, 4);
-  if (!facts.face.empty()) text += " " + facts.face;
-  text += " " + Fixed(person.body.score, "%.2f");
-  if (!facts.posture.empty() && facts.posture != "undefined") text += " " + facts.posture;
-  if (facts.distance_m) text += " " + Fixed(*facts.distance_m, "%.1f") + " m";
+      facts.track_id.empty() ? absl::StrCat("#", index) : facts.track_id.substr(0, 4);
+  if (!facts.face.empty()) absl::StrAppend(&text, " ", facts.face);
+  absl::StrAppend(&text, " ", Fixed(person.body.score, "%.2f"));
+  if (!facts.posture.empty() && facts.posture != "undefined") {
+    absl::StrAppend(&text, " ", facts.posture);
+  }
+  if (facts.distance_m) absl::StrAppend(&text, " ", Fixed(*facts.distance_m, "%.1f"), " m");
   // "h1.72": body height; "@": looking at the camera (Hershey fonts have no eye glyph).
-  if (facts.height_m) text += " h" + Fixed(*facts.height_m, "%.2f");
-  if (facts.zone > 0) text += " z" + std::to_string(facts.zone);
+  if (facts.height_m) absl::StrAppend(&text, " h", Fixed(*facts.height_m, "%.2f"));
+  if (facts.zone > 0) absl::StrAppend(&text, " z", facts.zone);
   if (facts.attending) text += " @";
   if (facts.waving) text += " wave";
   return text;

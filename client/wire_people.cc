@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <optional>
 
+#include "absl/strings/str_cat.h"
+
 namespace pmf::client {
 
 // The wire's keypoint names back to the domain's fixed order; a name this
@@ -85,7 +87,8 @@ std::optional<ClothingOverlay> ClothingFromWire(const pmf::v1::Person& wire, boo
 std::string FaceTag(const pmf::v1::Person& wire) {
   if (!wire.has_face() || wire.face().identity_id().empty()) return "";
   if (!wire.face().name().empty()) return wire.face().name();
-  return "?" + wire.face().identity_id().substr(0, 4);
+  // StrCat: `"?" + std::string` draws GCC 12's false -Wrestrict (bug 105329).
+  return absl::StrCat("?", wire.face().identity_id().substr(0, 4));
 }
 
 }  // namespace
