@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,14 @@ class Listener : public pqxx::notification_receiver {
   std::vector<std::string> payloads;
 };
 
+// Runs `statements` in one transaction on a new session and commits it.
+void Commit(const PostgresServer& server, std::initializer_list<const char*> statements) {
+  pqxx::connection connection(server.ConnectionString());
+  pqxx::work work(connection);
+  for (const char* statement : statements) work.exec0(statement);
+  work.commit();
+}
+
 class PostgresServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -39,11 +48,9 @@ class PostgresServerTest : public ::testing::Test {
 };
 
 TEST_F(PostgresServerTest, AnswersQueriesOnLoopback) {
+  Commit(*server_, {"CREATE TABLE people (id TEXT PRIMARY KEY, name TEXT NOT NULL)",
+                    "INSERT INTO people VALUES ('p1', 'Ada'), ('p2', 'Grace'), ('p3', 'Alan')"});
   pqxx::connection connection(server_->ConnectionString());
-  pqxx::work work(connection);
-  work.exec0("CREATE TABLE people (id TEXT PRIMARY KEY, name TEXT NOT NULL)");
-  work.exec0("INSERT INTO people VALUES ('p1', 'Ada'), ('p2', 'Grace'), ('p3', 'Alan')");
-  work.commit();
   pqxx::nontransaction read(connection);
   EXPECT_EQ(read.exec1("SELECT count(*) FROM people")[0].as<int>(), 3);
   EXPECT_EQ(read.exec1("SELECT name FROM people WHERE id = 'p2'")[0].as<std::string>(), "Grace");
@@ -69,13 +76,8 @@ TEST_F(PostgresServerTest, ANotifyReachesAListeningSession) {
 }
 
 TEST_F(PostgresServerTest, CommittedRowsOutliveAStopAndStart) {
-  {
-    pqxx::connection connection(server_->ConnectionString());
-    pqxx::work work(connection);
-    work.exec0("CREATE TABLE seen (n INT)");
-    work.exec0("INSERT INTO seen SELECT generate_series(1, 100)");
-    work.commit();
-  }
+  Commit(*server_,
+         {"CREATE TABLE seen (n INT)", "INSERT INTO seen SELECT generate_series(1, 100)"});
   ASSERT_TRUE(server_->Stop().ok());
   EXPECT_FALSE(server_->running());
   EXPECT_THROW(pqxx::connection(server_->ConnectionString()), pqxx::broken_connection);

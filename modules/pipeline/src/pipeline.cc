@@ -48,6 +48,14 @@ core::Status CheckDeadline(const AnalyzeOptions& options, std::string_view after
   return absl::OkStatus();
 }
 
+// The people's bodies alone, in order: what StreamMemory matches frames by.
+std::vector<core::Person> Bodies(const std::vector<PersonAnalysis>& people) {
+  std::vector<core::Person> bodies;
+  bodies.reserve(people.size());
+  for (const PersonAnalysis& p : people) bodies.push_back(p.body);
+  return bodies;
+}
+
 // Runs `stage` on every person and records its total time under `name`.
 template <typename Stage>
 core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& people,
@@ -64,9 +72,7 @@ core::Status TimeStage(std::string_view name, std::vector<PersonAnalysis>& peopl
 core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions& options,
                       FrameAnalysis& analysis) {
   const auto start = Clock::now();
-  std::vector<core::Person> bodies;
-  bodies.reserve(analysis.people.size());
-  for (const PersonAnalysis& p : analysis.people) bodies.push_back(p.body);
+  const std::vector<core::Person> bodies = Bodies(analysis.people);
   std::vector<std::optional<Carried<FaceResult>>> carry;
   std::vector<std::string> expected;
   if (options.memory != nullptr) {
@@ -320,9 +326,7 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
     // previous frame's landmarks gave (one pass), and leaves the next one.
     std::vector<std::optional<face::FaceCrop>> carried(people.size());
     if (options.memory != nullptr && !options.recompute_all) {
-      std::vector<core::Person> social_bodies;
-      for (const PersonAnalysis& p : people) social_bodies.push_back(p.body);
-      carried = options.memory->MeshCropsToCarry(social_bodies, options.now_ms);
+      carried = options.memory->MeshCropsToCarry(Bodies(people), options.now_ms);
     }
     std::vector<StreamMemory::MeshSeen> mesh_seen;
     PMF_RETURN_IF_ERROR(TimeStage("social", people, timings, [&](PersonAnalysis& p) {
