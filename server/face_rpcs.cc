@@ -91,7 +91,7 @@ core::Status FaceRpcs::Forget(const pmf::v1::ForgetFaceRequest& request,
 core::Status FaceRpcs::SetAutoLearn(const pmf::v1::SetAutoLearnRequest& request,
                                     pmf::v1::SetAutoLearnResponse* response) {
   PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
-  gallery->SetAutoLearn(request.enabled());
+  PMF_RETURN_IF_ERROR(gallery->SetAutoLearn(request.enabled()));
   response->set_enabled(gallery->auto_learn());
   return absl::OkStatus();
 }

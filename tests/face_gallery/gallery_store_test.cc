@@ -61,15 +61,15 @@ TEST(GalleryStoreTest, StoresRowsAndVectorsLittleEndian) {
     alice.last_seen_ms = 3000;
     ASSERT_TRUE((*store)->Update(alice, &e, "", /*seen_ms=*/3000).ok());
 
-    const auto identities = (*store)->LoadIdentities();
-    ASSERT_TRUE(identities.ok()) << identities.status();
+    const auto snapshot = (*store)->Load();
+    ASSERT_TRUE(snapshot.ok()) << snapshot.status();
+    const std::vector<Identity>* identities = &snapshot->identities;
     ASSERT_EQ(identities->size(), 1u);
     EXPECT_EQ((*identities)[0].name, "Alicia");
     EXPECT_EQ((*identities)[0].first_seen_ms, 1000);
     EXPECT_EQ((*identities)[0].last_seen_ms, 3000);
     EXPECT_EQ((*identities)[0].embeddings, 2);
-    const auto embeddings = (*store)->LoadEmbeddings();
-    ASSERT_TRUE(embeddings.ok()) << embeddings.status();
+    const std::vector<StoredEmbedding>* embeddings = &snapshot->embeddings;
     ASSERT_EQ(embeddings->size(), 2u);
     EXPECT_EQ((*embeddings)[0].identity_id, "a-id");
     EXPECT_EQ((*embeddings)[0].vector, e);

@@ -48,7 +48,9 @@ std::optional<Match> ObserveOk(Gallery& gallery, const Embedding& e, std::int64_
 
 TEST(GalleryConfigTest, ValidateRejectsBadValues) {
   GalleryConfig config;
-  EXPECT_FALSE(config.Validate().ok());  // no path
+  // The path is the SQLite store's, checked when Open(config) opens it.
+  EXPECT_TRUE(config.Validate().ok());
+  EXPECT_EQ(Gallery::Open(config).status().code(), absl::StatusCode::kInvalidArgument);
   config.path = "faces.db";
   EXPECT_TRUE(config.Validate().ok());
   for (float threshold : {0.0f, -1.0f, std::numeric_limits<float>::quiet_NaN()}) {
@@ -152,11 +154,11 @@ TEST(GalleryTest, WithoutAutoLearnUnknownFacesAreNotStored) {
   EXPECT_FALSE(learned_now);
   EXPECT_EQ(gallery->size(), 0u);
 
-  gallery->SetAutoLearn(true);
+  ASSERT_TRUE(gallery->SetAutoLearn(true).ok());
   EXPECT_TRUE(gallery->auto_learn());
   EXPECT_TRUE(ObserveOk(*gallery, RandomEmbedding(7), 0, &learned_now).has_value());
   EXPECT_TRUE(learned_now);
-  gallery->SetAutoLearn(false);
+  ASSERT_TRUE(gallery->SetAutoLearn(false).ok());
   // Known faces still match.
   EXPECT_TRUE(ObserveOk(*gallery, RandomEmbedding(7), 0, &learned_now).has_value());
   EXPECT_FALSE(learned_now);

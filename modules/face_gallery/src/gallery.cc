@@ -25,6 +25,15 @@ core::Status CheckFace(const Embedding& e, std::string_view thumbnail_jpeg) {
   return absl::OkStatus();
 }
 
+// The identity that survives a merge of two records of one person: the named
+// one, else the one first seen earlier, else the smaller id. A pure function
+// of the two rows, so every server of a fleet picks the same.
+bool KeepFirst(const Identity& a, const Identity& b) {
+  if (a.name.empty() != b.name.empty()) return !a.name.empty();
+  if (a.first_seen_ms != b.first_seen_ms) return a.first_seen_ms < b.first_seen_ms;
+  return a.id < b.id;
+}
+
 core::Status UnknownId(std::string_view id) {
   return absl::NotFoundError(absl::StrCat("no face identity with id \"", std::string(id), "\""));
 }
@@ -32,7 +41,6 @@ core::Status UnknownId(std::string_view id) {
 }  // namespace
 
 core::Status GalleryConfig::Validate() const {
-  if (path.empty()) return absl::InvalidArgumentError("face gallery path is empty");
   if (!std::isfinite(match_threshold) || match_threshold <= 0.0f) {
     return absl::InvalidArgumentError(
         absl::StrCat("match_threshold must be > 0, got ", match_threshold));
@@ -69,9 +77,19 @@ core::Status GalleryConfig::Validate() const {
 core::StatusOr<std::unique_ptr<Gallery>> Gallery::Open(const GalleryConfig& config) {
   PMF_RETURN_IF_ERROR(config.Validate());
   PMF_ASSIGN_OR_RETURN(std::unique_ptr<GalleryStore> store, SqliteGalleryStore::Open(config.path));
+  return Open(config, std::move(store));
+}
+
+core::StatusOr<std::unique_ptr<Gallery>> Gallery::Open(const GalleryConfig& config,
+                                                       std::unique_ptr<GalleryStore> store) {
+  PMF_RETURN_IF_ERROR(config.Validate());
+  if (store == nullptr) return absl::InvalidArgumentError("face gallery store is null");
   auto gallery = std::unique_ptr<Gallery>(new Gallery(config, std::move(store)));
   std::unique_lock lock(gallery->mutex_);
-  PMF_RETURN_IF_ERROR(gallery->LoadLocked());
+  const core::Status loaded = gallery->LoadLocked();
+  // A fleet server starts while its database is down and loads when it is
+  // back (CatchUp); a lone server has nothing to wait for.
+  if (!loaded.ok() && !(gallery->store_->shared() && absl::IsUnavailable(loaded))) return loaded;
   return gallery;
 }
 
@@ -87,15 +105,26 @@ Gallery::~Gallery() {
   }
 }
 
+void Gallery::ClearLocked() {
+  identities_.clear();
+  stored_last_seen_ms_.clear();
+  index_by_id_.clear();
+  vectors_.clear();
+  owners_.clear();
+  loaded_ = false;
+}
+
 core::Status Gallery::LoadLocked() {
-  PMF_ASSIGN_OR_RETURN(identities_, store_->LoadIdentities());
+  PMF_ASSIGN_OR_RETURN(GallerySnapshot snapshot, store_->Load());
+  ClearLocked();
+  identities_ = std::move(snapshot.identities);
   for (std::size_t i = 0; i < identities_.size(); ++i) {
     index_by_id_.emplace(identities_[i].id, i);
     // Recounted while the embeddings are appended.
     identities_[i].embeddings = 0;
     stored_last_seen_ms_.push_back(identities_[i].last_seen_ms);
   }
-  PMF_ASSIGN_OR_RETURN(std::vector<StoredEmbedding> embeddings, store_->LoadEmbeddings());
+  const std::vector<StoredEmbedding>& embeddings = snapshot.embeddings;
   vectors_.reserve(embeddings.size() * kEmbeddingSize);
   owners_.reserve(embeddings.size());
   for (const StoredEmbedding& stored : embeddings) {
@@ -106,6 +135,9 @@ core::Status Gallery::LoadLocked() {
     }
     AppendEmbeddingLocked(*owner, stored.vector);
   }
+  applied_change_seq_ = snapshot.change_seq;
+  if (snapshot.auto_learn) auto_learn_.store(*snapshot.auto_learn, std::memory_order_relaxed);
+  loaded_ = true;
   return absl::OkStatus();
 }
 
@@ -137,6 +169,8 @@ core::StatusOr<std::vector<Gallery::Sighted>> Gallery::ObserveFrame(
   std::vector<Sighted> sighted(faces.size());
   if (faces.empty()) return sighted;
   std::unique_lock lock(mutex_);
+  // Not loaded from a shared store yet: every face would look new.
+  const bool may_write = loaded_;
   std::vector<bool> taken(identities_.size(), false);
   for (const std::string& id : taken_ids) {
     if (const std::optional<std::size_t> index = IndexLocked(id)) taken[*index] = true;
@@ -149,19 +183,25 @@ core::StatusOr<std::vector<Gallery::Sighted>> Gallery::ObserveFrame(
     if (!assigned[f]) continue;
     const auto [identity, distance] = *assigned[f];
     if (faces[f].may_learn) {
-      PMF_RETURN_IF_ERROR(UpdateLocked(identity, distance, faces[f].embedding,
-                                       faces[f].thumbnail_jpeg, now_ms, nullptr)
-                              .status());
+      const core::Status updated = UpdateLocked(identity, distance, faces[f].embedding,
+                                                faces[f].thumbnail_jpeg, now_ms, nullptr)
+                                       .status();
+      // A shared store that is down: the match stands, the lesson is lost.
+      if (!updated.ok() && !absl::IsUnavailable(updated)) return updated;
     }
     sighted[f].match = MakeMatch(identity, distance);
   }
   for (std::size_t f = 0; f < faces.size(); ++f) {
-    if (assigned[f] || !faces[f].may_learn || !auto_learn()) continue;
-    PMF_ASSIGN_OR_RETURN(const bool room, MakeRoomLocked());
-    if (!room) break;
-    PMF_ASSIGN_OR_RETURN(Identity created,
-                         CreateLocked(faces[f].embedding, /*name=*/"", /*auto_learned=*/true,
-                                      faces[f].thumbnail_jpeg, now_ms));
+    if (assigned[f] || !faces[f].may_learn || !auto_learn() || !may_write) continue;
+    core::StatusOr<bool> room = MakeRoomLocked();
+    if (!room.ok() && absl::IsUnavailable(room.status())) break;
+    PMF_RETURN_IF_ERROR(room.status());
+    if (!*room) break;
+    core::StatusOr<Identity> created_or = CreateLocked(
+        faces[f].embedding, /*name=*/"", /*auto_learned=*/true, faces[f].thumbnail_jpeg, now_ms);
+    // Unavailable: the stranger stays unknown until the database is back.
+    if (!created_or.ok() && absl::IsUnavailable(created_or.status())) break;
+    PMF_ASSIGN_OR_RETURN(Identity created, std::move(created_or));
     sighted[f].match = Match{std::move(created), /*distance=*/0.0f, /*confidence=*/1.0f};
     sighted[f].learned_now = true;
   }
@@ -173,6 +213,7 @@ core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view nam
   PMF_RETURN_IF_ERROR(ValidateName(name));
   PMF_RETURN_IF_ERROR(CheckFace(e, thumbnail_jpeg));
   std::unique_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
   const std::optional<Nearest> nearest = NearestLocked(e);
   if (nearest && nearest->distance <= config_.match_threshold) {
     return UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, &name);
@@ -191,11 +232,13 @@ core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view nam
 
 core::StatusOr<std::vector<Identity>> Gallery::List() const {
   std::shared_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
   return identities_;
 }
 
 core::StatusOr<Identity> Gallery::Get(std::string_view id) const {
   std::shared_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
   const std::optional<std::size_t> index = IndexLocked(id);
   if (!index) return UnknownId(id);
   return identities_[*index];
@@ -204,6 +247,7 @@ core::StatusOr<Identity> Gallery::Get(std::string_view id) const {
 core::StatusOr<Identity> Gallery::Rename(std::string_view id, std::string_view name) {
   PMF_RETURN_IF_ERROR(ValidateName(name));
   std::unique_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
   const std::optional<std::size_t> index = IndexLocked(id);
   if (!index) return UnknownId(id);
   Identity renamed = identities_[*index];
@@ -216,6 +260,7 @@ core::StatusOr<Identity> Gallery::Rename(std::string_view id, std::string_view n
 
 core::Status Gallery::Forget(std::string_view id) {
   std::unique_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
   const std::optional<std::size_t> index = IndexLocked(id);
   if (!index) return UnknownId(id);
   PMF_RETURN_IF_ERROR(store_->Delete(id));
@@ -223,6 +268,177 @@ core::Status Gallery::Forget(std::string_view id) {
   // The rows are gone either way; an error here says copies may remain in
   // the WAL until the next checkpoint.
   return store_->EraseDeletedTraces();
+}
+
+core::Status Gallery::SetAutoLearn(bool on) {
+  // The store first: a fleet switch that did not reach the database would
+  // differ between servers.
+  PMF_RETURN_IF_ERROR(store_->SetAutoLearn(on));
+  auto_learn_.store(on, std::memory_order_relaxed);
+  return absl::OkStatus();
+}
+
+core::Status Gallery::CatchUp() {
+  if (!store_->shared()) return absl::OkStatus();
+  std::unique_lock lock(mutex_);
+  if (!loaded_) return LoadLocked();
+  // Bounded: a store returns a batch at a time, and a fleet that writes
+  // faster than this applies is caught up over several calls.
+  constexpr int kMaxBatchesPerCall = 100;
+  std::vector<std::string> arrived = std::move(pending_merge_checks_);
+  pending_merge_checks_.clear();
+  for (int batch_index = 0; batch_index < kMaxBatchesPerCall; ++batch_index) {
+    core::StatusOr<ChangeBatch> batch = store_->ChangesSince(applied_change_seq_);
+    if (!batch.ok()) {
+      pending_merge_checks_ = std::move(arrived);
+      return batch.status();
+    }
+    if (batch->reload_needed) {
+      arrived.clear();
+      PMF_RETURN_IF_ERROR(LoadLocked());
+      break;
+    }
+    if (batch->changes.empty()) {
+      applied_change_seq_ = batch->last_seq;
+      break;
+    }
+    std::vector<bool> erased(identities_.size(), false);
+    for (const GalleryChange& change : batch->changes) ApplyLocked(change, erased, arrived);
+    erased.resize(identities_.size(), false);
+    EraseLocked(erased);
+    applied_change_seq_ = batch->last_seq;
+  }
+  MergeDuplicatesLocked(std::move(arrived));
+  return absl::OkStatus();
+}
+
+std::int64_t Gallery::applied_change_seq() const {
+  std::shared_lock lock(mutex_);
+  return applied_change_seq_;
+}
+
+core::Status Gallery::Health() const { return store_->Health(); }
+
+bool Gallery::loaded() const {
+  std::shared_lock lock(mutex_);
+  return loaded_;
+}
+
+core::Status Gallery::CheckLoadedLocked() const {
+  if (loaded_) return absl::OkStatus();
+  return absl::UnavailableError(absl::StrCat("the face gallery has not loaded from ",
+                                             store_->Describe(),
+                                             " yet: the database has been unreachable since the "
+                                             "server started"));
+}
+
+void Gallery::ApplyLocked(const GalleryChange& change, std::vector<bool>& erased,
+                          std::vector<std::string>& arrived) {
+  erased.resize(identities_.size(), false);
+  const std::optional<std::size_t> index =
+      change.identity_id.empty() ? std::nullopt : IndexLocked(change.identity_id);
+  const bool live = index && !erased[*index];
+  switch (change.kind) {
+    case GalleryChange::Kind::kIdentity: {
+      if (!change.identity) return;  // deleted since; its kForget follows
+      const Identity& row = *change.identity;
+      if (live) {
+        Identity& mine = identities_[*index];
+        mine.name = row.name;
+        mine.first_seen_ms = row.first_seen_ms;
+        mine.auto_learned = row.auto_learned;
+        // Our own sightings may be ahead of the row; never move backwards.
+        mine.last_seen_ms = std::max(mine.last_seen_ms, row.last_seen_ms);
+        stored_last_seen_ms_[*index] = std::max(stored_last_seen_ms_[*index], row.last_seen_ms);
+        return;
+      }
+      if (index) return;  // erased earlier in this batch: ids are never reused
+      Identity added = row;
+      added.embeddings = 0;  // counted as its kEmbedding changes arrive
+      index_by_id_.emplace(added.id, identities_.size());
+      stored_last_seen_ms_.push_back(added.last_seen_ms);
+      identities_.push_back(std::move(added));
+      erased.push_back(false);
+      arrived.push_back(row.id);
+      return;
+    }
+    case GalleryChange::Kind::kEmbedding:
+      if (live && change.embedding) AppendEmbeddingLocked(*index, *change.embedding);
+      return;
+    case GalleryChange::Kind::kForget:
+      if (live) erased[*index] = true;
+      return;
+    case GalleryChange::Kind::kMerge: {
+      if (!live) return;
+      const std::optional<std::size_t> keep = IndexLocked(change.merged_into);
+      if (keep && !erased[*keep]) {
+        MergeLocked(*keep, *index, erased);
+      } else {
+        erased[*index] = true;
+      }
+      return;
+    }
+    case GalleryChange::Kind::kAutoLearn:
+      auto_learn_.store(change.auto_learn, std::memory_order_relaxed);
+      return;
+    case GalleryChange::Kind::kWipe:
+      std::fill(erased.begin(), erased.end(), true);
+      return;
+  }
+}
+
+void Gallery::MergeLocked(std::size_t keep, std::size_t drop, std::vector<bool>& erased) {
+  for (std::size_t& owner : owners_) {
+    if (owner == drop) owner = keep;
+  }
+  Identity& kept = identities_[keep];
+  const Identity& dropped = identities_[drop];
+  kept.embeddings += dropped.embeddings;
+  kept.first_seen_ms = std::min(kept.first_seen_ms, dropped.first_seen_ms);
+  kept.last_seen_ms = std::max(kept.last_seen_ms, dropped.last_seen_ms);
+  identities_[drop].embeddings = 0;
+  erased.resize(identities_.size(), false);
+  erased[drop] = true;
+}
+
+void Gallery::MergeDuplicatesLocked(std::vector<std::string> ids) {
+  std::vector<bool> erased(identities_.size(), false);
+  for (const std::string& id : ids) {
+    const std::optional<std::size_t> arrived = IndexLocked(id);
+    if (!arrived || erased[*arrived]) continue;
+    // Its embeddings, as faces to match against every other identity.
+    std::vector<Sighting> faces;
+    std::vector<Embedding> rows;
+    for (std::size_t r = 0; r < owners_.size(); ++r) {
+      if (owners_[r] != *arrived) continue;
+      Embedding& row = rows.emplace_back();
+      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
+                  kEmbeddingSize, row.begin());
+    }
+    for (const Embedding& row : rows) faces.push_back({row, {}, /*may_learn=*/false});
+    std::vector<bool> excluded = erased;
+    excluded[*arrived] = true;
+    std::optional<FaceCandidate> nearest;
+    for (const FaceCandidate& candidate : CandidatesLocked(faces, excluded)) {
+      if (!nearest || candidate.distance < nearest->distance) nearest = candidate;
+    }
+    if (!nearest) continue;
+    const Identity& other = identities_[nearest->identity];
+    const Identity& mine = identities_[*arrived];
+    if (!other.name.empty() && !mine.name.empty()) continue;
+    const bool keep_mine = KeepFirst(mine, other);
+    const std::size_t keep = keep_mine ? *arrived : nearest->identity;
+    const std::size_t drop = keep_mine ? nearest->identity : *arrived;
+    const core::Status merged = store_->Merge(identities_[keep].id, identities_[drop].id);
+    if (merged.ok()) {
+      MergeLocked(keep, drop, erased);
+    } else if (absl::IsUnavailable(merged)) {
+      pending_merge_checks_.push_back(id);
+    }
+    // NotFound: another server merged (or forgot) them first; its change
+    // brings the result.
+  }
+  EraseLocked(erased);
 }
 
 std::size_t Gallery::size() const {

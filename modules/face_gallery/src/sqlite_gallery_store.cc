@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <system_error>
+#include <thread>
 #include <utility>
 
 #include "absl/strings/match.h"
@@ -259,6 +260,14 @@ core::StatusOr<std::unique_ptr<SqliteGalleryStore>> SqliteGalleryStore::Open(
 
 SqliteGalleryStore::~SqliteGalleryStore() { sqlite3_close_v2(db_); }
 
+core::StatusOr<GallerySnapshot> SqliteGalleryStore::Load() {
+  GallerySnapshot snapshot;
+  // No other writer: the two reads see the same file without a transaction.
+  PMF_ASSIGN_OR_RETURN(snapshot.identities, LoadIdentities());
+  PMF_ASSIGN_OR_RETURN(snapshot.embeddings, LoadEmbeddings());
+  return snapshot;
+}
+
 core::StatusOr<std::vector<Identity>> SqliteGalleryStore::LoadIdentities() {
   const Connection db(db_, path_);
   Statement select;
@@ -362,6 +371,50 @@ core::Status SqliteGalleryStore::Delete(std::string_view id) {
     }
     return absl::OkStatus();
   });
+}
+
+core::Status SqliteGalleryStore::Merge(std::string_view keep, std::string_view drop) {
+  const Connection db(db_, path_);
+  return db.Transaction([&]() -> core::Status {
+    // Both must exist: the seen times come from drop's row into keep's.
+    Statement times;
+    PMF_RETURN_IF_ERROR(db.Prepare(
+        "UPDATE identities SET"
+        " first_seen_ms = min(first_seen_ms, (SELECT first_seen_ms FROM identities WHERE id = ?1)),"
+        " last_seen_ms = max(last_seen_ms, (SELECT last_seen_ms FROM identities WHERE id = ?1))"
+        " WHERE id = ?2 AND EXISTS (SELECT 1 FROM identities WHERE id = ?1)",
+        times));
+    int rc = times.BindText(1, drop);
+    if (rc == SQLITE_OK) rc = times.BindText(2, keep);
+    PMF_RETURN_IF_ERROR(db.Run(times, rc, "cannot merge identities"));
+    if (db.Changes() == 0) {
+      return absl::NotFoundError(absl::StrCat(path_.string(), ": no face identities \"",
+                                              std::string(keep), "\" and \"", std::string(drop),
+                                              "\" to merge"));
+    }
+    Statement move;
+    PMF_RETURN_IF_ERROR(
+        db.Prepare("UPDATE embeddings SET identity_id = ?1 WHERE identity_id = ?2", move));
+    rc = move.BindText(1, keep);
+    if (rc == SQLITE_OK) rc = move.BindText(2, drop);
+    PMF_RETURN_IF_ERROR(db.Run(move, rc, "cannot move face embeddings"));
+    Statement identity;
+    PMF_RETURN_IF_ERROR(db.Prepare("DELETE FROM identities WHERE id = ?", identity));
+    return db.Run(identity, identity.BindText(1, drop), "cannot delete identity");
+  });
+}
+
+core::Status SqliteGalleryStore::Wipe() {
+  const Connection db(db_, path_);
+  return db.Transaction([&]() -> core::Status {
+    PMF_RETURN_IF_ERROR(db.Exec("DELETE FROM embeddings"));
+    return db.Exec("DELETE FROM identities");
+  });
+}
+
+core::StatusOr<bool> SqliteGalleryStore::WaitForChange(std::chrono::milliseconds timeout) {
+  std::this_thread::sleep_for(timeout);
+  return false;
 }
 
 core::Status SqliteGalleryStore::EraseDeletedTraces() {

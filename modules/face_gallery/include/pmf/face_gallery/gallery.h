@@ -2,16 +2,25 @@
 // max_embeddings_per_identity dlib face descriptors each, matched by L2
 // distance like face_recognition (match when distance <= 0.6), the nearest
 // identity winning (the original took the last match). Unknown faces become
-// new unnamed identities when auto-learn is on; everything persists in one
-// SQLite file (SqliteGalleryStore, behind the GalleryStore interface) so
-// auto-learned faces survive a restart.
+// new unnamed identities when auto-learn is on; everything persists in a
+// GalleryStore (one SQLite file by default, or a PostgreSQL database shared
+// by a fleet of servers) so auto-learned faces survive a restart.
 //
-// Every mutation is one SQLite transaction, committed (fsynced) before the
+// Every mutation is one store transaction, committed (fsynced) before the
 // in-memory index changes and before the call returns OK. The exception is a
 // sighting that only moves last_seen forward: it is written when it is
 // kLastSeenWriteIntervalMs ahead of the stored value (and at close), so a
 // face seen at 30 frames per second costs no fsync per frame. Matching runs
 // over the in-memory copy: all embeddings in one contiguous float array.
+//
+// A shared store (docs/fleet.md): other servers write it too. CatchUp applies
+// what they committed since the last change this gallery applied (a
+// GalleryFollower calls it when the store announces a change, and every
+// second regardless). While the database cannot be reached the gallery keeps
+// matching from memory; a frame's faces are then matched but teach nothing,
+// and every explicit write (Learn, Rename, Forget, SetAutoLearn) returns the
+// store's Unavailable. Two servers that auto-learn one stranger at the same
+// moment make two identities; CatchUp merges them (MergeDuplicatesLocked).
 //
 // Thread-safe: Find, List, Get and size take a shared lock, mutations an
 // exclusive one.
@@ -61,6 +70,7 @@ inline constexpr std::int64_t kLastSeenWriteIntervalMs = 10'000;
 
 struct GalleryConfig {
   // SQLite file, e.g. <data-dir>/faces.db; parent directories are created.
+  // Only for Open(config); a gallery over another store ignores it.
   std::filesystem::path path;
   // L2 distance at or below which a face matches. Stricter than
   // face_recognition's and dlib's 0.6 (reference.md 3.6; 99.38% on LFW),
@@ -137,8 +147,15 @@ struct GalleryConfig {
 
 class Gallery {
  public:
-  // Opens or creates the file (schema, WAL) and loads every embedding.
+  // Opens or creates the SQLite file at config.path (schema, WAL) and loads
+  // every embedding.
   static core::StatusOr<std::unique_ptr<Gallery>> Open(const GalleryConfig& config);
+  // Over any store, loading every embedding from it. A shared store that
+  // cannot be reached now gives an empty gallery that loads itself at the
+  // first CatchUp that reaches it (until then it matches nobody and learns
+  // nothing); any other failure fails the open.
+  static core::StatusOr<std::unique_ptr<Gallery>> Open(const GalleryConfig& config,
+                                                       std::unique_ptr<GalleryStore> store);
   // Writes last_seen values still ahead of the file (best effort).
   ~Gallery();
   Gallery(const Gallery&) = delete;
@@ -204,9 +221,26 @@ class Gallery {
   // copy in the file or its WAL. NotFound for an unknown id.
   core::Status Forget(std::string_view id);
 
-  // Not persisted: the server sets it from its config at start.
-  void SetAutoLearn(bool on) { auto_learn_.store(on, std::memory_order_relaxed); }
+  // A store that is not shared keeps nothing: the server sets it from its
+  // config at every start. A shared store keeps the fleet's switch and tells
+  // the other servers; Unavailable while it cannot be reached.
+  core::Status SetAutoLearn(bool on);
   bool auto_learn() const { return auto_learn_.load(std::memory_order_relaxed); }
+
+  // Applies the changes other servers made to a shared store since the last
+  // one applied here, then merges duplicate strangers among the identities
+  // they brought; reloads everything when the store's log no longer reaches
+  // back that far. OK at once for a store that is not shared. Unavailable
+  // while the database cannot be reached (nothing applied, retried next time).
+  core::Status CatchUp();
+  // The last change applied (GallerySnapshot::change_seq).
+  std::int64_t applied_change_seq() const;
+  // The store's state of contact (GalleryStore::Health) and whether the
+  // gallery has loaded from it (false only for a shared store unreachable
+  // since the open).
+  core::Status Health() const;
+  bool loaded() const;
+  GalleryStore& store() const { return *store_; }
 
   // Number of identities.
   std::size_t size() const;
@@ -218,7 +252,26 @@ class Gallery {
   };
 
   Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store);
+  // Unavailable naming the store while a shared store has not loaded.
+  core::Status CheckLoadedLocked() const;
+  // Replaces everything in memory with the store's snapshot.
   core::Status LoadLocked();
+  void ClearLocked();
+  // One change of ChangesSince. `erased` marks identities removed by the
+  // batch (erased at its end, so indexes stay valid meanwhile); `arrived`
+  // collects identities the batch created here.
+  void ApplyLocked(const GalleryChange& change, std::vector<bool>& erased,
+                   std::vector<std::string>& arrived);
+  // `drop`'s embedding rows go to `keep`, whose seen times widen; `drop` is
+  // marked in `erased`.
+  void MergeLocked(std::size_t keep, std::size_t drop, std::vector<bool>& erased);
+  // The merge policy of a shared store: an identity of `ids` that matches
+  // another one (match_threshold, nearest over their embeddings) is the same
+  // person learned twice when at least one of them is unnamed. The named one
+  // is kept, else the one first seen earlier (then the smaller id), so that
+  // every server decides alike; two named identities are left alone. Ids
+  // whose merge could not be written stay in pending_merge_checks_.
+  void MergeDuplicatesLocked(std::vector<std::string> ids);
   std::optional<Nearest> NearestLocked(const Embedding& e) const;
   // Every (face, identity) pair within match_threshold (a face's expected
   // identity: tracked_match_threshold), identities with taken[i] left out;
@@ -249,6 +302,11 @@ class Gallery {
   const GalleryConfig config_;
   const std::unique_ptr<GalleryStore> store_;
   std::atomic<bool> auto_learn_;
+
+  // Guarded by mutex_ (as the rest below).
+  bool loaded_ = false;
+  std::int64_t applied_change_seq_ = 0;
+  std::vector<std::string> pending_merge_checks_;
 
   mutable std::shared_mutex mutex_;
   // Guarded by mutex_. identities_[i].embeddings counts the rows owned by i.

@@ -55,18 +55,32 @@ class SqliteGalleryStore final : public GalleryStore {
   std::string Describe() const override { return path_.string(); }
 
   // GalleryStore, each mutation one SQLite transaction.
-  core::StatusOr<std::vector<Identity>> LoadIdentities() override;
-  core::StatusOr<std::vector<StoredEmbedding>> LoadEmbeddings() override;
+  core::StatusOr<GallerySnapshot> Load() override;
   core::Status Insert(const Identity& identity, const Embedding* embedding,
                       std::string_view thumbnail_jpeg, std::int64_t seen_ms) override;
   core::Status Update(const Identity& identity, const Embedding* embedding,
                       std::string_view thumbnail_jpeg, std::int64_t seen_ms) override;
   core::Status Delete(std::string_view id) override;
+  core::Status Merge(std::string_view keep, std::string_view drop) override;
+  core::Status Wipe() override;
   // Copies the WAL into the file and truncates it to zero bytes, so no page
   // from before a Delete survives in the WAL.
   core::Status EraseDeletedTraces() override;
 
+  // This process is the file's only writer (locking_mode=EXCLUSIVE): there is
+  // no switch to share, no change by others to follow and no connection to
+  // lose.
+  core::Status SetAutoLearn(bool /*on*/) override { return absl::OkStatus(); }
+  core::StatusOr<ChangeBatch> ChangesSince(std::int64_t seq) override {
+    return ChangeBatch{.changes = {}, .last_seq = seq, .reload_needed = false};
+  }
+  core::StatusOr<bool> WaitForChange(std::chrono::milliseconds timeout) override;
+  core::Status Health() const override { return absl::OkStatus(); }
+
  private:
+  core::StatusOr<std::vector<Identity>> LoadIdentities();
+  core::StatusOr<std::vector<StoredEmbedding>> LoadEmbeddings();
+
   SqliteGalleryStore(std::filesystem::path path, sqlite3* db) : path_(std::move(path)), db_(db) {}
 
   std::filesystem::path path_;
