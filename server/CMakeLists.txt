@@ -17,6 +17,7 @@ add_library(pmf_server_lib STATIC
   server.cc
   server_config.cc
   status_mapping.cc
+  store_config.cc
   track_convert.cc
   track_rpcs.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)

@@ -9,6 +9,8 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/face_gallery/gallery_follower.h"
+#include "pmf/face_gallery/gallery_store_factory.h"
 #include "server/data_dir.h"
 #include "server/listen_port.h"
 
@@ -17,6 +19,10 @@ namespace {
 
 constexpr char kPeopleServiceName[] = "pmf.v1.PeopleManagement";
 constexpr char kFollowingServiceName[] = "pmf.v1.PersonFollowing";
+// A health service name of its own for the shared store (docs/fleet.md):
+// while it is NOT_SERVING, Analyze still answers from memory and only writes
+// fail, so the services' own names stay SERVING and a balancer keeps sending.
+constexpr char kStoreServiceName[] = "pmf.store";
 
 // Drops the reflection plugin from one builder: with a token required,
 // reflection (which cannot check one) is not served at all.
@@ -53,6 +59,28 @@ void WarmUpBeforeServing(pipeline::Pipeline& pipeline) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 }
 
+// The face gallery over the store the config names. Not fatal: the server
+// serves without faces (their RPCs answer FAILED_PRECONDITION) and says why.
+core::StatusOr<std::unique_ptr<face_gallery::Gallery>> OpenGallery(const ServerOptions& options) {
+  face_gallery::GalleryConfig config = options.config.gallery;
+  config.path = GalleryPath(options.data_dir, config);
+  const std::string& url = options.config.store.url;
+  const std::string where = url.empty() ? config.path.string() : "the shared store";
+  auto store = face_gallery::OpenGalleryStore(url, config.path);
+  core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery =
+      store.ok() ? face_gallery::Gallery::Open(config, *std::move(store)) : store.status();
+  if (!gallery.ok()) {
+    spdlog::error("face gallery in {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
+                  where, gallery.status().ToString());
+  } else if (!(*gallery)->loaded()) {
+    spdlog::warn(
+        "face gallery in {} not loaded yet (database unreachable); it loads when the "
+        "database is back: {}",
+        (*gallery)->store().Describe(), (*gallery)->Health().ToString());
+  }
+  return gallery;
+}
+
 }  // namespace
 
 core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
@@ -67,13 +95,10 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   PMF_RETURN_IF_ERROR(EnsurePrivateDir(options.data_dir));
   PMF_ASSIGN_OR_RETURN(DataDirLock data_dir_lock, DataDirLock::Acquire(options.data_dir));
 
-  face_gallery::GalleryConfig gallery_config = options.config.gallery;
-  gallery_config.path = GalleryPath(options.data_dir, gallery_config);
-  auto gallery = face_gallery::Gallery::Open(gallery_config);
-  if (!gallery.ok()) {
-    spdlog::error("face gallery {} not opened, face RPCs will answer FAILED_PRECONDITION: {}",
-                  gallery_config.path.string(), gallery.status().ToString());
-  }
+  PMF_RETURN_IF_ERROR(ExportStorePassword(options.config.store));
+  auto gallery = OpenGallery(options);
+  face_gallery::Gallery* const followed =
+      gallery.ok() && (*gallery)->store().shared() ? gallery->get() : nullptr;
   std::unique_ptr<face::FaceEmbedder> face_embedder;
   if (options.make_face_embedder) {
     auto made = options.make_face_embedder(options.config.pipeline.face.embedder);
@@ -140,6 +165,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   server->keep_warm_ = std::make_unique<KeepWarm>(
       shared_pipeline, std::chrono::milliseconds(options.config.keep_warm_idle_ms));
   PublishHealth(*server->grpc_server_, pipeline_status.ok(), following_ok);
+  if (followed != nullptr) server->FollowStore(*followed);
   return server;
 }
 
@@ -152,12 +178,33 @@ Server::Server(std::unique_ptr<AnalysisAdmission> admission, std::unique_ptr<Peo
       following_(std::move(following)),
       pipeline_status_(std::move(pipeline_status)) {}
 
+void Server::FollowStore(face_gallery::Gallery& gallery) {
+  grpc::HealthCheckServiceInterface* health = grpc_server_->GetHealthCheckService();
+  const std::string store = gallery.store().Describe();
+  if (health != nullptr) health->SetServingStatus(kStoreServiceName, gallery.Health().ok());
+  follower_ = std::make_unique<face_gallery::GalleryFollower>(
+      gallery, [health, store](const core::Status& state) {
+        if (health != nullptr) health->SetServingStatus(kStoreServiceName, state.ok());
+        if (state.ok()) {
+          spdlog::info("shared store {} reachable: face writes and other servers' changes flow",
+                       store);
+        } else {
+          spdlog::warn(
+              "shared store unreachable, Analyze answers from memory and face writes are "
+              "UNAVAILABLE until it is back: {}",
+              state.ToString());
+        }
+      });
+}
+
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 
 void Server::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_ || grpc_server_ == nullptr) return;
   shut_down_ = true;
   keep_warm_.reset();
+  // Before the health service goes: the follower reports to it.
+  follower_.reset();
   if (auto* health = grpc_server_->GetHealthCheckService()) health->Shutdown();
   grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
   grpc_server_->Wait();

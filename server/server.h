@@ -12,6 +12,7 @@
 
 #include "pmf/core/status.h"
 #include "pmf/face/face_embedder.h"
+#include "pmf/face_gallery/gallery_follower.h"
 #include "server/analysis_admission.h"
 #include "server/data_dir.h"
 #include "server/following_service.h"
@@ -55,6 +56,8 @@ class Server {
   void Wait();
 
  private:
+  // Starts follower_ and the pmf.store health status.
+  void FollowStore(face_gallery::Gallery& gallery);
   Server(std::unique_ptr<AnalysisAdmission> admission, std::unique_ptr<PeopleService> people,
          std::unique_ptr<FollowingService> following, core::Status pipeline_status,
          DataDirLock data_dir_lock);
@@ -71,6 +74,9 @@ class Server {
   std::unique_ptr<grpc::Server> grpc_server_;
   // Stopped before the services go (declared after them).
   std::unique_ptr<KeepWarm> keep_warm_;
+  // A shared store's change follower (null for SQLite); it updates the
+  // gallery the people service owns, so it is declared after the services.
+  std::unique_ptr<face_gallery::GalleryFollower> follower_;
   int port_ = 0;
   bool shut_down_ = false;
 };

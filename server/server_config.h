@@ -15,6 +15,7 @@
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/stream/streams.h"
 #include "server/access.h"
+#include "server/store_config.h"
 
 namespace pmf::server {
 
@@ -51,6 +52,8 @@ struct ServerConfig {
   pipeline::PipelineConfig pipeline;
   // The face gallery; an empty path = <data-dir>/faces.db.
   face_gallery::GalleryConfig gallery;
+  // SQLite in the data dir, or a PostgreSQL database a fleet shares.
+  StoreConfig store;
   // One people tracker per AnalyzeRequest.stream_id.
   stream::StreamsConfig tracking;
   // PersonFollowing: target models under <data-dir>/targets, identification
@@ -77,6 +80,7 @@ struct ServerConfig {
     pipeline.VisitFields(f);
     f("camera.calibration_profiles", calibration_profile_files);
     f.Section("faces", gallery);
+    f.Section("store", store);
     tracking.VisitFields(f);
     f.Section("following", following);
     f.Section("access", access);
