@@ -11,7 +11,10 @@
 #include <system_error>
 #include <utility>
 
+#include <spdlog/spdlog.h>
+
 #include "absl/strings/str_cat.h"
+#include "pmf/face_gallery/gallery_store_factory.h"
 
 namespace pmf::server {
 namespace {
@@ -132,6 +135,19 @@ DataDirLock& DataDirLock::operator=(DataDirLock&& other) noexcept {
 
 DataDirLock::~DataDirLock() {
   if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
+}
+
+core::Status WipeSharedStore(const StoreConfig& store) {
+  PMF_RETURN_IF_ERROR(ExportStorePassword(store));
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<face_gallery::GalleryStore> shared,
+                       face_gallery::OpenGalleryStore(store.url, {}));
+  // Open succeeds with the database down (a server must start then); the
+  // wipe must not claim success.
+  PMF_RETURN_IF_ERROR(shared->Health());
+  PMF_RETURN_IF_ERROR(shared->Wipe());
+  PMF_RETURN_IF_ERROR(shared->EraseDeletedTraces());
+  spdlog::info("wiped every identity of the shared store {}", shared->Describe());
+  return absl::OkStatus();
 }
 
 core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(

@@ -12,6 +12,7 @@
 
 #include "pmf/core/status.h"
 #include "pmf/face_gallery/gallery.h"
+#include "server/store_config.h"
 
 namespace pmf::server {
 
@@ -51,6 +52,12 @@ class DataDirLock {
 // remapping may still hold old blocks). Takes the DataDirLock, so it fails
 // with FAILED_PRECONDITION while a server uses the dir. Returns the files
 // erased (none when there is no such dir).
+// Erases every identity of the shared store (one transaction; the other
+// servers drop theirs when the change reaches them) and what the database
+// keeps of them outside its live tables (GalleryStore::EraseDeletedTraces).
+// Unavailable while the database cannot be reached.
+core::Status WipeSharedStore(const StoreConfig& store);
+
 core::StatusOr<std::vector<std::filesystem::path>> WipeDataDir(
     const std::filesystem::path& data_dir, const face_gallery::GalleryConfig& gallery);
 

@@ -132,16 +132,21 @@ std::optional<Flags> ParseFlags(int argc, char** argv) {
 // Erasing biometric data cannot be undone: on a terminal the user answers
 // y/N; a script (no terminal) must say --yes, so a stray --wipe in a service
 // file or a copied command line erases nothing.
-bool ConfirmWipe(const std::filesystem::path& data_dir, bool yes) {
+bool ConfirmWipe(const std::filesystem::path& data_dir, const pmf::server::StoreConfig& store,
+                 bool yes) {
   if (yes) return true;
+  // A shared store is every robot's memory, not this machine's.
+  const std::string where =
+      store.shared() ? data_dir.string() + " and the shared store (every server of the fleet)"
+                     : data_dir.string();
   if (::isatty(STDIN_FILENO) != 1) {
     std::fprintf(stderr,
                  "pmf-server: --wipe erases every learned face and target model in %s; "
                  "stdin is not a terminal to ask, so add --yes to confirm\n",
-                 data_dir.c_str());
+                 where.c_str());
     return false;
   }
-  std::fprintf(stderr, "Erase every learned face and target model in %s? [y/N] ", data_dir.c_str());
+  std::fprintf(stderr, "Erase every learned face and target model in %s? [y/N] ", where.c_str());
   std::fflush(stderr);
   std::string answer;
   for (int c = std::getchar(); c != EOF && c != '\n'; c = std::getchar()) {
@@ -222,6 +227,13 @@ void LogCameraConfig(const pmf::server::ServerConfig& config) {
 
 // --wipe: 0 when everything was erased (or there was nothing), 1 otherwise.
 int Wipe(const pmf::server::ServerOptions& options) {
+  if (options.config.store.shared()) {
+    const pmf::core::Status wiped = pmf::server::WipeSharedStore(options.config.store);
+    if (!wiped.ok()) {
+      spdlog::critical("wipe: {}", std::string(wiped.message()));
+      return 1;
+    }
+  }
   auto erased = pmf::server::WipeDataDir(options.data_dir, options.config.gallery);
   if (!erased.ok()) {
     spdlog::critical("wipe: {}", std::string(erased.status().message()));
@@ -266,7 +278,8 @@ int main(int argc, char** argv) {
     std::fputs("\n", stdout);
     return 0;
   }
-  if (flags->wipe) return ConfirmWipe(options.data_dir, flags->yes) ? Wipe(options) : 1;
+  if (flags->wipe)
+    return ConfirmWipe(options.data_dir, options.config.store, flags->yes) ? Wipe(options) : 1;
 
   if (!InstallStopHandlers()) {
     spdlog::critical("cannot install SIGTERM/SIGINT handlers: {}", std::strerror(errno));
