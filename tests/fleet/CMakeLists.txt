@@ -1,0 +1,7 @@
+# A fleet's galleries (issue 22): several Gallery objects over one real
+# PostgreSQL, as several pmf-servers would be: changes reach the others,
+# strangers learned twice are merged, a database that is down or pruned.
+pmf_add_test(NAME gallery_fleet_test
+  SRCS gallery_fleet_test.cc ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
+  DEPS face_gallery_test_support
+  LABELS postgres)
