@@ -5,3 +5,10 @@ pmf_add_test(NAME gallery_fleet_test
   SRCS gallery_fleet_test.cc ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
   DEPS face_gallery_test_support
   LABELS postgres)
+
+# Two real servers (real models) over one real PostgreSQL that is stopped
+# under Analyze load and started again.
+pmf_add_test(NAME fleet_outage_test
+  SRCS fleet_outage_test.cc ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
+  DEPS face_gallery_test_support pmf::server_lib opencv_imgcodecs opencv_imgproc
+  LABELS postgres)
