@@ -311,8 +311,9 @@ grpc::Status FollowingService::ListTargetModels(grpc::ServerContext* context,
   return GuardRpc(*context, access_, RpcName("ListTargetModels"), [&]() -> grpc::Status {
     auto store = Store();
     if (!store.ok()) return ToGrpcStatus(store.status());
-    for (const following::TargetModelInfo& info : (*store)->List())
-      ToProto(info, response->add_models());
+    auto infos = (*store)->List();
+    if (!infos.ok()) return ToGrpcStatus(infos.status());
+    for (const following::TargetModelInfo& info : *infos) ToProto(info, response->add_models());
     return grpc::Status::OK;
   });
 }

@@ -83,6 +83,40 @@ core::Status ValidateTargetName(const std::string& name) {
 
 core::StatusOr<std::unique_ptr<TargetStore>> TargetStore::Open(
     const fs::path& dir, target_id::AppearanceModelConfig config) {
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<FileTargetStore> store,
+                       FileTargetStore::Open(dir, std::move(config)));
+  return std::unique_ptr<TargetStore>(std::move(store));
+}
+
+core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
+                                                    std::span<const target_id::TurnFrame> turn,
+                                                    std::int64_t now_ms) {
+  PMF_RETURN_IF_ERROR(ValidateTargetName(name));
+  PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model,
+                       target_id::AppearanceModel::Build(turn, config_));
+  return Create(name, std::move(model), now_ms);
+}
+
+TargetModelInfo TargetStore::NewInfo(const std::string& name,
+                                     const target_id::AppearanceModel& model, std::int64_t now_ms) {
+  TargetModelInfo info;
+  info.id = core::NewUuidV4();
+  info.name = name;
+  info.created_ms = now_ms;
+  info.frames_received = model.turn_frames();
+  info.model_images = static_cast<int>(model.size());
+  info.representatives = static_cast<int>(model.representatives().size());
+  return info;
+}
+
+void TargetStore::SortOldestFirst(std::vector<TargetModelInfo>& infos) {
+  std::sort(infos.begin(), infos.end(), [](const TargetModelInfo& a, const TargetModelInfo& b) {
+    return a.created_ms != b.created_ms ? a.created_ms < b.created_ms : a.id < b.id;
+  });
+}
+
+core::StatusOr<std::unique_ptr<FileTargetStore>> FileTargetStore::Open(
+    const fs::path& dir, target_id::AppearanceModelConfig config) {
   PMF_RETURN_IF_ERROR(config.Validate());
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -90,7 +124,7 @@ core::StatusOr<std::unique_ptr<TargetStore>> TargetStore::Open(
     return absl::FailedPreconditionError(
         absl::StrCat("cannot create target model directory ", dir.string(), ": ", ec.message()));
   }
-  auto store = std::unique_ptr<TargetStore>(new TargetStore(dir, std::move(config)));
+  auto store = std::unique_ptr<FileTargetStore>(new FileTargetStore(dir, std::move(config)));
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     if (entry.path().extension() != ".info") continue;
     auto info = ParseInfo(entry.path());
@@ -107,26 +141,11 @@ core::StatusOr<std::unique_ptr<TargetStore>> TargetStore::Open(
   return store;
 }
 
-core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
-                                                    std::span<const target_id::TurnFrame> turn,
-                                                    std::int64_t now_ms) {
+core::StatusOr<TargetModelInfo> FileTargetStore::Create(const std::string& name,
+                                                        target_id::AppearanceModel model,
+                                                        std::int64_t now_ms) {
   PMF_RETURN_IF_ERROR(ValidateTargetName(name));
-  PMF_ASSIGN_OR_RETURN(target_id::AppearanceModel model,
-                       target_id::AppearanceModel::Build(turn, config_));
-  return Create(name, std::move(model), now_ms);
-}
-
-core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
-                                                    target_id::AppearanceModel model,
-                                                    std::int64_t now_ms) {
-  PMF_RETURN_IF_ERROR(ValidateTargetName(name));
-  TargetModelInfo info;
-  info.id = core::NewUuidV4();
-  info.name = name;
-  info.created_ms = now_ms;
-  info.frames_received = model.turn_frames();
-  info.model_images = static_cast<int>(model.size());
-  info.representatives = static_cast<int>(model.representatives().size());
+  const TargetModelInfo info = NewInfo(name, model, now_ms);
   // The model first: an .info without its model is skipped at Open.
   PMF_RETURN_IF_ERROR(model.Save(ModelPath(info.id)));
   PMF_RETURN_IF_ERROR(WriteAtomically(InfoPath(info.id), FormatInfo(info)));
@@ -136,19 +155,17 @@ core::StatusOr<TargetModelInfo> TargetStore::Create(const std::string& name,
   return info;
 }
 
-std::vector<TargetModelInfo> TargetStore::List() const {
+core::StatusOr<std::vector<TargetModelInfo>> FileTargetStore::List() const {
   std::vector<TargetModelInfo> infos;
   {
     std::lock_guard lock(mutex_);
     for (const auto& [id, info] : infos_) infos.push_back(info);
   }
-  std::sort(infos.begin(), infos.end(), [](const TargetModelInfo& a, const TargetModelInfo& b) {
-    return a.created_ms != b.created_ms ? a.created_ms < b.created_ms : a.id < b.id;
-  });
+  SortOldestFirst(infos);
   return infos;
 }
 
-core::Status TargetStore::Delete(const std::string& id) {
+core::Status FileTargetStore::Delete(const std::string& id) {
   std::lock_guard lock(mutex_);
   if (infos_.erase(id) == 0) {
     return absl::NotFoundError(absl::StrCat("no target model with id \"", id, "\""));
@@ -162,7 +179,7 @@ core::Status TargetStore::Delete(const std::string& id) {
   return absl::OkStatus();
 }
 
-core::StatusOr<std::shared_ptr<const target_id::AppearanceModel>> TargetStore::Get(
+core::StatusOr<std::shared_ptr<const target_id::AppearanceModel>> FileTargetStore::Get(
     const std::string& id) {
   std::lock_guard lock(mutex_);
   if (infos_.count(id) == 0) {

@@ -267,20 +267,35 @@ struct ModelFileAccess {
   }
 };
 
-core::Status AppearanceModel::Save(const std::filesystem::path& file) const {
+std::string AppearanceModel::Encode() const {
   const std::string payload = ModelFileAccess::Payload(*this);
   ByteWriter header;
   header.PutBytes(kMagic, sizeof(kMagic));
   header.Put<std::uint32_t>(kFormatVersion);
   header.Put<std::uint64_t>(payload.size());
   header.Put<std::uint64_t>(Fnv1a64(payload));
+  return header.bytes() + payload;
+}
+
+core::StatusOr<AppearanceModel> AppearanceModel::Decode(std::string_view bytes,
+                                                        const std::string& source) {
+  std::uint32_t version = 0;
+  PMF_ASSIGN_OR_RETURN(const std::string_view payload, CheckHeader(source, bytes, &version));
+  AppearanceModel model;
+  if (!ModelFileAccess::Parse(payload, version, &model)) {
+    return absl::InvalidArgumentError(Damaged(source, "inconsistent content"));
+  }
+  return model;
+}
+
+core::Status AppearanceModel::Save(const std::filesystem::path& file) const {
   const std::filesystem::path temp = TempPath(file);
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     return absl::InternalError(absl::StrCat("cannot write appearance model file ", temp.string(),
                                             ": ", std::strerror(errno)));
   }
-  core::Status written = WriteAll(fd, header.bytes() + payload);
+  core::Status written = WriteAll(fd, Encode());
   if (::close(fd) != 0 && written.ok()) written = absl::InternalError(std::strerror(errno));
   std::error_code error;
   if (written.ok()) {
@@ -298,13 +313,7 @@ core::Status AppearanceModel::Save(const std::filesystem::path& file) const {
 
 core::StatusOr<AppearanceModel> AppearanceModel::Load(const std::filesystem::path& file) {
   PMF_ASSIGN_OR_RETURN(const std::string bytes, ReadWholeFile(file));
-  std::uint32_t version = 0;
-  PMF_ASSIGN_OR_RETURN(const std::string_view payload, CheckHeader(file, bytes, &version));
-  AppearanceModel model;
-  if (!ModelFileAccess::Parse(payload, version, &model)) {
-    return absl::InvalidArgumentError(Damaged(file, "inconsistent content"));
-  }
-  return model;
+  return Decode(bytes, file.string());
 }
 
 }  // namespace pmf::target_id

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -142,6 +143,11 @@ class AppearanceModel {
   // format version; INVALID_ARGUMENT for a file that is no model or is
   // damaged (truncated, checksum, inconsistent content). Messages name it.
   static core::StatusOr<AppearanceModel> Load(const std::filesystem::path& file);
+  // The bytes Save writes, for a store that keeps models elsewhere than in
+  // files (a fleet's database), and reading them back: errors as Load, the
+  // messages naming `source`.
+  std::string Encode() const;
+  static core::StatusOr<AppearanceModel> Decode(std::string_view bytes, const std::string& source);
 
  private:
   friend struct ModelFileAccess;  // src/model_file.cc
