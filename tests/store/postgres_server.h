@@ -5,8 +5,17 @@
 // touched and nothing listens beyond 127.0.0.1.
 //
 // As root (CI runs as root) initdb refuses to run, so the folder is given to
-// the `postgres` user the Debian package creates and every server command runs
-// through `runuser -u postgres`; as any other user the commands run directly.
+// the `postgres` user the Debian package creates and initdb runs through
+// `runuser -u postgres`; as any other user the commands run directly.
+//
+// The server dies with the test: postgres is this process's own child (not
+// daemonized by pg_ctl) with PR_SET_PDEATHSIG = SIGQUIT, PostgreSQL's
+// immediate shutdown, so a test killed by ctest's timeout, a crash or SIGKILL
+// takes its server with it. The signal follows the thread that started the
+// server: start it from a thread that outlives it (gtest's main thread).
+// What such a kill leaves in the temp dir, Start() removes: every
+// pmf-pg-* folder whose owning process is gone (its `owner` file), after a
+// SIGQUIT to a postmaster still running there.
 #pragma once
 
 #include <filesystem>
@@ -45,7 +54,9 @@ class PostgresServer {
       : folder_(std::move(folder)), bin_(std::move(bin)), port_(port), as_root_(as_root) {}
 
   core::Status InitDb();
+  // Forks postgres itself and waits until postmaster.pid says "ready".
   core::Status StartServer();
+  core::Status WaitUntilReady();
   // Runs `argv` (argv[0] a binary of bin_), as postgres when root; its output
   // goes to <folder>/commands.log, whose tail is in the error.
   core::Status Run(std::vector<std::string> argv) const;
@@ -55,6 +66,7 @@ class PostgresServer {
   int port_ = 0;
   bool as_root_ = false;
   bool running_ = false;
+  int postmaster_ = 0;  // pid of the postgres child while running
 };
 
 }  // namespace pmf::store::testing

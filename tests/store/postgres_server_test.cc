@@ -5,12 +5,19 @@
 // refuses connections while stopped.
 #include "postgres_server.h"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <pqxx/pqxx>
@@ -105,6 +112,57 @@ TEST(PostgresServerStartTest, TheFolderIsGoneAfterTheServer) {
     EXPECT_TRUE(std::filesystem::exists(folder / "data" / "PG_VERSION"));
   }
   EXPECT_FALSE(std::filesystem::exists(folder));
+}
+
+// True while /proc says the process runs (a zombie counts as gone).
+bool ProcessRuns(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t after_name = stat.rfind(')');
+  return after_name != std::string::npos && after_name + 2 < stat.size() &&
+         stat[after_name + 2] != 'Z';
+}
+
+// A test process killed with SIGKILL (ctest's timeout does that) takes its
+// server with it, and the next Start() removes the folder it left.
+TEST(PostgresServerStartTest, AKilledTestLeavesNoServerRunning) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t test = ::fork();
+  ASSERT_GE(test, 0);
+  if (test == 0) {
+    ::close(fds[0]);
+    auto started = PostgresServer::Start();
+    const std::string line = started.ok() ? started->folder().string() + "\n" : "error\n";
+    [[maybe_unused]] const ssize_t written = ::write(fds[1], line.data(), line.size());
+    for (;;) ::pause();
+  }
+  ::close(fds[1]);
+  std::string folder;
+  char c;
+  while (::read(fds[0], &c, 1) == 1 && c != '\n') folder.push_back(c);
+  ::close(fds[0]);
+  std::ifstream pid_file(std::filesystem::path(folder) / "data" / "postmaster.pid");
+  pid_t postmaster = 0;
+  pid_file >> postmaster;
+  ASSERT_EQ(::kill(test, SIGKILL), 0);
+  ASSERT_EQ(::waitpid(test, nullptr, 0), test);
+  ASSERT_NE(folder, "error");
+  ASSERT_GT(postmaster, 0);
+
+  const auto start = std::chrono::steady_clock::now();
+  while (ProcessRuns(postmaster) &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_FALSE(ProcessRuns(postmaster)) << "postgres outlived its test by 10 s";
+  std::printf(
+      "[ orphan ] postmaster %d gone %.0f ms after its test was killed\n", postmaster,
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  EXPECT_TRUE(std::filesystem::exists(folder)) << "a killed test cannot clean up";
+  auto next = PostgresServer::Start();
+  ASSERT_TRUE(next.ok()) << next.status();
+  EXPECT_FALSE(std::filesystem::exists(folder)) << "the next Start removes a dead test's folder";
 }
 
 }  // namespace
