@@ -10,6 +10,7 @@
 
 #include "pmf/face_gallery/gallery.h"
 #include "test_faces.h"
+#include "test_stores.h"
 
 namespace pmf::face_gallery {
 namespace {
@@ -17,7 +18,7 @@ namespace {
 using testing::AtDistance;
 using testing::FreshDir;
 using testing::RandomEmbedding;
-using testing::RawDb;
+using testing::RawStore;
 
 constexpr int kThreads = 8;
 constexpr int kOpsPerThread = 50;  // 400 in all, ~60% of them writes
@@ -61,7 +62,7 @@ TEST(GalleryConcurrencyTest, EightThreadsKeepMemoryAndDiskEqual) {
   config.path = FreshDir("concurrency") / "faces.db";
   std::vector<Identity> in_memory;
   {
-    auto gallery = Gallery::Open(config);
+    auto gallery = testing::OpenTestGallery(config);
     ASSERT_TRUE(gallery.ok()) << gallery.status();
     std::atomic<int> failures{0};
     std::vector<std::thread> threads;
@@ -79,13 +80,13 @@ TEST(GalleryConcurrencyTest, EightThreadsKeepMemoryAndDiskEqual) {
   int embeddings_in_memory = 0;
   for (const Identity& identity : in_memory) embeddings_in_memory += identity.embeddings;
   {
-    RawDb raw(config.path);
-    EXPECT_EQ(raw.QueryBytes("PRAGMA integrity_check"), "ok");
+    RawStore raw(config.path);
+    EXPECT_TRUE(raw.IntegrityOk());
     EXPECT_EQ(raw.QueryInt("SELECT count(*) FROM identities"),
               static_cast<std::int64_t>(in_memory.size()));
     EXPECT_EQ(raw.QueryInt("SELECT count(*) FROM embeddings"), embeddings_in_memory);
   }
-  auto reopened = Gallery::Open(config);
+  auto reopened = testing::OpenTestGallery(config);
   ASSERT_TRUE(reopened.ok()) << reopened.status();
   const auto on_disk = (*reopened)->List();
   ASSERT_TRUE(on_disk.ok());

@@ -18,13 +18,14 @@
 
 #include "pmf/face_gallery/gallery.h"
 #include "test_faces.h"
+#include "test_stores.h"
 
 namespace pmf::face_gallery {
 namespace {
 
 using testing::FreshDir;
 using testing::RandomEmbedding;
-using testing::RawDb;
+using testing::RawStore;
 
 constexpr std::uint32_t kSeedBase = 5000;
 // Acknowledgements the parent waits for before the kill; the child keeps
@@ -44,7 +45,7 @@ void WriteLine(int fd, const std::string& line) {
 
 // Child: even i are learned with a name, odd i auto-learned by Observe.
 [[noreturn]] void RunChild(const GalleryConfig& config, int fd) {
-  auto gallery = Gallery::Open(config);
+  auto gallery = testing::OpenTestGallery(config);
   if (!gallery.ok()) {
     WriteLine(fd, "error " + gallery.status().ToString());
     ::_exit(2);
@@ -108,6 +109,9 @@ bool ReadAcks(int fd, std::size_t want, std::string& buffer, std::vector<Ack>& a
 TEST(GalleryDurabilityTest, AcknowledgedWritesSurviveSigkill) {
   GalleryConfig config;
   config.path = FreshDir("sigkill") / "faces.db";
+  // PostgreSQL: server and database exist before the fork, so the child
+  // writes where the parent reads.
+  if (testing::UsePostgres()) testing::PostgresUrlFor(config.path);
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0) << std::strerror(errno);
   // Nothing of SQLite is open in this process here: a connection must not
@@ -138,7 +142,7 @@ TEST(GalleryDurabilityTest, AcknowledgedWritesSurviveSigkill) {
   std::printf("[ sigkill ] %zu acknowledged writes before the kill\n", acks.size());
 
   // The child died holding the file; its WAL is recovered here.
-  auto gallery = Gallery::Open(config);
+  auto gallery = testing::OpenTestGallery(config);
   ASSERT_TRUE(gallery.ok()) << gallery.status();
   // A write committed but not yet acknowledged may be there too.
   EXPECT_GE((*gallery)->size(), acks.size());
@@ -158,8 +162,8 @@ TEST(GalleryDurabilityTest, AcknowledgedWritesSurviveSigkill) {
   }
   gallery->reset();
 
-  RawDb raw(config.path);
-  EXPECT_EQ(raw.QueryBytes("PRAGMA integrity_check"), "ok");
+  RawStore raw(config.path);
+  EXPECT_TRUE(raw.IntegrityOk());
   for (const Ack& ack : acks) {
     const std::string where = " FROM embeddings WHERE identity_id = '" + ack.id + "'";
     EXPECT_EQ(raw.QueryBytes("SELECT vector" + where),

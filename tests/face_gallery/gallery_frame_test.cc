@@ -10,6 +10,7 @@
 #include "pmf/face_gallery/frame_assignment.h"
 #include "pmf/face_gallery/gallery.h"
 #include "test_faces.h"
+#include "test_stores.h"
 
 namespace pmf::face_gallery {
 namespace {
@@ -25,7 +26,7 @@ constexpr float kOrthogonalTolerance = 0.05f;
 std::unique_ptr<Gallery> OpenFresh(std::string_view name) {
   GalleryConfig config;
   config.path = FreshDir(name) / "faces.db";
-  auto gallery = Gallery::Open(config);
+  auto gallery = testing::OpenTestGallery(config);
   EXPECT_TRUE(gallery.ok()) << gallery.status();
   return gallery.ok() ? std::move(*gallery) : nullptr;
 }

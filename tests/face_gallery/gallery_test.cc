@@ -14,6 +14,7 @@
 
 #include "pmf/core/uuid.h"
 #include "test_faces.h"
+#include "test_stores.h"
 
 namespace pmf::face_gallery {
 namespace {
@@ -21,7 +22,7 @@ namespace {
 using testing::AtDistance;
 using testing::FreshDir;
 using testing::RandomEmbedding;
-using testing::RawDb;
+using testing::RawStore;
 
 // AtDistance is exact up to float rounding of 128 sums.
 constexpr float kDistanceTolerance = 1e-4f;
@@ -33,7 +34,7 @@ GalleryConfig ConfigAt(const std::filesystem::path& dir) {
 }
 
 std::unique_ptr<Gallery> OpenOrDie(const GalleryConfig& config) {
-  auto gallery = Gallery::Open(config);
+  auto gallery = testing::OpenTestGallery(config);
   EXPECT_TRUE(gallery.ok()) << gallery.status();
   return gallery.ok() ? std::move(*gallery) : nullptr;
 }
@@ -139,7 +140,7 @@ TEST(GalleryTest, SightingsStopAddingAtTheCap) {
   }
   EXPECT_EQ(gallery->List()->at(0).embeddings, 3);
   gallery.reset();
-  RawDb raw(config.path);
+  RawStore raw(config.path);
   EXPECT_EQ(raw.QueryInt("SELECT count(*) FROM embeddings"), 3);
 }
 
@@ -477,25 +478,23 @@ TEST(GalleryTest, EverythingSurvivesAReopen) {
 // Fills the file in one transaction: going through Learn would be one fsync
 // per embedding.
 void FillGallery(const std::filesystem::path& path, int identities, int per_identity) {
-  RawDb raw(path);
+  RawStore raw(path);
   ASSERT_TRUE(raw.Exec("BEGIN"));
   for (int i = 0; i < identities; ++i) {
     const std::string id = "id-" + std::to_string(i);
-    ASSERT_TRUE(raw.Exec("INSERT INTO identities VALUES ('" + id + "', '', 0, 0, 1)"));
+    ASSERT_TRUE(
+        raw.Exec("INSERT INTO identities(id, name, first_seen_ms, last_seen_ms, auto_learned) "
+                 "VALUES ('" +
+                 id + "', '', 0, 0, TRUE)"));
     const Embedding face = RandomEmbedding(static_cast<std::uint32_t>(i));
     for (int k = 0; k < per_identity; ++k) {
       const Embedding view =
           k == 0 ? face : AtDistance(face, 0.3f, static_cast<std::uint32_t>(i * 100 + k));
-      std::string hex;
-      for (unsigned char c : EncodeEmbedding(view)) {
-        constexpr char kHex[] = "0123456789abcdef";
-        hex.push_back(kHex[c >> 4]);
-        hex.push_back(kHex[c & 15]);
-      }
       ASSERT_TRUE(
           raw.Exec("INSERT INTO embeddings(identity_id, vector, thumbnail, seen_ms) "
                    "VALUES ('" +
-                   id + "', x'" + hex + "', x'', 0)"));
+                   id + "', " + raw.BlobLiteral(EncodeEmbedding(view)) + ", " +
+                   raw.BlobLiteral("") + ", 0)"));
     }
   }
   ASSERT_TRUE(raw.Exec("COMMIT"));
@@ -540,7 +539,7 @@ namespace pmf::face_gallery {
 namespace {
 
 std::int64_t StoredLastSeen(const std::filesystem::path& db, const std::string& id) {
-  testing::RawDb raw(db);
+  testing::RawStore raw(db);
   return raw.QueryInt("SELECT last_seen_ms FROM identities WHERE id = '" + id + "'");
 }
 

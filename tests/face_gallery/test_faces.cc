@@ -1,5 +1,7 @@
 #include "test_faces.h"
 
+#include "test_stores.h"
+
 #include <unistd.h>
 
 #include <cmath>
@@ -44,6 +46,7 @@ std::filesystem::path FreshDir(std::string_view name) {
       ("pmf_identity_" + std::string(name) + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  ForgetDatabasesUnder(dir);
   return dir;
 }
 
