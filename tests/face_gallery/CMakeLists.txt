@@ -22,14 +22,22 @@ pmf_add_test(NAME identity_test
   SRCS embedding_test.cc identity_test.cc gallery_store_test.cc postgres_default_off.cc
   DEPS face_gallery_tests face_gallery_test_support)
 
-pmf_add_test(NAME gallery_postgres_test
-  SRCS postgres_default_on.cc
-  DEPS face_gallery_tests face_gallery_test_support
-  LABELS postgres)
+# As pmf_add_test, with a prefix: the same test names as identity_test's.
+add_executable(gallery_postgres_test postgres_default_on.cc)
+target_link_libraries(gallery_postgres_test PRIVATE face_gallery_tests face_gallery_test_support
+  GTest::gtest_main GTest::gmock pmf_warnings)
+target_compile_features(gallery_postgres_test PRIVATE cxx_std_20)
+set_target_properties(gallery_postgres_test PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(gallery_postgres_test
+  TEST_PREFIX "postgres."
+  PROPERTIES LABELS postgres
+  DISCOVERY_TIMEOUT 60)
 
 # GalleryStore's contract on SQLite and PostgreSQL, the fleet calls (change
 # log, LISTEN/NOTIFY, pruning), an outage and a restart of the database.
 pmf_add_test(NAME gallery_store_conformance_test
-  SRCS gallery_store_conformance_test.cc postgres_gallery_store_test.cc postgres_default_off.cc
+  SRCS gallery_store_conformance_test.cc postgres_gallery_store_test.cc postgres_store_disk_test.cc
+       postgres_default_off.cc
   DEPS face_gallery_test_support
   LABELS postgres)

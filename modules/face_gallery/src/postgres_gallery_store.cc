@@ -61,6 +61,12 @@ constexpr std::pair<const char*, const char*> kDefaultOptions[] = {
     {"application_name", "pmf"},
 };
 
+// embeddings is hash-partitioned by identity into 64 tables so that
+// EraseDeletedTraces rewrites (VACUUM FULL, an exclusive lock) only the
+// partitions a Delete or Merge touched: a 64th of the fleet's vectors and
+// thumbnails. Measured on 100,000 x 5 embeddings without thumbnails: 5-13 s
+// for the whole table on a loaded 2-core machine, which every server's
+// writes would wait for at each Forget (postgres_store_disk_test.cc).
 constexpr const char* kCreateSchema = R"sql(
 CREATE TABLE gallery_meta(
   singleton BOOLEAN PRIMARY KEY DEFAULT TRUE CHECK (singleton),
@@ -77,16 +83,22 @@ CREATE TABLE identities(
   auto_learned BOOLEAN NOT NULL,
   pos BIGINT GENERATED ALWAYS AS IDENTITY UNIQUE);
 CREATE TABLE embeddings(
-  id BIGINT GENERATED ALWAYS AS IDENTITY PRIMARY KEY,
+  id BIGINT GENERATED ALWAYS AS IDENTITY,
   identity_id TEXT NOT NULL REFERENCES identities(id) ON DELETE CASCADE,
   vector BYTEA NOT NULL CHECK (length(vector) = 512),
   thumbnail BYTEA NOT NULL DEFAULT '',
-  seen_ms BIGINT NOT NULL);
+  seen_ms BIGINT NOT NULL,
+  PRIMARY KEY (identity_id, id)) PARTITION BY HASH (identity_id);
+DO $$ BEGIN
+  FOR i IN 0..63 LOOP
+    EXECUTE format('CREATE TABLE embeddings_%s PARTITION OF embeddings '
+                   'FOR VALUES WITH (MODULUS 64, REMAINDER %s)', i, i);
+  END LOOP;
+END $$;
 -- The vector inline and uncompressed (512 bytes of floats do not compress);
 -- thumbnails (JPEG, already compressed) out of line without a pglz attempt.
 ALTER TABLE embeddings ALTER COLUMN vector SET STORAGE PLAIN,
                        ALTER COLUMN thumbnail SET STORAGE EXTERNAL;
-CREATE INDEX embeddings_by_identity ON embeddings(identity_id);
 CREATE TABLE gallery_changes(
   seq BIGINT PRIMARY KEY,
   kind TEXT NOT NULL
@@ -220,6 +232,41 @@ core::Status CheckOrCreateSchema(pg::Session& session) {
   return status;
 }
 
+// The embeddings partitions holding rows of `id`.
+core::StatusOr<std::vector<std::string>> PartitionsOf(pg::Session& session, std::string_view id) {
+  PMF_ASSIGN_OR_RETURN(const Result rows,
+                       session.Query("SELECT DISTINCT tableoid::regclass::text FROM embeddings "
+                                     "WHERE identity_id = $1",
+                                     {Param::Text(id)}));
+  std::vector<std::string> partitions;
+  for (int row = 0; row < rows.rows(); ++row) partitions.emplace_back(rows.Bytes(row, 0));
+  return partitions;
+}
+
+// Puts rows in ascending `ids` order (the partitions come back one after the
+// other), following the permutation's cycles in place: no second copy of a
+// vector that holds the whole gallery.
+void SortByRowId(std::vector<StoredEmbedding>& rows, const std::vector<std::int64_t>& ids) {
+  if (std::is_sorted(ids.begin(), ids.end())) return;
+  std::vector<std::size_t> source(rows.size());  // source[k]: the row that belongs at k
+  for (std::size_t k = 0; k < source.size(); ++k) source[k] = k;
+  std::sort(source.begin(), source.end(),
+            [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+  for (std::size_t start = 0; start < rows.size(); ++start) {
+    if (source[start] == start) continue;
+    StoredEmbedding held = std::move(rows[start]);
+    std::size_t k = start;
+    while (source[k] != start) {
+      rows[k] = std::move(rows[source[k]]);
+      const std::size_t next = source[k];
+      source[k] = k;
+      k = next;
+    }
+    rows[k] = std::move(held);
+    source[k] = k;
+  }
+}
+
 Identity IdentityFrom(const Result& rows, int row, int first_column) {
   Identity identity;
   identity.id = rows.Bytes(row, first_column);
@@ -228,6 +275,60 @@ Identity IdentityFrom(const Result& rows, int row, int first_column) {
   identity.last_seen_ms = rows.Int64(row, first_column + 3);
   identity.auto_learned = rows.Bool(row, first_column + 4);
   return identity;
+}
+
+core::Status LoadIdentities(pg::Session& session, GallerySnapshot& snapshot) {
+  PMF_ASSIGN_OR_RETURN(const Result identities,
+                       session.Query("SELECT id, name, first_seen_ms, last_seen_ms, "
+                                     "auto_learned FROM identities ORDER BY pos"));
+  snapshot.identities.reserve(identities.rows());
+  for (int row = 0; row < identities.rows(); ++row) {
+    snapshot.identities.push_back(IdentityFrom(identities, row, 0));
+  }
+  return absl::OkStatus();
+}
+
+// After LoadIdentities: every embedding, counted into its identity, in
+// insertion order. A scan without ORDER BY (1.4 s instead of 2.5 s for
+// 500,000 rows through an index) and SortByRowId.
+core::Status LoadEmbeddings(pg::Session& session, GallerySnapshot& snapshot) {
+  std::unordered_map<std::string_view, std::size_t> index;
+  for (std::size_t i = 0; i < snapshot.identities.size(); ++i) {
+    index.emplace(snapshot.identities[i].id, i);
+  }
+  // The planner's row estimate: one allocation instead of ~20 doublings of a
+  // vector that reaches ~270 MB for a fleet's gallery.
+  PMF_ASSIGN_OR_RETURN(const Result estimate,
+                       session.Query("SELECT coalesce(sum(greatest(c.reltuples, 0)), 0)::bigint "
+                                     "FROM pg_class c JOIN pg_inherits i ON i.inhrelid = c.oid "
+                                     "WHERE i.inhparent = 'embeddings'::regclass"));
+  snapshot.embeddings.reserve(static_cast<std::size_t>(estimate.Int64(0, 0)));
+  std::vector<std::int64_t> row_ids;
+  row_ids.reserve(snapshot.embeddings.capacity());
+  PMF_RETURN_IF_ERROR(session.Exec(
+      "DECLARE pmf_load NO SCROLL CURSOR FOR SELECT id, identity_id, vector FROM embeddings"));
+  for (;;) {
+    PMF_ASSIGN_OR_RETURN(
+        const Result batch,
+        session.Query(absl::StrCat("FETCH FORWARD ", kLoadBatchRows, " FROM pmf_load")));
+    for (int row = 0; row < batch.rows(); ++row) {
+      const auto owner = index.find(batch.Bytes(row, 1));
+      auto vector = DecodeEmbedding(batch.Bytes(row, 2));
+      if (owner == index.end() || !vector.ok()) {
+        return absl::DataLossError(absl::StrCat(
+            "face gallery database ", session.describe(), ": embedding row ", batch.Int64(row, 0),
+            ": ", vector.ok() ? "its identity is missing" : vector.status().message()));
+      }
+      ++snapshot.identities[owner->second].embeddings;
+      row_ids.push_back(batch.Int64(row, 0));
+      StoredEmbedding& stored = snapshot.embeddings.emplace_back();
+      stored.identity_id = owner->first;
+      stored.vector = *vector;
+    }
+    if (batch.rows() < kLoadBatchRows) break;
+  }
+  SortByRowId(snapshot.embeddings, row_ids);
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -364,37 +465,8 @@ core::StatusOr<GallerySnapshot> PostgresGalleryStore::Load() {
                          session->Query("SELECT last_seq, auto_learn FROM gallery_meta"));
     snapshot.change_seq = meta.Int64(0, 0);
     if (!meta.IsNull(0, 1)) snapshot.auto_learn = meta.Bool(0, 1);
-    PMF_ASSIGN_OR_RETURN(const Result identities,
-                         session->Query("SELECT id, name, first_seen_ms, last_seen_ms, "
-                                        "auto_learned FROM identities ORDER BY pos"));
-    std::unordered_map<std::string_view, std::size_t> index;
-    snapshot.identities.reserve(identities.rows());
-    for (int row = 0; row < identities.rows(); ++row) {
-      snapshot.identities.push_back(IdentityFrom(identities, row, 0));
-    }
-    for (std::size_t i = 0; i < snapshot.identities.size(); ++i) {
-      index.emplace(snapshot.identities[i].id, i);
-    }
-    PMF_RETURN_IF_ERROR(
-        session->Exec("DECLARE pmf_load NO SCROLL CURSOR FOR "
-                      "SELECT id, identity_id, vector FROM embeddings ORDER BY id"));
-    for (;;) {
-      PMF_ASSIGN_OR_RETURN(
-          const Result batch,
-          session->Query(absl::StrCat("FETCH FORWARD ", kLoadBatchRows, " FROM pmf_load")));
-      for (int row = 0; row < batch.rows(); ++row) {
-        const auto owner = index.find(batch.Bytes(row, 1));
-        auto vector = DecodeEmbedding(batch.Bytes(row, 2));
-        if (owner == index.end() || !vector.ok()) {
-          return absl::DataLossError(absl::StrCat(
-              "face gallery database ", describe_, ": embedding row ", batch.Int64(row, 0), ": ",
-              vector.ok() ? "its identity is missing" : vector.status().message()));
-        }
-        ++snapshot.identities[owner->second].embeddings;
-        snapshot.embeddings.push_back({std::string(batch.Bytes(row, 1)), *vector});
-      }
-      if (batch.rows() < kLoadBatchRows) break;
-    }
+    PMF_RETURN_IF_ERROR(LoadIdentities(*session, snapshot));
+    PMF_RETURN_IF_ERROR(LoadEmbeddings(*session, snapshot));
     return session->Exec("COMMIT");
   };
   core::Status status = read();
@@ -451,24 +523,31 @@ core::Status PostgresGalleryStore::Update(const Identity& identity, const Embedd
 }
 
 core::Status PostgresGalleryStore::Delete(std::string_view id) {
-  return WriteTransaction(1, [&](pg::Session& session, std::int64_t seq) -> core::Status {
-    // The cascade deletes its embeddings (and their TOASTed thumbnails).
-    PMF_ASSIGN_OR_RETURN(const Result deleted,
-                         session.Query("DELETE FROM identities WHERE id = $1", {Param::Text(id)}));
-    if (deleted.Affected() == 0) return NotFound(session, id);
-    // The log keeps nothing but the kForget row: a reader that never saw the
-    // identity needs none of its changes, one that did applies the forget.
-    PMF_RETURN_IF_ERROR(
-        session.Query("DELETE FROM gallery_changes WHERE identity_id = $1", {Param::Text(id)})
-            .status());
-    // "B merged into id" is, once id is forgotten, "B is forgotten" too.
-    PMF_RETURN_IF_ERROR(session
-                            .Query("UPDATE gallery_changes SET kind = 'forget', merged_into = '' "
-                                   "WHERE kind = 'merge' AND merged_into = $1",
-                                   {Param::Text(id)})
-                            .status());
-    return AddChange(session, seq, {GalleryChange::Kind::kForget, id});
-  });
+  std::vector<std::string> touched;
+  const core::Status status =
+      WriteTransaction(1, [&](pg::Session& session, std::int64_t seq) -> core::Status {
+        PMF_ASSIGN_OR_RETURN(touched, PartitionsOf(session, id));
+        // The cascade deletes its embeddings (and their TOASTed thumbnails).
+        PMF_ASSIGN_OR_RETURN(
+            const Result deleted,
+            session.Query("DELETE FROM identities WHERE id = $1", {Param::Text(id)}));
+        if (deleted.Affected() == 0) return NotFound(session, id);
+        // The log keeps nothing but the kForget row: a reader that never saw the
+        // identity needs none of its changes, one that did applies the forget.
+        PMF_RETURN_IF_ERROR(
+            session.Query("DELETE FROM gallery_changes WHERE identity_id = $1", {Param::Text(id)})
+                .status());
+        // "B merged into id" is, once id is forgotten, "B is forgotten" too.
+        PMF_RETURN_IF_ERROR(
+            session
+                .Query("UPDATE gallery_changes SET kind = 'forget', merged_into = '' "
+                       "WHERE kind = 'merge' AND merged_into = $1",
+                       {Param::Text(id)})
+                .status());
+        return AddChange(session, seq, {GalleryChange::Kind::kForget, id});
+      });
+  if (status.ok()) dirty_partitions_.insert(touched.begin(), touched.end());
+  return status;
 }
 
 core::Status PostgresGalleryStore::Merge(std::string_view keep, std::string_view drop) {
@@ -476,31 +555,38 @@ core::Status PostgresGalleryStore::Merge(std::string_view keep, std::string_view
     return absl::InvalidArgumentError(
         absl::StrCat("cannot merge face identity \"", std::string(keep), "\" into itself"));
   }
-  return WriteTransaction(2, [&](pg::Session& session, std::int64_t seq) -> core::Status {
-    PMF_ASSIGN_OR_RETURN(
-        const Result kept,
-        session.Query("UPDATE identities k SET first_seen_ms = LEAST(k.first_seen_ms, "
-                      "d.first_seen_ms), last_seen_ms = GREATEST(k.last_seen_ms, d.last_seen_ms) "
-                      "FROM identities d WHERE k.id = $1 AND d.id = $2",
-                      {Param::Text(keep), Param::Text(drop)}));
-    if (kept.Affected() == 0) {
-      return absl::NotFoundError(absl::StrCat("face gallery database ", session.describe(),
-                                              ": cannot merge \"", std::string(drop), "\" into \"",
-                                              std::string(keep), "\": one of them is gone"));
-    }
-    for (const char* move : {"UPDATE embeddings SET identity_id = $1 WHERE identity_id = $2",
-                             // Older kEmbedding changes name the owner now, so a
-                             // reader that never saw `drop` still gives `keep` them.
-                             "UPDATE gallery_changes SET identity_id = $1 "
-                             "WHERE kind = 'embedding' AND identity_id = $2"}) {
-      PMF_RETURN_IF_ERROR(session.Query(move, {Param::Text(keep), Param::Text(drop)}).status());
-    }
-    PMF_RETURN_IF_ERROR(
-        session.Query("DELETE FROM identities WHERE id = $1", {Param::Text(drop)}).status());
-    PMF_RETURN_IF_ERROR(
-        AddChange(session, seq, {GalleryChange::Kind::kMerge, drop, std::nullopt, keep}));
-    return AddChange(session, seq + 1, {GalleryChange::Kind::kIdentity, keep});
-  });
+  std::vector<std::string> touched;
+  const core::Status status =
+      WriteTransaction(2, [&](pg::Session& session, std::int64_t seq) -> core::Status {
+        PMF_ASSIGN_OR_RETURN(touched, PartitionsOf(session, drop));
+        PMF_ASSIGN_OR_RETURN(
+            const Result kept,
+            session.Query(
+                "UPDATE identities k SET first_seen_ms = LEAST(k.first_seen_ms, "
+                "d.first_seen_ms), last_seen_ms = GREATEST(k.last_seen_ms, d.last_seen_ms) "
+                "FROM identities d WHERE k.id = $1 AND d.id = $2",
+                {Param::Text(keep), Param::Text(drop)}));
+        if (kept.Affected() == 0) {
+          return absl::NotFoundError(absl::StrCat(
+              "face gallery database ", session.describe(), ": cannot merge \"", std::string(drop),
+              "\" into \"", std::string(keep), "\": one of them is gone"));
+        }
+        for (const char* move : {"UPDATE embeddings SET identity_id = $1 WHERE identity_id = $2",
+                                 // Older kEmbedding changes name the owner now, so a
+                                 // reader that never saw `drop` still gives `keep` them.
+                                 "UPDATE gallery_changes SET identity_id = $1 "
+                                 "WHERE kind = 'embedding' AND identity_id = $2"}) {
+          PMF_RETURN_IF_ERROR(session.Query(move, {Param::Text(keep), Param::Text(drop)}).status());
+        }
+        PMF_RETURN_IF_ERROR(
+            session.Query("DELETE FROM identities WHERE id = $1", {Param::Text(drop)}).status());
+        PMF_RETURN_IF_ERROR(
+            AddChange(session, seq, {GalleryChange::Kind::kMerge, drop, std::nullopt, keep}));
+        return AddChange(session, seq + 1, {GalleryChange::Kind::kIdentity, keep});
+      });
+  // The moved rows' old versions stay in drop's partitions until rewritten.
+  if (status.ok()) dirty_partitions_.insert(touched.begin(), touched.end());
+  return status;
 }
 
 core::Status PostgresGalleryStore::Wipe() {
@@ -522,7 +608,13 @@ core::Status PostgresGalleryStore::EraseDeletedTraces() {
   PMF_ASSIGN_OR_RETURN(pg::Session * session, Session());
   // VACUUM runs outside a transaction and may take longer than a statement.
   core::Status status = session->Exec("SET statement_timeout = 0");
-  if (status.ok()) status = session->Exec("VACUUM FULL identities, embeddings, gallery_changes");
+  // identities holds names (and older versions of renamed ones); the
+  // partitions the deletes touched hold vectors and thumbnails. The change
+  // log holds ids only.
+  std::string tables = "identities";
+  for (const std::string& partition : dirty_partitions_) absl::StrAppend(&tables, ", ", partition);
+  if (status.ok()) status = session->Exec("VACUUM FULL " + tables);
+  if (status.ok()) dirty_partitions_.clear();
   const core::Status reset =
       session->Exec(absl::StrCat("SET statement_timeout = ", kStatementTimeoutMs));
   return Note(status.ok() ? reset : status);
@@ -544,13 +636,15 @@ core::StatusOr<ChangeBatch> PostgresGalleryStore::ChangesSince(std::int64_t seq)
     if (seq == last_seq) return session->Exec("COMMIT");
     PMF_ASSIGN_OR_RETURN(
         const Result rows,
-        session->Query("SELECT c.seq, c.kind, c.identity_id, c.merged_into, c.auto_learn, "
-                       "i.id, i.name, i.first_seen_ms, i.last_seen_ms, i.auto_learned, e.vector "
-                       "FROM gallery_changes c "
-                       "LEFT JOIN identities i ON c.kind = 'identity' AND i.id = c.identity_id "
-                       "LEFT JOIN embeddings e ON c.kind = 'embedding' AND e.id = c.embedding_id "
-                       "WHERE c.seq > $1 ORDER BY c.seq LIMIT $2",
-                       {Param::Int(seq), Param::Int(options_.change_batch)}));
+        session->Query(
+            "SELECT c.seq, c.kind, c.identity_id, c.merged_into, c.auto_learn, "
+            "i.id, i.name, i.first_seen_ms, i.last_seen_ms, i.auto_learned, e.vector "
+            "FROM gallery_changes c "
+            "LEFT JOIN identities i ON c.kind = 'identity' AND i.id = c.identity_id "
+            "LEFT JOIN embeddings e ON c.kind = 'embedding' AND e.identity_id = c.identity_id "
+            "AND e.id = c.embedding_id "
+            "WHERE c.seq > $1 ORDER BY c.seq LIMIT $2",
+            {Param::Int(seq), Param::Int(options_.change_batch)}));
     for (int row = 0; row < rows.rows(); ++row) {
       batch.last_seq = rows.Int64(row, 0);
       if (own_seqs_.count(batch.last_seq) != 0) continue;

@@ -9,7 +9,8 @@
 //              auto_learned, pos: creation order)
 //   embeddings(id BIGINT identity: insertion order, identity_id REFERENCES
 //              identities ON DELETE CASCADE, vector BYTEA (128 float32
-//              little-endian, as SQLite's), thumbnail BYTEA, seen_ms)
+//              little-endian, as SQLite's), thumbnail BYTEA, seen_ms),
+//              hash-partitioned by identity_id into 64 tables
 //   gallery_changes(seq PRIMARY KEY, kind, identity_id, embedding_id,
 //                   merged_into, auto_learn): the change log
 //
@@ -30,9 +31,10 @@
 //
 // Forgetting: Delete removes the change rows that name the id (only the
 // kForget row stays: the random id, no name, face or time) and
-// EraseDeletedTraces rewrites the tables (VACUUM FULL): plain VACUUM leaves
-// deleted tuples' bytes in the pages' free space (measured by
-// tests/face_gallery/postgres_forget_test.cc). See the .cc for what WAL,
+// EraseDeletedTraces rewrites identities and the embeddings partitions this
+// object's deletes touched (VACUUM FULL): plain VACUUM leaves deleted
+// tuples' bytes in the pages' free space (measured by
+// tests/face_gallery/postgres_store_disk_test.cc). See the .cc for what WAL,
 // archives and replicas keep.
 #pragma once
 
@@ -103,7 +105,9 @@ class PostgresGalleryStore final : public GalleryStore {
   // TRUNCATE (new files: no dead tuples) and one kWipe change; the log before
   // it goes too (a reader from before applies the wipe and needs nothing older).
   core::Status Wipe() override;
-  // VACUUM FULL of the gallery's tables (and so their TOAST and indexes).
+  // VACUUM FULL of identities and of the embeddings partitions this object's
+  // Delete and Merge calls touched (with their TOAST tables and indexes).
+  // Another server's deletes are erased by that server's call.
   core::Status EraseDeletedTraces() override;
   core::Status SetAutoLearn(bool on) override;
   // Joins the change rows with the rows as they are now: kIdentity's
@@ -152,6 +156,9 @@ class PostgresGalleryStore final : public GalleryStore {
   core::Status connect_error_;
   // Seqs of this object's commits not yet passed by ChangesSince.
   std::set<std::int64_t> own_seqs_;
+  // embeddings partitions with rows this object deleted or moved since its
+  // last EraseDeletedTraces.
+  std::set<std::string> dirty_partitions_;
 
   std::unique_ptr<pg::Session> listener_;  // WaitForChange's thread only
   Clock::time_point next_listen_connect_{};
