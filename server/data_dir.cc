@@ -15,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "pmf/face_gallery/gallery_store_factory.h"
+#include "pmf/following/postgres_target_store.h"
 
 namespace pmf::server {
 namespace {
@@ -146,7 +147,10 @@ core::Status WipeSharedStore(const StoreConfig& store) {
   PMF_RETURN_IF_ERROR(shared->Health());
   PMF_RETURN_IF_ERROR(shared->Wipe());
   PMF_RETURN_IF_ERROR(shared->EraseDeletedTraces());
-  spdlog::info("wiped every identity of the shared store {}", shared->Describe());
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<following::PostgresTargetStore> targets,
+                       following::PostgresTargetStore::Open(store.url, {}));
+  PMF_RETURN_IF_ERROR(targets->Wipe());
+  spdlog::info("wiped every identity and target model of the shared store {}", shared->Describe());
   return absl::OkStatus();
 }
 

@@ -54,7 +54,8 @@ class DataDirLock {
 // erased (none when there is no such dir).
 // Erases every identity of the shared store (one transaction; the other
 // servers drop theirs when the change reaches them) and what the database
-// keeps of them outside its live tables (GalleryStore::EraseDeletedTraces).
+// keeps of them outside its live tables (GalleryStore::EraseDeletedTraces),
+// then every target model kept there.
 // Unavailable while the database cannot be reached.
 core::Status WipeSharedStore(const StoreConfig& store);
 

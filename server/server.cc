@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "pmf/face_gallery/gallery_follower.h"
 #include "pmf/face_gallery/gallery_store_factory.h"
+#include "pmf/following/postgres_target_store.h"
 #include "server/data_dir.h"
 #include "server/listen_port.h"
 
@@ -81,6 +82,18 @@ core::StatusOr<std::unique_ptr<face_gallery::Gallery>> OpenGallery(const ServerO
   return gallery;
 }
 
+// Target models in the data dir, or with the faces in the shared store.
+core::StatusOr<std::unique_ptr<following::TargetStore>> OpenTargets(const ServerOptions& options) {
+  if (!options.config.store.shared()) {
+    return following::TargetStore::Open(TargetsDir(options.data_dir),
+                                        options.config.following.model);
+  }
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<following::PostgresTargetStore> store,
+                       following::PostgresTargetStore::Open(options.config.store.url,
+                                                            options.config.following.model));
+  return std::unique_ptr<following::TargetStore>(std::move(store));
+}
+
 }  // namespace
 
 core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
@@ -114,8 +127,7 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   } else if (const core::Status faces = (*pipeline)->FaceStatus(); !faces.ok()) {
     spdlog::warn("face stage not loaded, Analyze leaves Person.face unset: {}", faces.ToString());
   }
-  auto targets =
-      following::TargetStore::Open(TargetsDir(options.data_dir), options.config.following.model);
+  auto targets = OpenTargets(options);
   if (!targets.ok()) {
     spdlog::error(
         "target models not available, PersonFollowing will answer FAILED_PRECONDITION: {}",

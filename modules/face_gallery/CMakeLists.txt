@@ -5,7 +5,7 @@
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 pmf_add_module(NAME face_gallery
   SRCS src/embedding.cc src/identity.cc src/sqlite_gallery_store.cc src/gallery.cc
-       src/frame_assignment.cc src/postgres_session.cc src/postgres_gallery_store.cc
-       src/gallery_store_factory.cc src/gallery_follower.cc
-  DEPS pmf::core
+       src/frame_assignment.cc src/gallery_follower.cc src/gallery_store_factory.cc
+       src/postgres_gallery_store.cc
+  DEPS pmf::core pmf::postgres
   PRIVATE_DEPS SQLite::SQLite3 PkgConfig::LIBPQ absl::strings absl::str_format)

@@ -12,3 +12,12 @@ pmf_add_test(NAME fleet_outage_test
   SRCS fleet_outage_test.cc ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
   DEPS face_gallery_test_support pmf::server_lib opencv_imgcodecs opencv_imgproc
   LABELS postgres)
+
+# Target models in the shared database: two store objects, create / list /
+# load / delete across them, the database down and back.
+pmf_add_test(NAME target_store_fleet_test
+  SRCS target_store_fleet_test.cc ${PROJECT_SOURCE_DIR}/tests/target_id/test_patterns.cc
+       ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
+  DEPS face_gallery_test_support pmf::following pmf_identify_testing
+  LABELS postgres)
+target_include_directories(target_store_fleet_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target_id)

@@ -16,6 +16,7 @@
 
 #include "../face_gallery/test_faces.h"
 #include "../face_gallery/test_stores.h"
+#include "absl/strings/str_cat.h"
 #include "pmf/face_gallery/gallery.h"
 #include "pmf/face_gallery/gallery_follower.h"
 #include "pmf/face_gallery/postgres_gallery_store.h"
@@ -133,7 +134,7 @@ TEST_F(GalleryFleetTest, AFollowerAppliesChangesWithinMilliseconds) {
   std::vector<double> forget_call_ms;  // a's Forget: commit and VACUUM FULL
   for (std::uint32_t round = 0; round < 5; ++round) {
     const Embedding face = RandomEmbedding(100 + round);
-    const std::string name = "Person " + std::to_string(round);
+    const std::string name = absl::StrCat("Person ", round);
     // From the call on a, so a's own commit counts.
     const auto learn_start = Clock::now();
     auto learned = a->Learn(face, name, "", 1000 + round);
@@ -239,7 +240,7 @@ TEST_F(GalleryFleetTest, AServerFurtherBehindThanTheLogReloads) {
   ASSERT_TRUE(a && b);
   std::vector<std::string> ids;
   for (std::uint32_t k = 0; k < 6; ++k) {
-    auto learned = a->Learn(RandomEmbedding(50 + k), "P" + std::to_string(k), "", 1000 + k);
+    auto learned = a->Learn(RandomEmbedding(50 + k), absl::StrCat("P", k), "", 1000 + k);
     ASSERT_TRUE(learned.ok());
     ids.push_back(learned->id);
   }

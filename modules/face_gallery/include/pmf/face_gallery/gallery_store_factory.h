@@ -10,6 +10,7 @@
 
 #include "pmf/core/status.h"
 #include "pmf/face_gallery/gallery_store.h"
+#include "pmf/postgres/conninfo.h"
 
 namespace pmf::face_gallery {
 
@@ -19,12 +20,10 @@ namespace pmf::face_gallery {
 core::StatusOr<std::unique_ptr<GalleryStore>> OpenGalleryStore(
     std::string_view url, const std::filesystem::path& sqlite_path);
 
-// True for a string OpenGalleryStore gives to PostgreSQL.
-bool IsPostgresUrl(std::string_view url);
+// True for a string OpenGalleryStore gives to PostgreSQL (pg::IsPostgresUrl).
+inline bool IsPostgresUrl(std::string_view url) { return pg::IsPostgresUrl(url); }
 
-// `url` without its password, for logs and messages: the userinfo password
-// and a password= query parameter of a URI, the password=... pair of a
-// key=value string. Everything else as written.
-std::string RedactStoreUrl(std::string_view url);
+// `url` without its password, for logs and messages (pg::RedactUrl).
+inline std::string RedactStoreUrl(std::string_view url) { return pg::RedactUrl(url); }
 
 }  // namespace pmf::face_gallery

@@ -1,10 +1,10 @@
-#include "postgres_session.h"
+#include "pmf/postgres/session.h"
 
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
 
-namespace pmf::face_gallery::pg {
+namespace pmf::pg {
 namespace {
 
 // PostgreSQL's binary format sends integers big-endian (network order).
@@ -124,4 +124,4 @@ core::StatusOr<Result> Session::Query(const std::string& sql, const std::vector<
 
 void Session::Rollback() { PQclear(PQexec(conn_, "ROLLBACK")); }
 
-}  // namespace pmf::face_gallery::pg
+}  // namespace pmf::pg

@@ -1,7 +1,7 @@
-// One libpq connection for PostgresGalleryStore: statements with parameters,
+// One libpq connection for pmf's PostgreSQL stores (the face gallery's and
+// the target models' of a fleet, docs/fleet.md): statements with parameters,
 // results in binary format (a 512-byte vector comes as 512 bytes, not 1026
 // hex characters), and libpq errors mapped to the store's Status codes.
-// Internal to modules/face_gallery.
 #pragma once
 
 #include <libpq-fe.h>
@@ -16,7 +16,7 @@
 
 #include "pmf/core/status.h"
 
-namespace pmf::face_gallery::pg {
+namespace pmf::pg {
 
 // A statement parameter: text (also numbers and booleans, in their text
 // form) or raw bytes for a BYTEA column.
@@ -82,4 +82,4 @@ class Session {
   std::string describe_;
 };
 
-}  // namespace pmf::face_gallery::pg
+}  // namespace pmf::pg
