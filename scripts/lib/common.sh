@@ -49,3 +49,14 @@ pmf_configure() {
   fi
   mv "$log" "$dir/setup-configure.log"
 }
+
+# The nginx binary of the fleet's load balancer (issue 22), printed: $PMF_NGINX,
+# else the one scripts/setup unpacks from Debian's package into the cache,
+# else nginx on PATH. Returns 1 when there is none.
+pmf_nginx() {
+  local candidate
+  for candidate in "${PMF_NGINX:-}" "$(pmf_cache_root)/nginx/usr/sbin/nginx" "$(command -v nginx || true)"; do
+    [[ -n "$candidate" && -x "$candidate" ]] && printf '%s\n' "$candidate" && return 0
+  done
+  return 1
+}

@@ -1,0 +1,126 @@
+# A fleet (issue 22, docs/fleet.md): PostgreSQL 15 as the shared store, two
+# pmf-servers from docker/Dockerfile sharing it, and nginx (docker/balancer)
+# as the gRPC load balancer, the only service published (host loopback):
+#   docker compose -f docker/compose.fleet.yaml up -d --build
+# The database password is two secret files, not in git (docker/.gitignore);
+# docker/README.md ("A fleet") says how to make them. Validated without an
+# engine by scripts/lint-docker (docker-compose config -q).
+
+# The two pmf-servers differ only in their name and their volume.
+x-pmf-server: &pmf-server
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  image: pmf-server
+  restart: unless-stopped
+  # Appended to the image's ENTRYPOINT (pmf-server --listen 0.0.0.0:50051
+  # --data-dir /data): store.url and the fleet's routing rule.
+  command: ["--config", "/etc/pmf/config.json"]
+  environment:
+    # libpq reads the password from this file (host:port:db:user:password,
+    # mode 0600): it is in neither the config, the URL nor the environment,
+    # and the server never logs it.
+    PGPASSFILE: /run/secrets/pmf_db_pgpass
+  secrets:
+    - pmf_db_pgpass
+  depends_on:
+    postgres:
+      condition: service_healthy
+  read_only: true
+  tmpfs:
+    - /tmp
+  cap_drop:
+    - ALL
+  security_opt:
+    - no-new-privileges:true
+  # The health check comes from the image (HEALTHCHECK: pmf health).
+
+services:
+  postgres:
+    # The PostgreSQL project's image of 15 on Debian 12: its entrypoint makes
+    # the cluster, the role and the database on first start, with the
+    # password read from the secret.
+    image: postgres:15-bookworm
+    restart: unless-stopped
+    environment:
+      POSTGRES_USER: pmf
+      POSTGRES_DB: pmf
+      POSTGRES_PASSWORD_FILE: /run/secrets/pmf_db_password
+    secrets:
+      - pmf_db_password
+    volumes:
+      - type: volume
+        source: pmf-fleet-db
+        target: /var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD", "pg_isready", "--host", "127.0.0.1", "--username", "pmf", "--dbname", "pmf"]
+      interval: 5s
+      timeout: 3s
+      retries: 10
+      start_period: 10s
+
+  pmf-server-a:
+    <<: *pmf-server
+    volumes:
+      - type: bind
+        source: ./pmf-fleet-config.json
+        target: /etc/pmf/config.json
+        read_only: true
+      - type: volume
+        source: pmf-fleet-a
+        target: /data
+
+  pmf-server-b:
+    <<: *pmf-server
+    volumes:
+      - type: bind
+        source: ./pmf-fleet-config.json
+        target: /etc/pmf/config.json
+        read_only: true
+      - type: volume
+        source: pmf-fleet-b
+        target: /data
+
+  balancer:
+    build:
+      context: balancer
+    image: pmf-balancer
+    restart: unless-stopped
+    # nginx resolves the servers' names when it starts: after both are up.
+    depends_on:
+      pmf-server-a:
+        condition: service_healthy
+      pmf-server-b:
+        condition: service_healthy
+    # Host 127.0.0.1 only, as compose.yaml: publish on other addresses only
+    # with access.token_file (and TLS) in pmf-fleet-config.json.
+    ports:
+      - "127.0.0.1:50051:50051"
+    read_only: true
+    tmpfs:
+      - /tmp
+    cap_drop:
+      - ALL
+    security_opt:
+      - no-new-privileges:true
+
+secrets:
+  # The password alone, for the PostgreSQL image (mounted at
+  # /run/secrets/pmf_db_password).
+  pmf_db_password:
+    file: ./secrets/pmf_db_password
+  # The same password as a libpq password file line for the servers:
+  # postgres:5432:pmf:pmf:PASSWORD, owned by uid 10001, mode 0600.
+  pmf_db_pgpass:
+    file: ./secrets/pmf_db_pgpass
+
+volumes:
+  # The shared store: face embeddings and thumbnails of every server
+  # (biometric data).
+  pmf-fleet-db:
+    name: pmf-fleet-db
+  # Each server's own data dir (its lock; what the shared store does not hold).
+  pmf-fleet-a:
+    name: pmf-fleet-a
+  pmf-fleet-b:
+    name: pmf-fleet-b
