@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -95,6 +96,14 @@ void SetDeadline(grpc::ClientContext& context, double timeout_s) {
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::duration_cast<std::chrono::system_clock::duration>(
                            std::chrono::duration<double>(timeout_s)));
+}
+
+void RouteToStream(grpc::ClientContext& context, const std::string& stream_id) {
+  // The key of server/stream_route.h's kStreamIdMetadata.
+  constexpr char kStreamIdMetadata[] = "pmf-stream-id";
+  const bool printable = std::all_of(stream_id.begin(), stream_id.end(),
+                                     [](char c) { return c >= 0x20 && c <= 0x7e; });
+  if (!stream_id.empty() && printable) context.AddMetadata(kStreamIdMetadata, stream_id);
 }
 
 bool IsUnreachable(const grpc::Status& status) {

@@ -23,6 +23,12 @@ void PrintError(const std::string& message);
 // file that cannot be read.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& server);
 void SetDeadline(grpc::ClientContext& context, double timeout_s);
+// Sends `stream_id` as the call's pmf-stream-id metadata, on which a fleet's
+// load balancer picks the server holding that stream's tracks (docs/fleet.md;
+// the server's side is server/stream_route.h). Nothing for an empty id or one
+// a metadata value cannot carry (not printable ASCII): a fleet's server then
+// says why it refuses the call.
+void RouteToStream(grpc::ClientContext& context, const std::string& stream_id);
 bool IsUnreachable(const grpc::Status& status);
 // "cannot reach pmf-server at ADDR: ..."
 std::string Unreachable(const std::string& server, const grpc::Status& status);

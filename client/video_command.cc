@@ -369,6 +369,9 @@ class VideoRun {
 
     auto stub = pmf::v1::PeopleManagement::NewStub(MakeChannel(options_.connection.server));
     grpc::ClientContext context;
+    // Every frame names stream_id_: a fleet's balancer sends the call to the
+    // server that holds (or will hold) its tracks.
+    RouteToStream(context, stream_id_);
     // One call for the whole video: its deadline grows with the frames.
     SetDeadline(context, options_.timeout_given ? options_.connection.timeout_s
                                                 : 30.0 + static_cast<double>(std::max(total, 0L)));

@@ -18,6 +18,7 @@ add_library(pmf_server_lib STATIC
   server_config.cc
   status_mapping.cc
   store_config.cc
+  stream_route.cc
   track_convert.cc
   track_rpcs.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)

@@ -11,6 +11,7 @@
 #include "pmf/core/uuid.h"
 #include "server/analyze_request.h"
 #include "server/proto_convert.h"
+#include "server/stream_route.h"
 #include "server/track_convert.h"
 
 namespace pmf::server {
@@ -35,6 +36,14 @@ AnalysisRpcs::AnalysisRpcs(core::StatusOr<pipeline::Pipeline*> pipeline, core::I
 core::Status AnalysisRpcs::Analyze(const grpc::ServerContext& context,
                                    const pmf::v1::AnalyzeRequest& request,
                                    pmf::v1::AnalyzeResponse* response) {
+  PMF_RETURN_IF_ERROR(
+      CheckStreamRoute(context, request.stream_id(), streams_.config().fleet_routing));
+  return AnalyzeFrame(context, request, response);
+}
+
+core::Status AnalysisRpcs::AnalyzeFrame(const grpc::ServerContext& context,
+                                        const pmf::v1::AnalyzeRequest& request,
+                                        pmf::v1::AnalyzeResponse* response) {
   const auto call_start = Clock::now();
   PMF_RETURN_IF_ERROR(ValidateAnalyzeRequest(request));
   const AnalysisAdmission::Deadline deadline = admission_.DeadlineFor(context, call_start);
@@ -126,11 +135,17 @@ core::Status AnalysisRpcs::StreamAnalyze(
   } drop_at_end{streams_, call_stream};
   pmf::v1::AnalyzeRequest request;
   while (stream->Read(&request)) {
-    if (request.stream_id().empty()) request.set_stream_id(call_stream);
+    // The call's own stream is on this server whatever the balancer did.
+    if (request.stream_id().empty()) {
+      request.set_stream_id(call_stream);
+    } else {
+      PMF_RETURN_IF_ERROR(
+          CheckStreamRoute(context, request.stream_id(), streams_.config().fleet_routing));
+    }
     pmf::v1::AnalyzeResponse response;
     // One bad frame ends the call with its status: the client learns which
     // frame failed, and frames after it are not silently dropped.
-    PMF_RETURN_IF_ERROR(Analyze(context, request, &response));
+    PMF_RETURN_IF_ERROR(AnalyzeFrame(context, request, &response));
     if (!stream->Write(response)) return absl::CancelledError("the client stopped reading");
   }
   return absl::OkStatus();

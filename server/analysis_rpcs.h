@@ -25,15 +25,22 @@ class AnalysisRpcs {
   AnalysisRpcs(core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
                AnalysisAdmission& admission, stream::Streams& streams);
 
+  // In a fleet (tracking.fleet_routing) a request naming a stream_id must
+  // carry it as the call's pmf-stream-id metadata (stream_route.h).
   core::Status Analyze(const grpc::ServerContext& context, const pmf::v1::AnalyzeRequest& request,
                        pmf::v1::AnalyzeResponse* response);
   // Analyze per frame until the client stops sending; the first failing
-  // frame ends the call with its status.
+  // frame ends the call with its status. In a fleet, each frame naming a
+  // stream_id is held to the call's pmf-stream-id as Analyze is.
   core::Status StreamAnalyze(
       const grpc::ServerContext& context,
       grpc::ServerReaderWriter<pmf::v1::AnalyzeResponse, pmf::v1::AnalyzeRequest>* stream);
 
  private:
+  // One frame, its route already checked.
+  core::Status AnalyzeFrame(const grpc::ServerContext& context,
+                            const pmf::v1::AnalyzeRequest& request,
+                            pmf::v1::AnalyzeResponse* response);
   // The stream's memory of its previous frame; null without a stream_id.
   core::StatusOr<std::shared_ptr<pipeline::StreamMemory>> MemoryOf(
       const pmf::v1::AnalyzeRequest& request);

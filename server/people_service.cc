@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/status_mapping.h"
+#include "server/stream_route.h"
 
 namespace pmf::server {
 namespace {
@@ -51,6 +52,16 @@ grpc::Status PeopleService::Serve(const grpc::ServerContext& context, std::strin
   return GuardRpc(context, access_, rpc, [&] { return ToGrpcStatus(body()); });
 }
 
+template <typename Body>
+grpc::Status PeopleService::ServeOnStream(const grpc::ServerContext& context,
+                                          std::string_view method, std::string_view stream_id,
+                                          Body&& body) {
+  return Serve(context, method, [&]() -> core::Status {
+    PMF_RETURN_IF_ERROR(CheckStreamRoute(context, stream_id, streams_.config().fleet_routing));
+    return body();
+  });
+}
+
 grpc::Status PeopleService::Analyze(grpc::ServerContext* context,
                                     const pmf::v1::AnalyzeRequest* request,
                                     pmf::v1::AnalyzeResponse* response) {
@@ -68,37 +79,43 @@ grpc::Status PeopleService::StreamAnalyze(
 grpc::Status PeopleService::ListTrackedPeople(grpc::ServerContext* context,
                                               const pmf::v1::ListTrackedPeopleRequest* request,
                                               pmf::v1::ListTrackedPeopleResponse* response) {
-  return Serve(*context, "ListTrackedPeople", [&] { return tracks_.List(*request, response); });
+  return ServeOnStream(*context, "ListTrackedPeople", request->stream_id(),
+                       [&] { return tracks_.List(*request, response); });
 }
 
 grpc::Status PeopleService::GetTrackedPerson(grpc::ServerContext* context,
                                              const pmf::v1::GetTrackedPersonRequest* request,
                                              pmf::v1::TrackedPerson* response) {
-  return Serve(*context, "GetTrackedPerson", [&] { return tracks_.Get(*request, response); });
+  return ServeOnStream(*context, "GetTrackedPerson", request->stream_id(),
+                       [&] { return tracks_.Get(*request, response); });
 }
 
 grpc::Status PeopleService::SetTrackRole(grpc::ServerContext* context,
                                          const pmf::v1::SetTrackRoleRequest* request,
                                          pmf::v1::TrackedPerson* response) {
-  return Serve(*context, "SetTrackRole", [&] { return tracks_.SetRole(*request, response); });
+  return ServeOnStream(*context, "SetTrackRole", request->stream_id(),
+                       [&] { return tracks_.SetRole(*request, response); });
 }
 
 grpc::Status PeopleService::ResetTracker(grpc::ServerContext* context,
                                          const pmf::v1::ResetTrackerRequest* request,
                                          pmf::v1::ResetTrackerResponse* response) {
-  return Serve(*context, "ResetTracker", [&] { return tracks_.Reset(*request, response); });
+  return ServeOnStream(*context, "ResetTracker", request->stream_id(),
+                       [&] { return tracks_.Reset(*request, response); });
 }
 
 grpc::Status PeopleService::FindPeople(grpc::ServerContext* context,
                                        const pmf::v1::FindPeopleRequest* request,
                                        pmf::v1::FindPeopleResponse* response) {
-  return Serve(*context, "FindPeople", [&] { return tracks_.Find(*request, response); });
+  return ServeOnStream(*context, "FindPeople", request->stream_id(),
+                       [&] { return tracks_.Find(*request, response); });
 }
 
 grpc::Status PeopleService::DescribePerson(grpc::ServerContext* context,
                                            const pmf::v1::DescribePersonRequest* request,
                                            pmf::v1::DescribePersonResponse* response) {
-  return Serve(*context, "DescribePerson", [&] { return tracks_.Describe(*request, response); });
+  return ServeOnStream(*context, "DescribePerson", request->stream_id(),
+                       [&] { return tracks_.Describe(*request, response); });
 }
 
 grpc::Status PeopleService::LearnFace(grpc::ServerContext* context,

@@ -87,6 +87,11 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // exception guard, as pmf.v1.PeopleManagement/`method`.
   template <typename Body>
   grpc::Status Serve(const grpc::ServerContext& context, std::string_view method, Body&& body);
+  // Serve for a tracker RPC on `stream_id`: in a fleet the call must carry
+  // it as its pmf-stream-id metadata first (stream_route.h).
+  template <typename Body>
+  grpc::Status ServeOnStream(const grpc::ServerContext& context, std::string_view method,
+                             std::string_view stream_id, Body&& body);
 
   // Declared before pipeline_: the pipeline's face stage points into it.
   core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery_;

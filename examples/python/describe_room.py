@@ -51,8 +51,8 @@ def main():
     args = parser.parse_args()
     images = pmf_robot.read_images(args.images)  # a bad path stops here, not mid-stream
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
-    options = pmf_robot.call_options(args)
     stream_id = f"describe-room-{uuid.uuid4()}"  # a tracker of our own
+    options = pmf_robot.call_options(args, stream_id)  # every call is on this stream
     try:
         for _ in stub.StreamAnalyze(pmf_robot.stream_requests(images, stream_id), **options):
             pass  # the tracker keeps what we need; the answers are read below

@@ -58,12 +58,25 @@ def connect(args):
     return channel
 
 
-def call_options(args):
-    """Keyword arguments for every call: the deadline and, if any, the token."""
+# The metadata that routes a call to the server holding its stream's tracks
+# when pmf-servers run as a fleet behind a load balancer (docs/fleet.md).
+STREAM_ID_METADATA = "pmf-stream-id"
+
+
+def call_options(args, stream_id=None):
+    """Keyword arguments for every call: the deadline, the token if any, and
+    for the calls on one stream its stream_id as pmf-stream-id metadata (a
+    fleet's balancer sends them all to the server that holds its tracks; a
+    fleet's server refuses such a call without it)."""
     options = {"timeout": args.timeout}
+    metadata = []
     if args.token_file:
         token = pathlib.Path(args.token_file).read_text().strip()
-        options["metadata"] = (("authorization", f"Bearer {token}"),)
+        metadata.append(("authorization", f"Bearer {token}"))
+    if stream_id:
+        metadata.append((STREAM_ID_METADATA, stream_id))
+    if metadata:
+        options["metadata"] = tuple(metadata)
     return options
 
 

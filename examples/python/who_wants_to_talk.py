@@ -39,8 +39,8 @@ def main():
     args = parser.parse_args()
     images = pmf_robot.read_images(args.images)  # a bad path stops here, not mid-stream
     stub = pmf_robot.people_stub(pmf_robot.connect(args))
-    options = pmf_robot.call_options(args)
     stream_id = f"who-wants-to-talk-{uuid.uuid4()}"
+    options = pmf_robot.call_options(args, stream_id)  # every call is on this stream
     try:
         last = None
         requests = pmf_robot.stream_requests(images, stream_id, FRAME_MS)

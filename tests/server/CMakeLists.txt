@@ -129,3 +129,13 @@ pmf_add_test(NAME server_keep_warm_test
   SRCS keep_warm_test.cc
   DEPS pmf::server_lib
   LABELS model)
+
+# The fleet's routing rule (issue 22, server/stream_route.h): a server with
+# tracking.fleet_routing refuses calls naming a stream without its
+# pmf-stream-id metadata; the real `pmf video` sends it. Real models, photos.
+pmf_add_test(NAME server_fleet_routing_test
+  SRCS fleet_routing_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
+  LABELS integration)
+target_compile_definitions(server_fleet_routing_test PRIVATE PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>")
+add_dependencies(server_fleet_routing_test pmf)

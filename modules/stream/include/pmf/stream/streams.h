@@ -30,6 +30,11 @@ struct StreamsConfig {
   // Streams at once; one more is RESOURCE_EXHAUSTED (a client inventing a
   // new stream_id per frame must not grow memory without bound).
   int max_streams = 64;
+  // This server is one of a fleet behind a load balancer (issue 22,
+  // server/stream_route.h): a call naming a stream_id must carry it as the
+  // gRPC metadata pmf-stream-id, which the balancer hashes to pick the server
+  // holding the stream's tracks; one without it is FAILED_PRECONDITION.
+  bool fleet_routing = false;
   // What a stream's frames may carry from the frame before (faces).
   pipeline::ReuseConfig reuse;
   // Engagement zones, waving and attention of the tracked people (social_events.h).
@@ -41,6 +46,7 @@ struct StreamsConfig {
     f.Section("tracking", tracker);
     f("tracking.idle_stream_expiry_s", idle_expiry_s);
     f("tracking.max_streams", max_streams);
+    f("tracking.fleet_routing", fleet_routing);
     f.Section("reuse", reuse);
     f.Section("social", social);
   }
