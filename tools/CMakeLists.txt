@@ -40,3 +40,12 @@ target_link_libraries(pmf-eval-people PRIVATE pmf_people_found_eval pmf::config 
 target_compile_features(pmf-eval-people PRIVATE cxx_std_20)
 target_compile_definitions(pmf-eval-people PRIVATE
   PMF_EVAL_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/vtest_people.txt")
+
+# pmf-fleet-probe (build/bin): scripts/fleet-demo's measurements (issue 22):
+# learn on one server -> recognised by the other, forget -> gone, the
+# balancer's routing; one gRPC channel per server, so the latencies are the
+# fleet's, not process start-up's.
+add_executable(pmf-fleet-probe fleet_probe_main.cc)
+target_link_libraries(pmf-fleet-probe PRIVATE pmf::proto PkgConfig::GRPC protobuf::libprotobuf
+                      pmf_warnings)
+target_compile_features(pmf-fleet-probe PRIVATE cxx_std_20)

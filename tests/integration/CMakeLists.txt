@@ -37,3 +37,14 @@ set_tests_properties(docs.api_reference PROPERTIES LABELS unit TIMEOUT 60)
 # run scripts/setup.
 add_test(NAME lint.docker COMMAND ${CMAKE_SOURCE_DIR}/scripts/lint-docker)
 set_tests_properties(lint.docker PROPERTIES LABELS lint TIMEOUT 120)
+
+# --- scripts/fleet-demo: the fleet on this machine (issue 22) -------------
+# A real PostgreSQL 15, two pmf-servers sharing it (store.url), Debian's nginx
+# as balancer (scripts/setup unpacks it); learn on A -> recognised by B,
+# forget on B -> gone on A, and one stream's calls through the balancer on one
+# server. Fails on any step that fails or takes over 5 s; prints the medians.
+add_test(NAME fleet.demo COMMAND ${CMAKE_SOURCE_DIR}/scripts/fleet-demo --rounds 3)
+set_tests_properties(fleet.demo PROPERTIES
+  LABELS postgres
+  TIMEOUT 300
+  ENVIRONMENT "PMF_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
