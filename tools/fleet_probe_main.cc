@@ -14,6 +14,7 @@
 //
 //   pmf-fleet-probe --a ADDR --b ADDR [--balancer ADDR] --learn IMAGE
 //                   --recognise IMAGE [--rounds N] [--timeout-ms MS]
+// --rounds 0 checks the routing only (servers that share no store).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -91,7 +92,7 @@ std::string ParseArgs(int argc, char** argv, ProbeOptions& options) {
   if (options.learn_image.empty() || options.recognise_image.empty()) {
     return "--learn and --recognise are required";
   }
-  if (options.rounds < 1 || options.timeout_ms < 1) return "--rounds and --timeout-ms must be > 0";
+  if (options.rounds < 0 || options.timeout_ms < 1) return "--rounds >= 0 and --timeout-ms > 0";
   return "";
 }
 
@@ -134,7 +135,7 @@ class Probe {
     for (int round = 1; round <= options_.rounds; ++round) {
       if (!Round(round)) return false;
     }
-    PrintMedians();
+    if (options_.rounds > 0) PrintMedians();
     return options_.balancer.empty() || CheckRouting();
   }
 
@@ -266,9 +267,7 @@ class Probe {
     for (int frame = 0; frame < kRoutedFrames; ++frame) {
       pmf::v1::AnalyzeRequest request;
       request.set_image(recognise_bytes_);
-      request.set_stream_id(stream_id);
-      request.add_features(pmf::v1::FEATURE_KEYPOINTS);
-      request.add_features(pmf::v1::FEATURE_TRACKING);
+      request.set_stream_id(stream_id);  // every feature: the tracker's cues too
       pmf::v1::AnalyzeResponse response;
       grpc::ClientContext context;
       Prepare(context, options_.timeout_ms, stream_id);
