@@ -2,8 +2,8 @@
 # pmf-servers from docker/Dockerfile sharing it, and nginx (docker/balancer)
 # as the gRPC load balancer, the only service published (host loopback):
 #   docker compose -f docker/compose.fleet.yaml up -d --build
-# The database password is two secret files, not in git (docker/.gitignore);
-# docker/README.md ("A fleet") says how to make them. Validated without an
+# The database password is one secret file, not in git (docker/.gitignore);
+# docs/fleet.md says how to make it. Validated without an
 # engine by scripts/lint-docker (docker-compose config -q).
 
 # The two pmf-servers differ only in their name and their volume.
@@ -14,15 +14,12 @@ x-pmf-server: &pmf-server
   image: pmf-server
   restart: unless-stopped
   # Appended to the image's ENTRYPOINT (pmf-server --listen 0.0.0.0:50051
-  # --data-dir /data): store.url and the fleet's routing rule.
+  # --data-dir /data): store.url, store.password_file (the secret below; the
+  # password is in neither the config, the URL nor the compose file, and the
+  # server never logs it) and the fleet's routing rule.
   command: ["--config", "/etc/pmf/config.json"]
-  environment:
-    # libpq reads the password from this file (host:port:db:user:password,
-    # mode 0600): it is in neither the config, the URL nor the environment,
-    # and the server never logs it.
-    PGPASSFILE: /run/secrets/pmf_db_pgpass
   secrets:
-    - pmf_db_pgpass
+    - pmf_db_password
   depends_on:
     postgres:
       condition: service_healthy
@@ -105,14 +102,12 @@ services:
       - no-new-privileges:true
 
 secrets:
-  # The password alone, for the PostgreSQL image (mounted at
-  # /run/secrets/pmf_db_password).
+  # The database password alone, mounted at /run/secrets/pmf_db_password:
+  # PostgreSQL's entrypoint sets it for the role pmf on first start, the
+  # servers read it (store.password_file). Without swarm compose bind-mounts
+  # the host file as it is: it must be readable by the servers' group 10001.
   pmf_db_password:
     file: ./secrets/pmf_db_password
-  # The same password as a libpq password file line for the servers:
-  # postgres:5432:pmf:pmf:PASSWORD, owned by uid 10001, mode 0600.
-  pmf_db_pgpass:
-    file: ./secrets/pmf_db_pgpass
 
 volumes:
   # The shared store: face embeddings and thumbnails of every server
