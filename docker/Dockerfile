@@ -62,9 +62,10 @@ SHELL ["/bin/bash", "-euo", "pipefail", "-c"]
 # faster with it. libopencv-videoio406 is the CLI's (pmf video). opencv-data
 # (10 MB, no dependencies) is not a library: it holds the Haar cascade the
 # faces.detector "haar" config loads from /usr/share/opencv4/haarcascades/.
-# libpq5 and libpqxx-6.4: the shared store's PostgreSQL client (issue 22,
-# store.url); libpq5 is pinned to the major version only, because Debian's
-# security updates of PostgreSQL 15 are new upstream minor releases.
+# libpq5: the shared store's PostgreSQL client (issue 22, store.url; the
+# server links libpq.so.5 alone, not libpqxx), pinned to the major version
+# only, because Debian's security updates of PostgreSQL 15 are new upstream
+# minor releases.
 # No ca-certificates: neither binary opens TLS connections to the internet (a
 # TLS client trusts the PEM in PMF_TLS_CA_FILE).
 # Pins: the upstream version the code is built and tested against; the Debian
@@ -87,7 +88,6 @@ RUN apt-get update \
     'libopencv-objdetect406=4.6.0+dfsg-*' \
     'libopencv-videoio406=4.6.0+dfsg-*' \
     'libpq5=15.*' \
-    'libpqxx-6.4=6.4.5-*' \
     'libprotobuf32=3.21.12-*' \
     'libpthreadpool0=0.0~git20210507.1787867-*' \
     'libspdlog1.10=1:1.10.0+ds-*' \

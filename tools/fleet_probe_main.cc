@@ -149,22 +149,33 @@ class Probe {
   bool Round(int round) {
     const std::string name = "Guest " + std::to_string(round);
     std::printf("round %d/%d\n", round, options_.rounds);
-    const std::optional<std::string> id = Learn(a_, name);
+    double write_ms = 0;
+    const std::optional<std::string> id = Learn(a_, name, write_ms);
     if (!id) return false;
     const std::optional<double> arrived = WaitForListing(b_, *id, /*listed=*/true);
     if (!arrived) return Fail("B's ListFaces does not show " + *id);
     learn_propagation_ms_.push_back(*arrived);
-    std::printf("  B's ListFaces shows it after %.0f ms (propagation)\n", *arrived);
+    from_send_ms_.push_back(*arrived + write_ms);
+    PrintPropagation("B's ListFaces shows it", *arrived, write_ms);
     if (!ExpectNamed(b_, name, /*people=*/1)) return false;
-    if (!Forget(b_, *id)) return false;
+    if (!Forget(b_, *id, write_ms)) return false;
     const std::optional<double> gone = WaitForListing(a_, *id, /*listed=*/false);
     if (!gone) return Fail("A's ListFaces still shows " + *id);
     forget_propagation_ms_.push_back(*gone);
-    std::printf("  A's ListFaces no longer shows it after %.0f ms (propagation)\n", *gone);
+    from_send_ms_.push_back(*gone + write_ms);
+    PrintPropagation("A's ListFaces no longer shows it", *gone, write_ms);
     return ExpectNamed(a_, name, /*people=*/0);
   }
 
-  std::optional<std::string> Learn(Server& server, const std::string& name) {
+  // The propagation counts from the write's acknowledgement (the other
+  // server may apply the commit while the writer still erases traces).
+  static void PrintPropagation(const char* what, double after_ack_ms, double write_ms) {
+    std::printf("  %s %.0f ms after the write returned (propagation; %.0f ms after it was sent)\n",
+                what, after_ack_ms, after_ack_ms + write_ms);
+  }
+
+  // `ms` = the call's latency.
+  std::optional<std::string> Learn(Server& server, const std::string& name, double& ms) {
     pmf::v1::LearnFaceRequest request;
     request.mutable_image()->set_encoded(learn_bytes_);
     request.set_name(name);
@@ -173,7 +184,7 @@ class Probe {
     Prepare(context, options_.timeout_ms);
     const auto start = Clock::now();
     const grpc::Status status = server.stub->LearnFace(&context, request, &identity);
-    const double ms = MsSince(start);
+    ms = MsSince(start);
     if (!status.ok()) {
       Fail("LearnFace on " + server.label + ": " + Describe(status));
       return std::nullopt;
@@ -183,7 +194,7 @@ class Probe {
     return identity.identity_id();
   }
 
-  bool Forget(Server& server, const std::string& id) {
+  bool Forget(Server& server, const std::string& id, double& ms) {
     pmf::v1::ForgetFaceRequest request;
     request.set_identity_id(id);
     pmf::v1::ForgetFaceResponse response;
@@ -191,9 +202,10 @@ class Probe {
     Prepare(context, options_.timeout_ms);
     const auto start = Clock::now();
     const grpc::Status status = server.stub->ForgetFace(&context, request, &response);
+    ms = MsSince(start);
     if (!status.ok()) return Fail("ForgetFace on " + server.label + ": " + Describe(status));
     std::printf("  ForgetFace %s on %s (%s): %.0f ms\n", id.c_str(), server.label.c_str(),
-                server.address.c_str(), MsSince(start));
+                server.address.c_str(), ms);
     return true;
   }
 
@@ -297,15 +309,17 @@ class Probe {
     all.insert(all.end(), forget_propagation_ms_.begin(), forget_propagation_ms_.end());
     std::printf(
         "median propagation over %d rounds: learn A->B %.0f ms, forget B->A %.0f ms, both %.0f ms "
-        "(target <= 500 ms)\n",
-        options_.rounds, Median(learn_propagation_ms_), Median(forget_propagation_ms_),
-        Median(all));
+        "(target <= 500 ms); from sending the write: %.0f ms\n",
+        options_.rounds, Median(learn_propagation_ms_), Median(forget_propagation_ms_), Median(all),
+        Median(from_send_ms_));
   }
 
   ProbeOptions options_;
   std::string learn_bytes_, recognise_bytes_;
   Server a_, b_;
-  std::vector<double> learn_propagation_ms_, forget_propagation_ms_;
+  // [ms] after the write's acknowledgement; from_send_ms_: both kinds, from
+  // the moment the write was sent.
+  std::vector<double> learn_propagation_ms_, forget_propagation_ms_, from_send_ms_;
 };
 
 }  // namespace
