@@ -199,7 +199,10 @@ TEST_F(GalleryFleetTest, AStrangerLearnedByTwoServersAtOnceBecomesOneIdentity) {
 TEST_F(GalleryFleetTest, ANamedIdentityAbsorbsAStrangerLearnedAtTheSameMoment) {
   auto a = OpenServer();
   auto b = OpenServer();
-  ASSERT_TRUE(a && b);
+  // Away during all of it: it catches up across the merge, which renamed the
+  // owner of the stranger's older embedding row to Cleo's identity.
+  auto away = OpenServer();
+  ASSERT_TRUE(a && b && away);
   const Embedding face = RandomEmbedding(30);
   // b met the stranger first, then a was told her name.
   bool learned_now = false;
@@ -217,6 +220,12 @@ TEST_F(GalleryFleetTest, ANamedIdentityAbsorbsAStrangerLearnedAtTheSameMoment) {
     EXPECT_EQ((*listed)[0].name, "Cleo");
     EXPECT_EQ((*listed)[0].first_seen_ms, 1000);
   }
+  ASSERT_TRUE(away->CatchUp().ok());
+  auto listed = away->List();
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->size(), 1u);
+  EXPECT_EQ((*listed)[0].id, named->id);
+  EXPECT_EQ((*listed)[0].embeddings, 2);
 }
 
 TEST_F(GalleryFleetTest, TwoNamedIdentitiesAreNeverMerged) {

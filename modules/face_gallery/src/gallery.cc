@@ -303,8 +303,15 @@ core::Status Gallery::CatchUp() {
       break;
     }
     std::vector<bool> erased(identities_.size(), false);
-    for (const GalleryChange& change : batch->changes) ApplyLocked(change, erased, arrived);
+    std::vector<StoredEmbedding> early;
+    for (const GalleryChange& change : batch->changes) {
+      ApplyLocked(change, erased, arrived, early);
+    }
     erased.resize(identities_.size(), false);
+    for (const StoredEmbedding& row : early) {
+      const std::optional<std::size_t> owner = IndexLocked(row.identity_id);
+      if (owner && !erased[*owner]) AppendEmbeddingLocked(*owner, row.vector);
+    }
     EraseLocked(erased);
     applied_change_seq_ = batch->last_seq;
   }
@@ -333,7 +340,7 @@ core::Status Gallery::CheckLoadedLocked() const {
 }
 
 void Gallery::ApplyLocked(const GalleryChange& change, std::vector<bool>& erased,
-                          std::vector<std::string>& arrived) {
+                          std::vector<std::string>& arrived, std::vector<StoredEmbedding>& early) {
   erased.resize(identities_.size(), false);
   const std::optional<std::size_t> index =
       change.identity_id.empty() ? std::nullopt : IndexLocked(change.identity_id);
@@ -363,7 +370,14 @@ void Gallery::ApplyLocked(const GalleryChange& change, std::vector<bool>& erased
       return;
     }
     case GalleryChange::Kind::kEmbedding:
-      if (live && change.embedding) AppendEmbeddingLocked(*index, *change.embedding);
+      if (!change.embedding) return;  // deleted since
+      if (live) {
+        AppendEmbeddingLocked(*index, *change.embedding);
+      } else if (!index) {
+        // A merge renames the owner of older embedding rows, so one may come
+        // before its owner's kIdentity: kept for the end of the batch.
+        early.push_back({change.identity_id, *change.embedding});
+      }
       return;
     case GalleryChange::Kind::kForget:
       if (live) erased[*index] = true;

@@ -259,9 +259,10 @@ class Gallery {
   void ClearLocked();
   // One change of ChangesSince. `erased` marks identities removed by the
   // batch (erased at its end, so indexes stay valid meanwhile); `arrived`
-  // collects identities the batch created here.
+  // collects identities the batch created here, `early` embeddings whose
+  // owner is not known yet (applied at the batch's end).
   void ApplyLocked(const GalleryChange& change, std::vector<bool>& erased,
-                   std::vector<std::string>& arrived);
+                   std::vector<std::string>& arrived, std::vector<StoredEmbedding>& early);
   // `drop`'s embedding rows go to `keep`, whose seen times widen; `drop` is
   // marked in `erased`.
   void MergeLocked(std::size_t keep, std::size_t drop, std::vector<bool>& erased);
