@@ -7,5 +7,6 @@ pmf_add_module(NAME face_gallery
   SRCS src/embedding.cc src/identity.cc src/sqlite_gallery_store.cc src/gallery.cc
        src/frame_assignment.cc src/gallery_follower.cc src/gallery_store_factory.cc
        src/postgres_gallery_store.cc
+       src/embedding_matrix.cc src/embedding_scan.cc
   DEPS pmf::core pmf::postgres
   PRIVATE_DEPS SQLite::SQLite3 PkgConfig::LIBPQ absl::strings absl::str_format)
