@@ -109,8 +109,7 @@ void Gallery::ClearLocked() {
   identities_.clear();
   stored_last_seen_ms_.clear();
   index_by_id_.clear();
-  vectors_.clear();
-  owners_.clear();
+  matrix_ = EmbeddingMatrix(matrix_.kernel());
   loaded_ = false;
 }
 
@@ -125,8 +124,7 @@ core::Status Gallery::LoadLocked() {
     stored_last_seen_ms_.push_back(identities_[i].last_seen_ms);
   }
   const std::vector<StoredEmbedding>& embeddings = snapshot.embeddings;
-  vectors_.reserve(embeddings.size() * kEmbeddingSize);
-  owners_.reserve(embeddings.size());
+  matrix_.Reserve(embeddings.size());
   for (const StoredEmbedding& stored : embeddings) {
     const std::optional<std::size_t> owner = IndexLocked(stored.identity_id);
     if (!owner) {
@@ -388,9 +386,7 @@ void Gallery::ApplyLocked(const GalleryChange& change, std::vector<bool>& erased
 }
 
 void Gallery::MergeLocked(std::size_t keep, std::size_t drop, std::vector<bool>& erased) {
-  for (std::size_t& owner : owners_) {
-    if (owner == drop) owner = keep;
-  }
+  matrix_.ReassignOwner(drop, keep);
   Identity& kept = identities_[keep];
   const Identity& dropped = identities_[drop];
   kept.embeddings += dropped.embeddings;
@@ -409,11 +405,10 @@ void Gallery::MergeDuplicatesLocked(std::vector<std::string> ids) {
     // Its embeddings, as faces to match against every other identity.
     std::vector<Sighting> faces;
     std::vector<Embedding> rows;
-    for (std::size_t r = 0; r < owners_.size(); ++r) {
-      if (owners_[r] != *arrived) continue;
+    for (std::size_t r = 0; r < matrix_.rows(); ++r) {
+      if (matrix_.owner(r) != *arrived) continue;
       Embedding& row = rows.emplace_back();
-      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
-                  kEmbeddingSize, row.begin());
+      std::copy_n(matrix_.row(r), kEmbeddingSize, row.begin());
     }
     for (const Embedding& row : rows) faces.push_back({row, {}, /*may_learn=*/false});
     std::vector<bool> excluded = erased;
@@ -447,47 +442,32 @@ std::size_t Gallery::size() const {
 }
 
 std::optional<Gallery::Nearest> Gallery::NearestLocked(const Embedding& e) const {
-  float best = std::numeric_limits<float>::infinity();
-  std::size_t best_row = 0;
-  const std::size_t rows = owners_.size();
-  const float* row = vectors_.data();
-  for (std::size_t r = 0; r < rows; ++r, row += kEmbeddingSize) {
-    const float d = SquaredDistance(e.data(), row);
-    if (d < best) {
-      best = d;
-      best_row = r;
-    }
-  }
-  // Also false for a NaN input, whose every distance is NaN.
-  if (!(best < std::numeric_limits<float>::infinity())) return std::nullopt;
-  // The globally nearest embedding's owner is the identity with the smallest
-  // per-identity minimum distance.
-  return Nearest{owners_[best_row], std::sqrt(best)};
+  // Every caller compares the distance with match_threshold: passing it lets
+  // the matrix skip more rows; the answer within it is the float scan's.
+  const std::optional<EmbeddingMatrix::Hit> hit = matrix_.Nearest(e, config_.match_threshold);
+  if (!hit) return std::nullopt;
+  return Nearest{hit->owner, hit->distance};
 }
 
 std::vector<FaceCandidate> Gallery::CandidatesLocked(std::span<const Sighting> faces,
                                                      const std::vector<bool>& taken) const {
-  // nearest[f * n + i]: squared distance of face f to identity i's nearest
-  // embedding; one pass over the embedding matrix for all faces.
-  const std::size_t n = identities_.size();
-  std::vector<float> nearest(faces.size() * n, std::numeric_limits<float>::infinity());
-  const float* row = vectors_.data();
-  for (std::size_t r = 0; r < owners_.size(); ++r, row += kEmbeddingSize) {
-    const std::size_t owner = owners_[r];
-    if (taken[owner]) continue;
-    for (std::size_t f = 0; f < faces.size(); ++f) {
-      float& best = nearest[f * n + owner];
-      best = std::min(best, SquaredDistance(faces[f].embedding.data(), row));
-    }
+  std::vector<Embedding> embeddings;
+  std::vector<std::optional<std::size_t>> expected;
+  std::vector<float> limits;
+  for (const Sighting& face : faces) {
+    embeddings.push_back(face.embedding);
+    expected.push_back(face.expected_id.empty() ? std::nullopt : IndexLocked(face.expected_id));
+    limits.push_back(expected.back() ? config_.tracked_match_threshold : config_.match_threshold);
   }
+  // One pass over the embedding matrix for all faces.
+  const std::vector<std::vector<EmbeddingMatrix::OwnerHit>> nearest =
+      matrix_.NearestPerOwner(embeddings, limits, taken);
   std::vector<FaceCandidate> candidates;
   for (std::size_t f = 0; f < faces.size(); ++f) {
-    const std::optional<std::size_t> expected =
-        faces[f].expected_id.empty() ? std::nullopt : IndexLocked(faces[f].expected_id);
-    for (std::size_t i = 0; i < n; ++i) {
-      const float distance = std::sqrt(nearest[f * n + i]);
-      const float limit = expected == i ? config_.tracked_match_threshold : config_.match_threshold;
-      if (distance <= limit) candidates.push_back({f, i, distance});
+    for (const auto& [identity, distance] : nearest[f]) {
+      const float limit =
+          expected[f] == identity ? config_.tracked_match_threshold : config_.match_threshold;
+      if (distance <= limit) candidates.push_back({f, identity, distance});
     }
   }
   return candidates;
@@ -585,8 +565,7 @@ core::StatusOr<Identity> Gallery::CreateLocked(const Embedding& e, std::string_v
 }
 
 void Gallery::AppendEmbeddingLocked(std::size_t identity, const Embedding& e) {
-  vectors_.insert(vectors_.end(), e.begin(), e.end());
-  owners_.push_back(identity);
+  matrix_.Append(e, identity);
   ++identities_[identity].embeddings;
 }
 
@@ -617,19 +596,8 @@ void Gallery::EraseLocked(const std::vector<bool>& erased) {
   identities_.resize(kept);
   stored_last_seen_ms_.resize(kept);
   for (auto& [id, index] : index_by_id_) index = new_index[index];
-  std::size_t rows = 0;
-  for (std::size_t r = 0; r < owners_.size(); ++r) {
-    if (erased[owners_[r]]) continue;
-    if (rows != r) {
-      std::copy_n(vectors_.begin() + static_cast<std::ptrdiff_t>(r * kEmbeddingSize),
-                  kEmbeddingSize,
-                  vectors_.begin() + static_cast<std::ptrdiff_t>(rows * kEmbeddingSize));
-    }
-    owners_[rows] = new_index[owners_[r]];
-    ++rows;
-  }
-  owners_.resize(rows);
-  vectors_.resize(rows * kEmbeddingSize);
+  // The matrix renumbers its owners as new_index does.
+  matrix_.EraseOwners(erased);
 }
 
 std::optional<std::size_t> Gallery::IndexLocked(std::string_view id) const {

@@ -11,7 +11,9 @@
 // sighting that only moves last_seen forward: it is written when it is
 // kLastSeenWriteIntervalMs ahead of the stored value (and at close), so a
 // face seen at 30 frames per second costs no fsync per frame. Matching runs
-// over the in-memory copy: all embeddings in one contiguous float array.
+// over the in-memory copy: all embeddings in one EmbeddingMatrix (an 8-bit
+// copy scanned first, the float rows it may not rule out scanned again:
+// the float scan's answers, ~2 ms a face at 500,000 rows).
 //
 // A shared store (docs/fleet.md): other servers write it too. CatchUp applies
 // what they committed since the last change this gallery applied (a
@@ -42,6 +44,7 @@
 
 #include "pmf/core/status.h"
 #include "pmf/face_gallery/embedding.h"
+#include "pmf/face_gallery/embedding_matrix.h"
 #include "pmf/face_gallery/frame_assignment.h"
 #include "pmf/face_gallery/gallery_store.h"
 #include "pmf/face_gallery/identity.h"
@@ -314,10 +317,8 @@ class Gallery {
   // stored_last_seen_ms_[i]: identities_[i].last_seen_ms as the file has it.
   std::vector<std::int64_t> stored_last_seen_ms_;
   std::map<std::string, std::size_t, std::less<>> index_by_id_;
-  // Row r of the embedding matrix: vectors_[r * kEmbeddingSize ...], owned by
-  // identities_[owners_[r]].
-  std::vector<float> vectors_;
-  std::vector<std::size_t> owners_;
+  // Row r of the embedding matrix is owned by identities_[matrix_.owner(r)].
+  EmbeddingMatrix matrix_;
 };
 
 }  // namespace pmf::face_gallery
