@@ -13,3 +13,12 @@ if(TARGET pmf_identify_testing)
 else()
   target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_IDENTIFY=0)
 endif()
+# The fleet gallery rows (--fleet-gallery) make their faces with the dlib-shaped
+# descriptors of tests/face_gallery_matrix (PMF_BUILD_TESTS).
+if(TARGET pmf_face_gallery_testing)
+  target_sources(pmf-bench PRIVATE fleet_gallery.cc fleet_store.cc)
+  target_link_libraries(pmf-bench PRIVATE pmf_face_gallery_testing)
+  target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET=1)
+else()
+  target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET=0)
+endif()

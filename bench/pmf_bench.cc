@@ -7,6 +7,7 @@
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
 //              [--server-config FILE]]
+//             [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] [--fleet-no-postgres]]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -25,7 +26,10 @@
 // (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame stream, 2 and 4 concurrent
 // streams, start-up and memory, fast against full-recompute). --turn-memory runs the
 // CreateTargetModel memory scenario instead (turn_memory.h: three concurrent 200-frame 1080p turns
-// against the stated bound, then the idle resident size). Needs scripts/setup (model and photos).
+// against the stated bound, then the idle resident size). --fleet-gallery runs issue 22's fleet
+// gallery rows instead (fleet_gallery.h: match time per face at 100,000 identities x 5
+// embeddings against the plain float scan, start-up from PostgreSQL, learn throughput of two
+// servers). Needs scripts/setup (model and photos).
 #include <dlfcn.h>
 
 #include <chrono>
@@ -60,6 +64,9 @@
 #if PMF_BENCH_IDENTIFY
 #include "identify_stage.h"
 #endif
+#if PMF_BENCH_FLEET
+#include "fleet_gallery.h"
+#endif
 
 namespace pmf::bench {
 namespace {
@@ -82,6 +89,10 @@ struct Options {
   bool serving = false;        // only the serving scenarios (serving.h)
   bool turn_memory = false;    // only the CreateTargetModel memory scenario (turn_memory.h)
   TurnMemoryOptions turn_memory_options;
+  bool fleet_gallery = false;  // only issue 22's fleet gallery rows (fleet_gallery.h)
+#if PMF_BENCH_FLEET
+  FleetGalleryOptions fleet_options;
+#endif
   ServingOptions serving_options;
 };
 
@@ -129,6 +140,16 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->turn_memory_options.calls = std::atoi(argv[++i]);
     } else if (arg == "--turn-frames" && has_value) {
       options->turn_memory_options.frames = std::atoi(argv[++i]);
+#if PMF_BENCH_FLEET
+    } else if (arg == "--fleet-gallery") {
+      options->fleet_gallery = true;
+    } else if (arg == "--fleet-identities" && has_value) {
+      options->fleet_options.identities = std::atoi(argv[++i]);
+    } else if (arg == "--fleet-postgres" && has_value) {
+      options->fleet_options.postgres_url = argv[++i];
+    } else if (arg == "--fleet-no-postgres") {
+      options->fleet_options.skip_postgres = true;
+#endif
     } else if (arg == "--identify-only") {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
@@ -331,6 +352,9 @@ bool PrintIdentifyCosts(int runs) {
 int Run(const Options& options) {
   if (options.identify_only) return PrintIdentifyCosts(1) ? 0 : 1;
   if (options.turn_memory) return RunTurnMemoryScenario(options.turn_memory_options);
+#if PMF_BENCH_FLEET
+  if (options.fleet_gallery) return RunFleetGallery(options.fleet_options);
+#endif
   if (options.serving) {
     ServingOptions serving = options.serving_options;
     serving.runs = options.runs;
@@ -520,7 +544,9 @@ int main(int argc, char** argv) {
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
                  "[--server-config FILE]]\n"
                  "                 [--turn-memory [--turn-calls N] [--turn-frames N] "
-                 "[--server-binary PATH] [--server-config FILE]]\n");
+                 "[--server-binary PATH] [--server-config FILE]]\n"
+                 "                 [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] "
+                 "[--fleet-no-postgres]]\n");
     return 2;
   }
   return pmf::bench::Run(options);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "../face_gallery/test_faces.h"
+#include "dlib_shaped.h"
 #include "reference_scan.h"
 
 namespace pmf::face_gallery {
@@ -22,6 +23,7 @@ namespace {
 
 using Kernel = EmbeddingMatrix::Kernel;
 using testing::AtDistance;
+using testing::DlibShaped;
 using testing::RandomEmbedding;
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();

@@ -1,6 +1,5 @@
 // What EmbeddingMatrix must answer, computed the way Gallery did before it
-// (a float scan of every row with SquaredDistance), and dlib-shaped
-// synthetic descriptors to ask it with.
+// (a float scan of every row with SquaredDistance).
 #pragma once
 
 #include <algorithm>
@@ -8,7 +7,6 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
-#include <random>
 #include <vector>
 
 #include "pmf/face_gallery/embedding.h"
@@ -94,56 +92,6 @@ class ReferenceScan {
  private:
   std::vector<Embedding> rows_;
   std::vector<std::size_t> owners_;
-};
-
-// Descriptors shaped like dlib's (docs/faces.md): unit norm, different people
-// ~0.9 apart (johns: median 0.905), views of one person ~0.3 apart (median
-// 0.32). A person's centre shares a direction common to all faces, cos 0.6
-// between two centres: sqrt(2 - 2 * 0.6) = 0.89; a view is the centre moved
-// 0.23 in a random direction, sqrt(2) * 0.23 = 0.33 between two views.
-class DlibShaped {
- public:
-  explicit DlibShaped(std::uint32_t seed = 22) : common_(Direction(seed)) {}
-
-  Embedding View(std::uint32_t person, std::uint32_t view) const {
-    const Embedding centre = Mix(common_, kCommonShare, Direction(Seed(person, 0xffffffffu)));
-    const Embedding move = Direction(Seed(person, view));
-    Embedding e;
-    for (std::size_t k = 0; k < kEmbeddingSize; ++k) e[k] = centre[k] + kViewSpread * move[k];
-    return Normalized(e);
-  }
-
- private:
-  static constexpr float kCommonShare = 0.6f;
-  static constexpr float kViewSpread = 0.23f;
-
-  static std::uint32_t Seed(std::uint32_t person, std::uint32_t view) {
-    return person * 2654435761u ^ (view + 0x9e3779b9u) * 40503u;
-  }
-  static Embedding Normalized(Embedding e) {
-    double norm2 = 0.0;
-    for (float v : e) norm2 += double{v} * v;
-    const auto scale = static_cast<float>(1.0 / std::sqrt(norm2));
-    for (float& v : e) v *= scale;
-    return e;
-  }
-  static Embedding Direction(std::uint32_t seed) {
-    std::mt19937 rng(seed);
-    std::normal_distribution<float> normal(0.0f, 1.0f);
-    Embedding e;
-    for (float& v : e) v = normal(rng);
-    return Normalized(e);
-  }
-  // Unit vector with dot `share` to `common` (a random direction is nearly
-  // orthogonal to it in 128-D).
-  static Embedding Mix(const Embedding& common, float share, const Embedding& own) {
-    Embedding e;
-    const float a = std::sqrt(share), b = std::sqrt(1.0f - share);
-    for (std::size_t k = 0; k < kEmbeddingSize; ++k) e[k] = a * common[k] + b * own[k];
-    return Normalized(e);
-  }
-
-  Embedding common_;
 };
 
 }  // namespace pmf::face_gallery

@@ -33,8 +33,9 @@ namespace {
 // So lower = A - B <= SquaredDistance(q, x) <= A + B = upper with
 //   B = ||q|| 2||e_x|| + ||e_q|| 2||s c|| + kRelativeMargin (||q||^2 + ||x||^2)
 //       + kAbsoluteMargin.
-// For dlib-like rows (||x|| ~ 1, values within ~0.3) ||e_x|| ~ 0.009 and
-// ||e_q|| ~ 0.009 (0.018 with AVX2's 7-bit faces): B ~ 0.036 (0.054).
+// For dlib's rows (||x|| ~ 1.45, values within ~0.42 on its johns chips)
+// ||e_x|| ~ 0.011 and ||e_q|| ~ 0.011 (0.022 with AVX2's 7-bit faces):
+// B ~ 0.06 (0.09) in squared distance.
 constexpr float kRelativeMargin = 1e-4f;
 constexpr float kAbsoluteMargin = 1e-30f;
 constexpr float kInfinity = std::numeric_limits<float>::infinity();

@@ -14,7 +14,7 @@
 // the same row (the lowest on ties), the same distance.
 //
 // How many rows are scanned again depends on the data: the rows within the
-// error bound (~0.03 in squared distance for dlib-like rows) of the nearest
+// error bound (~0.06 in squared distance for dlib's rows) of the nearest
 // or of the distance limit. The first pass costs the same whatever the data.
 //
 // Not thread-safe for changes; const calls may run concurrently (Gallery's
