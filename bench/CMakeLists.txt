@@ -19,6 +19,16 @@ if(TARGET pmf_face_gallery_testing)
   target_sources(pmf-bench PRIVATE fleet_gallery.cc fleet_store.cc)
   target_link_libraries(pmf-bench PRIVATE pmf_face_gallery_testing)
   target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET=1)
+  # Start-up and learning over PostgreSQL need the shared store (issue 22) and
+  # the tests' PostgreSQL server (tests/store); the fill is libpq's COPY.
+  if(EXISTS ${PROJECT_SOURCE_DIR}/modules/face_gallery/include/pmf/face_gallery/postgres_gallery_store.h
+     AND TARGET pmf_test_postgres)
+    pkg_check_modules(BENCH_LIBPQ REQUIRED IMPORTED_TARGET libpq)
+    target_link_libraries(pmf-bench PRIVATE pmf_test_postgres PkgConfig::BENCH_LIBPQ)
+    target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET_POSTGRES=1)
+  else()
+    target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET_POSTGRES=0)
+  endif()
 else()
   target_compile_definitions(pmf-bench PRIVATE PMF_BENCH_FLEET=0)
 endif()

@@ -228,7 +228,9 @@ int RunFleetGallery(const FleetGalleryOptions& options) {
       "faces: %zu, half new views of stored people, half strangers; the first pass costs the same"
       " for any data, the rows rescanned depend on it\n",
       faces.queries.size());
-  auto gallery = Gallery::Open(FleetConfig(options), MemoryStore(faces.snapshot));
+  core::StatusOr<std::unique_ptr<Gallery>> gallery;
+  const double open_ms =
+      Time([&] { gallery = Gallery::Open(FleetConfig(options), MemoryStore(faces.snapshot)); });
   if (!gallery.ok()) {
     std::fprintf(stderr, "pmf-bench: %s\n", gallery.status().ToString().c_str());
     return 1;
@@ -243,6 +245,9 @@ int RunFleetGallery(const FleetGalleryOptions& options) {
   PrintRow("Gallery::ObserveFrame, 4 faces per frame, per face", t.frame4);
   PrintRow("plain float scan, per identity, 4 faces, per face", t.plain_frame4);
   PrintKernels(faces, static_cast<std::size_t>(options.views));
+  std::printf(
+      "Gallery::Open over an in-memory store (snapshot copy, index, matrix), once: %.0f ms\n",
+      open_ms);
   std::printf("ratio Find / plain float scan (median): %.3f\n",
               t.find.median / t.plain_nearest.median);
   std::printf("ratio ObserveFrame 1 face / plain float scan (median): %.3f\n",

@@ -46,18 +46,26 @@ std::optional<double> QuantizableMagnitude(const Embedding& e) {
   return largest;
 }
 
-// Codes in [-max_code, max_code] with x ~ scale * code, nearest rounding.
-// Returns sum (x - scale * code)^2 and fills `codes` and `code_norm2` (sum code^2).
+// Codes in [-max_code, max_code] with x ~ scale * code, rounded to nearest
+// (near enough: the bound uses the error the codes have, whatever they are).
+// Returns sum (x - scale * code)^2 and fills `codes` and `code_norm2` (sum
+// code^2). A multiply and a truncation, not a division and std::lround per
+// value: loading a fleet's 500,000 rows took ~2 s with those.
 double Quantize(const Embedding& e, float scale, int max_code, int* codes, double* code_norm2) {
-  double error2 = 0.0;
-  *code_norm2 = 0.0;
+  const float inverse = scale == 0.0f ? 0.0f : 1.0f / scale;
   for (std::size_t k = 0; k < kEmbeddingSize; ++k) {
-    const long rounded = scale == 0.0f ? 0 : std::lround(double{e[k]} / scale);
-    codes[k] = static_cast<int>(std::clamp<long>(rounded, -max_code, max_code));
+    const float scaled = e[k] * inverse;
+    const auto rounded = static_cast<int>(scaled + (scaled < 0.0f ? -0.5f : 0.5f));
+    codes[k] = std::clamp(rounded, -max_code, max_code);
+  }
+  double error2 = 0.0;
+  std::int64_t code2 = 0;
+  for (std::size_t k = 0; k < kEmbeddingSize; ++k) {
     const double error = double{e[k]} - double{scale} * codes[k];
     error2 += error * error;
-    *code_norm2 += static_cast<double>(codes[k]) * codes[k];
+    code2 += codes[k] * codes[k];
   }
+  *code_norm2 = static_cast<double>(code2);
   return error2;
 }
 
@@ -198,14 +206,13 @@ void EmbeddingMatrix::Append(const Embedding& e, std::size_t owner) {
   WriteRow(row, q);
 }
 
+// A block of padding rows (PadRow's values, written at once).
 void EmbeddingMatrix::AppendBlock() {
-  const std::size_t first = codes_.size() / kEmbeddingSize;
-  codes_.resize(codes_.size() + scan::kBlockBytes);
-  for (std::vector<float>* column :
-       {&squared_norm_, &twice_scale_, &twice_error_norm_, &twice_code_norm_}) {
-    column->resize(column->size() + scan::kBlockRows);
+  codes_.resize(codes_.size() + scan::kBlockBytes, scan::kCodeOffset);
+  squared_norm_.resize(squared_norm_.size() + scan::kBlockRows, kInfinity);
+  for (std::vector<float>* column : {&twice_scale_, &twice_error_norm_, &twice_code_norm_}) {
+    column->resize(column->size() + scan::kBlockRows, 0.0f);
   }
-  for (std::size_t r = first; r < first + scan::kBlockRows; ++r) PadRow(r);
 }
 
 void EmbeddingMatrix::WriteRow(std::size_t row, const RowQuantization& q) {

@@ -102,8 +102,8 @@ class EmbeddingMatrix {
  private:
   struct RowQuantization;
 
-  // Where the first pass of a row skipped by it (unquantizable, or past the
-  // last row) must never stop: see PadRow.
+  // 16 more rows of padding: rows the first pass never keeps (past the last
+  // row, or one it cannot take): see PadRow.
   void AppendBlock();
   void WriteRow(std::size_t row, const RowQuantization& q);
   void PadRow(std::size_t row);
