@@ -187,7 +187,8 @@ MatchTimes TimeMatching(const FleetGalleryOptions& options, const FleetFaces& fa
 void PrintKernels(const FleetFaces& faces, std::size_t views) {
   for (EmbeddingMatrix::Kernel kernel :
        {EmbeddingMatrix::Kernel::kFloatScan, EmbeddingMatrix::Kernel::kPortable,
-        EmbeddingMatrix::Kernel::kAvx2, EmbeddingMatrix::Kernel::kAvx512Vnni}) {
+        EmbeddingMatrix::Kernel::kSsse3, EmbeddingMatrix::Kernel::kAvx2,
+        EmbeddingMatrix::Kernel::kAvx512Vnni}) {
     if (!EmbeddingMatrix::Supported(kernel)) {
       std::printf("  EmbeddingMatrix::Nearest, %-36s not run: this CPU lacks it\n",
                   std::string(EmbeddingMatrix::KernelName(kernel)).c_str());

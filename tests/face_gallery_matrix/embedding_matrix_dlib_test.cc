@@ -236,11 +236,14 @@ TEST_P(EmbeddingMatrixDlibTest, RealViewsInACrowdGetTheFloatScansAnswers) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, EmbeddingMatrixDlibTest,
-                         ::testing::Values(Kernel::kPortable, Kernel::kAvx2, Kernel::kAvx512Vnni),
+                         ::testing::Values(Kernel::kPortable, Kernel::kSsse3, Kernel::kAvx2,
+                                           Kernel::kAvx512Vnni),
                          [](const ::testing::TestParamInfo<Kernel>& info) {
                            switch (info.param) {
                              case Kernel::kPortable:
                                return "Portable";
+                             case Kernel::kSsse3:
+                               return "Ssse3";
                              case Kernel::kAvx2:
                                return "Avx2";
                              case Kernel::kAvx512Vnni:

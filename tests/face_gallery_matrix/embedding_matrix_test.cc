@@ -263,14 +263,16 @@ TEST_P(EmbeddingMatrixTest, ReassignedRowsAnswerForTheirNewOwner) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, EmbeddingMatrixTest,
-                         ::testing::Values(Kernel::kFloatScan, Kernel::kPortable, Kernel::kAvx2,
-                                           Kernel::kAvx512Vnni),
+                         ::testing::Values(Kernel::kFloatScan, Kernel::kPortable, Kernel::kSsse3,
+                                           Kernel::kAvx2, Kernel::kAvx512Vnni),
                          [](const ::testing::TestParamInfo<Kernel>& info) {
                            switch (info.param) {
                              case Kernel::kFloatScan:
                                return "FloatScan";
                              case Kernel::kPortable:
                                return "Portable";
+                             case Kernel::kSsse3:
+                               return "Ssse3";
                              case Kernel::kAvx2:
                                return "Avx2";
                              case Kernel::kAvx512Vnni:

@@ -113,13 +113,17 @@ ScanFunction ScanFor(EmbeddingMatrix::Kernel kernel) {
       return scan::ScanAvx512Vnni;
     case EmbeddingMatrix::Kernel::kAvx2:
       return scan::ScanAvx2;
+    case EmbeddingMatrix::Kernel::kSsse3:
+      return scan::ScanSsse3;
     default:
       return scan::ScanPortable;
   }
 }
 
 int MaxQueryCode(EmbeddingMatrix::Kernel kernel) {
-  return kernel == EmbeddingMatrix::Kernel::kAvx2 ? scan::kMaxQueryCodeAvx2 : scan::kMaxQueryCode;
+  const bool maddubs =
+      kernel == EmbeddingMatrix::Kernel::kAvx2 || kernel == EmbeddingMatrix::Kernel::kSsse3;
+  return maddubs ? scan::kMaxQueryCodeMaddubs : scan::kMaxQueryCode;
 }
 
 }  // namespace
@@ -139,6 +143,8 @@ bool EmbeddingMatrix::Supported(Kernel kernel) {
              __builtin_cpu_supports("avx512vnni");
     case Kernel::kAvx2:
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Kernel::kSsse3:
+      return __builtin_cpu_supports("ssse3");
     case Kernel::kFloatScan:
     case Kernel::kPortable:
       return true;
@@ -147,7 +153,7 @@ bool EmbeddingMatrix::Supported(Kernel kernel) {
 }
 
 EmbeddingMatrix::Kernel EmbeddingMatrix::BestKernel() {
-  for (Kernel kernel : {Kernel::kAvx512Vnni, Kernel::kAvx2}) {
+  for (Kernel kernel : {Kernel::kAvx512Vnni, Kernel::kAvx2, Kernel::kSsse3}) {
     if (Supported(kernel)) return kernel;
   }
   return Kernel::kPortable;
@@ -159,6 +165,8 @@ std::string_view EmbeddingMatrix::KernelName(Kernel kernel) {
       return "float scan";
     case Kernel::kPortable:
       return "int8 portable";
+    case Kernel::kSsse3:
+      return "int8 ssse3";
     case Kernel::kAvx2:
       return "int8 avx2";
     case Kernel::kAvx512Vnni:

@@ -34,7 +34,7 @@ namespace {
 //   B = ||q|| 2||e_x|| + ||e_q|| 2||s c|| + kRelativeMargin (||q||^2 + ||x||^2)
 //       + kAbsoluteMargin.
 // For dlib's rows (||x|| ~ 1.45, values within ~0.42 on its johns chips)
-// ||e_x|| ~ 0.011 and ||e_q|| ~ 0.011 (0.022 with AVX2's 7-bit faces):
+// ||e_x|| ~ 0.011 and ||e_q|| ~ 0.011 (0.022 with the 7-bit faces of SSSE3 and AVX2):
 // B ~ 0.06 (0.09) in squared distance.
 constexpr float kRelativeMargin = 1e-4f;
 constexpr float kAbsoluteMargin = 1e-30f;
@@ -194,6 +194,80 @@ __attribute__((target("avx2,fma"))) void ScanAvx2Faces(const QuantizedRows& rows
   }
 }
 
+// ---- SSSE3 (x86-64 without AVX2: Atom/Celeron-class robot computers): the
+// AVX2 kernel at 128 bits, four rows per register, no FMA.
+
+// KeepWantedRows for 4 rows from `first`, in registers.
+__attribute__((target("ssse3"), always_inline)) inline void KeepWantedRowsSsse3(
+    const QuantizedRows& rows, std::size_t first, const Query& face, __m128i sums, Mode mode,
+    __m128& min_upper, Result& result) {
+  const __m128 dot = _mm_cvtepi32_ps(_mm_sub_epi32(sums, _mm_set1_epi32(face.offset)));
+  const __m128 norms =
+      _mm_add_ps(_mm_set1_ps(face.squared_norm), _mm_loadu_ps(rows.squared_norm + first));
+  const __m128 step = _mm_mul_ps(_mm_loadu_ps(rows.twice_scale + first), _mm_set1_ps(face.scale));
+  const __m128 approx = _mm_sub_ps(norms, _mm_mul_ps(step, dot));
+  const __m128 margin =
+      _mm_add_ps(_mm_mul_ps(_mm_set1_ps(kRelativeMargin), norms), _mm_set1_ps(kAbsoluteMargin));
+  const __m128 bound = _mm_add_ps(
+      _mm_add_ps(
+          _mm_mul_ps(_mm_set1_ps(face.norm), _mm_loadu_ps(rows.twice_error_norm + first)),
+          _mm_mul_ps(_mm_set1_ps(face.error_norm), _mm_loadu_ps(rows.twice_code_norm + first))),
+      margin);
+  const __m128 lower = _mm_sub_ps(approx, bound);
+  min_upper = _mm_min_ps(_mm_add_ps(approx, bound), min_upper);
+  const __m128 prune = _mm_set1_ps(face.prune);
+  const __m128 threshold = mode == Mode::kNearest ? _mm_min_ps(min_upper, prune) : prune;
+  auto wanted = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(lower, threshold)));
+  if (wanted == 0) return;
+  alignas(16) float lowers[4];
+  _mm_store_ps(lowers, lower);
+  for (; wanted != 0; wanted &= wanted - 1) {
+    const int l = __builtin_ctz(wanted);
+    result.candidates.push_back({static_cast<std::uint32_t>(first + l), lowers[l]});
+  }
+}
+
+template <std::size_t kFaces>
+__attribute__((target("ssse3"))) void ScanSsse3Faces(const QuantizedRows& rows, const Query* faces,
+                                                     Mode mode, Result* results) {
+  constexpr std::size_t kQuarters = kBlockRows / 4;
+  __m128 min_upper[kFaces][kQuarters];
+  for (std::size_t f = 0; f < kFaces; ++f) {
+    for (__m128& m : min_upper[f]) m = _mm_set1_ps(kInfinity);
+  }
+  const __m128i ones = _mm_set1_epi16(1);
+  for (std::size_t b = 0; b < rows.blocks; ++b) {
+    const std::uint8_t* block = rows.codes + b * kBlockBytes;
+    __m128i sums[kFaces][kQuarters];
+    for (std::size_t f = 0; f < kFaces; ++f) {
+      for (__m128i& s : sums[f]) s = _mm_setzero_si128();
+    }
+    for (std::size_t g = 0; g < kGroups; ++g) {
+      const auto* group = reinterpret_cast<const __m128i*>(block + g * kGroupBytes);
+      __m128i codes[kQuarters];
+      for (std::size_t q = 0; q < kQuarters; ++q) codes[q] = _mm_loadu_si128(group + q);
+      for (std::size_t f = 0; f < kFaces; ++f) {
+        const __m128i d = _mm_set1_epi32(LoadFour(faces[f].codes.data() + g * kGroupDims));
+        for (std::size_t q = 0; q < kQuarters; ++q) {
+          sums[f][q] =
+              _mm_add_epi32(sums[f][q], _mm_madd_epi16(_mm_maddubs_epi16(codes[q], d), ones));
+        }
+      }
+    }
+    for (std::size_t f = 0; f < kFaces; ++f) {
+      for (std::size_t q = 0; q < kQuarters; ++q) {
+        KeepWantedRowsSsse3(rows, b * kBlockRows + 4 * q, faces[f], sums[f][q], mode,
+                            min_upper[f][q], results[f]);
+      }
+    }
+  }
+  for (std::size_t f = 0; f < kFaces; ++f) {
+    alignas(16) float uppers[kBlockRows];
+    for (std::size_t q = 0; q < kQuarters; ++q) _mm_store_ps(uppers + 4 * q, min_upper[f][q]);
+    results[f].min_upper = *std::min_element(std::begin(uppers), std::end(uppers));
+  }
+}
+
 // ---- AVX-512 VNNI: 64 u8 x s8 products summed in fours into 16 int32 lanes.
 
 // GCC 12's _mm512_min_ps and _mm512_cvtepi32_ps pass _mm512_undefined_ps()
@@ -293,6 +367,22 @@ void ScanAvx2(const QuantizedRows& rows, std::span<const Query> faces, Mode mode
       return ScanAvx2Faces<3>(rows, faces.data(), mode, results.data());
     case 4:
       return ScanAvx2Faces<4>(rows, faces.data(), mode, results.data());
+    default:
+      return;
+  }
+}
+
+void ScanSsse3(const QuantizedRows& rows, std::span<const Query> faces, Mode mode,
+               std::span<Result> results) {
+  switch (faces.size()) {
+    case 1:
+      return ScanSsse3Faces<1>(rows, faces.data(), mode, results.data());
+    case 2:
+      return ScanSsse3Faces<2>(rows, faces.data(), mode, results.data());
+    case 3:
+      return ScanSsse3Faces<3>(rows, faces.data(), mode, results.data());
+    case 4:
+      return ScanSsse3Faces<4>(rows, faces.data(), mode, results.data());
     default:
       return;
   }

@@ -81,15 +81,17 @@ enum class Mode {
   kWithinPrune,
 };
 
-// The largest code magnitude of a face for each kernel: AVX2's maddubs adds
+// The largest code magnitude of a face for each kernel: SSSE3's and AVX2's maddubs adds
 // two u8 x s8 products into a saturating int16, so 255 * 63 * 2 = 32130 is
 // the most that fits; VNNI and portable C++ add into int32 and take 127.
 inline constexpr int kMaxQueryCode = 127;
-inline constexpr int kMaxQueryCodeAvx2 = 63;
+inline constexpr int kMaxQueryCodeMaddubs = 63;
 
 // faces.size() == results.size() <= kMaxFaces. Appends to results[f].
 void ScanPortable(const QuantizedRows& rows, std::span<const Query> faces, Mode mode,
                   std::span<Result> results);
+void ScanSsse3(const QuantizedRows& rows, std::span<const Query> faces, Mode mode,
+               std::span<Result> results);
 void ScanAvx2(const QuantizedRows& rows, std::span<const Query> faces, Mode mode,
               std::span<Result> results);
 void ScanAvx512Vnni(const QuantizedRows& rows, std::span<const Query> faces, Mode mode,

@@ -6,7 +6,8 @@
 // A float scan of 500,000 rows reads 256 MB per face (~10 ms here). The
 // matrix keeps a second copy quantized to 8 bits per value (64 MB, one scale
 // per row) and scans that first, with integer dot products (AVX-512 VNNI,
-// AVX2 or portable C++, picked at run time: the build is baseline x86-64).
+// AVX2, SSSE3 or portable C++, picked at run time: the build is baseline
+// x86-64).
 // The quantized distance of each row comes with a proven bound on its error
 // (embedding_matrix.cc derives it), so the rows that may still be the answer
 // are known; those alone are scanned again in float with SquaredDistance, the
@@ -39,6 +40,7 @@ class EmbeddingMatrix {
   enum class Kernel {
     kFloatScan,   // no first pass: every row in float (the scan of before)
     kPortable,    // 8-bit first pass in plain C++
+    kSsse3,       // 8-bit first pass with SSSE3 (x86-64 without AVX2: Atom, Celeron)
     kAvx2,        // 8-bit first pass with AVX2 and FMA (x86-64 since 2013)
     kAvx512Vnni,  // 8-bit first pass with AVX-512 VNNI dot products
   };
