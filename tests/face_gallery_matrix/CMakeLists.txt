@@ -7,9 +7,11 @@ add_library(pmf_face_gallery_testing INTERFACE)
 target_include_directories(pmf_face_gallery_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pmf_face_gallery_testing INTERFACE pmf::face_gallery)
 
+# RandomEmbedding and AtDistance of tests/face_gallery's support library
+# (which needs a store default: SQLite's).
 pmf_add_test(NAME embedding_matrix_test
-  SRCS embedding_matrix_test.cc ../face_gallery/test_faces.cc
-  DEPS pmf::face_gallery pmf_face_gallery_testing SQLite::SQLite3)
+  SRCS embedding_matrix_test.cc ../face_gallery/postgres_default_off.cc
+  DEPS pmf_face_gallery_testing face_gallery_test_support)
 
 pmf_add_test(NAME embedding_matrix_dlib_test
   SRCS embedding_matrix_dlib_test.cc
