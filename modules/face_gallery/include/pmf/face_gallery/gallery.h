@@ -90,8 +90,9 @@ struct GalleryConfig {
   // Repeated sightings add embeddings up to this many per identity. Several
   // views (frontal, turned, other light) make a person recognisable from more
   // angles; 20 leaves room for those while bounding memory and Find time:
-  // 1000 identities x 20 x 512 B = 10 MB, one Find ~1 ms
-  // (tests/face_gallery/gallery_test.cc prints the timing).
+  // 1000 identities x 20 x 512 B = 10 MB (plus a 2.5 MB 8-bit copy); a Find
+  // scans every row, 1.9 ms at 500,000 (pmf-bench --fleet-gallery,
+  // docs/fleet.md; tests/face_gallery/gallery_test.cc prints its timing).
   int max_embeddings_per_identity = 20;
   // A sighting closer than this to the identity's nearest stored embedding
   // is not stored: consecutive frames of a still face give descriptors about
@@ -119,7 +120,8 @@ struct GalleryConfig {
   // Unknown faces become new unnamed identities (SetAutoLearn changes it).
   bool auto_learn = true;
   // Identities the gallery holds at most. Bounds memory and the time of a
-  // Find, which scans every embedding: 2000 x 20 x 512 B = 20 MB, ~2 ms.
+  // Find, which scans every embedding: 2000 x 20 x 512 B = 20 MB (~0.2 ms
+  // at the 500,000-row rate of docs/fleet.md). A fleet's gallery raises it.
   // A full gallery still matches and updates; what a new face does then is
   // forget_strangers_when_full's.
   int max_identities = 2000;
