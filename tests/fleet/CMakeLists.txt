@@ -21,3 +21,11 @@ pmf_add_test(NAME target_store_fleet_test
   DEPS face_gallery_test_support pmf::following pmf_identify_testing
   LABELS postgres)
 target_include_directories(target_store_fleet_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target_id)
+
+# pmf-server --wipe on the shared store: identities and target models.
+pmf_add_test(NAME wipe_shared_store_test
+  SRCS wipe_shared_store_test.cc ${PROJECT_SOURCE_DIR}/tests/target_id/test_patterns.cc
+       ${PROJECT_SOURCE_DIR}/tests/face_gallery/postgres_default_on.cc
+  DEPS face_gallery_test_support pmf::server_lib pmf_identify_testing
+  LABELS postgres)
+target_include_directories(wipe_shared_store_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target_id)
