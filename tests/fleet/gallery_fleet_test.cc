@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -69,6 +70,16 @@ std::optional<std::string> NameSeen(const Gallery& gallery, const Embedding& fac
   const std::optional<Match> match = gallery.Find(face);
   if (!match) return std::nullopt;
   return match->identity.name;
+}
+
+// The one identity `gallery` holds; a test failure (and nullopt) otherwise.
+std::optional<Identity> TheOnlyIdentity(const Gallery& gallery) {
+  const auto listed = gallery.List();
+  EXPECT_TRUE(listed.ok()) << listed.status();
+  if (!listed.ok()) return std::nullopt;
+  EXPECT_EQ(listed->size(), 1u);
+  if (listed->size() != 1) return std::nullopt;
+  return listed->front();
 }
 
 TEST_F(GalleryFleetTest, WhatOneServerLearnsAnotherRecognisesAfterCatchUp) {
@@ -182,13 +193,12 @@ TEST_F(GalleryFleetTest, AStrangerLearnedByTwoServersAtOnceBecomesOneIdentity) {
   ASSERT_TRUE(a->CatchUp().ok());
   ASSERT_TRUE(b->CatchUp().ok());
   for (Gallery* gallery : {a.get(), b.get()}) {
-    auto listed = gallery->List();
-    ASSERT_TRUE(listed.ok());
-    ASSERT_EQ(listed->size(), 1u);
-    EXPECT_EQ((*listed)[0].id, (*on_a)->identity.id);
-    EXPECT_EQ((*listed)[0].embeddings, 2);
-    EXPECT_EQ((*listed)[0].first_seen_ms, 1000);
-    EXPECT_EQ((*listed)[0].last_seen_ms, 1001);
+    const std::optional<Identity> one = TheOnlyIdentity(*gallery);
+    ASSERT_TRUE(one.has_value());
+    EXPECT_EQ(one->id, (*on_a)->identity.id);
+    EXPECT_EQ(one->embeddings, 2);
+    EXPECT_EQ(one->first_seen_ms, 1000);
+    EXPECT_EQ(one->last_seen_ms, 1001);
   }
   // And the database agrees: a server started now sees one identity.
   auto c = OpenServer();
@@ -213,19 +223,17 @@ TEST_F(GalleryFleetTest, ANamedIdentityAbsorbsAStrangerLearnedAtTheSameMoment) {
   ASSERT_TRUE(b->CatchUp().ok());
   ASSERT_TRUE(a->CatchUp().ok());
   for (Gallery* gallery : {a.get(), b.get()}) {
-    auto listed = gallery->List();
-    ASSERT_TRUE(listed.ok());
-    ASSERT_EQ(listed->size(), 1u);
-    EXPECT_EQ((*listed)[0].id, named->id);
-    EXPECT_EQ((*listed)[0].name, "Cleo");
-    EXPECT_EQ((*listed)[0].first_seen_ms, 1000);
+    const std::optional<Identity> one = TheOnlyIdentity(*gallery);
+    ASSERT_TRUE(one.has_value());
+    EXPECT_EQ(one->id, named->id);
+    EXPECT_EQ(one->name, "Cleo");
+    EXPECT_EQ(one->first_seen_ms, 1000);
   }
   ASSERT_TRUE(away->CatchUp().ok());
-  auto listed = away->List();
-  ASSERT_TRUE(listed.ok());
-  ASSERT_EQ(listed->size(), 1u);
-  EXPECT_EQ((*listed)[0].id, named->id);
-  EXPECT_EQ((*listed)[0].embeddings, 2);
+  const std::optional<Identity> one = TheOnlyIdentity(*away);
+  ASSERT_TRUE(one.has_value());
+  EXPECT_EQ(one->id, named->id);
+  EXPECT_EQ(one->embeddings, 2);
 }
 
 TEST_F(GalleryFleetTest, TwoNamedIdentitiesAreNeverMerged) {

@@ -418,13 +418,12 @@ void Gallery::MergeDuplicatesLocked(std::vector<std::string> ids) {
     if (!arrived || erased[*arrived]) continue;
     // Its embeddings, as faces to match against every other identity.
     std::vector<Sighting> faces;
-    std::vector<Embedding> rows;
     for (std::size_t r = 0; r < matrix_.rows(); ++r) {
       if (matrix_.owner(r) != *arrived) continue;
-      Embedding& row = rows.emplace_back();
-      std::copy_n(matrix_.row(r), kEmbeddingSize, row.begin());
+      Sighting& face = faces.emplace_back();
+      face.may_learn = false;
+      std::copy_n(matrix_.row(r), kEmbeddingSize, face.embedding.begin());
     }
-    for (const Embedding& row : rows) faces.push_back({row, {}, /*may_learn=*/false});
     std::vector<bool> excluded = erased;
     excluded[*arrived] = true;
     std::optional<FaceCandidate> nearest;

@@ -213,12 +213,22 @@ core::Status CheckOrCreateSchemaLocked(pg::Session& session) {
       .status();
 }
 
-core::Status CheckOrCreateSchema(pg::Session& session) {
-  PMF_RETURN_IF_ERROR(session.Exec("BEGIN"));
-  core::Status status = CheckOrCreateSchemaLocked(session);
+// `begin` (a BEGIN statement), `body`, COMMIT; ROLLBACK when any of them
+// fails. The status of the first that failed.
+template <typename Body>
+core::Status InTransaction(pg::Session& session, const char* begin, Body body) {
+  core::Status status = session.Exec(begin);
+  if (status.ok()) status = body();
   if (status.ok()) status = session.Exec("COMMIT");
   if (!status.ok()) session.Rollback();
   return status;
+}
+
+// A read of one consistent moment of the database (Load, ChangesSince).
+constexpr const char* kBeginSnapshot = "BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY";
+
+core::Status CheckOrCreateSchema(pg::Session& session) {
+  return InTransaction(session, "BEGIN", [&] { return CheckOrCreateSchemaLocked(session); });
 }
 
 // The embeddings partitions holding rows of `id`.
@@ -390,30 +400,25 @@ template <typename Body>
 core::Status PostgresGalleryStore::WriteTransaction(int changes, Body body) {
   PMF_ASSIGN_OR_RETURN(pg::Session * session, Session());
   std::int64_t last_seq = 0;
-  core::Status status = session->Exec("BEGIN");
-  if (status.ok()) {
+  const core::Status status = InTransaction(*session, "BEGIN", [&]() -> core::Status {
     // The serialization point of the fleet's writers (see the header).
-    auto counter = session->Query(
-        "UPDATE gallery_meta SET last_seq = last_seq + $1, "
-        "pruned_through = GREATEST(pruned_through, last_seq + $1 - $2) RETURNING last_seq",
-        {Param::Int(changes), Param::Int(options_.change_log_rows)});
-    status = counter.status();
-    if (status.ok()) last_seq = counter->Int64(0, 0);
-  }
-  if (status.ok()) status = body(*session, last_seq - changes + 1);
-  if (status.ok()) status = Prune(*session, last_seq, changes);
+    PMF_ASSIGN_OR_RETURN(
+        const Result counter,
+        session->Query(
+            "UPDATE gallery_meta SET last_seq = last_seq + $1, "
+            "pruned_through = GREATEST(pruned_through, last_seq + $1 - $2) RETURNING last_seq",
+            {Param::Int(changes), Param::Int(options_.change_log_rows)}));
+    last_seq = counter.Int64(0, 0);
+    PMF_RETURN_IF_ERROR(body(*session, last_seq - changes + 1));
+    PMF_RETURN_IF_ERROR(Prune(*session, last_seq, changes));
+    return session
+        ->Query("SELECT pg_notify($1, $2)",
+                {Param::Text(kNotifyChannel), Param::Text(std::to_string(last_seq))})
+        .status();
+  });
   if (status.ok()) {
-    status = session
-                 ->Query("SELECT pg_notify($1, $2)",
-                         {Param::Text(kNotifyChannel), Param::Text(std::to_string(last_seq))})
-                 .status();
+    for (std::int64_t seq = last_seq - changes + 1; seq <= last_seq; ++seq) own_seqs_.insert(seq);
   }
-  if (status.ok()) status = session->Exec("COMMIT");
-  if (!status.ok()) {
-    session->Rollback();
-    return Note(status);
-  }
-  for (std::int64_t seq = last_seq - changes + 1; seq <= last_seq; ++seq) own_seqs_.insert(seq);
   return Note(status);
 }
 
@@ -431,24 +436,16 @@ core::Status PostgresGalleryStore::Prune(pg::Session& session, std::int64_t last
 core::StatusOr<GallerySnapshot> PostgresGalleryStore::Load() {
   PMF_ASSIGN_OR_RETURN(pg::Session * session, Session());
   GallerySnapshot snapshot;
-  const auto read = [&]() -> core::Status {
-    PMF_RETURN_IF_ERROR(session->Exec("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY"));
+  PMF_RETURN_IF_ERROR(Note(InTransaction(*session, kBeginSnapshot, [&]() -> core::Status {
     PMF_ASSIGN_OR_RETURN(const Result meta,
                          session->Query("SELECT last_seq, auto_learn FROM gallery_meta"));
     snapshot.change_seq = meta.Int64(0, 0);
     if (!meta.IsNull(0, 1)) snapshot.auto_learn = meta.Bool(0, 1);
     PMF_RETURN_IF_ERROR(LoadIdentities(*session, snapshot));
-    PMF_RETURN_IF_ERROR(LoadEmbeddings(*session, snapshot));
-    return session->Exec("COMMIT");
-  };
-  core::Status status = read();
-  if (!status.ok()) {
-    session->Rollback();
-    return Note(status);
-  }
+    return LoadEmbeddings(*session, snapshot);
+  })));
   // Commits up to the snapshot are in it: ChangesSince starts after them.
   own_seqs_.erase(own_seqs_.begin(), own_seqs_.upper_bound(snapshot.change_seq));
-  PMF_RETURN_IF_ERROR(Note(status));
   return snapshot;
 }
 
@@ -597,15 +594,14 @@ core::StatusOr<ChangeBatch> PostgresGalleryStore::ChangesSince(std::int64_t seq)
   ChangeBatch batch;
   batch.last_seq = seq;
   const auto read = [&]() -> core::Status {
-    PMF_RETURN_IF_ERROR(session->Exec("BEGIN ISOLATION LEVEL REPEATABLE READ READ ONLY"));
     PMF_ASSIGN_OR_RETURN(const Result meta,
                          session->Query("SELECT last_seq, pruned_through FROM gallery_meta"));
     const std::int64_t last_seq = meta.Int64(0, 0);
     if (seq < meta.Int64(0, 1) || seq > last_seq) {
       batch.reload_needed = true;
-      return session->Exec("COMMIT");
+      return absl::OkStatus();
     }
-    if (seq == last_seq) return session->Exec("COMMIT");
+    if (seq == last_seq) return absl::OkStatus();
     PMF_ASSIGN_OR_RETURN(
         const Result rows,
         session->Query(
@@ -645,15 +641,10 @@ core::StatusOr<ChangeBatch> PostgresGalleryStore::ChangesSince(std::int64_t seq)
     // A short batch saw everything up to the counter; after a full one the
     // next call goes on from the last row.
     if (rows.rows() < options_.change_batch) batch.last_seq = last_seq;
-    return session->Exec("COMMIT");
+    return absl::OkStatus();
   };
-  core::Status status = read();
-  if (!status.ok()) {
-    session->Rollback();
-    return Note(status);
-  }
+  PMF_RETURN_IF_ERROR(Note(InTransaction(*session, kBeginSnapshot, read)));
   own_seqs_.erase(own_seqs_.begin(), own_seqs_.upper_bound(batch.last_seq));
-  PMF_RETURN_IF_ERROR(Note(status));
   return batch;
 }
 
