@@ -5,6 +5,7 @@
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
 //             [--head-orientation-only]
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
+//             [--threading-only [--stream-frames N]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
 //              [--server-config FILE]]
 //             [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] [--fleet-no-postgres]]
@@ -126,6 +127,9 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       options->face_backend = *backend;
     } else if (arg == "--serving") {
       options->serving = true;
+    } else if (arg == "--threading-only") {
+      options->serving = true;
+      options->serving_options.threading_only = true;
     } else if (arg == "--stream-frames" && has_value) {
       options->serving_options.stream_frames = std::atoi(argv[++i]);
     } else if (arg == "--server-config" && has_value) {

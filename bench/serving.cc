@@ -27,6 +27,8 @@
 #include "pmf/core/paths.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server_process.h"
+#include "stream_client.h"
+#include "stream_threading.h"
 
 namespace pmf::bench {
 namespace {
@@ -41,6 +43,9 @@ const char* const kGroupPhotos[] = {"face-api/sample1.jpg", "face-api/sample2.jp
 // tracker confirms a track and the face stage has seen every face by then.
 constexpr int kSettleFrames = 10;
 constexpr int kWarmFrames = 40;  // repeats measured after settling
+// Frames per stream of the threading comparison: 2 rounds x 3 configurations
+// x (2 + 4 streams) of them take ~1.5 min at ~45 fps in all.
+constexpr std::size_t kThreadingFrames = 100;
 
 std::vector<std::string> GroupPhotoJpegs() {
   std::vector<std::string> jpegs;
@@ -50,95 +55,6 @@ std::vector<std::string> GroupPhotoJpegs() {
     jpegs.push_back(Jpeg(CameraFrame(image)));
   }
   return jpegs;
-}
-
-// The first `count` frames of vtest.avi (768x576) at 640x480, as JPEG.
-std::vector<std::string> VideoJpegs(int count) {
-  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
-  std::vector<std::string> jpegs;
-  cv::Mat frame, small;
-  while (static_cast<int>(jpegs.size()) < count && video.read(frame)) {
-    cv::resize(frame, small, {640, 480}, 0, 0, cv::INTER_AREA);
-    jpegs.push_back(Jpeg(small));
-  }
-  return jpegs;
-}
-
-struct StreamRun {
-  std::vector<double> latency_ms;                       // per frame, client-measured
-  double wall_ms = 0;                                   // first write to last read
-  std::map<std::string, std::vector<double>> stage_ms;  // the server's timings
-  int people = 0;
-  int carried = 0;  // carried results over all people and frames
-  bool ok = false;
-};
-
-// One StreamAnalyze call, lock-step: each frame is sent when the previous
-// answer has arrived, as a behaviour that acts on every answer would.
-StreamRun RunStream(Stub& stub, const std::vector<std::string>& jpegs, const std::string& stream_id,
-                    bool recompute_all, int skip_frames = 0) {
-  StreamRun run;
-  grpc::ClientContext context;
-  auto stream = stub.StreamAnalyze(&context);
-  const auto start = Clock::now();
-  for (std::size_t i = 0; i < jpegs.size(); ++i) {
-    pmf::v1::AnalyzeRequest request;
-    request.set_image(jpegs[i]);
-    request.set_stream_id(stream_id);
-    request.set_recompute_all(recompute_all);
-    pmf::v1::AnalyzeResponse response;
-    const auto sent = Clock::now();
-    if (!stream->Write(request) || !stream->Read(&response)) break;
-    if (static_cast<int>(i) < skip_frames) continue;
-    run.latency_ms.push_back(MillisecondsSince(sent));
-    double stages_ms = 0;
-    for (const auto& timing : response.timings()) {
-      run.stage_ms[timing.stage()].push_back(timing.milliseconds());
-      if (timing.stage() != "server_total") stages_ms += timing.milliseconds();
-    }
-    // What the stages do not cover: request checks, proto conversion, locks.
-    run.stage_ms["server_total - stages"].push_back(
-        run.stage_ms["server_total"].empty() ? 0 : run.stage_ms["server_total"].back() - stages_ms);
-    run.people += response.people_size();
-    for (const auto& person : response.people()) run.carried += person.carried_size();
-  }
-  run.wall_ms = MillisecondsSince(start);
-  stream->WritesDone();
-  const grpc::Status status = stream->Finish();
-  run.ok = status.ok() && run.latency_ms.size() == jpegs.size() - skip_frames;
-  if (!status.ok()) std::fprintf(stderr, "pmf-bench: stream: %s\n", status.error_message().c_str());
-  return run;
-}
-
-double FramesPerSecond(const StreamRun& run) {
-  return run.wall_ms > 0 ? 1000.0 * run.latency_ms.size() / run.wall_ms : 0;
-}
-
-// `count` concurrent streams of the same video; total frames per second.
-std::optional<double> ConcurrentFps(const ServerProcess& server,
-                                    const std::vector<std::string>& jpegs, int count,
-                                    bool recompute_all) {
-  std::vector<StreamRun> runs(static_cast<std::size_t>(count));
-  std::vector<std::thread> clients;
-  const auto start = Clock::now();
-  for (int c = 0; c < count; ++c) {
-    clients.emplace_back([&, c] {
-      auto stub = pmf::v1::PeopleManagement::NewStub(server.NewChannel());
-      runs[static_cast<std::size_t>(c)] =
-          RunStream(*stub, jpegs,
-                    "bench-x" + std::to_string(count) + "-" + std::to_string(c) +
-                        (recompute_all ? "-full" : "-fast"),
-                    recompute_all);
-    });
-  }
-  for (std::thread& client : clients) client.join();
-  const double wall_ms = MillisecondsSince(start);
-  std::size_t frames = 0;
-  for (const StreamRun& run : runs) {
-    if (!run.ok) return std::nullopt;
-    frames += run.latency_ms.size();
-  }
-  return 1000.0 * static_cast<double>(frames) / wall_ms;
 }
 
 // Every identity out of the gallery, so the next Analyze meets its faces cold.
@@ -225,13 +141,37 @@ std::string ServerBinary(const ServingOptions& options) {
   return (fs::read_symlink("/proc/self/exe").parent_path() / "pmf-server").string();
 }
 
+bool CompareThreading(const ServingOptions& options, const std::string& binary,
+                      const fs::path& scratch, const std::vector<std::string>& video) {
+  ThreadingComparisonOptions threading;
+  threading.server_binary = binary;
+  threading.server_config = options.server_config;
+  threading.scratch = scratch;
+  threading.stream_counts = {2, 4};
+  threading.rounds = options.threading_rounds;
+  const std::vector<std::string> frames(
+      video.begin(), video.begin() + std::min<std::size_t>(video.size(), kThreadingFrames));
+  return PrintThreadingComparison(threading, frames);
+}
+
 }  // namespace
 
 int RunServingScenarios(const ServingOptions& options) {
   const std::string binary = ServerBinary(options);
+  const fs::path threading_scratch = fs::temp_directory_path() / "pmf-bench-threading";
+  if (options.threading_only) {
+    const std::vector<std::string> video = VideoJpegs(options.stream_frames);
+    if (video.empty()) {
+      std::fprintf(stderr, "pmf-bench: missing vtest.avi; run scripts/setup\n");
+      return 2;
+    }
+    fs::create_directories(threading_scratch);
+    return CompareThreading(options, binary, threading_scratch, video) ? 0 : 1;
+  }
   const std::vector<std::string> photos = GroupPhotoJpegs();
   const std::vector<std::string> video = VideoJpegs(options.stream_frames);
-  if (photos.empty() || video.empty()) {
+  const std::vector<std::string> faces_video = PanAcrossSofaJpegs(options.stream_frames);
+  if (photos.empty() || video.empty() || faces_video.empty()) {
     std::fprintf(stderr, "pmf-bench: missing photos or vtest.avi; run scripts/setup\n");
     return 2;
   }
@@ -258,14 +198,17 @@ int RunServingScenarios(const ServingOptions& options) {
   const auto warm_full = TimeWarmAnalyze(*stub, photos, options.runs, true);
   const StreamRun stream_fast = RunStream(*stub, video, "bench-video-fast", false);
   const StreamRun stream_full = RunStream(*stub, video, "bench-video-full", true);
-  if (!cold || !warm_fast || !warm_full || !stream_fast.ok || !stream_full.ok) {
+  const StreamRun faces_fast = RunStream(*stub, faces_video, "bench-faces-fast", false);
+  const StreamRun faces_full = RunStream(*stub, faces_video, "bench-faces-full", true);
+  if (!cold || !warm_fast || !warm_full || !stream_fast.ok || !stream_full.ok || !faces_fast.ok ||
+      !faces_full.ok) {
     std::fprintf(stderr, "pmf-bench: a serving scenario failed\n");
     return 1;
   }
   std::map<std::pair<int, bool>, double> concurrent;
   for (const int count : {2, 4}) {
     for (const bool full : {false, true}) {
-      const auto fps = ConcurrentFps(*server, video, count, full);
+      const auto fps = ConcurrentFps(*server, video, count, full, "bench");
       if (!fps) {
         std::fprintf(stderr, "pmf-bench: %d concurrent streams failed\n", count);
         return 1;
@@ -284,6 +227,8 @@ int RunServingScenarios(const ServingOptions& options) {
             Summarise(warm_full->latency_ms));
   PrintPair("vtest 640x480 stream, per frame", Summarise(stream_fast.latency_ms),
             Summarise(stream_full.latency_ms));
+  PrintPair("face-api sample2 pan stream, per frame", Summarise(faces_fast.latency_ms),
+            Summarise(faces_full.latency_ms));
   std::printf("cold Analyze: %.1f people per photo, %d faces learned over %d calls\n",
               static_cast<double>(cold->people) / cold->latency.count, cold->faces_learned,
               cold->latency.count);
@@ -294,6 +239,8 @@ int RunServingScenarios(const ServingOptions& options) {
   PrintStages("warm Analyze (full recompute)", *warm_full);
   PrintStages("vtest stream (fast)", stream_fast);
   PrintStages("vtest stream (full recompute)", stream_full);
+  PrintStages("face-api sample2 pan (fast)", faces_fast);
+  PrintStages("face-api sample2 pan (full recompute)", faces_full);
   const double one_fast = FramesPerSecond(stream_fast);
   const double one_full = FramesPerSecond(stream_full);
   std::printf("stream of %zu frames, end to end [fps]: fast %.1f, full %.1f (ratio %.2f)\n",
@@ -301,6 +248,14 @@ int RunServingScenarios(const ServingOptions& options) {
   std::printf("vtest people per frame %.1f, carried results per person (fast) %.2f\n",
               static_cast<double>(stream_fast.people) / stream_fast.latency_ms.size(),
               static_cast<double>(stream_fast.carried) / std::max(1, stream_fast.people));
+  const double faces_fps_fast = FramesPerSecond(faces_fast);
+  const double faces_fps_full = FramesPerSecond(faces_full);
+  std::printf(
+      "face-bearing stream (sample2 pan) of %zu frames, end to end [fps]: fast %.1f, full %.1f "
+      "(ratio %.2f); people per frame %.1f, carried results per person (fast) %.2f\n",
+      faces_video.size(), faces_fps_fast, faces_fps_full, faces_fps_fast / faces_fps_full,
+      static_cast<double>(faces_fast.people) / faces_fast.latency_ms.size(),
+      static_cast<double>(faces_fast.carried) / std::max(1, faces_fast.people));
   for (const int count : {2, 4}) {
     const double fast = concurrent[{count, false}];
     const double full = concurrent[{count, true}];
@@ -314,9 +269,13 @@ int RunServingScenarios(const ServingOptions& options) {
   std::printf("ratio Analyze warm (fast) / 33 ms target (median): %.2f\n",
               Summarise(warm_fast->latency_ms).median / 33.0);
   std::printf("ratio stream fps (fast) / 30 fps target: %.2f\n", one_fast / 30.0);
+  std::printf("ratio stream fps fast / full (target >= 1): %.2f\n", one_fast / one_full);
+  std::printf("ratio face-bearing stream fps (fast) / 30 fps target: %.2f\n",
+              faces_fps_fast / 30.0);
   std::printf("ratio peak memory / 600 MB target: %.2f\n", server->ResidentMb("VmHWM") / 600.0);
   std::printf("ratio start-up / 3 s target (median): %.2f\n", Summarise(startups).median / 3000.0);
-  server.reset();  // the first-frame rows want the machine to themselves
+  server.reset();  // the rows below want the machine to themselves
+  if (!CompareThreading(options, binary, scratch, video)) return 1;
   if (!PrintFirstFrameRows(binary, options.server_config, photos.front())) {
     std::fprintf(stderr, "pmf-bench: a first-frame scenario failed\n");
     return 1;

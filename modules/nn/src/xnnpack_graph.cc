@@ -13,6 +13,7 @@
 #include <xnnpack.h>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/nn/concurrent_work.h"
 
 namespace pmf::nn {
 namespace {
@@ -346,7 +347,10 @@ core::StatusOr<XnnpackGraph::Runtime> XnnpackGraph::CreateRuntime(
 }
 
 core::Status XnnpackGraph::Invoke() {
-  if (caller_runtime_ == nullptr) return InvokeOnCaller();
+  // Another frame in flight holds the other core: see concurrent_work.h.
+  // Not recorded: a caller run beside another frame is no measure of the
+  // caller alone.
+  if (caller_runtime_ == nullptr || ConcurrentWork::Now() > 1) return InvokeOnCaller();
   const PoolOrCaller::Mode mode = threading_.Next();
   const auto start = std::chrono::steady_clock::now();
   const xnn_status status = xnn_invoke_runtime(

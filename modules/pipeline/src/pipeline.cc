@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "pmf/core/clock.h"
+#include "pmf/nn/concurrent_work.h"
 
 namespace pmf::pipeline {
 namespace {
@@ -236,6 +237,7 @@ core::StatusOr<std::pair<geometry::CameraModel, geometry::CalibrationProfile>> P
 }
 
 core::StatusOr<FrameAnalysis> Pipeline::Analyze(const cv::Mat& bgr, const AnalyzeOptions& options) {
+  const nn::ConcurrentWork::Scope counted;  // the networks' choice of threads
   analyses_running_.fetch_add(1, std::memory_order_relaxed);
   core::StatusOr<FrameAnalysis> analysis = AnalyzeFrame(bgr, options);
   // The end is stored before the count drops, so IdleFor never sees an

@@ -106,13 +106,15 @@ core::Status FindFarPeople(MoveNetDetector& detector, const cv::Mat& bgr,
   const MoveNetConfig& net = detector.config();
   const std::vector<cv::Rect> tiles =
       FarPeopleTiles(bgr.size(), cv::Size(net.input_width, net.input_height), config);
+  std::vector<cv::Mat> crops;
+  for (const cv::Rect& tile : tiles) crops.push_back(bgr(tile));
+  PMF_ASSIGN_OR_RETURN(std::vector<std::vector<core::Person>> in_tiles, detector.DetectEach(crops));
   std::vector<core::Person> found;
-  for (const cv::Rect& tile : tiles) {
-    PMF_ASSIGN_OR_RETURN(std::vector<core::Person> in_tile, detector.Detect(bgr(tile)));
-    for (core::Person& person : in_tile) {
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    for (core::Person& person : in_tiles[t]) {
       if (person.score < config.min_person_score) continue;
-      if (CutByTileEdge(person.bbox, tile, bgr.size(), config.edge_margin_px)) continue;
-      ToFrame(tile, person);
+      if (CutByTileEdge(person.bbox, tiles[t], bgr.size(), config.edge_margin_px)) continue;
+      ToFrame(tiles[t], person);
       found.push_back(std::move(person));
     }
   }

@@ -1,12 +1,15 @@
 #include "pmf/pose/movenet.h"
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
+#include <optional>
 #include <thread>
 #include <utility>
 
 #include "pmf/core/paths.h"
 #include "pmf/core/spellings.h"
+#include "pmf/nn/concurrent_work.h"
 #include "pmf/pose/letterbox.h"
 #include "pmf/pose/opencv_network.h"
 #include "pmf/pose/xnnpack_network.h"
@@ -165,6 +168,36 @@ core::StatusOr<std::vector<core::Person>> MoveNetDetector::Detect(const cv::Mat&
   for (core::Person& person : people) {
     MapToImage(box, bgr.size(), &person);
     DeriveNeck(&person);
+  }
+  return people;
+}
+
+core::StatusOr<std::vector<std::vector<core::Person>>> MoveNetDetector::DetectEach(
+    const std::vector<cv::Mat>& images) {
+  std::vector<core::StatusOr<std::vector<core::Person>>> results(
+      images.size(), absl::InternalError("pose pass not run"));
+  // Another frame in flight holds the other core: no helpers then.
+  const bool alone = nn::ConcurrentWork::Now() <= 1;
+  const std::size_t lanes =
+      alone ? std::min<std::size_t>({images.size(), static_cast<std::size_t>(config_.instances),
+                                     std::max(1u, std::thread::hardware_concurrency())})
+            : 1;
+  std::atomic<std::size_t> next{0};
+  const auto run_lane = [&] {
+    // With helpers every lane counts, so each pass runs on its own core.
+    std::optional<nn::ConcurrentWork::Scope> counted;
+    if (lanes > 1) counted.emplace();
+    for (std::size_t i = next++; i < images.size(); i = next++) results[i] = Detect(images[i]);
+  };
+  std::vector<std::thread> helpers;
+  for (std::size_t lane = 1; lane < lanes; ++lane) helpers.emplace_back(run_lane);
+  run_lane();
+  for (std::thread& helper : helpers) helper.join();
+  std::vector<std::vector<core::Person>> people;
+  people.reserve(images.size());
+  for (auto& result : results) {
+    if (!result.ok()) return result.status();
+    people.push_back(std::move(*result));
   }
   return people;
 }

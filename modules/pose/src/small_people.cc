@@ -122,15 +122,23 @@ core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bg
     small.resize(static_cast<std::size_t>(config.max_people));
   }
   const cv::Size input(net.input_width, net.input_height);
-  for (const std::vector<Cell>& pass : LayOutPasses(people, small, bgr.size(), input, config)) {
+  const std::vector<std::vector<Cell>> passes =
+      LayOutPasses(people, small, bgr.size(), input, config);
+  std::vector<cv::Mat> mosaics;
+  for (const std::vector<Cell>& pass : passes) {
     // Exactly the input's size: the detector's letterbox leaves it as it is.
-    cv::Mat mosaic(input, CV_8UC3, cv::Scalar::all(0));
+    cv::Mat& mosaic = mosaics.emplace_back(input, CV_8UC3, cv::Scalar::all(0));
     for (const Cell& cell : pass) {
       const int interpolation =
           cell.area.width < cell.crop.width ? cv::INTER_AREA : cv::INTER_LINEAR;
       cv::resize(bgr(cell.crop), mosaic(cell.area), cell.area.size(), 0, 0, interpolation);
     }
-    PMF_ASSIGN_OR_RETURN(std::vector<core::Person> found, detector.Detect(mosaic));
+  }
+  PMF_ASSIGN_OR_RETURN(std::vector<std::vector<core::Person>> found_per_pass,
+                       detector.DetectEach(mosaics));
+  for (std::size_t p = 0; p < passes.size(); ++p) {
+    const std::vector<Cell>& pass = passes[p];
+    std::vector<core::Person>& found = found_per_pass[p];
     // Per cell, the detection overlapping its person's first box most.
     std::vector<std::pair<double, const core::Person*>> best(pass.size(), {kMinOverlap, nullptr});
     for (core::Person& candidate : found) {

@@ -80,6 +80,14 @@ class MoveNetDetector {
   // People in an 8-bit BGR image, keypoints in that image's pixels.
   // Thread-safe: up to config().instances forward passes at once.
   core::StatusOr<std::vector<core::Person>> Detect(const cv::Mat& bgr);
+  // Detect on each image (the far-people tiles, the second look's packed
+  // crops): when nothing else runs beside the caller (nn::ConcurrentWork),
+  // side by side on up to config().instances copies, each on one core (two
+  // passes on two cores take one single-thread pass, 11 ms, against 14 ms
+  // for two 2-thread passes in a row); else one after the other. Results in
+  // the images' order; the first error is returned.
+  core::StatusOr<std::vector<std::vector<core::Person>>> DetectEach(
+      const std::vector<cv::Mat>& images);
 
   // The config with the model paths and instances resolved.
   const MoveNetConfig& config() const { return config_; }
