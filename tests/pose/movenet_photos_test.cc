@@ -9,6 +9,7 @@
 
 #include "photo_labels.h"
 #include "pmf/core/paths.h"
+#include "pmf/nn/concurrent_work.h"
 #include "pmf/pose/movenet.h"
 
 namespace pmf::pose {
@@ -195,6 +196,55 @@ TEST(MoveNetFrameTest, KeypointsOfAPortraitFrameStayInTheFrame) {
     EXPECT_LE(person.bbox.x + person.bbox.width, portrait.cols + 1e-3);
     EXPECT_LE(person.bbox.y + person.bbox.height, portrait.rows + 1e-3);
   }
+}
+
+// The far-people tiles and the second look's mosaics go through DetectEach:
+// side by side on two copies when the frame runs alone, one after the other
+// when another frame holds the other core. Either way each image must get
+// the people Detect gives it alone.
+void ExpectSamePeople(const std::vector<core::Person>& expected,
+                      const std::vector<core::Person>& got, const std::string& what) {
+  ASSERT_EQ(got.size(), expected.size()) << what;
+  for (std::size_t p = 0; p < got.size(); ++p) {
+    EXPECT_NEAR(got[p].score, expected[p].score, 1e-4) << what << ", person " << p;
+    for (std::size_t k = 0; k < got[p].keypoints.size(); ++k) {
+      EXPECT_NEAR(got[p].keypoints[k].x, expected[p].keypoints[k].x, 0.01) << what << ", " << p;
+      EXPECT_NEAR(got[p].keypoints[k].y, expected[p].keypoints[k].y, 0.01) << what << ", " << p;
+    }
+  }
+}
+
+TEST(MoveNetDetectEachTest, EachImageGetsThePeopleDetectGivesItAloneInParallelOrInTurn) {
+  MoveNetConfig config;
+  config.instances = 2;
+  const auto detector = MakeDetector(config);
+  ASSERT_NE(detector, nullptr);
+  std::vector<cv::Mat> images;
+  for (const char* file : {"face-api/sample1.jpg", "opencv/messi5.jpg", "face-api/sample3.jpg"}) {
+    images.push_back(ReadPhoto(file));
+    ASSERT_FALSE(images.back().empty());
+  }
+  std::vector<std::vector<core::Person>> alone;
+  for (const cv::Mat& image : images) {
+    auto people = detector->Detect(image);
+    ASSERT_TRUE(people.ok()) << people.status();
+    ASSERT_FALSE(people->empty());
+    alone.push_back(std::move(*people));
+  }
+  const auto side_by_side = detector->DetectEach(images);
+  ASSERT_TRUE(side_by_side.ok()) << side_by_side.status();
+  ASSERT_EQ(side_by_side->size(), images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    ExpectSamePeople(alone[i], (*side_by_side)[i], "side by side, image " + std::to_string(i));
+  }
+  // Two frames in flight: this one and another stream's.
+  const nn::ConcurrentWork::Scope this_frame, other_frame;
+  const auto in_turn = detector->DetectEach(images);
+  ASSERT_TRUE(in_turn.ok()) << in_turn.status();
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    ExpectSamePeople(alone[i], (*in_turn)[i], "in turn, image " + std::to_string(i));
+  }
+  EXPECT_TRUE(detector->DetectEach({})->empty());
 }
 
 }  // namespace
