@@ -1,10 +1,14 @@
 # pmf-bench: medians and spreads of the pose stage and of a whole Analyze over
 # loopback gRPC, on real photos. Speed targets live here, not in timed tests.
 add_executable(pmf-bench pmf_bench.cc bench_stats.cc person_stages.cc far_people_stage.cc face_stages.cc tracker_stage.cc social_stage.cc serving.cc
-  stream_client.cc stream_threading.cc first_frames.cc turn_memory.cc)
+  stream_client.cc stream_threading.cc first_frames.cc turn_memory.cc peers.cc peers_onnxruntime.cc)
 target_link_libraries(pmf-bench PRIVATE
   pmf_server_lib pmf::stream pmf::pose pmf::geometry pmf::color pmf::face pmf::face_gallery pmf::tracking pmf::target_id opencv_imgcodecs opencv_videoio pmf_warnings)
 target_compile_features(pmf-bench PRIVATE cxx_std_20)
+# --peers runs onnxruntime through this script (peers_onnxruntime.h), read
+# from the source tree so an edit needs no rebuild.
+target_compile_definitions(pmf-bench PRIVATE
+  PMF_BENCH_ORT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/peers/ort_pose.js")
 # The identify rows time the synthetic turns of tests/target_id (PMF_BUILD_TESTS).
 if(TARGET pmf_identify_testing)
   target_sources(pmf-bench PRIVATE identify_stage.cc)

@@ -4,11 +4,13 @@
 //             [--far-people-only]
 //             [--face-workers N] [--face-backend xnnpack|dlib] [--identify-only]
 //             [--head-orientation-only]
-//             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]]
+//             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]
+//              [--no-first-frames]]
 //             [--threading-only [--stream-frames N]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
 //              [--server-config FILE]]
 //             [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] [--fleet-no-postgres]]
+//             [--peers [--rounds N]]
 //
 // Rows: the pose stage (letterbox + MoveNet + decoding) on Pepper-sized
 // 640x480 frames made from the real test photos and on the full-size photos;
@@ -25,12 +27,16 @@
 // Analyze through a real pmf server on loopback (JPEG encode on the client side excluded; decode,
 // pipeline, proto conversion and gRPC included). --serving runs the serving scenarios instead
 // (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame stream, 2 and 4 concurrent
-// streams, start-up and memory, fast against full-recompute). --turn-memory runs the
+// streams, start-up and memory, fast against full-recompute; --no-first-frames leaves out the
+// first-frame rows and their minutes of idle waits). --turn-memory runs the
 // CreateTargetModel memory scenario instead (turn_memory.h: three concurrent 200-frame 1080p turns
 // against the stated bound, then the idle resident size). --fleet-gallery runs issue 22's fleet
 // gallery rows instead (fleet_gallery.h: match time per face at 100,000 identities x 5
 // embeddings against the plain float scan, start-up from PostgreSQL, learn throughput of two
-// servers). Needs scripts/setup (model and photos).
+// servers). --peers runs issue 23's rows against peers instead (peers.h: the pose network
+// against onnxruntime, the pose stage around either network, the face embedding against dlib's
+// own C++; --runs N per side per round, --rounds N rounds). Needs scripts/setup (model and
+// photos; for --peers also onnxruntime-node and its model).
 #include <dlfcn.h>
 
 #include <chrono>
@@ -53,6 +59,7 @@
 #include "face_stages.h"
 #include "far_people_stage.h"
 #include "frames.h"
+#include "peers.h"
 #include "person_stages.h"
 #include "pmf/core/paths.h"
 #include "pmf/pose/movenet.h"
@@ -95,6 +102,8 @@ struct Options {
   FleetGalleryOptions fleet_options;
 #endif
   ServingOptions serving_options;
+  bool peers = false;  // only issue 23's rows against peers (peers.h)
+  PeersOptions peers_options;
 };
 
 struct Photo {
@@ -130,6 +139,8 @@ bool ParseOptions(int argc, char** argv, Options* options) {
     } else if (arg == "--threading-only") {
       options->serving = true;
       options->serving_options.threading_only = true;
+    } else if (arg == "--no-first-frames") {
+      options->serving_options.first_frames = false;
     } else if (arg == "--stream-frames" && has_value) {
       options->serving_options.stream_frames = std::atoi(argv[++i]);
     } else if (arg == "--server-config" && has_value) {
@@ -154,6 +165,10 @@ bool ParseOptions(int argc, char** argv, Options* options) {
     } else if (arg == "--fleet-no-postgres") {
       options->fleet_options.skip_postgres = true;
 #endif
+    } else if (arg == "--peers") {
+      options->peers = true;
+    } else if (arg == "--rounds" && has_value) {
+      options->peers_options.rounds = std::atoi(argv[++i]);
     } else if (arg == "--identify-only") {
       options->identify_only = true;
     } else if (arg == "--faces-only") {
@@ -170,7 +185,8 @@ bool ParseOptions(int argc, char** argv, Options* options) {
       return false;
     }
   }
-  return options->runs > 0 && options->serving_options.stream_frames > 0;
+  return options->runs > 0 && options->serving_options.stream_frames > 0 &&
+         options->peers_options.rounds > 0;
 }
 
 std::vector<Photo> LoadPhotos() {
@@ -259,6 +275,15 @@ void PrintHeadOrientationCosts(const HeadOrientationCosts& costs) {
   std::printf("mean per face as configured: %.3f ms\n", costs.per_face_mean_ms);
   std::printf("ratio as configured / one mesh pass (median): %.2f\n",
               costs.per_face.median / costs.one_pass.median);
+}
+
+int RunPeersOn(const Options& options, const std::vector<Photo>& frames) {
+  PeersOptions peers = options.peers_options;
+  peers.runs = options.runs;
+  peers.blas_kernels = BlasKernels();
+  std::vector<cv::Mat> images;
+  for (const Photo& frame : frames) images.push_back(frame.image);
+  return RunPeers(peers, images, frames.front().name);
 }
 
 Summary TimePose(pose::MoveNetDetector& detector, const std::vector<Photo>& photos, int runs) {
@@ -366,6 +391,7 @@ int Run(const Options& options) {
   }
   const std::vector<Photo> photos = LoadPhotos();
   const std::vector<Photo> frames = CameraFrames(photos);
+  if (options.peers) return RunPeersOn(options, frames);
 
   pose::MoveNetConfig pose_config;
   pose_config.input_width = options.input_width;
@@ -546,11 +572,12 @@ int main(int argc, char** argv) {
                  "[--backend xnnpack|opencv] [--faces-only] [--far-people-only] [--face-workers N] "
                  "[--face-backend xnnpack|dlib] [--identify-only] [--head-orientation-only]\n"
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
-                 "[--server-config FILE]]\n"
+                 "[--server-config FILE] [--no-first-frames]]\n"
                  "                 [--turn-memory [--turn-calls N] [--turn-frames N] "
                  "[--server-binary PATH] [--server-config FILE]]\n"
                  "                 [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] "
-                 "[--fleet-no-postgres]]\n");
+                 "[--fleet-no-postgres]]\n"
+                 "                 [--peers [--rounds N]]\n");
     return 2;
   }
   return pmf::bench::Run(options);

@@ -276,7 +276,7 @@ int RunServingScenarios(const ServingOptions& options) {
   std::printf("ratio start-up / 3 s target (median): %.2f\n", Summarise(startups).median / 3000.0);
   server.reset();  // the rows below want the machine to themselves
   if (!CompareThreading(options, binary, scratch, video)) return 1;
-  if (!PrintFirstFrameRows(binary, options.server_config, photos.front())) {
+  if (options.first_frames && !PrintFirstFrameRows(binary, options.server_config, photos.front())) {
     std::fprintf(stderr, "pmf-bench: a first-frame scenario failed\n");
     return 1;
   }

@@ -24,6 +24,9 @@ struct ServingOptions {
   int runs = 10;                // passes over the photos (cold and warm Analyze)
   int threading_rounds = 2;     // rounds of the threading comparison (stream_threading.h)
   bool threading_only = false;  // --threading-only: that comparison alone
+  // The first-frame rows at the end (first_frames.h); their idle waits take
+  // minutes, which the bench smoke test (tests/bench) cannot spend.
+  bool first_frames = true;
 };
 
 // Prints the scenario rows and ratios; returns the process exit code.
