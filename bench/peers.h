@@ -30,7 +30,7 @@ namespace pmf::bench {
 inline constexpr const char* kPeerRows[] = {
     "pose network, pmf XNNPACK, default threads",   "pose network, onnxruntime, same threads",
     "pose network, pmf XNNPACK, 1 thread",          "pose network, onnxruntime, 1 thread",
-    "pose stage, pmf (letterbox+network+decode)",   "pose stage, onnxruntime net + pmf lbox/decode",
+    "pose stage, pmf (letterbox+network+decode)",   "pose stage, onnxruntime + pmf lbox/decode",
     "face embedding per chip, pmf default backend", "face embedding per chip, dlib (OpenBLAS)",
 };
 
