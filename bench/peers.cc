@@ -216,6 +216,15 @@ void PrintContests(const std::vector<Contest>& contests) {
   }
 }
 
+// pmf's pose network as `config` (the detector's resolved one) makes it, on
+// `num_threads` threads: the one place the bench builds it, so a new
+// network option (precision, ...) is passed here.
+core::StatusOr<std::unique_ptr<pose::XnnpackNetwork>> PmfNetwork(const pose::MoveNetConfig& config,
+                                                                 int num_threads) {
+  return pose::XnnpackNetwork::Create(config.xnnpack_model_path,
+                                      {config.input_width, config.input_height}, num_threads);
+}
+
 // Everything the contests run on, built before the first timing.
 struct Contenders {
   std::unique_ptr<pose::MoveNetDetector> detector;
@@ -237,10 +246,8 @@ core::StatusOr<Contenders> MakeContenders(const PeersOptions& options, const cv:
   const cv::Size input_size(config.input_width, config.input_height);
   pose::LetterboxImage(frame, input_size, &c.letterboxed);
   c.threads = ResolvedThreads(config.num_threads);
-  PMF_ASSIGN_OR_RETURN(c.network, pose::XnnpackNetwork::Create(config.xnnpack_model_path,
-                                                               input_size, config.num_threads));
-  PMF_ASSIGN_OR_RETURN(c.network_1_thread,
-                       pose::XnnpackNetwork::Create(config.xnnpack_model_path, input_size, 1));
+  PMF_ASSIGN_OR_RETURN(c.network, PmfNetwork(config, config.num_threads));
+  PMF_ASSIGN_OR_RETURN(c.network_1_thread, PmfNetwork(config, 1));
   const std::vector<float> input = NchwInput(c.letterboxed);
   PMF_ASSIGN_OR_RETURN(
       c.peer, OnnxruntimePose::Start(options.onnxruntime, input, input_size, c.threads, scratch));
