@@ -99,12 +99,14 @@ Block OnnxruntimeStageBlock(OnnxruntimePose& peer, const pose::HeadTensors& peer
   return [&peer, &peer_heads, &config, &frame](int runs, std::vector<double>* ms) -> core::Status {
     const cv::Size input_size(config.input_width, config.input_height);
     std::vector<double> around;
+    volatile float sink = 0;  // keeps the unused input fill from being optimised away
     for (int run = 0; run < runs; ++run) {
       core::Status status;
       around.push_back(Time([&] {
         cv::Mat letterboxed;
         pose::LetterboxImage(frame, input_size, &letterboxed);
         const std::vector<float> input = NchwInput(letterboxed);
+        sink = input[input.size() / 2];
         status = pose::DecodePeople(peer_heads, config.decoder, input_size.width, input_size.height)
                      .status();
       }));
