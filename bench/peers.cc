@@ -231,7 +231,7 @@ core::StatusOr<std::unique_ptr<pose::XnnpackNetwork>> PmfNetwork(const pose::Mov
 struct Contenders {
   std::unique_ptr<pose::MoveNetDetector> detector;
   std::unique_ptr<pose::XnnpackNetwork> network, network_1_thread;
-  std::unique_ptr<OnnxruntimePose> peer, peer_1_thread;
+  std::unique_ptr<OnnxruntimePose> peer, peer_sleeping, peer_1_thread;
   std::unique_ptr<face::FaceEmbedder> embedder, dlib_embedder;
   cv::Mat letterboxed;
   pose::HeadTensors peer_heads;
@@ -251,10 +251,15 @@ core::StatusOr<Contenders> MakeContenders(const PeersOptions& options, const cv:
   PMF_ASSIGN_OR_RETURN(c.network, PmfNetwork(config, config.num_threads));
   PMF_ASSIGN_OR_RETURN(c.network_1_thread, PmfNetwork(config, 1));
   const std::vector<float> input = NchwInput(c.letterboxed);
+  using Waiting = OnnxruntimePose::Waiting;
+  PMF_ASSIGN_OR_RETURN(c.peer, OnnxruntimePose::Start(options.onnxruntime, input, input_size,
+                                                      c.threads, Waiting::kSpin, scratch));
+  PMF_ASSIGN_OR_RETURN(c.peer_sleeping,
+                       OnnxruntimePose::Start(options.onnxruntime, input, input_size, c.threads,
+                                              Waiting::kSleep, scratch));
   PMF_ASSIGN_OR_RETURN(
-      c.peer, OnnxruntimePose::Start(options.onnxruntime, input, input_size, c.threads, scratch));
-  PMF_ASSIGN_OR_RETURN(c.peer_1_thread,
-                       OnnxruntimePose::Start(options.onnxruntime, input, input_size, 1, scratch));
+      c.peer_1_thread,
+      OnnxruntimePose::Start(options.onnxruntime, input, input_size, 1, Waiting::kSpin, scratch));
   PMF_ASSIGN_OR_RETURN(c.peer_heads, c.peer->Heads());
   PMF_ASSIGN_OR_RETURN(c.embedder, face::FaceEmbedder::Create(face::FaceEmbedderConfig{}));
   face::FaceEmbedderConfig dlib;
@@ -268,12 +273,15 @@ std::vector<Contest> MakeContests(Contenders& c, const std::vector<cv::Mat>& chi
   return {
       {kPeerRows[0], kPeerRows[1], "pmf / onnxruntime, pose network, default threads",
        NetworkBlock(*c.network, c.letterboxed), OnnxruntimeBlock(*c.peer)},
-      {kPeerRows[2], kPeerRows[3], "pmf / onnxruntime, pose network, 1 thread",
+      {kPeerRows[2], kPeerRows[3],
+       "pmf / onnxruntime threads sleeping, pose network, default threads",
+       NetworkBlock(*c.network, c.letterboxed), OnnxruntimeBlock(*c.peer_sleeping)},
+      {kPeerRows[4], kPeerRows[5], "pmf / onnxruntime, pose network, 1 thread",
        NetworkBlock(*c.network_1_thread, c.letterboxed), OnnxruntimeBlock(*c.peer_1_thread)},
-      {kPeerRows[4], kPeerRows[5], "pmf / onnxruntime-based, pose stage",
+      {kPeerRows[6], kPeerRows[7], "pmf / onnxruntime-based, pose stage",
        DetectBlock(*c.detector, frame),
        OnnxruntimeStageBlock(*c.peer, c.peer_heads, c.detector->config(), frame)},
-      {kPeerRows[6], kPeerRows[7], "pmf / dlib, face embedding per chip",
+      {kPeerRows[8], kPeerRows[9], "pmf / dlib, face embedding per chip",
        EmbedBlock(*c.embedder, chips), EmbedBlock(*c.dlib_embedder, chips)},
   };
 }

@@ -3,7 +3,8 @@
 //   pose network   pmf's XNNPACK network (pose::XnnpackNetwork::Run: input
 //                  fill, graph Invoke, head copies) against onnxruntime 1.30
 //                  CPU (onnxruntime-node, peers_onnxruntime.h) on the same
-//                  weights and input, with pmf's default threads and with 1;
+//                  weights and input, with pmf's default threads (onnxruntime's
+//                  threads spin-waiting, its default, and sleeping) and with 1;
 //   pose stage     pmf's MoveNetDetector::Detect (letterbox + network +
 //                  decoding) against onnxruntime's network plus pmf's
 //                  letterbox, NCHW input fill and decoding of onnxruntime's
@@ -29,6 +30,7 @@ namespace pmf::bench {
 // Row names, as printed (tests/bench checks each is there; docs/speed.md quotes them).
 inline constexpr const char* kPeerRows[] = {
     "pose network, pmf XNNPACK, default threads",   "pose network, onnxruntime, same threads",
+    "pose network, pmf, default threads (pair 2)",  "pose network, onnxruntime, threads sleeping",
     "pose network, pmf XNNPACK, 1 thread",          "pose network, onnxruntime, 1 thread",
     "pose stage, pmf (letterbox+network+decode)",   "pose stage, onnxruntime + pmf lbox/decode",
     "face embedding per chip, pmf default backend", "face embedding per chip, dlib (OpenBLAS)",

@@ -117,9 +117,10 @@ core::Status OnnxruntimePose::CheckPaths(const Paths& paths) {
 
 core::StatusOr<std::unique_ptr<OnnxruntimePose>> OnnxruntimePose::Start(
     const Paths& paths, const std::vector<float>& input_nchw, cv::Size size, int threads,
-    const fs::path& scratch_dir) {
+    Waiting waiting, const fs::path& scratch_dir) {
   PMF_RETURN_IF_ERROR(CheckPaths(paths));
-  const fs::path out_dir = scratch_dir / ("onnxruntime-" + std::to_string(threads));
+  const std::string spin = waiting == Waiting::kSpin ? "1" : "0";
+  const fs::path out_dir = scratch_dir / ("onnxruntime-" + std::to_string(threads) + "-" + spin);
   std::error_code error;
   fs::create_directories(out_dir, error);
   const fs::path input = scratch_dir / "input.f32";
@@ -130,7 +131,7 @@ core::StatusOr<std::unique_ptr<OnnxruntimePose>> OnnxruntimePose::Start(
   const pid_t pid = SpawnNode(
       paths,
       {paths.module.string(), paths.model.string(), input.string(), std::to_string(size.height),
-       std::to_string(size.width), std::to_string(threads), out_dir.string()},
+       std::to_string(size.width), std::to_string(threads), spin, out_dir.string()},
       &to_child, &from_child);
   if (pid < 0) return absl::InternalError("could not start Node.js for onnxruntime");
   auto peer = std::unique_ptr<OnnxruntimePose>(

@@ -38,12 +38,15 @@ class OnnxruntimePose {
   // FAILED_PRECONDITION naming scripts/setup when one of them is missing.
   static core::Status CheckPaths(const Paths& paths);
 
+  // How onnxruntime's intra-op threads wait for work.
+  enum class Waiting { kSpin, kSleep };  // kSpin: onnxruntime's default
+
   // Writes `input_nchw` (1 x 3 x size.height x size.width, normalised as pmf's
   // network input) into `scratch_dir`, starts the child with `threads` intra-op
   // threads and waits for its warm-up. `scratch_dir` also receives its outputs.
   static core::StatusOr<std::unique_ptr<OnnxruntimePose>> Start(
       const Paths& paths, const std::vector<float>& input_nchw, cv::Size size, int threads,
-      const std::filesystem::path& scratch_dir);
+      Waiting waiting, const std::filesystem::path& scratch_dir);
   ~OnnxruntimePose();
   OnnxruntimePose(const OnnxruntimePose&) = delete;
   OnnxruntimePose& operator=(const OnnxruntimePose&) = delete;

@@ -1,10 +1,12 @@
 // The peer of `pmf-bench --peers` (bench/peers.h): the pose network on
 // onnxruntime-node's CPU backend, timed run by run, driven over stdin/stdout.
 //
-//   node ort_pose.js ONNXRUNTIME_NODE_DIR MODEL.onnx INPUT.f32 HEIGHT WIDTH THREADS OUT_DIR
+//   node ort_pose.js ONNXRUNTIME_NODE_DIR MODEL.onnx INPUT.f32 HEIGHT WIDTH THREADS SPIN OUT_DIR
 //
 // INPUT.f32: the network input as raw little-endian float32, NCHW [1, 3, HEIGHT,
 // WIDTH], already normalised as pmf feeds its own network (x / 127.5 - 1, RGB).
+// SPIN: 1 = onnxruntime's default, its pool threads spin-wait for work; 0 =
+// they sleep (session.intra_op.allow_spinning), which a busy machine rewards.
 // After loading and 10 warm-up runs it writes each output of one run to
 // OUT_DIR/<output name>.f32 (raw float32, NCHW) and prints
 //   ready <onnxruntime version> <output names, space separated>
@@ -23,11 +25,11 @@ const readline = require('node:readline');
 const kWarmUpRuns = 10;
 
 function parseArguments(argv) {
-  if (argv.length !== 7) {
-    throw new Error('usage: ort_pose.js ONNXRUNTIME_NODE_DIR MODEL INPUT HEIGHT WIDTH THREADS OUT_DIR');
+  if (argv.length !== 8 || !['0', '1'].includes(argv[6])) {
+    throw new Error('usage: ort_pose.js ONNXRUNTIME_NODE_DIR MODEL INPUT HEIGHT WIDTH THREADS SPIN(0|1) OUT_DIR');
   }
-  const [moduleDir, model, input, height, width, threads, outDir] = argv;
-  return {moduleDir, model, input, height: +height, width: +width, threads: +threads, outDir};
+  const [moduleDir, model, input, height, width, threads, spin, outDir] = argv;
+  return {moduleDir, model, input, height: +height, width: +width, threads: +threads, spin, outDir};
 }
 
 function readInput(file, height, width) {
@@ -68,6 +70,7 @@ async function main() {
     interOpNumThreads: 1,
     executionMode: 'sequential',
     graphOptimizationLevel: 'all',
+    extra: {session: {intra_op: {allow_spinning: options.spin}}},
   });
   const image = new ort.Tensor('float32', readInput(options.input, options.height, options.width),
                                [1, 3, options.height, options.width]);
