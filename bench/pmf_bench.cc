@@ -573,6 +573,7 @@ int main(int argc, char** argv) {
                  "[--face-backend xnnpack|dlib] [--identify-only] [--head-orientation-only]\n"
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
                  "[--server-config FILE] [--no-first-frames]]\n"
+                 "                 [--threading-only [--stream-frames N] [--server-binary PATH]]\n"
                  "                 [--turn-memory [--turn-calls N] [--turn-frames N] "
                  "[--server-binary PATH] [--server-config FILE]]\n"
                  "                 [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] "
