@@ -45,10 +45,14 @@ COPY scripts/setup scripts/convert_movenet.py scripts/convert_facemesh.py script
 COPY scripts/lib/ scripts/lib/
 RUN PMF_SETUP_LINT_TOOLS=0 PMF_SETUP_PEERS=0 scripts/setup --no-build
 
-# Only the two shipped binaries: no tests, benchmarks or fuzzers.
+# Only the two shipped binaries: no tests, benchmarks or fuzzers; and
+# pmf-pose-precision, run once here to measure the value ranges the pose
+# network's int8 precision needs (docs/pose-precision.md), on the photos
+# setup fetched.
 COPY . .
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DPMF_BUILD_TESTS=OFF \
-  && cmake --build /build --target pmf-server pmf
+  && cmake --build /build --target pmf-server pmf pmf-pose-precision \
+  && /build/bin/pmf-pose-precision --calibrate
 
 
 FROM debian:12-slim AS runtime
@@ -111,11 +115,12 @@ RUN groupadd --gid 10001 pmf \
 COPY --from=build /build/bin/pmf-server /build/bin/pmf /usr/local/bin/
 # The server looks for its models in $PMF_CACHE_DIR/models
 # (modules/core/src/paths.cc): MoveNet as ONNX (OpenCV dnn) and as the flat
-# XNNPACK file next to it, the face mesh's flat XNNPACK file (head
-# orientation; its ONNX file is only the tests' reference), and dlib's three
-# face models. Root-owned, read-only for pmf.
+# XNNPACK file next to it with its int8 value ranges, the face mesh's flat
+# XNNPACK file (head orientation; its ONNX file is only the tests'
+# reference), and dlib's three face models. Root-owned, read-only for pmf.
 COPY --from=build /opt/pmf/models/movenet_multipose_lightning.onnx \
-  /opt/pmf/models/movenet_multipose_lightning.xnn /opt/pmf/models/facemesh.xnn /opt/pmf/models/
+  /opt/pmf/models/movenet_multipose_lightning.xnn \
+  /opt/pmf/models/movenet_multipose_lightning.ranges /opt/pmf/models/facemesh.xnn /opt/pmf/models/
 COPY --from=build /opt/pmf/models/dlib/dlib_face_recognition_resnet_model_v1.dat \
   /opt/pmf/models/dlib/shape_predictor_5_face_landmarks.dat \
   /opt/pmf/models/dlib/mmod_human_face_detector.dat /opt/pmf/models/dlib/

@@ -49,3 +49,14 @@ add_executable(pmf-fleet-probe fleet_probe_main.cc)
 target_link_libraries(pmf-fleet-probe PRIVATE pmf::proto PkgConfig::GRPC protobuf::libprotobuf
                       pmf_warnings)
 target_compile_features(pmf-fleet-probe PRIVATE cxx_std_20)
+
+# pmf-pose-precision (build/bin): the value ranges the pose network's int8
+# precision quantizes with (--calibrate; scripts/setup runs it), and the
+# network alone in float32 and int8 interleaved (--time;
+# docs/pose-precision.md).
+add_executable(pmf-pose-precision pose_precision_main.cc)
+target_link_libraries(pmf-pose-precision PRIVATE pmf::pose pmf::nn pmf::core opencv_videoio
+                      opencv_imgcodecs pmf_warnings)
+target_compile_features(pmf-pose-precision PRIVATE cxx_std_20)
+target_compile_definitions(pmf-pose-precision PRIVATE
+  PMF_POSE_CALIBRATION_PHOTOS="${CMAKE_CURRENT_SOURCE_DIR}/labels/pose_calibration.txt")

@@ -15,6 +15,15 @@ pmf_add_test(NAME pipeline_people_test
 target_compile_definitions(pipeline_people_test PRIVATE
   PMF_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/people.txt")
 
+# The pose network's int8 precision against float32 on the same photos
+# (docs/pose-precision.md): people, postures, keypoints per type.
+pmf_add_test(NAME pipeline_pose_precision_test
+  SRCS pose_precision_photos_test.cc people_labels.cc
+  DEPS pmf::pipeline opencv_imgcodecs opencv_videoio
+  LABELS model)
+target_compile_definitions(pipeline_pose_precision_test PRIVATE
+  PMF_PEOPLE_LABELS="${CMAKE_CURRENT_SOURCE_DIR}/labels/people.txt")
+
 # Attention of people in real photos (labels/attention.txt).
 pmf_add_test(NAME pipeline_attention_test
   SRCS attention_photos_test.cc

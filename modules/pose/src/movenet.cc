@@ -21,9 +21,15 @@ std::string DefaultModelPath() {
   return (core::ModelsDir() / "movenet_multipose_lightning.onnx").string();
 }
 
-// scripts/setup writes both conversions side by side.
+// scripts/setup writes both conversions side by side, and the value ranges
+// next to them.
 std::string XnnpackPathNextTo(const std::string& onnx_path) {
   return std::filesystem::path(onnx_path).replace_extension(".xnn").string();
+}
+
+XnnpackPrecision PrecisionOf(const MoveNetConfig& config) {
+  return {.int8 = config.precision == MoveNetConfig::Precision::kInt8,
+          .value_ranges_path = config.value_ranges_path};
 }
 
 core::StatusOr<std::unique_ptr<HeadNetwork>> CreateNetwork(const MoveNetConfig& config) {
@@ -33,8 +39,9 @@ core::StatusOr<std::unique_ptr<HeadNetwork>> CreateNetwork(const MoveNetConfig& 
                          OpenCvNetwork::Create(config.model_path, config.num_threads));
     return std::unique_ptr<HeadNetwork>(std::move(network));
   }
-  PMF_ASSIGN_OR_RETURN(auto network, XnnpackNetwork::Create(config.xnnpack_model_path, input_size,
-                                                            config.num_threads));
+  PMF_ASSIGN_OR_RETURN(auto network,
+                       XnnpackNetwork::Create(config.xnnpack_model_path, input_size,
+                                              config.num_threads, PrecisionOf(config)));
   return std::unique_ptr<HeadNetwork>(std::move(network));
 }
 
@@ -82,6 +89,9 @@ core::Status MoveNetConfig::Validate() const {
   if (backend != Backend::kXnnpack && backend != Backend::kOpenCvDnn) {
     return absl::InvalidArgumentError("pose backend must be xnnpack or opencv");
   }
+  if (precision != Precision::kFp32 && precision != Precision::kInt8) {
+    return absl::InvalidArgumentError("pose precision must be fp32 or int8");
+  }
   return decoder.Validate();
 }
 
@@ -107,6 +117,9 @@ core::StatusOr<std::unique_ptr<MoveNetDetector>> MoveNetDetector::Create(
   if (resolved.model_path.empty()) resolved.model_path = DefaultModelPath();
   if (resolved.xnnpack_model_path.empty()) {
     resolved.xnnpack_model_path = XnnpackPathNextTo(resolved.model_path);
+  }
+  if (resolved.value_ranges_path.empty()) {
+    resolved.value_ranges_path = ValueRangesPathNextTo(resolved.xnnpack_model_path);
   }
   if (resolved.instances == 0) {
     resolved.instances = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

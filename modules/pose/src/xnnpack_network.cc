@@ -1,5 +1,6 @@
 #include "pmf/pose/xnnpack_network.h"
 
+#include <filesystem>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -40,15 +41,45 @@ const std::array<float, 256>& NormalisedValues() {
 
 }  // namespace
 
+std::string ValueRangesPathNextTo(const std::string& flat_path) {
+  return std::filesystem::path(flat_path).replace_extension(".ranges").string();
+}
+
+void FillNetworkInput(const cv::Mat& letterboxed_bgr, float* nhwc) {
+  const std::array<float, 256>& normalised = NormalisedValues();
+  float* out = nhwc;
+  for (int y = 0; y < letterboxed_bgr.rows; ++y) {
+    const uchar* pixel = letterboxed_bgr.ptr<uchar>(y);
+    for (int x = 0; x < letterboxed_bgr.cols; ++x, pixel += 3, out += 3) {
+      out[0] = normalised[pixel[2]];
+      out[1] = normalised[pixel[1]];
+      out[2] = normalised[pixel[0]];
+    }
+  }
+}
+
 core::StatusOr<std::unique_ptr<XnnpackNetwork>> XnnpackNetwork::Create(const std::string& flat_path,
                                                                        cv::Size input_size,
                                                                        int num_threads) {
+  return Create(flat_path, input_size, num_threads, XnnpackPrecision{});
+}
+
+core::StatusOr<std::unique_ptr<XnnpackNetwork>> XnnpackNetwork::Create(
+    const std::string& flat_path, cv::Size input_size, int num_threads,
+    const XnnpackPrecision& precision) {
   PMF_ASSIGN_OR_RETURN(nn::FlatModel model, nn::LoadFlatModel(flat_path));
   PMF_ASSIGN_OR_RETURN(const auto head_outputs, FindHeads(model, flat_path));
+  std::optional<nn::ValueRanges> ranges;
+  if (precision.int8) {
+    const std::string path = precision.value_ranges_path.empty() ? ValueRangesPathNextTo(flat_path)
+                                                                 : precision.value_ranges_path;
+    PMF_ASSIGN_OR_RETURN(ranges, nn::LoadValueRanges(path, model));
+  }
   PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(num_threads));
   auto network = std::unique_ptr<XnnpackNetwork>(
       new XnnpackNetwork(std::make_shared<const nn::FlatModel>(std::move(model)),
                          std::move(threadpool), head_outputs));
+  network->int8_ranges_ = std::move(ranges);
   PMF_RETURN_IF_ERROR(network->Compile(input_size));
   return network;
 }
@@ -62,9 +93,12 @@ core::Status XnnpackNetwork::Compile(cv::Size input_size) {
   }
   graph_.reset();  // release the old runtime's memory before packing a new one
   graph_size_ = {};
+  nn::XnnpackGraphOptions options;
+  if (int8_ranges_.has_value()) options.int8_ranges = &*int8_ranges_;
   PMF_ASSIGN_OR_RETURN(
-      graph_, nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),
-                                       static_cast<std::uint32_t>(input_size.width), threadpool_));
+      graph_,
+      nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),
+                               static_cast<std::uint32_t>(input_size.width), threadpool_, options));
   graph_size_ = input_size;
   return absl::OkStatus();
 }
@@ -76,27 +110,13 @@ core::StatusOr<HeadTensors> XnnpackNetwork::Run(const cv::Mat& letterboxed_bgr) 
   if (graph_ == nullptr || letterboxed_bgr.size() != graph_size_) {
     PMF_RETURN_IF_ERROR(Compile(letterboxed_bgr.size()));
   }
-  FillInput(letterboxed_bgr);
+  FillNetworkInput(letterboxed_bgr, graph_->input());
   PMF_RETURN_IF_ERROR(graph_->Invoke());
   try {
     return CollectHeads();
   } catch (const cv::Exception& e) {  // cv::transpose allocates
     return absl::InternalError(std::string("pose heads (XNNPACK) could not be copied: ") +
                                e.what());
-  }
-}
-
-// BGR bytes -> normalised RGB floats, NHWC, in one pass.
-void XnnpackNetwork::FillInput(const cv::Mat& letterboxed_bgr) {
-  const std::array<float, 256>& normalised = NormalisedValues();
-  float* out = graph_->input();
-  for (int y = 0; y < letterboxed_bgr.rows; ++y) {
-    const uchar* pixel = letterboxed_bgr.ptr<uchar>(y);
-    for (int x = 0; x < letterboxed_bgr.cols; ++x, pixel += 3, out += 3) {
-      out[0] = normalised[pixel[2]];
-      out[1] = normalised[pixel[1]];
-      out[2] = normalised[pixel[0]];
-    }
   }
 }
 

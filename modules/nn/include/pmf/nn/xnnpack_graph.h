@@ -6,11 +6,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "pmf/core/status.h"
 #include "pmf/nn/flat_model.h"
 #include "pmf/nn/pool_or_caller.h"
+#include "pmf/nn/value_ranges.h"
 
 // XNNPACK's and pthreadpool's opaque handles.
 struct pthreadpool;
@@ -27,6 +29,29 @@ using XnnpackThreadpool = std::shared_ptr<pthreadpool>;
 // hardware threads; 1 = run on the caller only).
 core::StatusOr<XnnpackThreadpool> MakeXnnpackThreadpool(int num_threads);
 
+// How a graph computes: float32 throughout (the default), or with its deep
+// layers on 8-bit integers.
+struct XnnpackGraphOptions {
+  // Non-null: the layers int8_min_stride and int8_encoder_only pick run on
+  // XNNPACK's QS8 operators, values quantized per tensor over these ranges
+  // (one per value id), filters per output channel; the other layers stay
+  // float32, with conversions between. Must outlive Create only.
+  const ValueRanges* int8_ranges = nullptr;
+  // Layers whose output is at least this many times smaller than the input
+  // (both sides). 32, with int8_encoder_only: MoveNet's deepest stage (6x8
+  // at 256x192, 14 layers), whose int8 kept the labelled photos' keypoints
+  // within the tolerance of docs/pose-precision.md; from 16 or 8 on, int8
+  // ran faster still but moved knees and hips by more.
+  std::uint32_t int8_min_stride = 32;
+  // Only the layers before the decoder: the layer the first bilinear
+  // upsampling reads, and everything after it, stay float32 (MoveNet's
+  // feature pyramid and heads: int8 there moved the keypoints most).
+  bool int8_encoder_only = true;
+  // Every value becomes readable with value() after Invoke (float32 only):
+  // the calibration run that measures ValueRanges. Slower (no buffer reuse).
+  bool expose_all_values = false;
+};
+
 class XnnpackGraph {
  public:
   // Compiles `model` for an input of height x width (XNNPACK packs the weights
@@ -36,6 +61,9 @@ class XnnpackGraph {
   static core::StatusOr<std::unique_ptr<XnnpackGraph>> Create(
       std::shared_ptr<const FlatModel> model, std::uint32_t height, std::uint32_t width,
       XnnpackThreadpool threadpool);
+  static core::StatusOr<std::unique_ptr<XnnpackGraph>> Create(
+      std::shared_ptr<const FlatModel> model, std::uint32_t height, std::uint32_t width,
+      XnnpackThreadpool threadpool, const XnnpackGraphOptions& options);
   ~XnnpackGraph();
   XnnpackGraph(const XnnpackGraph&) = delete;
   XnnpackGraph& operator=(const XnnpackGraph&) = delete;
@@ -57,13 +85,21 @@ class XnnpackGraph {
   const float* output(std::size_t k) const { return outputs_[k].data(); }
   const FlatShape& output_shape(std::size_t k) const { return output_shapes_[k]; }
 
+  // Every value's elements (index = flat value id) after Invoke; empty
+  // unless created with expose_all_values.
+  const std::vector<std::span<const float>>& values() const { return value_views_; }
+  // Layers running on 8-bit integers.
+  std::size_t int8_layers() const { return int8_layers_; }
+
  private:
   struct RuntimeDeleter {
     void operator()(xnn_runtime* runtime) const;
   };
 
   XnnpackGraph() = default;
-  core::Status Build(const std::vector<FlatShape>& shapes);
+  core::Status Build(const std::vector<FlatShape>& shapes, const XnnpackGraphOptions& options);
+  void ExposeAllValues(const std::vector<FlatShape>& shapes,
+                       std::vector<xnn_external_value>& externals);
   using Runtime = std::unique_ptr<xnn_runtime, RuntimeDeleter>;
   core::StatusOr<Runtime> CreateRuntime(xnn_subgraph* subgraph, pthreadpool* threadpool,
                                         const std::vector<xnn_external_value>& externals);
@@ -71,6 +107,12 @@ class XnnpackGraph {
   std::shared_ptr<const FlatModel> model_;  // XNNPACK may keep pointers to its weights
   XnnpackThreadpool threadpool_;
   std::vector<float> zero_bias_;  // stands in for missing convolution biases
+  // Quantized weights, kept for XNNPACK (which keeps pointers to them and to
+  // their per-channel scales).
+  std::vector<std::vector<std::int8_t>> int8_filters_;
+  std::vector<std::vector<std::int32_t>> int32_biases_;
+  std::vector<std::vector<float>> channel_scales_;
+  std::size_t int8_layers_ = 0;
   // Both runtimes hold their own packed weights (+19 MB for MoveNet); the
   // caller-only one is null when the pool has a single thread.
   Runtime pooled_runtime_, caller_runtime_;  // destroyed first
@@ -79,6 +121,8 @@ class XnnpackGraph {
   std::vector<float> input_;
   std::vector<std::vector<float>> outputs_;
   std::vector<FlatShape> output_shapes_;
+  std::vector<std::vector<float>> all_values_;  // expose_all_values only
+  std::vector<std::span<const float>> value_views_;
 };
 
 }  // namespace pmf::nn

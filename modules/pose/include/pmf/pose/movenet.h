@@ -32,12 +32,24 @@ struct MoveNetConfig {
   static constexpr std::array<std::pair<Backend, std::string_view>, 2> kBackendNames{
       {{Backend::kXnnpack, "xnnpack"}, {Backend::kOpenCvDnn, "opencv"}}};
   Backend backend = Backend::kXnnpack;
+  // The XNNPACK network's arithmetic: float32 throughout, or its layers at
+  // 1/8 of the input and deeper on 8-bit integers, quantized over the value
+  // ranges scripts/setup measured on photos. Keypoints, speed and the
+  // tolerance held on the labelled photos: docs/pose-precision.md.
+  enum class Precision { kFp32, kInt8 };
+  static constexpr std::array<std::pair<Precision, std::string_view>, 2> kPrecisionNames{
+      {{Precision::kFp32, "fp32"}, {Precision::kInt8, "int8"}}};
+  Precision precision = Precision::kInt8;
   // The converted model: the ONNX file, run by OpenCV dnn; empty =
   // core::ModelsDir()/movenet_multipose_lightning.onnx.
   std::string model_path;
   // The flat XNNPACK file the converter writes next to the ONNX one; empty =
   // model_path with the extension .xnn.
   std::string xnnpack_model_path;
+  // The value ranges the int8 precision quantizes with (`pmf-pose-precision
+  // --calibrate` writes them); empty = xnnpack_model_path with the extension
+  // .ranges.
+  std::string value_ranges_path;
   // Network input. Frames are letterboxed (scaled to fit, padded, never
   // stretched). 256x192 fits 4:3 camera frames (Pepper: 640x480).
   int input_width = 256;   // [px] multiple of 32
@@ -64,6 +76,8 @@ struct MoveNetConfig {
     f("backend", backend, kBackendNames);
     f("xnnpack_model_path", xnnpack_model_path);
     f("instances", instances);
+    f("precision", precision, kPrecisionNames);
+    f("value_ranges_path", value_ranges_path);
     f.Section("decoder", decoder);
   }
   core::Status Validate() const;
