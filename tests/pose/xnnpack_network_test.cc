@@ -9,6 +9,7 @@
 // The bounds leave 100x and 30x of room and still cannot move a keypoint
 // visibly (1e-2 cells = 0.04 input px at stride 4).
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -115,6 +116,7 @@ TEST(MoveNetBackendTest, BothBackendsFindTheSamePeople) {
        {MoveNetConfig::Backend::kXnnpack, MoveNetConfig::Backend::kOpenCvDnn}) {
     MoveNetConfig config;
     config.backend = backend;
+    config.precision = MoveNetConfig::Precision::kFp32;  // the same arithmetic as OpenCV dnn
     auto detector = MoveNetDetector::Create(config);
     ASSERT_TRUE(detector.ok()) << BackendName(backend) << ": " << detector.status();
     auto people = (*detector)->Detect(photo);
@@ -130,6 +132,46 @@ TEST(MoveNetBackendTest, BothBackendsFindTheSamePeople) {
       EXPECT_NEAR(found[0][p].keypoints[k].y, found[1][p].keypoints[k].y, 0.5) << p << "/" << k;
     }
   }
+}
+
+// The default (int8) network as the detector builds it, against float32 on
+// the same photo. Its keypoint tolerance is docs/pose-precision.md's, tested
+// on the labelled photos (tests/pipeline/pose_precision_photos_test.cc);
+// here the heads: measured on sample1.jpg at 256x192, max abs diff 0.030 on
+// the centre map, 0.025 on the keypoint heatmaps, 0.32 cells on the keypoint
+// offsets; the bounds leave about 3x of room.
+TEST(MoveNetPrecisionTest, Int8HeadsStayNearFloat32) {
+  MoveNetConfig config;
+  ASSERT_EQ(config.precision, MoveNetConfig::Precision::kInt8);
+  auto int8 = CreateXnnpackNetwork(config);
+  ASSERT_TRUE(int8.ok()) << int8.status();
+  EXPECT_EQ((*int8)->graph().int8_layers(), 14u);  // MoveNet's 6x8 encoder stage
+  config.precision = MoveNetConfig::Precision::kFp32;
+  auto fp32 = CreateXnnpackNetwork(config);
+  ASSERT_TRUE(fp32.ok()) << fp32.status();
+  EXPECT_EQ((*fp32)->graph().int8_layers(), 0u);
+  const cv::Mat input = Letterboxed({256, 192});
+  auto a = (*fp32)->Run(input);
+  ASSERT_TRUE(a.ok()) << a.status();
+  const HeadTensors fp32_heads = *a;  // views of the network's buffers
+  auto b = (*int8)->Run(input);
+  ASSERT_TRUE(b.ok()) << b.status();
+  std::printf("int8 vs fp32 max abs diff: centre %.4f, keypoint heatmap %.4f, offsets %.4f\n",
+              MaxAbsDiff(fp32_heads.centre, b->centre),
+              MaxAbsDiff(fp32_heads.keypoint_heatmap, b->keypoint_heatmap),
+              MaxAbsDiff(fp32_heads.keypoint_offset, b->keypoint_offset));
+  EXPECT_LT(MaxAbsDiff(fp32_heads.centre, b->centre), 0.1);
+  EXPECT_LT(MaxAbsDiff(fp32_heads.keypoint_heatmap, b->keypoint_heatmap), 0.1);
+  EXPECT_LT(MaxAbsDiff(fp32_heads.keypoint_offset, b->keypoint_offset), 1.0);
+  EXPECT_GT(MaxAbsDiff(fp32_heads.keypoint_heatmap, b->keypoint_heatmap), 0.0) << "int8 ran";
+}
+
+TEST(MoveNetPrecisionTest, Int8WithoutValueRangesNamesSetup) {
+  MoveNetConfig config;
+  config.value_ranges_path = (core::ModelsDir() / "no-such.ranges").string();
+  const auto network = CreateXnnpackNetwork(config);
+  EXPECT_EQ(network.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(network.status().message().find("scripts/setup"), std::string::npos);
 }
 
 }  // namespace
