@@ -223,8 +223,9 @@ void PrintContests(const std::vector<Contest>& contests) {
 // network option (precision, ...) is passed here.
 core::StatusOr<std::unique_ptr<pose::XnnpackNetwork>> PmfNetwork(const pose::MoveNetConfig& config,
                                                                  int num_threads) {
-  return pose::XnnpackNetwork::Create(config.xnnpack_model_path,
-                                      {config.input_width, config.input_height}, num_threads);
+  pose::MoveNetConfig with_threads = config;
+  with_threads.num_threads = num_threads;
+  return pose::CreateXnnpackNetwork(with_threads);  // its precision (default int8) included
 }
 
 // Everything the contests run on, built before the first timing.
