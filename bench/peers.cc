@@ -225,7 +225,7 @@ core::StatusOr<std::unique_ptr<pose::XnnpackNetwork>> PmfNetwork(const pose::Mov
                                                                  int num_threads) {
   pose::MoveNetConfig with_threads = config;
   with_threads.num_threads = num_threads;
-  return pose::CreateXnnpackNetwork(with_threads);  // its precision (default int8) included
+  return pose::CreateXnnpackNetwork(with_threads);  // its precision (default fp32) included
 }
 
 // Everything the contests run on, built before the first timing.

@@ -134,7 +134,7 @@ TEST(MoveNetBackendTest, BothBackendsFindTheSamePeople) {
   }
 }
 
-// The default (int8) network as the detector builds it, against float32 on
+// The int8 network as the detector builds it, against float32 (the default) on
 // the same photo. Its keypoint tolerance is docs/pose-precision.md's, tested
 // on the labelled photos (tests/pipeline/pose_precision_photos_test.cc);
 // here the heads: measured on sample1.jpg at 256x192, max abs diff 0.030 on
@@ -142,7 +142,8 @@ TEST(MoveNetBackendTest, BothBackendsFindTheSamePeople) {
 // offsets; the bounds leave about 3x of room.
 TEST(MoveNetPrecisionTest, Int8HeadsStayNearFloat32) {
   MoveNetConfig config;
-  ASSERT_EQ(config.precision, MoveNetConfig::Precision::kInt8);
+  ASSERT_EQ(config.precision, MoveNetConfig::Precision::kFp32);
+  config.precision = MoveNetConfig::Precision::kInt8;
   auto int8 = CreateXnnpackNetwork(config);
   ASSERT_TRUE(int8.ok()) << int8.status();
   EXPECT_EQ((*int8)->graph().int8_layers(), 14u);  // MoveNet's 6x8 encoder stage

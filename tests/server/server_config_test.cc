@@ -204,12 +204,12 @@ TEST(ParseServerConfigTest, ChoosesThePoseBackend) {
 
 TEST(ParseServerConfigTest, ChoosesThePosePrecision) {
   EXPECT_EQ(ParseServerConfig("{}")->pipeline.pose.precision,
-            pose::MoveNetConfig::Precision::kInt8);
-  const auto fp32 = ParseServerConfig(
-      R"({"pose": {"precision": "fp32", "value_ranges_path": "/opt/models/movenet.ranges"}})");
-  ASSERT_TRUE(fp32.ok()) << fp32.status();
-  EXPECT_EQ(fp32->pipeline.pose.precision, pose::MoveNetConfig::Precision::kFp32);
-  EXPECT_EQ(fp32->pipeline.pose.value_ranges_path, "/opt/models/movenet.ranges");
+            pose::MoveNetConfig::Precision::kFp32);
+  const auto int8 = ParseServerConfig(
+      R"({"pose": {"precision": "int8", "value_ranges_path": "/opt/models/movenet.ranges"}})");
+  ASSERT_TRUE(int8.ok()) << int8.status();
+  EXPECT_EQ(int8->pipeline.pose.precision, pose::MoveNetConfig::Precision::kInt8);
+  EXPECT_EQ(int8->pipeline.pose.value_ranges_path, "/opt/models/movenet.ranges");
   const auto fp16 = ParseServerConfig(R"({"pose": {"precision": "fp16"}})");
   EXPECT_EQ(fp16.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(fp16.status().message(), HasSubstr("fp16"));

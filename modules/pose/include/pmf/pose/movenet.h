@@ -36,11 +36,14 @@ struct MoveNetConfig {
   // deepest encoder stage (the 14 layers at 1/32 of the input), quantized
   // over the value ranges scripts/setup measured on photos. int8 kept the
   // labelled photos' people, postures and keypoints (median <= 2 px) and ran
-  // the network ~0.9x as long (docs/pose-precision.md).
+  // the network ~0.9x as long, but the small shifts of the face keypoints
+  // let a held-out stranger's face through the quality gate and onto another
+  // person's identity (FaceIdentityPhotosTest, docs/pose-precision.md): fp32
+  // stays the default until int8 keeps the face identities too.
   enum class Precision { kFp32, kInt8 };
   static constexpr std::array<std::pair<Precision, std::string_view>, 2> kPrecisionNames{
       {{Precision::kFp32, "fp32"}, {Precision::kInt8, "int8"}}};
-  Precision precision = Precision::kInt8;
+  Precision precision = Precision::kFp32;
   // The converted model: the ONNX file, run by OpenCV dnn; empty =
   // core::ModelsDir()/movenet_multipose_lightning.onnx.
   std::string model_path;
