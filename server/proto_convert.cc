@@ -223,10 +223,17 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   if (person.face) ToProto(*person.face, out->mutable_face());
   if (person.stature) out->set_height(static_cast<float>(person.stature->stature_m));
   if (person.attention) ToProto(*person.attention, out->mutable_attention());
-  if (person.face && person.face_age_ms) {
+  auto add_carried = [out](pmf::v1::Feature feature, double age_ms) {
     pmf::v1::CarriedResult* carried = out->add_carried();
-    carried->set_feature(pmf::v1::FEATURE_FACE);
-    carried->set_age_ms(*person.face_age_ms);
+    carried->set_feature(feature);
+    carried->set_age_ms(age_ms);
+  };
+  if (person.face && person.face_age_ms) add_carried(pmf::v1::FEATURE_FACE, *person.face_age_ms);
+  // A skipped second look (docs/speed.md): the keypoints are this frame's
+  // whole-frame pass, not refined, and the posture is the last look's.
+  if (person.second_look_age_ms) {
+    add_carried(pmf::v1::FEATURE_KEYPOINTS, *person.second_look_age_ms);
+    if (person.posture) add_carried(pmf::v1::FEATURE_POSTURE, *person.second_look_age_ms);
   }
 }
 

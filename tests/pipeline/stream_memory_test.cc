@@ -1,6 +1,8 @@
-// Which face results a stream carries to its next frame (no models: boxes
-// and results are built by hand).
+// Which face results and second looks a stream carries to its next frame (no
+// models: boxes, keypoints and results are built by hand).
 #include "pmf/pipeline/stream_memory.h"
+
+#include "pmf/pipeline/second_look.h"
 
 #include <gtest/gtest.h>
 
@@ -56,10 +58,11 @@ TEST(StreamMemoryTest, ASettledIdentityIsCarriedUntilItsRecheck) {
 
 TEST(StreamMemoryTest, NothingUnsettledOrAmbiguousIsCarried) {
   StreamMemory memory;
-  FaceResult stranger;  // matched nobody, was not learned
+  FaceResult stranger;  // usable, matched nobody, was not learned (auto-learn off)
+  stranger.usable = true;
   Remember(memory, {At(0, 0), At(1000, 0)}, {stranger, std::nullopt}, 1000);
   const auto carried = memory.FacesToCarry({At(2, 0), At(1002, 0)}, 1100);
-  EXPECT_FALSE(carried[0]) << "no identity: looked at again";
+  EXPECT_FALSE(carried[0]) << "a usable face without identity: looked at again";
   EXPECT_FALSE(carried[1]) << "no face last frame";
 
   // A borderline match (0.55 of the 0.6 threshold) is looked at again.
@@ -76,6 +79,93 @@ TEST(StreamMemoryTest, NothingUnsettledOrAmbiguousIsCarried) {
   // Somebody else far off is no ambiguity; a box that moved too far is nobody.
   EXPECT_TRUE(memory.FacesToCarry({At(10, 0), At(600, 0)}, 2100)[0]);
   EXPECT_FALSE(memory.FacesToCarry({At(70, 0)}, 2100)[0]) << "IoU 0.18";
+}
+
+// A face too small for the quality gate is neither learned nor matched well:
+// its "unknown" is carried like an identity, for unknown_face_recheck_ms.
+TEST(StreamMemoryTest, AnUnknownFaceTooSmallToLearnIsCarriedUntilItsRecheck) {
+  ReuseConfig config;
+  config.unknown_face_recheck_ms = 500;
+  StreamMemory memory(config);
+  FaceResult small;  // matched nobody, failed the gate
+  small.usable = false;
+  small.eye_px = 12.0f;
+  Remember(memory, {At(0, 0)}, {small}, 1000);
+  const auto carried = memory.FacesToCarry({At(3, 0)}, 1100);
+  ASSERT_TRUE(carried[0].has_value());
+  EXPECT_TRUE(carried[0]->value.identity_id.empty());
+  EXPECT_EQ(carried[0]->computed_ms, 1000);
+  EXPECT_TRUE(memory.FacesToCarry({At(3, 0)}, 1499)[0].has_value());
+  EXPECT_FALSE(memory.FacesToCarry({At(3, 0)}, 1500)[0].has_value()) << "due again";
+
+  config.unknown_face_recheck_ms = 0;  // the old way: unknown faces every frame
+  StreamMemory every_frame(config);
+  Remember(every_frame, {At(0, 0)}, {small}, 1000);
+  EXPECT_FALSE(every_frame.FacesToCarry({At(3, 0)}, 1100)[0].has_value());
+}
+
+core::Person Walker(float x, float y, float height, float legs_apart) {
+  core::Person person = At(x, y, /*width=*/0.4f * height, height);
+  for (std::size_t k = 0; k < core::kNumKeypoints; ++k) {
+    person.keypoints[k] = {x + 0.2f * height, y + height * static_cast<float>(k) / 18.0f, 0.9f};
+  }
+  // Ankles: apart by `legs_apart` box heights.
+  person.at(core::KeypointId::kLeftAnkle).x += 0.5f * legs_apart * height;
+  person.at(core::KeypointId::kRightAnkle).x -= 0.5f * legs_apart * height;
+  return person;
+}
+
+TEST(SecondLookTest, KeypointChangeIgnoresWhereTheBoxWentAndSeesTheLegs) {
+  const core::Person then = Walker(/*x=*/100, /*y=*/50, /*height=*/90, /*legs_apart=*/0.1f);
+  EXPECT_NEAR(KeypointChange(then, then, 0.3f), 0.0, 1e-9);
+  // Walked 12 px to the right, same shape: no change.
+  EXPECT_NEAR(KeypointChange(then, Walker(112, 50, 90, 0.1f), 0.3f), 0.0, 1e-5);
+  // Ankles 0.9 box heights further apart: each moved 0.45 of 18 keypoints.
+  EXPECT_NEAR(KeypointChange(then, Walker(100, 50, 90, 1.0f), 0.3f), 2 * 0.45 / 18, 1e-5);
+  // Keypoints the network is unsure of (score < 0.3) do not count.
+  core::Person unsure = Walker(100, 50, 90, 1.0f);
+  for (core::Keypoint& k : unsure.keypoints) k.score = 0.1f;
+  EXPECT_EQ(KeypointChange(then, unsure, 0.3f), 0.0);
+}
+
+TEST(SecondLookTest, ALookIsDueForANewPersonEveryNFramesOrWhenTheBodyChanged) {
+  ReuseConfig config;
+  config.second_look_every_frames = 5;
+  config.second_look_max_keypoint_change = 0.1;
+  const core::Person now = Walker(100, 50, 90, 0.1f);
+  EXPECT_TRUE(NeedsSecondLook(std::nullopt, now, config, 0.3f)) << "new to the stream";
+  SecondLook last{now, now, {}, /*looked_ms=*/1000, /*frames_since=*/0};
+  EXPECT_FALSE(NeedsSecondLook(last, Walker(104, 50, 90, 0.1f), config, 0.3f));
+  last.frames_since = 3;
+  EXPECT_FALSE(NeedsSecondLook(last, now, config, 0.3f)) << "the 4th frame after the look";
+  last.frames_since = 4;
+  EXPECT_TRUE(NeedsSecondLook(last, now, config, 0.3f)) << "the 5th: due";
+  last.frames_since = 0;
+  // Sat down: hips, knees and ankles 0.4 box heights further up.
+  core::Person sitting = now;
+  for (std::size_t k = 11; k < core::kNumKeypoints - 1; ++k) sitting.keypoints[k].y -= 0.4f * 90;
+  EXPECT_GT(KeypointChange(last.whole_frame, sitting, 0.3f), 0.1);
+  EXPECT_TRUE(NeedsSecondLook(last, sitting, config, 0.3f));
+  config.second_look_every_frames = 0;
+  EXPECT_TRUE(NeedsSecondLook(last, now, config, 0.3f)) << "0 = a look on every frame";
+}
+
+TEST(StreamMemoryTest, ASecondLookGoesToTheContinuingPersonApartFromTheFaces) {
+  StreamMemory memory;
+  const core::Person small = Walker(100, 50, 90, 0.1f);
+  geometry::PostureResult standing;
+  standing.posture = geometry::Posture::kStanding;
+  memory.RememberSecondLooks(
+      {{small.bbox, SecondLook{small, small, standing, 1000, 0}}, {At(400, 0).bbox, std::nullopt}},
+      1000);
+  const auto looks = memory.SecondLooks({At(402, 0), Walker(103, 50, 90, 0.1f)}, 1033);
+  ASSERT_EQ(looks.size(), 2u);
+  EXPECT_FALSE(looks[0].has_value()) << "not small: never looked at";
+  ASSERT_TRUE(looks[1].has_value());
+  EXPECT_EQ(looks[1]->posture.posture, geometry::Posture::kStanding);
+  EXPECT_EQ(looks[1]->looked_ms, 1000);
+  EXPECT_FALSE(memory.FacesToCarry({At(402, 0)}, 1033)[0].has_value()) << "no faces remembered";
+  EXPECT_FALSE(memory.SecondLooks({small}, 2001)[0].has_value()) << "the stream paused";
 }
 
 TEST(StreamMemoryTest, APauseOrTimeGoingBackCarriesNothing) {
@@ -121,6 +211,15 @@ TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
   config = {};
   config.min_overlap_ratio = 0.5;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.unknown_face_recheck_ms = -1;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.second_look_every_frames = -1;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.second_look_max_keypoint_change = -0.1;
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
 }
 

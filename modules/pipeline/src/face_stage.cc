@@ -14,6 +14,23 @@ namespace {
 // model can place landmarks on.
 constexpr float kMinFaceBoxPx = 8.0f;
 
+// An unknown face is carried only while its eyes stay this far under the
+// quality gate's min_face_px (18 of 24 px): there an embedding drifts
+// 0.15-0.47 from the full-size one (face_quality.h), a face is not learned and
+// rarely matched. Near the gate a face passes on one frame and fails on the
+// next: carrying "unknown" up to the gate itself, the pan across face-api
+// sample2 of tests/server/speed_integration_test.cc gave identities
+// consistent with the full mode's on 123 of 140 faces (139 with this margin,
+// 140 with the frame-edge rule of InsideFrame too).
+constexpr float kUnknownCarriedEyeFraction = 0.75f;
+
+// Whether `box` lies wholly inside a frame of `size`: a face cut by the edge
+// gets landmarks (and an eye distance) for the part of it that shows.
+bool InsideFrame(const core::Box& box, cv::Size size) {
+  return box.x >= 0.0f && box.y >= 0.0f && box.x + box.width <= static_cast<float>(size.width) &&
+         box.y + box.height <= static_cast<float>(size.height);
+}
+
 // The aligned chip as the identity's thumbnail (a few KB).
 std::string Thumbnail(const cv::Mat& chip) {
   std::vector<unsigned char> jpeg;
@@ -60,23 +77,22 @@ FaceStage::FaceStage(FaceStageConfig config, std::unique_ptr<face::FaceDetector>
 
 std::string FaceStage::ModelVersion() const { return embedder_->ModelVersion(); }
 
-core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
-                                                             std::span<const core::Person> people,
-                                                             const std::vector<bool>& embed) {
+core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(
+    const cv::Mat& bgr, std::span<const core::Person> people,
+    const std::function<bool(const face::FaceBox&)>& embed) {
   PMF_ASSIGN_OR_RETURN(std::vector<face::FaceBox> boxes, detector_->Detect(bgr, people));
   // A face a few pixels across (a walker far away) has no landmarks to find;
   // dropping it here keeps one such person from failing the whole frame.
   std::erase_if(boxes, [](const face::FaceBox& box) {
     return !(box.box.width >= kMinFaceBoxPx && box.box.height >= kMinFaceBoxPx);
   });
-  auto wanted = [&](const face::FaceBox& box) {
-    const auto person = static_cast<std::size_t>(box.person_index);
-    return embed.empty() || box.person_index < 0 || person >= embed.size() || embed[person];
-  };
+  std::vector<bool> wanted;
+  wanted.reserve(boxes.size());
   std::vector<core::Box> faces;
   faces.reserve(boxes.size());
   for (const face::FaceBox& box : boxes) {
-    if (wanted(box)) faces.push_back(box.box);
+    wanted.push_back(embed == nullptr || embed(box));
+    if (wanted.back()) faces.push_back(box.box);
   }
   PMF_ASSIGN_OR_RETURN(std::vector<face::FaceObservation> observations,
                        embedder_->EmbedAll(bgr, faces));
@@ -87,32 +103,39 @@ core::StatusOr<std::vector<FaceStage::Seen>> FaceStage::Look(const cv::Mat& bgr,
   std::vector<Seen> seen;
   seen.reserve(boxes.size());
   std::size_t next = 0;
-  for (const face::FaceBox& box : boxes) {
-    if (!wanted(box)) {
-      seen.push_back({box, {}, {}});
+  for (std::size_t b = 0; b < boxes.size(); ++b) {
+    if (!wanted[b]) {
+      seen.push_back({boxes[b], {}, {}, /*embedded=*/false});
       continue;
     }
     face::Quality quality =
-        face::AssessQuality(observations[next], box.confidence, config_.quality);
-    seen.push_back({box, std::move(observations[next]), std::move(quality)});
+        face::AssessQuality(observations[next], boxes[b].confidence, config_.quality);
+    seen.push_back({boxes[b], std::move(observations[next]), std::move(quality)});
     ++next;
   }
   return seen;
 }
 
-core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
+bool FaceStage::StillCarried(const FaceResult& earlier, const core::Box& now) const {
+  if (!earlier.identity_id.empty()) return true;
+  // eye_px 0: cut by the frame's edge when computed, its landmarks unreliable.
+  if (!(earlier.box.height > 0.0f) || !(earlier.eye_px > 0.0f)) return false;
+  const float eye_px_now = earlier.eye_px * now.height / earlier.box.height;
+  return eye_px_now < kUnknownCarriedEyeFraction * config_.quality.min_face_px;
+}
+
+core::StatusOr<std::vector<PersonFace>> FaceStage::Run(
     const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
     std::span<const std::optional<FaceResult>> carry, std::span<const std::string> expected) {
-  auto carry_of = [&](int person) -> const std::optional<FaceResult>* {
+  auto carry_of = [&](int person) -> const FaceResult* {
     const auto index = static_cast<std::size_t>(person);
     if (person < 0 || index >= carry.size() || !carry[index]) return nullptr;
-    return &carry[index];
+    return &*carry[index];
   };
-  std::vector<bool> embed;
-  if (!carry.empty()) {
-    embed.resize(people.size(), true);
-    for (std::size_t i = 0; i < people.size() && i < carry.size(); ++i) embed[i] = !carry[i];
-  }
+  auto embed = [&](const face::FaceBox& box) {
+    const FaceResult* earlier = carry_of(box.person_index);
+    return earlier == nullptr || !StillCarried(*earlier, box.box);
+  };
   PMF_ASSIGN_OR_RETURN(std::vector<Seen> seen, Look(bgr, people, embed));
   // The faces embedded on this frame go to the gallery together, so that two
   // of them never get one identity, nor one a carried person already has.
@@ -128,8 +151,9 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
   thumbnails.reserve(seen.size());
   std::vector<std::string> carried_ids;
   for (const Seen& face : seen) {
-    if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
-      if (!(*earlier)->identity_id.empty()) carried_ids.push_back((*earlier)->identity_id);
+    if (!face.embedded) {
+      const FaceResult* earlier = carry_of(face.box.person_index);
+      if (!earlier->identity_id.empty()) carried_ids.push_back(earlier->identity_id);
       continue;
     }
     // Only a face that passes the gate may teach the gallery anything.
@@ -139,21 +163,23 @@ core::StatusOr<std::vector<std::pair<int, FaceResult>>> FaceStage::Run(
   }
   PMF_ASSIGN_OR_RETURN(const std::vector<face_gallery::Gallery::Sighted> sighted,
                        gallery_->ObserveFrame(sightings, carried_ids, now_ms));
-  std::vector<std::pair<int, FaceResult>> results;
+  std::vector<PersonFace> results;
   std::size_t next = 0;
   for (const Seen& face : seen) {
-    if (const std::optional<FaceResult>* earlier = carry_of(face.box.person_index)) {
-      FaceResult result = **earlier;
+    if (!face.embedded) {
+      FaceResult result = *carry_of(face.box.person_index);
+      if (result.box.height > 0.0f) result.eye_px *= face.box.box.height / result.box.height;
       result.box = face.box.box;  // where the face is now
-      results.emplace_back(face.box.person_index, std::move(result));
+      results.push_back({face.box.person_index, std::move(result), /*carried=*/true});
       continue;
     }
     FaceResult result;
     result.box = face.box.box;
     result.usable = face.quality.usable;
+    result.eye_px = InsideFrame(face.box.box, bgr.size()) ? face.quality.face_px : 0.0f;
     const face_gallery::Gallery::Sighted& who = sighted[next++];
     if (who.match) SetMatch(*who.match, who.learned_now, &result);
-    results.emplace_back(face.box.person_index, std::move(result));
+    results.push_back({face.box.person_index, std::move(result), /*carried=*/false});
   }
   return results;
 }

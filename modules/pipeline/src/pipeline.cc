@@ -7,6 +7,7 @@
 #include "absl/strings/str_join.h"
 #include "pmf/core/clock.h"
 #include "pmf/nn/concurrent_work.h"
+#include "pmf/pipeline/second_look.h"
 
 namespace pmf::pipeline {
 namespace {
@@ -92,13 +93,12 @@ core::Status RunFaces(FaceStage& faces, const cv::Mat& bgr, const AnalyzeOptions
   // When each person's face result was computed: on this frame, or (carried)
   // when the result Run was given was.
   std::vector<std::int64_t> computed_ms(analysis.people.size(), options.now_ms);
-  for (auto& [person, result] : results) {
+  for (auto& [person, result, was_carried] : results) {
     if (person < 0 || static_cast<std::size_t>(person) >= analysis.people.size()) continue;
     const auto index = static_cast<std::size_t>(person);
     PersonAnalysis& p = analysis.people[index];
     p.face = std::move(result);
-    // A face found for a person with a result to carry got that result.
-    if (index < carry.size() && carry[index]) {
+    if (was_carried) {
       computed_ms[index] = carry[index]->computed_ms;
       p.face_age_ms = static_cast<double>(options.now_ms - computed_ms[index]);
     }
@@ -275,17 +275,26 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
     PMF_RETURN_IF_ERROR(pose::FindFarPeople(*pose_, bgr, config_.far_people, bodies));
     analysis.timings.push_back({"pose_far_people", MillisecondsSince(far_pass)});
   }
+  // Per person, the second look carried from an earlier frame instead.
+  std::vector<std::optional<SecondLook>> carried_looks(bodies.size());
   if (config_.small_people.max_people > 0 && !bodies.empty()) {
     const auto second_look = Clock::now();
-    PMF_RETURN_IF_ERROR(pose::LookAgainAtSmallPeople(*pose_, bgr, config_.small_people, bodies));
+    PMF_ASSIGN_OR_RETURN(
+        SecondLookResult looked,
+        RunSecondLook(*pose_, bgr, config_.small_people, config_.posture, options.memory,
+                      options.recompute_all, options.now_ms, bodies));
+    carried_looks = std::move(looked.carried);
     analysis.timings.push_back({"pose_small_people", MillisecondsSince(second_look)});
   }
   PMF_RETURN_IF_ERROR(CheckPeopleCount(bodies.size(), config_.max_people_per_frame));
   PMF_RETURN_IF_ERROR(CheckDeadline(options, "pose"));
   analysis.people.reserve(bodies.size());
-  for (core::Person& body : bodies) {
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
     PersonAnalysis person;
-    person.body = std::move(body);
+    person.body = std::move(bodies[i]);
+    if (carried_looks[i]) {
+      person.second_look_age_ms = static_cast<double>(options.now_ms - carried_looks[i]->looked_ms);
+    }
     analysis.people.push_back(std::move(person));
   }
 
@@ -299,8 +308,13 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
     }));
   }
   if (options.features.posture) {
+    std::size_t index = 0;
     PMF_RETURN_IF_ERROR(TimeStage("posture", people, timings, [&](PersonAnalysis& p) {
-      p.posture = geometry::ClassifyPosture(p.body, bgr.rows, config_.posture);
+      // A small person whose second look was skipped keeps the posture the
+      // last one gave: this frame's whole-frame legs are what it corrects.
+      const std::optional<SecondLook>& look = carried_looks[index++];
+      p.posture =
+          look ? look->posture : geometry::ClassifyPosture(p.body, bgr.rows, config_.posture);
       return absl::OkStatus();
     }));
   }

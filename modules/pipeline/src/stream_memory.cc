@@ -20,6 +20,17 @@ core::Status ReuseConfig::Validate() const {
   }
   if (max_frame_gap_ms < 0)
     return absl::InvalidArgumentError("reuse.max_frame_gap_ms must be >= 0");
+  if (unknown_face_recheck_ms < 0) {
+    return absl::InvalidArgumentError(
+        "reuse.unknown_face_recheck_ms must be >= 0 (0 = never carry an unknown face)");
+  }
+  if (second_look_every_frames < 0 || second_look_every_frames > 300) {
+    return absl::InvalidArgumentError(
+        "reuse.second_look_every_frames must be in [0, 300] (0 = a second look every frame)");
+  }
+  if (!(second_look_max_keypoint_change >= 0.0 && second_look_max_keypoint_change <= 10.0)) {
+    return absl::InvalidArgumentError("reuse.second_look_max_keypoint_change must be in [0, 10]");
+  }
   return absl::OkStatus();
 }
 
@@ -83,6 +94,15 @@ std::vector<std::optional<std::size_t>> Continued(const std::vector<core::Person
   return continued;
 }
 
+// Whether a face result `age_ms` old is an answer the next frame may carry:
+// a clear match until its re-check, or a face too small to learn or match
+// (failed the quality gate; FaceStage::StillCarried looks again once it has
+// grown) until its own. A usable face that matched nobody is looked at again.
+bool Settled(const FaceResult& face, std::int64_t age_ms, const ReuseConfig& config) {
+  if (face.identity_id.empty()) return !face.usable && age_ms < config.unknown_face_recheck_ms;
+  return face.distance <= config.max_carried_distance && age_ms < config.face_recheck_ms;
+}
+
 }  // namespace
 
 std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
@@ -94,11 +114,7 @@ std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
   for (std::size_t i = 0; i < people.size(); ++i) {
     if (!continued[i]) continue;
     const std::optional<Carried<FaceResult>>& face = previous_[*continued[i]].face;
-    // Only a settled answer is carried: a face that matched nobody is looked
-    // at again on the next frame.
-    if (!face || face->value.identity_id.empty()) continue;
-    if (face->value.distance > config_.max_carried_distance) continue;
-    if (now_ms - face->computed_ms >= config_.face_recheck_ms) continue;
+    if (!face || !Settled(face->value, now_ms - face->computed_ms, config_)) continue;
     carried[i] = face;
     carried[i]->value.learned_now = false;  // it was learned when it was computed
   }
@@ -136,6 +152,25 @@ void StreamMemory::RememberMeshCrops(std::vector<MeshSeen> people, std::int64_t 
   if (previous_mesh_ms_ && now_ms < *previous_mesh_ms_) return;  // out of order: keep the newer
   previous_mesh_ = std::move(people);
   previous_mesh_ms_ = now_ms;
+}
+
+std::vector<std::optional<SecondLook>> StreamMemory::SecondLooks(
+    const std::vector<core::Person>& people, std::int64_t now_ms) const {
+  std::vector<std::optional<SecondLook>> looks(people.size());
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::vector<std::optional<std::size_t>> continued =
+      Continued(people, now_ms, previous_looks_, previous_looks_ms_, config_);
+  for (std::size_t i = 0; i < people.size(); ++i) {
+    if (continued[i]) looks[i] = previous_looks_[*continued[i]].look;
+  }
+  return looks;
+}
+
+void StreamMemory::RememberSecondLooks(std::vector<LookSeen> people, std::int64_t now_ms) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (previous_looks_ms_ && now_ms < *previous_looks_ms_) return;  // out of order
+  previous_looks_ = std::move(people);
+  previous_looks_ms_ = now_ms;
 }
 
 void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {

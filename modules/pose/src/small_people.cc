@@ -103,15 +103,14 @@ core::Status SmallPeopleConfig::Validate() const {
   return absl::OkStatus();
 }
 
-core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bgr,
-                                    const SmallPeopleConfig& config,
-                                    std::vector<core::Person>& people) {
-  if (config.max_people == 0 || people.empty()) return absl::OkStatus();
-  const MoveNetConfig& net = detector.config();
-  // Letterboxing scales the frame by the smaller ratio (letterbox.h).
-  const double scale = std::min(static_cast<double>(net.input_width) / bgr.cols,
-                                static_cast<double>(net.input_height) / bgr.rows);
+std::vector<std::size_t> SmallPeople(const MoveNetConfig& net, cv::Size frame,
+                                     const SmallPeopleConfig& config,
+                                     const std::vector<core::Person>& people) {
   std::vector<std::size_t> small;
+  if (config.max_people == 0 || frame.width <= 0 || frame.height <= 0) return small;
+  // Letterboxing scales the frame by the smaller ratio (letterbox.h).
+  const double scale = std::min(static_cast<double>(net.input_width) / frame.width,
+                                static_cast<double>(net.input_height) / frame.height);
   for (std::size_t i = 0; i < people.size(); ++i) {
     if (people[i].bbox.height * scale < config.max_input_height_px) small.push_back(i);
   }
@@ -121,9 +120,18 @@ core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bg
   if (small.size() > static_cast<std::size_t>(config.max_people)) {
     small.resize(static_cast<std::size_t>(config.max_people));
   }
+  return small;
+}
+
+core::StatusOr<std::vector<bool>> LookAgainAt(MoveNetDetector& detector, const cv::Mat& bgr,
+                                              const SmallPeopleConfig& config,
+                                              const std::vector<std::size_t>& which,
+                                              std::vector<core::Person>& people) {
+  std::vector<bool> found_again(which.size(), false);
+  const MoveNetConfig& net = detector.config();
   const cv::Size input(net.input_width, net.input_height);
   const std::vector<std::vector<Cell>> passes =
-      LayOutPasses(people, small, bgr.size(), input, config);
+      LayOutPasses(people, which, bgr.size(), input, config);
   std::vector<cv::Mat> mosaics;
   for (const std::vector<Cell>& pass : passes) {
     // Exactly the input's size: the detector's letterbox leaves it as it is.
@@ -153,10 +161,21 @@ core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bg
       }
     }
     for (std::size_t c = 0; c < pass.size(); ++c) {
-      if (best[c].second != nullptr) people[pass[c].person] = *best[c].second;
+      if (best[c].second == nullptr) continue;
+      people[pass[c].person] = *best[c].second;
+      const auto at = std::find(which.begin(), which.end(), pass[c].person);
+      found_again[static_cast<std::size_t>(at - which.begin())] = true;
     }
   }
-  return absl::OkStatus();
+  return found_again;
+}
+
+core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bgr,
+                                    const SmallPeopleConfig& config,
+                                    std::vector<core::Person>& people) {
+  const std::vector<std::size_t> small = SmallPeople(detector.config(), bgr.size(), config, people);
+  if (small.empty()) return absl::OkStatus();
+  return LookAgainAt(detector, bgr, config, small, people).status();
 }
 
 }  // namespace pmf::pose

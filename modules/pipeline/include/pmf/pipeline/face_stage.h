@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -48,6 +49,18 @@ struct FaceResult {
   float confidence = 0.0f;  // [0, 1] face_gallery::Match::confidence
   bool learned_now = false;
   bool usable = false;  // passed the quality gate
+  // [px] eye-to-eye distance (face::Quality::face_px) when computed, 0 for a
+  // face cut by the frame's edge; on a carried result, scaled by how the face
+  // box has grown since.
+  float eye_px = 0.0f;
+};
+
+// One face found on a frame: whose, what it says, and whether that result was
+// carried from an earlier frame instead of computed on this one.
+struct PersonFace {
+  int person = -1;  // index into the people Run was given
+  FaceResult result;
+  bool carried = false;
 };
 
 class FaceStage {
@@ -59,16 +72,19 @@ class FaceStage {
       const FaceStageConfig& config, face_gallery::Gallery* gallery,
       std::unique_ptr<face::FaceEmbedder> embedder = nullptr);
 
-  // One result per face found, as (person index, result); thread-safe.
+  // One result per face found; thread-safe.
   // `carry` (empty, or one per person): a person with a result there whose
   // face is found again gets that result with this frame's box, without an
-  // embedding or a gallery match. `expected` (empty, or one per person): the
+  // embedding or a gallery match; except a carried "unknown" whose face has
+  // grown enough to pass the size gate now (StillCarried), which is looked at
+  // again so that it may be learned. `expected` (empty, or one per person): the
   // identity a stream saw that person as a moment ago, for the gallery's
   // tracked_match_threshold.
-  core::StatusOr<std::vector<std::pair<int, FaceResult>>> Run(
-      const cv::Mat& bgr, std::span<const core::Person> people, std::int64_t now_ms,
-      std::span<const std::optional<FaceResult>> carry = {},
-      std::span<const std::string> expected = {});
+  core::StatusOr<std::vector<PersonFace>> Run(const cv::Mat& bgr,
+                                              std::span<const core::Person> people,
+                                              std::int64_t now_ms,
+                                              std::span<const std::optional<FaceResult>> carry = {},
+                                              std::span<const std::string> expected = {});
 
   // The face to learn: the one overlapping `hint` most, else the one usable
   // face. INVALID_ARGUMENT naming what was found when there is no usable face
@@ -88,11 +104,18 @@ class FaceStage {
     face::FaceBox box;
     face::FaceObservation observation;
     face::Quality quality;
+    bool embedded = true;
   };
-  // Faces of `people`; embedded unless `embed` (empty = all) says no for
-  // their person (then observation and quality stay empty).
-  core::StatusOr<std::vector<Seen>> Look(const cv::Mat& bgr, std::span<const core::Person> people,
-                                         const std::vector<bool>& embed = {});
+  // Faces of `people`; embedded unless `embed` (null = all) says no for the
+  // face (then observation and quality stay empty).
+  core::StatusOr<std::vector<Seen>> Look(
+      const cv::Mat& bgr, std::span<const core::Person> people,
+      const std::function<bool(const face::FaceBox&)>& embed = nullptr);
+  // Whether `earlier`, carried to a person whose face is `now`, still holds:
+  // a known identity does (its re-check is the stream memory's); an unknown
+  // one only while the face, scaled from its size then, stays below the
+  // quality gate's min_face_px (it could not be learned or matched well).
+  bool StillCarried(const FaceResult& earlier, const core::Box& now) const;
 
   FaceStageConfig config_;
   std::unique_ptr<face::FaceDetector> detector_;

@@ -159,6 +159,10 @@ struct PersonAnalysis {
   // Set when `face` was carried from an earlier frame of the stream (not
   // embedded on this one): [ms] since it was computed.
   std::optional<double> face_age_ms;
+  // Set when this small person's second look (pose/small_people.h) was
+  // skipped on this frame (pipeline/second_look.h): the keypoints and box are
+  // the whole-frame pass's and `posture` is the last look's, [ms] old.
+  std::optional<double> second_look_age_ms;
 };
 
 struct FrameAnalysis {

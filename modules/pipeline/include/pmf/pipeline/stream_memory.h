@@ -1,12 +1,15 @@
 // What a camera stream's previous frame said about its people, so the next
 // frame carries a result that is still valid instead of computing it again.
-// Today that is the face identity: embedding a face costs ~4-5 ms (alignment,
-// ResNet, gallery match), the other per-person stages together ~0.5 ms, and a
+// The face identity: embedding a face costs ~4-5 ms (alignment, ResNet,
+// gallery match), the other per-person stages together ~0.5 ms, and a
 // person's identity does not change between frames. A face is embedded again
-// when the person is new, had no identity, or the identity is due for its
-// re-check. And the face mesh's crop (social/head_orientation.h): a person
-// the previous frame's mesh answered for starts from the crop its landmarks
-// gave, one mesh pass instead of up to two.
+// when the person is new, had no settled answer, or the answer is due for its
+// re-check; "unknown" is settled only for a face too small to be learned or
+// matched well. The second look at a small person (pose/small_people.h, a
+// network pass): what the last one said and when (SecondLook). And the face
+// mesh's crop (social/head_orientation.h): a person the previous frame's mesh
+// answered for starts from the crop its landmarks gave, one mesh pass
+// instead of up to two.
 //
 // A person of this frame is the same as one of the previous frame when their
 // boxes are each other's best overlap, that overlap is at least min_overlap
@@ -24,6 +27,7 @@
 #include "pmf/core/person.h"
 #include "pmf/core/status.h"
 #include "pmf/face/face_mesh.h"
+#include "pmf/geometry/posture.h"
 #include "pmf/pipeline/face_stage.h"
 
 namespace pmf::pipeline {
@@ -32,6 +36,25 @@ struct ReuseConfig {
   // [ms] of stream time a face identity is carried after it was computed;
   // then the face is embedded again (a wrong match does not live longer).
   std::int64_t face_recheck_ms = 1000;
+  // [ms] of stream time an "unknown" face result is carried, when the face
+  // was too small for the quality gate (and stays so: FaceStage looks again
+  // as soon as the box has grown to where the eyes would pass). Such a face
+  // is neither learned nor matched reliably (eyes under 24 px drift 0.15-0.47
+  // from the full-size embedding, face_quality.h), so looking again every
+  // frame bought nothing but 4-5 ms a face; the same second as a known
+  // identity, so a face the gallery learned meanwhile (LearnFace) is met
+  // within it. 0 = look at unknown faces on every frame (the old way).
+  std::int64_t unknown_face_recheck_ms = 1000;
+  // The second look at a small person is skipped while their track keeps
+  // the last one's answer: it runs again after this many frames (at 30 fps
+  // 5 = 167 ms, at Pepper's 10 fps 0.5 s; a person sits down in about a
+  // second), for a new person, or when their whole-frame keypoints moved
+  // (second_look_max_keypoint_change). 0 = a second look on every frame.
+  int second_look_every_frames = 5;
+  // Mean displacement of the whole-frame keypoints (confident on both
+  // frames) since the last second look, in box heights and with the box's
+  // own shift taken out, above which the person is looked at again.
+  double second_look_max_keypoint_change = 0.1;
   // Only a clear match is carried: at most this L2 distance to its identity
   // (learned on the spot: 0), the gallery's max_learn_distance. A borderline
   // one (here 0.45-0.5, the match threshold 0.5) is looked at again every
@@ -61,6 +84,9 @@ struct ReuseConfig {
     f("min_overlap_ratio", min_overlap_ratio);
     f("max_frame_gap_ms", max_frame_gap_ms);
     f("max_carried_distance", max_carried_distance);
+    f("unknown_face_recheck_ms", unknown_face_recheck_ms);
+    f("second_look_every_frames", second_look_every_frames);
+    f("second_look_max_keypoint_change", second_look_max_keypoint_change);
   }
   core::Status Validate() const;
 };
@@ -70,6 +96,15 @@ template <typename T>
 struct Carried {
   T value;
   std::int64_t computed_ms = 0;  // [ms] stream time of the frame that computed it
+};
+
+// What the last second look at a small person gave (pose::LookAgainAt).
+struct SecondLook {
+  core::Person whole_frame;         // the whole-frame pass's person on the frame looked at
+  core::Person looked;              // what the look made of them (= whole_frame: found nothing)
+  geometry::PostureResult posture;  // from the look's keypoints
+  std::int64_t looked_ms = 0;       // [ms] stream time of that frame
+  int frames_since = 0;             // frames since it, 0 on its own frame
 };
 
 class StreamMemory {
@@ -107,6 +142,17 @@ class StreamMemory {
   };
   void RememberMeshCrops(std::vector<MeshSeen> people, std::int64_t now_ms);
 
+  // Per person of this frame (their whole-frame pass), the last second look
+  // at their continuing person of the previous frame, or nullopt. Whether it
+  // still holds is the caller's (pipeline/second_look.h). Thread-safe.
+  std::vector<std::optional<SecondLook>> SecondLooks(const std::vector<core::Person>& people,
+                                                     std::int64_t now_ms) const;
+  struct LookSeen {
+    core::Box box;  // the whole-frame pass's
+    std::optional<SecondLook> look;
+  };
+  void RememberSecondLooks(std::vector<LookSeen> people, std::int64_t now_ms);
+
   const ReuseConfig& config() const { return config_; }
 
  private:
@@ -116,6 +162,8 @@ class StreamMemory {
   std::optional<std::int64_t> previous_ms_;
   std::vector<MeshSeen> previous_mesh_;
   std::optional<std::int64_t> previous_mesh_ms_;
+  std::vector<LookSeen> previous_looks_;
+  std::optional<std::int64_t> previous_looks_ms_;
 };
 
 }  // namespace pmf::pipeline

@@ -8,6 +8,7 @@
 // are narrow, so several go side by side into one pass of the network.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -46,10 +47,24 @@ struct SmallPeopleConfig {
   core::Status Validate() const;
 };
 
-// Replaces the keypoints and box of each small person with those found in a
-// crop around it: the detection in that crop's part of the pass whose box
-// best overlaps the person's (intersection over union >= 0.3), else the
-// person is left as it was.
+// Indices into `people` (the detector's results on a frame of `frame`'s
+// size) of those the network saw small, smallest first, at most
+// config.max_people.
+std::vector<std::size_t> SmallPeople(const MoveNetConfig& net, cv::Size frame,
+                                     const SmallPeopleConfig& config,
+                                     const std::vector<core::Person>& people);
+
+// Replaces the keypoints and box of each person in `which` (indices into
+// `people`) with those found in a crop around it: the detection in that
+// crop's part of the pass whose box best overlaps the person's (intersection
+// over union >= 0.3), else the person is left as it was. Per index of
+// `which`, whether the look found the person (was replaced).
+core::StatusOr<std::vector<bool>> LookAgainAt(MoveNetDetector& detector, const cv::Mat& bgr,
+                                              const SmallPeopleConfig& config,
+                                              const std::vector<std::size_t>& which,
+                                              std::vector<core::Person>& people);
+
+// LookAgainAt(SmallPeople(...)): every small person.
 // `people` are the detector's results on `bgr`.
 core::Status LookAgainAtSmallPeople(MoveNetDetector& detector, const cv::Mat& bgr,
                                     const SmallPeopleConfig& config,
