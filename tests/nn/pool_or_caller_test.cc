@@ -45,8 +45,8 @@ TEST(PoolOrCallerTest, MeasuresThePoolThenTheCallerAfterAWarmUpRunEach) {
 TEST(PoolOrCallerTest, AnIdleMachineStaysOnThePoolAndProbesLessAndLess) {
   PoolOrCaller choice;
   const int on_pool = RunInferences(choice, 1000, Idle);
-  // 4 measuring runs, then probes after 16, 32, 64, ... runs.
-  EXPECT_GE(on_pool, 1000 - 2 - 6);
+  // 4 measuring runs, then probes of 2 runs after 16, 32, 64, ... runs.
+  EXPECT_GE(on_pool, 1000 - 2 - 6 * PoolOrCaller::kProbeRuns);
   EXPECT_LT(on_pool, 1000);
 }
 
@@ -55,7 +55,8 @@ TEST(PoolOrCallerTest, ABusyMachineMovesToTheCallerAndProbesThePoolRarely) {
   RunInferences(choice, 100, Idle);
   // Contention starts: the pool's average crosses 1.1 x 13.6 ms at once.
   const int on_pool = RunInferences(choice, 1000, Busy);
-  EXPECT_LE(on_pool, 1 + 6) << "one slow run to notice, then doubling probes";
+  EXPECT_LE(on_pool, 1 + 6 * PoolOrCaller::kProbeRuns)
+      << "one slow run to notice, then doubling probes";
 }
 
 TEST(PoolOrCallerTest, OneProbeBringsThePoolBackWhenContentionEnds) {
@@ -76,6 +77,31 @@ TEST(PoolOrCallerTest, ANoisySlowPoolRunIsCorrectedByTheNextProbe) {
   EXPECT_EQ(choice.Next(), Mode::kCaller);
   choice.Record(Mode::kCaller, 13.6);
   RunInferences(choice, PoolOrCaller::kFirstProbeInterval + 2, Idle);
+  EXPECT_EQ(RunInferences(choice, 10, Idle), 10);
+}
+
+TEST(PoolOrCallerTest, AProbeRunDisturbedOnceStillBringsThePoolBack) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  RunInferences(choice, 20, Busy);
+  ASSERT_EQ(choice.Next(), Mode::kCaller);
+  choice.Record(Mode::kCaller, 13.6);
+  // Contention is over; the first run of the next pool probe still meets
+  // another process's spinning threads, its second does not.
+  int after_probe = -1;  // runs since the disturbed probe run
+  for (int i = 0; i < PoolOrCaller::kMaxProbeInterval + 10 && after_probe < 1; ++i) {
+    const Mode mode = choice.Next();
+    double ms = Idle(mode);
+    if (after_probe >= 0) {
+      ++after_probe;
+    } else if (mode == Mode::kPool) {
+      ms = 40.0;
+      after_probe = 0;
+    }
+    choice.Record(mode, ms);
+  }
+  ASSERT_EQ(after_probe, 1) << "no pool probe came";
+  // A one-run probe would have lost to the caller's 13.6 ms and kept it.
   EXPECT_EQ(RunInferences(choice, 10, Idle), 10);
 }
 

@@ -15,8 +15,11 @@ PoolOrCaller::Mode PoolOrCaller::Next() {
     probe_interval_ = kFirstProbeInterval;
     return current_;
   }
+  if (probe_runs_left_ > 0) return other;
   if (runs_since_probe_ >= probe_interval_) {
     runs_since_probe_ = 0;
+    probe_runs_left_ = kProbeRuns;
+    probe_fastest_ms_ = 0;
     return other;
   }
   ++runs_since_probe_;
@@ -28,15 +31,24 @@ void PoolOrCaller::Record(Mode mode, double elapsed_ms) {
   ++timing.runs;
   if (timing.runs <= kWarmUpRuns) return;
   const bool probe = Measured(pool_) && Measured(caller_) && mode != current_;
+  if (probe) {
+    // The fastest of the probe's runs, taken as it is once they are all in.
+    probe_fastest_ms_ =
+        probe_fastest_ms_ > 0 ? std::min(probe_fastest_ms_, elapsed_ms) : elapsed_ms;
+    if (probe_runs_left_ > 0) --probe_runs_left_;
+    if (probe_runs_left_ > 0) return;
+    timing.estimate_ms = probe_fastest_ms_;
+    // A probe that leaves the mode in use ahead waits longer next time; one
+    // that wins makes Next() switch.
+    if (Of(current_).estimate_ms <= kSwitchRatio * probe_fastest_ms_) {
+      probe_interval_ = std::min(2 * probe_interval_, kMaxProbeInterval);
+    }
+    return;
+  }
   if (timing.runs == kWarmUpRuns + 1 || mode != current_) {
-    timing.estimate_ms = elapsed_ms;  // the first measure, or a probe: taken as it is
+    timing.estimate_ms = elapsed_ms;  // the first measure: taken as it is
   } else {
     timing.estimate_ms += kNewestWeight * (elapsed_ms - timing.estimate_ms);
-  }
-  // A probe that leaves the mode in use ahead waits longer next time; one
-  // that wins makes Next() switch.
-  if (probe && Of(current_).estimate_ms <= kSwitchRatio * elapsed_ms) {
-    probe_interval_ = std::min(2 * probe_interval_, kMaxProbeInterval);
   }
 }
 

@@ -37,9 +37,15 @@ class PoolOrCaller {
   // estimate: hysteresis against the pool's 15 % idle-machine edge flickering.
   static constexpr double kSwitchRatio = 1.1;
   // Runs between probes of the other mode, doubled after each probe that
-  // does not win (a probe costs one slow frame when the machine is busy).
+  // does not win (a probe costs slow frames when the machine is busy).
   static constexpr int kFirstProbeInterval = 16;
   static constexpr int kMaxProbeInterval = 512;
+  // Runs of a probe; the fastest is its measure. One run alone is at the
+  // mercy of a single disturbance: in `pmf-bench --peers` (2026-12-25, idle
+  // 2-core EPYC) a pool probe that met another process's spinning threads
+  // lost, each lost probe doubled the wait for the next, and the network
+  // ran on the caller (10.9 ms median) although the pool took 7.1.
+  static constexpr int kProbeRuns = 2;
 
  private:
   struct Timing {
@@ -55,6 +61,8 @@ class PoolOrCaller {
   Mode current_ = Mode::kPool;
   int runs_since_probe_ = 0;
   int probe_interval_ = kFirstProbeInterval;
+  int probe_runs_left_ = 0;      // runs of the current probe still to come
+  double probe_fastest_ms_ = 0;  // the fastest run of the current probe so far
 };
 
 }  // namespace pmf::nn
