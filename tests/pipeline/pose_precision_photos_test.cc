@@ -90,7 +90,10 @@ void CompareImage(const ImageLabel& label, Pipeline& fp32, Pipeline& int8, Compa
     ++out.found_fp32;
     const int j = testing::NearestNose(b, nose, tolerance);
     std::string where = label.file;
-    if (label.frame >= 0) where += "@" + std::to_string(label.frame);
+    if (label.frame >= 0) {
+      where += '@';
+      where += std::to_string(label.frame);
+    }
     if (label.rotate_degrees != 0) where += " turned";
     where += " " + person.where;
     if (j < 0) {
