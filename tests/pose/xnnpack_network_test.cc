@@ -169,6 +169,7 @@ TEST(MoveNetPrecisionTest, Int8HeadsStayNearFloat32) {
 
 TEST(MoveNetPrecisionTest, Int8WithoutValueRangesNamesSetup) {
   MoveNetConfig config;
+  config.precision = MoveNetConfig::Precision::kInt8;  // fp32, the default, reads no ranges
   config.value_ranges_path = (core::ModelsDir() / "no-such.ranges").string();
   const auto network = CreateXnnpackNetwork(config);
   EXPECT_EQ(network.status().code(), absl::StatusCode::kFailedPrecondition);
