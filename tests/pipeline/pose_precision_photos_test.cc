@@ -141,8 +141,11 @@ void CheckHalf(bool half_a) {
   auto labels = testing::LoadPeopleLabels(PMF_PEOPLE_LABELS);
   ASSERT_TRUE(labels.ok()) << labels.status();
   PipelineConfig fp32_config, int8_config;
+  // Every pass in one precision: the whole frame, the far-people tiles, the second look.
   fp32_config.pose.precision = pose::MoveNetConfig::Precision::kFp32;
+  fp32_config.pose.small_people_precision = pose::MoveNetConfig::Precision::kFp32;
   int8_config.pose.precision = pose::MoveNetConfig::Precision::kInt8;
+  int8_config.pose.small_people_precision = pose::MoveNetConfig::Precision::kInt8;
   auto fp32 = Pipeline::Create(fp32_config);
   ASSERT_TRUE(fp32.ok()) << fp32.status() << " (run scripts/setup)";
   auto int8 = Pipeline::Create(int8_config);

@@ -1,8 +1,11 @@
 // Real photos through the real converted MoveNet: how many people, and whether
 // each labelled nose, wrist and ankle lands on that body part
 // (labels/photos.txt says what a person sees, and the tolerance).
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -217,6 +220,8 @@ void ExpectSamePeople(const std::vector<core::Person>& expected,
 TEST(MoveNetDetectEachTest, EachImageGetsThePeopleDetectGivesItAloneInParallelOrInTurn) {
   MoveNetConfig config;
   config.instances = 2;
+  // The same arithmetic as Detect's, so the people must match to 0.01 px.
+  config.small_people_precision = MoveNetConfig::Precision::kFp32;
   const auto detector = MakeDetector(config);
   ASSERT_NE(detector, nullptr);
   std::vector<cv::Mat> images;
@@ -245,6 +250,57 @@ TEST(MoveNetDetectEachTest, EachImageGetsThePeopleDetectGivesItAloneInParallelOr
     ExpectSamePeople(alone[i], (*in_turn)[i], "in turn, image " + std::to_string(i));
   }
   EXPECT_TRUE(detector->DetectEach({})->empty());
+}
+
+float BoxCentreDistance(const core::Person& a, const core::Person& b) {
+  return std::hypot(a.bbox.x + a.bbox.width / 2 - b.bbox.x - b.bbox.width / 2,
+                    a.bbox.y + a.bbox.height / 2 - b.bbox.y - b.bbox.height / 2);
+}
+
+const core::Person& NearestPerson(const core::Person& to, const std::vector<core::Person>& among) {
+  return *std::min_element(among.begin(), among.end(), [&](const auto& a, const auto& b) {
+    return BoxCentreDistance(to, a) < BoxCentreDistance(to, b);
+  });
+}
+
+// By default DetectEach (the passes for people seen small) runs int8 copies,
+// Detect the float32 ones: each photo keeps its people, their keypoints
+// within the tolerance of docs/pose-precision.md (median <= 2 px).
+TEST(MoveNetDetectEachTest, Int8SmallPeopleCopiesKeepThePeopleOfTheFloat32Pass) {
+  MoveNetConfig config;
+  ASSERT_EQ(config.precision, MoveNetConfig::Precision::kFp32);
+  ASSERT_EQ(config.small_people_precision, MoveNetConfig::Precision::kInt8);
+  const auto detector = MakeDetector(config);
+  ASSERT_NE(detector, nullptr);
+  EXPECT_THAT(detector->ModelVersion(), ::testing::EndsWith("on xnnpack fp32, small people int8"));
+  std::vector<cv::Mat> images;
+  for (const char* file : {"face-api/sample1.jpg", "opencv/messi5.jpg"}) {
+    images.push_back(ReadPhoto(file));
+    ASSERT_FALSE(images.back().empty());
+  }
+  const auto small = detector->DetectEach(images);
+  ASSERT_TRUE(small.ok()) << small.status();
+  double largest_moved_px = 0.0;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto whole = detector->Detect(images[i]);
+    ASSERT_TRUE(whole.ok()) << whole.status();
+    ASSERT_EQ((*small)[i].size(), whole->size()) << "image " << i;
+    for (std::size_t p = 0; p < whole->size(); ++p) {
+      // Nearly equal person scores may come back in the other order.
+      const core::Person& same = NearestPerson((*whole)[p], (*small)[i]);
+      std::vector<double> moved;
+      for (std::size_t k = 0; k < core::kNumCocoKeypoints; ++k) {
+        const core::Keypoint& a = (*whole)[p].keypoints[k];
+        const core::Keypoint& b = same.keypoints[k];
+        if (a.score >= 0.1f) moved.push_back(std::hypot(a.x - b.x, a.y - b.y));
+      }
+      ASSERT_FALSE(moved.empty());
+      std::nth_element(moved.begin(), moved.begin() + moved.size() / 2, moved.end());
+      EXPECT_LE(moved[moved.size() / 2], 2.0) << "image " << i << ", person " << p;
+      largest_moved_px = std::max(largest_moved_px, *std::max_element(moved.begin(), moved.end()));
+    }
+  }
+  EXPECT_GT(largest_moved_px, 0.0) << "the small-people passes ran int8";
 }
 
 }  // namespace

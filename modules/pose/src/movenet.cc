@@ -32,6 +32,18 @@ XnnpackPrecision PrecisionOf(const MoveNetConfig& config) {
           .value_ranges_path = config.value_ranges_path};
 }
 
+// The config of the copies DetectEach runs: the same, in their precision.
+MoveNetConfig SmallPeopleConfig(MoveNetConfig config) {
+  config.precision = config.small_people_precision;
+  return config;
+}
+
+// OpenCV dnn runs float32 whatever the precision says.
+bool HasOwnSmallPeopleNetwork(const MoveNetConfig& config) {
+  return config.backend == MoveNetConfig::Backend::kXnnpack &&
+         config.small_people_precision != config.precision;
+}
+
 core::StatusOr<std::unique_ptr<HeadNetwork>> CreateNetwork(const MoveNetConfig& config) {
   const cv::Size input_size(config.input_width, config.input_height);
   if (config.backend == MoveNetConfig::Backend::kOpenCvDnn) {
@@ -89,8 +101,11 @@ core::Status MoveNetConfig::Validate() const {
   if (backend != Backend::kXnnpack && backend != Backend::kOpenCvDnn) {
     return absl::InvalidArgumentError("pose backend must be xnnpack or opencv");
   }
-  if (precision != Precision::kFp32 && precision != Precision::kInt8) {
-    return absl::InvalidArgumentError("pose precision must be fp32 or int8");
+  for (const Precision given : {precision, small_people_precision}) {
+    if (given != Precision::kFp32 && given != Precision::kInt8) {
+      return absl::InvalidArgumentError(
+          "pose precision and small_people_precision must be fp32 or int8");
+    }
   }
   return decoder.Validate();
 }
@@ -114,6 +129,11 @@ std::string MoveNetDetector::ModelVersion() const {
   if (config_.backend == MoveNetConfig::Backend::kXnnpack) {
     version += ' ';
     version += core::SpellingOf(MoveNetConfig::kPrecisionNames, config_.precision, "unknown");
+    if (small_people_ != nullptr) {
+      version += ", small people ";
+      version += core::SpellingOf(MoveNetConfig::kPrecisionNames, config_.small_people_precision,
+                                  "unknown");
+    }
   }
   return version;
 }
@@ -142,6 +162,20 @@ core::StatusOr<std::unique_ptr<XnnpackNetwork>> CreateXnnpackNetwork(MoveNetConf
                                 config.num_threads, PrecisionOf(config));
 }
 
+core::StatusOr<std::unique_ptr<MoveNetDetector::Copies>> MoveNetDetector::CreateCopies(
+    const MoveNetConfig& config) {
+  auto copies = std::make_unique<Copies>();
+  for (int i = 0; i < config.instances; ++i) {
+    PMF_ASSIGN_OR_RETURN(std::unique_ptr<HeadNetwork> network, CreateNetwork(config));
+    // Warm-up: the first forward allocates and fuses layers; keep that out of requests.
+    const cv::Mat black(config.input_height, config.input_width, CV_8UC3, cv::Scalar::all(0));
+    PMF_RETURN_IF_ERROR(network->Run(black).status());
+    copies->free.push_back(network.get());
+    copies->networks.push_back(std::move(network));
+  }
+  return copies;
+}
+
 core::StatusOr<std::unique_ptr<MoveNetDetector>> MoveNetDetector::Create(
     const MoveNetConfig& config) {
   PMF_RETURN_IF_ERROR(config.Validate());
@@ -149,48 +183,51 @@ core::StatusOr<std::unique_ptr<MoveNetDetector>> MoveNetDetector::Create(
   if (resolved.instances == 0) {
     resolved.instances = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
-  std::vector<std::unique_ptr<HeadNetwork>> networks;
-  for (int i = 0; i < resolved.instances; ++i) {
-    PMF_ASSIGN_OR_RETURN(std::unique_ptr<HeadNetwork> network, CreateNetwork(resolved));
-    // Warm-up: the first forward allocates and fuses layers; keep that out of requests.
-    const cv::Mat black(config.input_height, config.input_width, CV_8UC3, cv::Scalar::all(0));
-    PMF_RETURN_IF_ERROR(network->Run(black).status());
-    networks.push_back(std::move(network));
+  PMF_ASSIGN_OR_RETURN(std::unique_ptr<Copies> whole_frame, CreateCopies(resolved));
+  std::unique_ptr<Copies> small_people;
+  if (HasOwnSmallPeopleNetwork(resolved)) {
+    PMF_ASSIGN_OR_RETURN(small_people, CreateCopies(SmallPeopleConfig(resolved)));
   }
-  return std::unique_ptr<MoveNetDetector>(new MoveNetDetector(resolved, std::move(networks)));
+  return std::unique_ptr<MoveNetDetector>(
+      new MoveNetDetector(resolved, std::move(whole_frame), std::move(small_people)));
 }
 
-MoveNetDetector::MoveNetDetector(MoveNetConfig config,
-                                 std::vector<std::unique_ptr<HeadNetwork>> networks)
-    : config_(std::move(config)), networks_(std::move(networks)) {
-  for (const auto& network : networks_) free_.push_back(network.get());
-}
+MoveNetDetector::MoveNetDetector(MoveNetConfig config, std::unique_ptr<Copies> whole_frame,
+                                 std::unique_ptr<Copies> small_people)
+    : config_(std::move(config)),
+      whole_frame_(std::move(whole_frame)),
+      small_people_(std::move(small_people)) {}
 
 class MoveNetDetector::Lease {
  public:
-  explicit Lease(MoveNetDetector& detector) : detector_(detector) {
-    std::unique_lock<std::mutex> lock(detector_.free_mutex_);
-    detector_.free_changed_.wait(lock, [&] { return !detector_.free_.empty(); });
-    network_ = detector_.free_.back();
-    detector_.free_.pop_back();
+  explicit Lease(Copies& copies) : copies_(copies) {
+    std::unique_lock<std::mutex> lock(copies_.free_mutex);
+    copies_.free_changed.wait(lock, [&] { return !copies_.free.empty(); });
+    network_ = copies_.free.back();
+    copies_.free.pop_back();
   }
   ~Lease() {
     {
-      const std::lock_guard<std::mutex> lock(detector_.free_mutex_);
-      detector_.free_.push_back(network_);
+      const std::lock_guard<std::mutex> lock(copies_.free_mutex);
+      copies_.free.push_back(network_);
     }
-    detector_.free_changed_.notify_one();
+    copies_.free_changed.notify_one();
   }
   Lease(const Lease&) = delete;
   Lease& operator=(const Lease&) = delete;
   HeadNetwork& network() { return *network_; }
 
  private:
-  MoveNetDetector& detector_;
+  Copies& copies_;
   HeadNetwork* network_ = nullptr;
 };
 
 core::StatusOr<std::vector<core::Person>> MoveNetDetector::Detect(const cv::Mat& bgr) {
+  return DetectOn(*whole_frame_, bgr);
+}
+
+core::StatusOr<std::vector<core::Person>> MoveNetDetector::DetectOn(Copies& copies,
+                                                                    const cv::Mat& bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     return absl::InvalidArgumentError("pose detection needs a non-empty 8-bit BGR image");
   }
@@ -199,7 +236,7 @@ core::StatusOr<std::vector<core::Person>> MoveNetDetector::Detect(const cv::Mat&
   const Letterbox box = LetterboxImage(bgr, input_size, &letterboxed);
   // The heads are views of the network's own buffers: decode them before
   // the next request may overwrite them.
-  Lease lease(*this);
+  Lease lease(copies);
   PMF_ASSIGN_OR_RETURN(const HeadTensors heads, lease.network().Run(letterboxed));
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> people,
                        DecodePeople(heads, config_.decoder, input_size.width, input_size.height));
@@ -220,12 +257,14 @@ core::StatusOr<std::vector<std::vector<core::Person>>> MoveNetDetector::DetectEa
       alone ? std::min<std::size_t>({images.size(), static_cast<std::size_t>(config_.instances),
                                      std::max(1u, std::thread::hardware_concurrency())})
             : 1;
+  Copies& copies = small_people_ != nullptr ? *small_people_ : *whole_frame_;
   std::atomic<std::size_t> next{0};
   const auto run_lane = [&] {
     // With helpers every lane counts, so each pass runs on its own core.
     std::optional<nn::ConcurrentWork::Scope> counted;
     if (lanes > 1) counted.emplace();
-    for (std::size_t i = next++; i < images.size(); i = next++) results[i] = Detect(images[i]);
+    for (std::size_t i = next++; i < images.size(); i = next++)
+      results[i] = DetectOn(copies, images[i]);
   };
   std::vector<std::thread> helpers;
   for (std::size_t lane = 1; lane < lanes; ++lane) helpers.emplace_back(run_lane);
