@@ -19,6 +19,7 @@
 #include "pmf/pose/letterbox.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/xnnpack_network.h"
+#include "quiet_processes.h"
 
 namespace pmf::bench {
 namespace fs = std::filesystem;
@@ -43,19 +44,28 @@ constexpr int kWarmUpRuns = 5;
 
 // Rounds of [pmf block, peer block] per contest after a warm-up of both; who
 // goes first alternates, so neither side always runs right after the other's
-// warm caches or on the same moment of a neighbour's load.
-core::Status RunInterleaved(std::vector<Contest>& contests, int rounds, int runs) {
+// warm caches or on the same moment of a neighbour's load. Every timed block
+// starts once the threads of `quiet_pids` (the bench's own, the calling one
+// aside, and the onnxruntime children) have stopped running
+// (quiet_processes.h): neither side is timed beside the other's spinning
+// leftovers. Adds the time waited [ms] to *waited_ms.
+core::Status RunInterleaved(std::vector<Contest>& contests, int rounds, int runs,
+                            const std::vector<pid_t>& quiet_pids, double* waited_ms) {
   for (Contest& contest : contests) {
     std::vector<double> discarded;
     PMF_RETURN_IF_ERROR(contest.pmf(kWarmUpRuns, &discarded));
     PMF_RETURN_IF_ERROR(contest.peer(kWarmUpRuns, &discarded));
   }
+  auto timed = [&](const Block& block, std::vector<double>* ms) {
+    *waited_ms += WaitUntilQuiet(quiet_pids);
+    return block(runs, ms);
+  };
   for (int round = 0; round < rounds; ++round) {
     for (Contest& contest : contests) {
       const bool pmf_first = round % 2 == 0;
-      if (pmf_first) PMF_RETURN_IF_ERROR(contest.pmf(runs, &contest.pmf_ms));
-      PMF_RETURN_IF_ERROR(contest.peer(runs, &contest.peer_ms));
-      if (!pmf_first) PMF_RETURN_IF_ERROR(contest.pmf(runs, &contest.pmf_ms));
+      if (pmf_first) PMF_RETURN_IF_ERROR(timed(contest.pmf, &contest.pmf_ms));
+      PMF_RETURN_IF_ERROR(timed(contest.peer, &contest.peer_ms));
+      if (!pmf_first) PMF_RETURN_IF_ERROR(timed(contest.pmf, &contest.pmf_ms));
     }
   }
   return absl::OkStatus();
@@ -330,9 +340,17 @@ core::Status RunContests(const PeersOptions& options, const std::vector<cv::Mat>
       config.input_height, c.threads, c.peer->version().c_str(), chips.size(),
       options.blas_kernels.c_str());
   std::vector<Contest> contests = MakeContests(c, chips, frame);
-  PMF_RETURN_IF_ERROR(RunInterleaved(contests, options.rounds, options.runs));
+  const std::vector<pid_t> quiet_pids = {::getpid(), c.peer->pid(), c.peer_sleeping->pid(),
+                                         c.peer_1_thread->pid()};
+  double waited_ms = 0;
+  PMF_RETURN_IF_ERROR(
+      RunInterleaved(contests, options.rounds, options.runs, quiet_pids, &waited_ms));
   PrintContests(contests);
   PMF_RETURN_IF_ERROR(PrintCorrectness(c, chips));
+  std::printf(
+      "quiet before each block: %.0f ms waited over %zu blocks until the bench's and "
+      "onnxruntime's threads stopped running\n",
+      waited_ms, 2 * contests.size() * static_cast<std::size_t>(options.rounds));
   std::printf("load average (1, 5, 15 min): before %s, after %s\n", load_before.c_str(),
               LoadAverage().c_str());
   return absl::OkStatus();

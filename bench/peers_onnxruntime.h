@@ -60,6 +60,8 @@ class OnnxruntimePose {
 
   // "1.30.0": onnxruntime's version as the package reports it.
   const std::string& version() const { return version_; }
+  // The Node.js child's process id (its threads are onnxruntime's).
+  pid_t pid() const { return pid_; }
 
  private:
   OnnxruntimePose(pid_t pid, std::FILE* to_child, std::FILE* from_child, cv::Size size,

@@ -60,3 +60,9 @@ target_link_libraries(pmf-pose-precision PRIVATE pmf::pose pmf::nn pmf::core ope
 target_compile_features(pmf-pose-precision PRIVATE cxx_std_20)
 target_compile_definitions(pmf-pose-precision PRIVATE
   PMF_POSE_CALIBRATION_PHOTOS="${CMAKE_CURRENT_SOURCE_DIR}/labels/pose_calibration.txt")
+
+# pmf-pose-layers (build/bin): the float32 pose network timed layer by layer,
+# each layer compiled alone (docs/pose-network.md).
+add_executable(pmf-pose-layers pose_layers_main.cc)
+target_link_libraries(pmf-pose-layers PRIVATE pmf::nn pmf::core pmf_warnings)
+target_compile_features(pmf-pose-layers PRIVATE cxx_std_20)

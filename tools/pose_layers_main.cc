@@ -1,0 +1,175 @@
+// pmf-pose-layers: the float32 pose network layer by layer (docs/pose-network.md).
+//
+//   pmf-pose-layers [--runs N] [--threads N] [--csv]
+//
+// Each of MoveNet's layers is compiled alone, as a one-layer XNNPACK graph
+// whose input and output are external buffers, and timed on its own: min and
+// median [ms] of N runs (default 200) after 5 warm-up runs. An add reads its
+// one input twice (the same work as two inputs of that shape). Then the whole
+// graph on the same thread count, for the sum's overhead against it. The
+// input is random in [-1, 1]: a layer's time does not depend on its values.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "pmf/core/paths.h"
+#include "pmf/nn/flat_model.h"
+#include "pmf/nn/xnnpack_graph.h"
+
+namespace {
+
+using pmf::nn::FlatLayer;
+using pmf::nn::FlatModel;
+using pmf::nn::FlatOp;
+using pmf::nn::FlatShape;
+
+// MoveNetConfig's default input.
+constexpr std::uint32_t kHeight = 192;
+constexpr std::uint32_t kWidth = 256;
+constexpr int kWarmUpRuns = 5;
+
+const char* OpName(const FlatLayer& layer) {
+  switch (layer.op) {
+    case FlatOp::kConv2d:
+      return layer.kernel_height == 1 && layer.kernel_width == 1 ? "conv1x1" : "conv";
+    case FlatOp::kDepthwiseConv2d:
+      return "dwconv";
+    case FlatOp::kAdd:
+      return "add";
+    case FlatOp::kResizeBilinear:
+      return "resize";
+    case FlatOp::kSigmoid:
+      return "sigmoid";
+    default:
+      return "other";
+  }
+}
+
+// Layer `layer` alone, reading value 0 (of its first input's shape).
+FlatModel OneLayerModel(const FlatLayer& layer, std::uint32_t input_channels) {
+  FlatModel model;
+  model.input_channels = input_channels;
+  FlatLayer alone = layer;
+  alone.inputs = {pmf::nn::kFlatInputValue,
+                  layer.op == FlatOp::kAdd ? pmf::nn::kFlatInputValue : pmf::nn::kFlatUnusedValue};
+  model.layers.push_back(std::move(alone));
+  model.outputs.push_back({"out", 1, layer.output_channels});
+  return model;
+}
+
+struct Timing {
+  double min_ms = 0, median_ms = 0;
+};
+
+Timing TimeGraph(pmf::nn::XnnpackGraph& graph, int runs, bool caller_only) {
+  std::vector<double> ms;
+  for (int i = 0; i < runs + kWarmUpRuns; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto status = caller_only ? graph.InvokeOnCaller() : graph.Invoke();
+    const double elapsed =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!status.ok()) std::fprintf(stderr, "pmf-pose-layers: %s\n", status.ToString().c_str());
+    if (i >= kWarmUpRuns) ms.push_back(elapsed);
+  }
+  std::sort(ms.begin(), ms.end());
+  return {ms.front(), ms[ms.size() / 2]};
+}
+
+void FillRandom(float* data, std::size_t count) {
+  std::mt19937 random(23);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  for (std::size_t i = 0; i < count; ++i) data[i] = uniform(random);
+}
+
+double Gflop(const FlatLayer& layer, const FlatShape& out) {
+  const double pixels = static_cast<double>(out.height) * out.width;
+  if (layer.op == FlatOp::kConv2d) {
+    return 2e-9 * pixels * out.channels * layer.kernel_height * layer.kernel_width *
+           layer.input_channels;
+  }
+  if (layer.op == FlatOp::kDepthwiseConv2d) {
+    return 2e-9 * pixels * out.channels * layer.kernel_height * layer.kernel_width;
+  }
+  return 1e-9 * pixels * out.channels;
+}
+
+int Run(int runs, int threads, bool csv) {
+  const std::string path = (pmf::core::ModelsDir() / "movenet_multipose_lightning.xnn").string();
+  auto loaded = pmf::nn::LoadFlatModel(path);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "pmf-pose-layers: %s\n", loaded.status().ToString().c_str());
+    return 1;
+  }
+  auto model = std::make_shared<const FlatModel>(std::move(*loaded));
+  auto shapes = pmf::nn::InferFlatShapes(*model, kHeight, kWidth);
+  auto pool = pmf::nn::MakeXnnpackThreadpool(threads);
+  if (!shapes.ok() || !pool.ok()) {
+    std::fprintf(stderr, "pmf-pose-layers: %s\n",
+                 (shapes.ok() ? pool.status() : shapes.status()).ToString().c_str());
+    return 1;
+  }
+  const bool caller_only = threads == 1;
+  std::printf(csv ? "layer,op,kernel,stride,in,out,gflop,min_ms,median_ms\n"
+                  : "layer op       k s  input        output        GFLOP   min[ms] median[ms]\n");
+  double sum_min = 0, sum_median = 0;
+  for (std::size_t i = 0; i < model->layers.size(); ++i) {
+    const FlatLayer& layer = model->layers[i];
+    const FlatShape& in = (*shapes)[layer.inputs[0]];
+    const FlatShape& out = (*shapes)[i + 1];
+    auto alone = std::make_shared<const FlatModel>(OneLayerModel(layer, in.channels));
+    auto graph = pmf::nn::XnnpackGraph::Create(alone, in.height, in.width, *pool);
+    if (!graph.ok()) {
+      std::fprintf(stderr, "pmf-pose-layers: layer %zu: %s\n", i,
+                   graph.status().ToString().c_str());
+      return 1;
+    }
+    FillRandom((*graph)->input(), std::size_t{in.height} * in.width * in.channels);
+    const Timing t = TimeGraph(**graph, runs, caller_only);
+    sum_min += t.min_ms;
+    sum_median += t.median_ms;
+    const char* format = csv ? "%zu,%s,%u,%u,%ux%ux%u,%ux%ux%u,%.4f,%.4f,%.4f\n"
+                             : "%5zu %-8s %u %u  %3ux%3ux%-4u %3ux%3ux%-4u %.4f  %.4f  %.4f\n";
+    std::printf(format, i, OpName(layer), layer.kernel_height, layer.stride_height, in.height,
+                in.width, in.channels, out.height, out.width, out.channels, Gflop(layer, out),
+                t.min_ms, t.median_ms);
+  }
+  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool);
+  if (!whole.ok()) {
+    std::fprintf(stderr, "pmf-pose-layers: %s\n", whole.status().ToString().c_str());
+    return 1;
+  }
+  FillRandom((*whole)->input(), std::size_t{kHeight} * kWidth * model->input_channels);
+  const Timing t = TimeGraph(**whole, runs, caller_only);
+  std::printf(
+      "%s%d thread(s), %d runs: sum of layers alone min %.3f ms, median %.3f ms; whole graph "
+      "min %.3f ms, median %.3f ms\n",
+      csv ? "# " : "", threads, runs, sum_min, sum_median, t.min_ms, t.median_ms);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 200, threads = 1;
+  bool csv = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (arg == "--runs" && has_value) {
+      runs = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--threads" && has_value) {
+      threads = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--csv") {
+      csv = true;
+    } else {
+      std::fprintf(stderr, "usage: pmf-pose-layers [--runs N] [--threads N] [--csv]\n");
+      return 2;
+    }
+  }
+  return Run(runs, threads, csv);
+}
