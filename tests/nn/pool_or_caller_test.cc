@@ -105,5 +105,36 @@ TEST(PoolOrCallerTest, AProbeRunDisturbedOnceStillBringsThePoolBack) {
   EXPECT_EQ(RunInferences(choice, 10, Idle), 10);
 }
 
+// XnnpackGraph skips a pool probe whose ping is not answered in time.
+TEST(PoolOrCallerTest, ASkippedProbeStaysOnTheCallerAndWaitsTwiceAsLong) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  RunInferences(choice, 20, Busy);
+  ASSERT_EQ(choice.Next(), Mode::kCaller);
+  choice.Record(Mode::kCaller, 20.0);
+  // Skips the next probe; the inferences up to and including it.
+  auto runs_to_probe = [&] {
+    for (int i = 1; i <= 2 * PoolOrCaller::kMaxProbeInterval; ++i) {
+      const Mode mode = choice.Next();
+      if (choice.IsProbe(mode)) {
+        EXPECT_EQ(mode, Mode::kPool);
+        choice.SkipProbe();
+        choice.Record(Mode::kCaller, 20.0);
+        return i;
+      }
+      choice.Record(mode, Busy(mode));
+    }
+    return -1;
+  };
+  ASSERT_GT(runs_to_probe(), 0) << "no probe came";
+  // Runs on the caller between two skipped probes, then between the next two.
+  const int wait = runs_to_probe() - 1;
+  const int next_wait = runs_to_probe() - 1;
+  ASSERT_GT(wait, 0);
+  EXPECT_EQ(next_wait, 2 * wait) << "a skipped probe doubles the wait, as a lost one does";
+  EXPECT_GT(choice.EstimateMs(Mode::kPool), choice.EstimateMs(Mode::kCaller));
+  EXPECT_EQ(choice.Next(), Mode::kCaller) << "no second run of a skipped probe";
+}
+
 }  // namespace
 }  // namespace pmf::nn

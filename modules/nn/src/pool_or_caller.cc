@@ -26,6 +26,13 @@ PoolOrCaller::Mode PoolOrCaller::Next() {
   return current_;
 }
 
+void PoolOrCaller::SkipProbe() {
+  probe_runs_left_ = 0;
+  probe_fastest_ms_ = 0;
+  runs_since_probe_ = 0;
+  probe_interval_ = std::min(2 * probe_interval_, kMaxProbeInterval);
+}
+
 void PoolOrCaller::Record(Mode mode, double elapsed_ms) {
   Timing& timing = Of(mode);
   ++timing.runs;

@@ -26,6 +26,18 @@ constexpr std::size_t kExtraFloats = (XNN_EXTRA_BYTES + sizeof(float) - 1) / siz
 // and the other stages need. Measured with pmf-bench: same pose median (8.6
 // vs 8.8 ms). No FP16 or sparse hints: the network is dense float32.
 constexpr std::uint32_t kRuntimeFlags = XNN_FLAG_YIELD_WORKERS;
+// A probe of the pool first pings it (one empty task per thread) and goes to
+// the caller when the workers take longer than this to answer. Why: with
+// another process holding the other core, each of the network's ~100
+// per-operator joins waits for the scheduler, and one pool run of MoveNet
+// took 300-700 ms (pmf-bench --peers on the 2-core EPYC at load ~2,
+// 2026-12-25), so a 2-run probe stalled a stream for over a second; the
+// ping's one join costs one wait instead. 1 ms: measured here with 200
+// pings 10 ms apart, a parked worker answered in 0.005 ms (median; p90 1.7
+// ms with other sessions' builds at load 2.5), and with two busy loops on
+// the two cores in 3-30 ms; ~100 joins at 1 ms would cost far more than the
+// pool's ~3 ms edge on an idle machine.
+constexpr double kPoolAnswerBudgetMs = 1.0;
 
 core::Status InitializeXnnpack() {
   static std::once_flag once;
@@ -51,6 +63,15 @@ std::size_t WidestUnbiasedConvolution(const FlatModel& model) {
     }
   }
   return widest;
+}
+
+double PoolJoinMs(pthreadpool* pool) {
+  const auto start = std::chrono::steady_clock::now();
+  pthreadpool_parallelize_1d(
+      pool, [](void* /*context*/, std::size_t /*task*/) {}, /*context=*/nullptr,
+      pthreadpool_get_threads_count(pool), /*flags=*/0);
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace
@@ -182,7 +203,12 @@ core::Status XnnpackGraph::Invoke() {
   // Not recorded: a caller run beside another frame is no measure of the
   // caller alone.
   if (caller_runtime_ == nullptr || ConcurrentWork::Now() > 1) return InvokeOnCaller();
-  const PoolOrCaller::Mode mode = threading_.Next();
+  PoolOrCaller::Mode mode = threading_.Next();
+  if (mode == PoolOrCaller::Mode::kPool && threading_.IsProbe(mode) &&
+      PoolJoinMs(threadpool_.get()) > kPoolAnswerBudgetMs) {
+    threading_.SkipProbe();
+    mode = PoolOrCaller::Mode::kCaller;
+  }
   const auto start = std::chrono::steady_clock::now();
   const xnn_status status = xnn_invoke_runtime(
       (mode == PoolOrCaller::Mode::kPool ? pooled_runtime_ : caller_runtime_).get());

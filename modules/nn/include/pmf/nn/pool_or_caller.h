@@ -23,6 +23,14 @@ class PoolOrCaller {
   // The wall time [ms] the inference Next() chose took.
   void Record(Mode mode, double elapsed_ms);
 
+  // Whether `mode`, as Next() returned it, is a probe of the mode not in use.
+  bool IsProbe(Mode mode) const { return Measured(pool_) && Measured(caller_) && mode != current_; }
+  // Ends the probe Next() has begun as lost without running it (the caller
+  // found the pool unable to answer: XnnpackGraph pings it first); the next
+  // probe waits twice as long, as after a probe that ran and lost. The
+  // inference then runs, and is recorded, on the mode in use.
+  void SkipProbe();
+
   // Each mode's time estimate [ms]; 0 until it has one.
   double EstimateMs(Mode mode) const { return Of(mode).estimate_ms; }
 
