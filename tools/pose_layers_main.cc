@@ -1,12 +1,16 @@
 // pmf-pose-layers: the float32 pose network layer by layer (docs/pose-network.md).
 //
-//   pmf-pose-layers [--runs N] [--threads N] [--csv]
+//   pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES]
 //
 // Each of MoveNet's layers is compiled alone, as a one-layer XNNPACK graph
 // whose input and output are external buffers, and timed on its own: min and
 // median [ms] of N runs (default 200) after 5 warm-up runs. An add reads its
 // one input twice (the same work as two inputs of that shape). Then the whole
-// graph on the same thread count, for the sum's overhead against it. The
+// graph on the same thread count, for the sum's overhead against it, and with
+// --prefix K the first K layers as one graph (where, in the network, the
+// layers cost more together than alone: activations and weights no longer
+// warm in the caches); --split BYTES: the whole graph with
+// XnnpackGraphOptions::split_weights_above_bytes. The
 // input is random in [-1, 1]: a layer's time does not depend on its values.
 #include <algorithm>
 #include <chrono>
@@ -98,7 +102,17 @@ double Gflop(const FlatLayer& layer, const FlatShape& out) {
   return 1e-9 * pixels * out.channels;
 }
 
-int Run(int runs, int threads, bool csv) {
+// Layers 0..count-1 of `model`, the last one's output the only output.
+FlatModel PrefixModel(const FlatModel& model, std::size_t count) {
+  FlatModel prefix;
+  prefix.input_channels = model.input_channels;
+  prefix.layers.assign(model.layers.begin(), model.layers.begin() + count);
+  prefix.outputs.push_back(
+      {"out", static_cast<std::uint32_t>(count), prefix.layers.back().output_channels});
+  return prefix;
+}
+
+int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) {
   const std::string path = (pmf::core::ModelsDir() / "movenet_multipose_lightning.xnn").string();
   auto loaded = pmf::nn::LoadFlatModel(path);
   if (!loaded.ok()) {
@@ -138,7 +152,21 @@ int Run(int runs, int threads, bool csv) {
                 in.width, in.channels, out.height, out.width, out.channels, Gflop(layer, out),
                 t.min_ms, t.median_ms);
   }
-  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool);
+  if (prefix > 0 && prefix <= model->layers.size()) {
+    auto head = pmf::nn::XnnpackGraph::Create(
+        std::make_shared<const FlatModel>(PrefixModel(*model, prefix)), kHeight, kWidth, *pool);
+    if (!head.ok()) {
+      std::fprintf(stderr, "pmf-pose-layers: %s\n", head.status().ToString().c_str());
+      return 1;
+    }
+    FillRandom((*head)->input(), std::size_t{kHeight} * kWidth * model->input_channels);
+    const Timing t = TimeGraph(**head, runs, caller_only);
+    std::printf("%slayers 0-%zu as one graph: min %.3f ms, median %.3f ms\n", csv ? "# " : "",
+                prefix - 1, t.min_ms, t.median_ms);
+  }
+  pmf::nn::XnnpackGraphOptions options;
+  options.split_weights_above_bytes = split;
+  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool, options);
   if (!whole.ok()) {
     std::fprintf(stderr, "pmf-pose-layers: %s\n", whole.status().ToString().c_str());
     return 1;
@@ -157,6 +185,7 @@ int Run(int runs, int threads, bool csv) {
 int main(int argc, char** argv) {
   int runs = 200, threads = 1;
   bool csv = false;
+  std::size_t prefix = 0, split = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -164,12 +193,18 @@ int main(int argc, char** argv) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (arg == "--threads" && has_value) {
       threads = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--prefix" && has_value) {
+      prefix = static_cast<std::size_t>(std::max(0, std::atoi(argv[++i])));
+    } else if (arg == "--split" && has_value) {
+      split = static_cast<std::size_t>(std::max(0, std::atoi(argv[++i])));
     } else if (arg == "--csv") {
       csv = true;
     } else {
-      std::fprintf(stderr, "usage: pmf-pose-layers [--runs N] [--threads N] [--csv]\n");
+      std::fprintf(
+          stderr,
+          "usage: pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES]\n");
       return 2;
     }
   }
-  return Run(runs, threads, csv);
+  return Run(runs, threads, csv, prefix, split);
 }

@@ -7,6 +7,7 @@
 // pads that make its residual adds of unequal shapes equal; for MediaPipe's
 // face mesh, PReLU's per-channel slopes.
 #include "pmf/nn/xnnpack_graph.h"
+#include "pmf/nn/split_wide_blocks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -419,6 +420,56 @@ TEST(XnnpackGraphTest, PReluScalesNegativesByTheirChannelsSlope) {
     negatives += got[p * 4] < 0.0f;
   }
   EXPECT_GT(negatives, 0);
+}
+
+// An inverted-residual block as MoveNet's 6x8 stage has them: expand 1x1
+// with ReLU6, depthwise 3x3 with ReLU6, project 1x1 linear, then the
+// residual add, with biases.
+FlatModel InvertedResidualBlock(std::uint32_t channels, std::uint32_t wide) {
+  FlatModel model;
+  model.input_channels = channels;
+  FlatLayer expand = Convolution(FlatOp::kConv2d, channels, wide, 1, 1, {0, 0, 0, 0});
+  expand.bias = Random(wide, 2);
+  expand.output_min = 0.0f;
+  expand.output_max = 6.0f;
+  FlatLayer depthwise = Convolution(FlatOp::kDepthwiseConv2d, wide, wide, 3, 1, {1, 1, 1, 1});
+  depthwise.inputs[0] = 1;
+  depthwise.filter = Random(9 * wide, 3);
+  depthwise.bias = Random(wide, 4);
+  depthwise.output_min = 0.0f;
+  depthwise.output_max = 6.0f;
+  FlatLayer project = Convolution(FlatOp::kConv2d, wide, channels, 1, 1, {0, 0, 0, 0});
+  project.inputs[0] = 2;
+  project.filter = Random(std::size_t{wide} * channels, 5);
+  project.bias = Random(channels, 6);
+  model.layers = {expand, depthwise, project,
+                  testing::ElementwiseLayer(FlatOp::kAdd, channels, 3, kFlatInputValue)};
+  model.outputs = {{"out", 4, channels}};
+  return model;
+}
+
+TEST(XnnpackGraphTest, SplitWideBlocksGiveTheSameOutputsFromCacheSizedPieces) {
+  const FlatShape in{6, 8, 64};
+  const FlatModel model = InvertedResidualBlock(in.channels, /*wide=*/384);
+  const Tensor input = Random(std::size_t{in.height} * in.width * in.channels, 7);
+  // 384 x 64 float32 weights: 96 KiB a 1x1 layer; at most 32 KiB: 3 pieces of 128.
+  const FlatModel split = SplitWideBlocks(model, /*max_weight_bytes=*/32 * 1024);
+  ASSERT_EQ(split.layers.size(), 3u * 3 + 2 + 1)
+      << "3 x (expand, depthwise, project), 2 adds, residual";
+  EXPECT_EQ(split.layers[0].output_channels, 128u);
+  EXPECT_EQ(split.layers[2].bias.size(), 64u) << "the first piece keeps the project bias";
+  EXPECT_TRUE(split.layers[5].bias.empty()) << "the others add none";
+  EXPECT_EQ(SplitWideBlocks(model, /*max_weight_bytes=*/96 * 1024).layers.size(),
+            model.layers.size())
+      << "weights within the bound stay whole";
+  // The sum of 384 products in a different order: a little more than 27's rounding.
+  const Tensor whole = RunModel(model, in, input);
+  const Tensor pieces = RunModel(split, in, input);
+  ASSERT_EQ(whole.size(), pieces.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) {
+    ASSERT_NEAR(pieces[i], whole[i], 1e-4f * std::max(1.0f, std::fabs(whole[i])))
+        << "element " << i;
+  }
 }
 
 TEST(XnnpackGraphTest, TooSmallInputIsAnError) {

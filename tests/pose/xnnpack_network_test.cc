@@ -9,6 +9,7 @@
 // The bounds leave 100x and 30x of room and still cannot move a keypoint
 // visibly (1e-2 cells = 0.04 input px at stride 4).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -16,6 +17,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "pmf/core/paths.h"
+#include "pmf/nn/flat_model.h"
+#include "pmf/nn/xnnpack_graph.h"
 #include "pmf/pose/letterbox.h"
 #include "pmf/pose/movenet.h"
 #include "pmf/pose/opencv_network.h"
@@ -165,6 +168,37 @@ TEST(MoveNetPrecisionTest, Int8HeadsStayNearFloat32) {
   EXPECT_LT(MaxAbsDiff(fp32_heads.keypoint_heatmap, b->keypoint_heatmap), 0.1);
   EXPECT_LT(MaxAbsDiff(fp32_heads.keypoint_offset, b->keypoint_offset), 1.0);
   EXPECT_GT(MaxAbsDiff(fp32_heads.keypoint_heatmap, b->keypoint_heatmap), 0.0) << "int8 ran";
+}
+
+// The pose network splits its wide 6x8 blocks into pieces whose weights fit
+// the L2 (XnnpackGraphOptions::split_weights_above_bytes); the same sums in
+// another order, so every head stays within 1e-4 of the whole graph's.
+TEST(MoveNetSplitBlocksTest, HeadsOfARealPhotoMatchTheUnsplitGraph) {
+  auto model = nn::LoadFlatModel(FlatPath());
+  ASSERT_TRUE(model.ok()) << model.status();
+  const auto shared = std::make_shared<const nn::FlatModel>(std::move(*model));
+  nn::XnnpackGraphOptions split;
+  split.split_weights_above_bytes = 512 * 1024;  // as XnnpackNetwork compiles it
+  auto whole = nn::XnnpackGraph::Create(shared, 192, 256, /*threadpool=*/nullptr);
+  auto pieces = nn::XnnpackGraph::Create(shared, 192, 256, /*threadpool=*/nullptr, split);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  ASSERT_TRUE(pieces.ok()) << pieces.status();
+  const cv::Mat input = Letterboxed({256, 192});
+  ASSERT_FALSE(input.empty());
+  for (auto* graph : {whole->get(), pieces->get()}) {
+    FillNetworkInput(input, graph->input());
+    ASSERT_TRUE(graph->InvokeOnCaller().ok());
+  }
+  double worst = 0.0;
+  for (std::size_t k = 0; k < shared->outputs.size(); ++k) {
+    const nn::FlatShape& shape = (*whole)->output_shape(k);
+    const std::size_t count = std::size_t{shape.height} * shape.width * shape.channels;
+    for (std::size_t i = 0; i < count; ++i) {
+      worst = std::max<double>(worst, std::abs((*whole)->output(k)[i] - (*pieces)->output(k)[i]));
+    }
+  }
+  std::printf("split blocks vs whole graph, all heads: max abs diff %.2g\n", worst);
+  EXPECT_LE(worst, 1e-4);
 }
 
 TEST(MoveNetPrecisionTest, Int8WithoutValueRangesNamesSetup) {

@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "pmf/nn/concurrent_work.h"
+#include "pmf/nn/split_wide_blocks.h"
 #include "subgraph_builder.h"
 
 namespace pmf::nn {
@@ -116,6 +117,11 @@ core::StatusOr<std::unique_ptr<XnnpackGraph>> XnnpackGraph::Create(
     }
   }
   PMF_RETURN_IF_ERROR(InitializeXnnpack());
+  if (options.split_weights_above_bytes > 0 && options.int8_ranges == nullptr &&
+      !options.expose_all_values) {
+    model = std::make_shared<const FlatModel>(
+        SplitWideBlocks(*model, options.split_weights_above_bytes));
+  }
   PMF_ASSIGN_OR_RETURN(const std::vector<FlatShape> shapes, InferFlatShapes(*model, height, width));
   auto graph = std::unique_ptr<XnnpackGraph>(new XnnpackGraph());
   graph->model_ = std::move(model);

@@ -8,6 +8,11 @@
 namespace pmf::pose {
 namespace {
 
+// Half of this EPYC's 1 MB L2 per core, the rest for the activations: splits
+// MoveNet's three 6x8 blocks of 1440 channels and its 480 -> 1280 -> 64
+// block into 3-6 pieces each (nn::XnnpackGraphOptions).
+constexpr std::size_t kSplitWeightsAboveBytes = 512 * 1024;
+
 core::StatusOr<std::array<std::size_t, kNumHeads>> FindHeads(const nn::FlatModel& model,
                                                              const std::string& path) {
   std::array<std::size_t, kNumHeads> indices{};
@@ -95,6 +100,7 @@ core::Status XnnpackNetwork::Compile(cv::Size input_size) {
   graph_size_ = {};
   nn::XnnpackGraphOptions options;
   if (int8_ranges_.has_value()) options.int8_ranges = &*int8_ranges_;
+  options.split_weights_above_bytes = kSplitWeightsAboveBytes;
   PMF_ASSIGN_OR_RETURN(
       graph_,
       nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),

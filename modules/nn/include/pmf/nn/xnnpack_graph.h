@@ -50,6 +50,12 @@ struct XnnpackGraphOptions {
   // Every value becomes readable with value() after Invoke (float32 only):
   // the calibration run that measures ValueRanges. Slower (no buffer reuse).
   bool expose_all_values = false;
+  // Float32 only (ignored with int8_ranges or expose_all_values): above 0,
+  // pointwise blocks (expand -> depthwise -> project) whose 1x1 weights
+  // exceed this many bytes run as narrower pieces summed back
+  // (split_wide_blocks.h): XNNPACK's GEMM reads a layer's weights once per 7
+  // output pixels, so weights that fit the core's L2 are read from there.
+  std::size_t split_weights_above_bytes = 0;
 };
 
 class XnnpackGraph {
