@@ -9,8 +9,8 @@
 // graph on the same thread count, for the sum's overhead against it, and with
 // --prefix K the first K layers as one graph (where, in the network, the
 // layers cost more together than alone: activations and weights no longer
-// warm in the caches); --split BYTES: the whole graph with
-// XnnpackGraphOptions::split_weights_above_bytes. The
+// warm in the caches); --split BYTES: then the whole graph unsplit and with
+// XnnpackGraphOptions::split_weights_above_bytes, run by run in turn. The
 // input is random in [-1, 1]: a layer's time does not depend on its values.
 #include <algorithm>
 #include <chrono>
@@ -102,6 +102,44 @@ double Gflop(const FlatLayer& layer, const FlatShape& out) {
   return 1e-9 * pixels * out.channels;
 }
 
+// The whole graph unsplit and split, run by run in turn (one machine moment
+// for both): min and median of each and the median of the run pairs' ratios.
+int CompareSplit(const std::shared_ptr<const FlatModel>& model,
+                 const pmf::nn::XnnpackThreadpool& pool, int runs, bool caller_only,
+                 std::size_t split, bool csv) {
+  pmf::nn::XnnpackGraphOptions options;
+  options.split_weights_above_bytes = split;
+  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool);
+  auto pieces = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool, options);
+  if (!whole.ok() || !pieces.ok()) {
+    std::fprintf(stderr, "pmf-pose-layers: %s\n",
+                 (whole.ok() ? pieces.status() : whole.status()).ToString().c_str());
+    return 1;
+  }
+  const std::size_t count = std::size_t{kHeight} * kWidth * model->input_channels;
+  FillRandom((*whole)->input(), count);
+  FillRandom((*pieces)->input(), count);
+  std::vector<double> whole_ms, pieces_ms, ratios;
+  for (int i = 0; i < runs + kWarmUpRuns; ++i) {
+    const Timing a = TimeGraph(**whole, 1, caller_only);
+    const Timing b = TimeGraph(**pieces, 1, caller_only);
+    if (i < kWarmUpRuns) continue;
+    whole_ms.push_back(a.min_ms);
+    pieces_ms.push_back(b.min_ms);
+    ratios.push_back(b.min_ms / a.min_ms);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf(
+      "%ssplit above %zu bytes, interleaved: unsplit min %.3f median "
+      "%.3f ms, split min %.3f median %.3f ms, split/unsplit median of pairs %.3f\n",
+      csv ? "# " : "", split, *std::min_element(whole_ms.begin(), whole_ms.end()), median(whole_ms),
+      *std::min_element(pieces_ms.begin(), pieces_ms.end()), median(pieces_ms), median(ratios));
+  return 0;
+}
+
 // Layers 0..count-1 of `model`, the last one's output the only output.
 FlatModel PrefixModel(const FlatModel& model, std::size_t count) {
   FlatModel prefix;
@@ -164,9 +202,7 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
     std::printf("%slayers 0-%zu as one graph: min %.3f ms, median %.3f ms\n", csv ? "# " : "",
                 prefix - 1, t.min_ms, t.median_ms);
   }
-  pmf::nn::XnnpackGraphOptions options;
-  options.split_weights_above_bytes = split;
-  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool, options);
+  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool);
   if (!whole.ok()) {
     std::fprintf(stderr, "pmf-pose-layers: %s\n", whole.status().ToString().c_str());
     return 1;
@@ -177,7 +213,7 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
       "%s%d thread(s), %d runs: sum of layers alone min %.3f ms, median %.3f ms; whole graph "
       "min %.3f ms, median %.3f ms\n",
       csv ? "# " : "", threads, runs, sum_min, sum_median, t.min_ms, t.median_ms);
-  return 0;
+  return split > 0 ? CompareSplit(model, *pool, runs, caller_only, split, csv) : 0;
 }
 
 }  // namespace
