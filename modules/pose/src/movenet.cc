@@ -32,9 +32,14 @@ XnnpackPrecision PrecisionOf(const MoveNetConfig& config) {
           .value_ranges_path = config.value_ranges_path};
 }
 
-// The config of the copies DetectEach runs: the same, in their precision.
+// The config of the copies DetectEach runs: the same, in their precision,
+// each on one thread. DetectEach runs them side by side, one per core, or
+// beside another frame, where XnnpackGraph::Invoke runs on the caller alone
+// anyway; so their pool would only cost memory (a pool runtime holds its
+// own packed weights and buffers: ~30 MB a copy, pmf-server's resident size).
 MoveNetConfig SmallPeopleConfig(MoveNetConfig config) {
   config.precision = config.small_people_precision;
+  config.num_threads = 1;
   return config;
 }
 
@@ -257,7 +262,11 @@ core::StatusOr<std::vector<std::vector<core::Person>>> MoveNetDetector::DetectEa
       alone ? std::min<std::size_t>({images.size(), static_cast<std::size_t>(config_.instances),
                                      std::max(1u, std::thread::hardware_concurrency())})
             : 1;
-  Copies& copies = small_people_ != nullptr ? *small_people_ : *whole_frame_;
+  // One pass alone (a second look's single mosaic) is faster on the
+  // whole-frame copies' two threads than on one int8 thread (7.3 against
+  // ~9.7 ms, docs/speed.md).
+  Copies& copies =
+      small_people_ != nullptr && (lanes > 1 || !alone) ? *small_people_ : *whole_frame_;
   std::atomic<std::size_t> next{0};
   const auto run_lane = [&] {
     // With helpers every lane counts, so each pass runs on its own core.

@@ -8,10 +8,13 @@
 namespace pmf::pose {
 namespace {
 
-// Half of this EPYC's 1 MB L2 per core, the rest for the activations: splits
-// MoveNet's three 6x8 blocks of 1440 channels and its 480 -> 1280 -> 64
-// block into 3-6 pieces each (nn::XnnpackGraphOptions).
-constexpr std::size_t kSplitWeightsAboveBytes = 512 * 1024;
+// Off (0): splitting MoveNet's wide 6x8 blocks to fit half this EPYC's 1 MB
+// L2 (512 KiB: 3-6 pieces each, nn::SplitWideBlocks) ran the network 1-3.5 %
+// faster, but each graph keeps its split copy of the weights and the extra
+// buffers of the pieces: pmf-server's resident size at start grew from 366
+// to 491 MB with two fp32 copies (docs/pose-network.md), against a 600 MB
+// budget for the whole server. pmf-pose-layers --split measures it.
+constexpr std::size_t kSplitWeightsAboveBytes = 0;
 
 core::StatusOr<std::array<std::size_t, kNumHeads>> FindHeads(const nn::FlatModel& model,
                                                              const std::string& path) {

@@ -117,12 +117,13 @@ class MoveNetDetector {
   // Thread-safe: up to config().instances forward passes at once.
   core::StatusOr<std::vector<core::Person>> Detect(const cv::Mat& bgr);
   // Detect on each image (the far-people tiles, the second look's packed
-  // crops), on the small_people_precision copies of the network: when nothing
-  // else runs beside the caller (nn::ConcurrentWork),
-  // side by side on up to config().instances copies, each on one core (two
-  // passes on two cores take one single-thread pass, 11 ms, against 14 ms
-  // for two 2-thread passes in a row); else one after the other. Results in
-  // the images' order; the first error is returned.
+  // crops): when nothing else runs beside the caller (nn::ConcurrentWork),
+  // side by side on up to config().instances single-thread copies in
+  // small_people_precision, one per core (two passes on two cores take one
+  // single-thread pass, 11 ms, against 14 ms for two 2-thread passes in a
+  // row); else one after the other on those copies. A single image alone
+  // runs on a whole-frame copy's two threads instead. Results in the
+  // images' order; the first error is returned.
   core::StatusOr<std::vector<std::vector<core::Person>>> DetectEach(
       const std::vector<cv::Mat>& images);
 
