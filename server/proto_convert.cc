@@ -1,5 +1,6 @@
 #include "server/proto_convert.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <span>
@@ -231,10 +232,12 @@ void ToProto(const pipeline::PersonAnalysis& person, pmf::v1::Person* out) {
   if (person.face && person.face_age_ms) add_carried(pmf::v1::FEATURE_FACE, *person.face_age_ms);
   // A skipped second look (docs/speed.md): the keypoints are this frame's
   // whole-frame pass, not refined, and the posture is the last look's.
-  if (person.second_look_age_ms) {
-    add_carried(pmf::v1::FEATURE_KEYPOINTS, *person.second_look_age_ms);
-    if (person.posture) add_carried(pmf::v1::FEATURE_POSTURE, *person.second_look_age_ms);
-  }
+  // A far person carried from an earlier frame's tiles: keypoints and box
+  // are that frame's (the older of the two when the look was skipped too).
+  const std::optional<double> keypoints_age =
+      std::max(person.second_look_age_ms, person.far_people_age_ms);
+  if (keypoints_age) add_carried(pmf::v1::FEATURE_KEYPOINTS, *keypoints_age);
+  if (keypoints_age && person.posture) add_carried(pmf::v1::FEATURE_POSTURE, *keypoints_age);
 }
 
 void ToProto(const pipeline::FaceResult& face, pmf::v1::Face* out) {

@@ -11,6 +11,7 @@
 
 #include "pmf/core/paths.h"
 #include "pmf/pipeline/pipeline.h"
+#include "pmf/pipeline/stream_memory.h"
 
 namespace pmf::pipeline {
 namespace {
@@ -161,6 +162,68 @@ TEST(PipelineTest, ASecondLookAtASmallWalkerSeesHerStanding) {
   };
   EXPECT_NE(posture_of_walker(/*max_people=*/0), geometry::Posture::kStanding);
   EXPECT_EQ(posture_of_walker(/*max_people=*/3), geometry::Posture::kStanding);
+}
+
+// vtest.avi frames 150-152 as a stream: the far-people tiles run on every other frame
+// (reuse.far_people_every_frames 2); on the frame between, the walkers they
+// found beyond the whole frame are still there, flagged as carried unless
+// that frame's second look found them again, and the frame after runs the
+// tiles again. The far walkers are the ones the whole frame misses (60 % of
+// such people found by whole frames alone on vtest, pose/far_people.h).
+TEST(PipelineTest, AStreamKeepsItsFarWalkersBetweenTilePasses) {
+  cv::VideoCapture video((core::DataDir() / "opencv/vtest.avi").string());
+  std::vector<cv::Mat> frames;
+  cv::Mat frame;
+  // From frame 150 on (a labelled frame, tests/pipeline/labels/people.txt):
+  // the tiles find walkers there the whole frame misses.
+  for (int i = 0; frames.size() < 3 && video.read(frame); ++i) {
+    if (i >= 150) frames.push_back(frame.clone());
+  }
+  ASSERT_EQ(frames.size(), 3u) << "run scripts/setup";
+  auto pipeline = MakePipeline();
+  ASSERT_NE(pipeline, nullptr);
+  auto far_ms = [](const FrameAnalysis& analysis) {
+    for (const StageTiming& timing : analysis.timings) {
+      if (timing.stage == "pose_far_people") return timing.milliseconds;
+    }
+    return -1.0;
+  };
+  StreamMemory memory;
+  std::vector<FrameAnalysis> fast, full;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    AnalyzeOptions options;
+    options.now_ms = 1000 + static_cast<std::int64_t>(i) * 40;  // vtest: 25 fps
+    auto alone = pipeline->Analyze(frames[i], options);         // no memory: tiles every frame
+    ASSERT_TRUE(alone.ok()) << alone.status();
+    full.push_back(std::move(*alone));
+    options.memory = &memory;
+    auto streamed = pipeline->Analyze(frames[i], options);
+    ASSERT_TRUE(streamed.ok()) << streamed.status();
+    fast.push_back(std::move(*streamed));
+  }
+  int carried = 0;
+  for (const PersonAnalysis& person : fast[1].people) {
+    if (!person.far_people_age_ms) continue;
+    EXPECT_DOUBLE_EQ(*person.far_people_age_ms, 40.0);
+    ++carried;
+  }
+  std::printf(
+      "vtest frames 150-152, people fast / tiles every frame: %zu/%zu, %zu/%zu, %zu/%zu; "
+      "far people carried on frame 1: %d; tiles [ms] %.2f, %.2f, %.2f\n",
+      fast[0].people.size(), full[0].people.size(), fast[1].people.size(), full[1].people.size(),
+      fast[2].people.size(), full[2].people.size(), carried, far_ms(fast[0]), far_ms(fast[1]),
+      far_ms(fast[2]));
+  EXPECT_EQ(fast[0].people.size(), full[0].people.size());
+  EXPECT_GT(fast[0].people.size(), 0u);
+  EXPECT_GE(carried, 1) << "frame 1 carries the walkers frame 0's tiles found";
+  // Frame 1 carries the far walkers instead of looking for them: no pass;
+  // one the tiles would have found there first comes a frame late.
+  EXPECT_LT(far_ms(fast[1]), 0.5 * far_ms(full[1]));
+  EXPECT_LE(
+      std::abs(static_cast<int>(fast[1].people.size()) - static_cast<int>(full[1].people.size())),
+      1);
+  EXPECT_EQ(fast[2].people.size(), full[2].people.size()) << "frame 2 runs the tiles again";
+  EXPECT_GT(far_ms(fast[2]), 0.5 * far_ms(full[2]));
 }
 
 // Walkers of vtest.avi (every one of them stands, tests/pipeline/labels/

@@ -221,6 +221,41 @@ TEST(StreamMemoryTest, ReuseConfigRejectsNonsense) {
   config = {};
   config.second_look_max_keypoint_change = -0.1;
   EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+  config = {};
+  config.far_people_every_frames = -1;
+  EXPECT_EQ(config.Validate().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// The far people of a tile pass are carried until the next one is due
+// (far_people_every_frames), never over a pause or back in time.
+TEST(StreamMemoryTest, FarPeopleAreCarriedUntilTheNextTilePassIsDue) {
+  ReuseConfig config;
+  config.far_people_every_frames = 3;  // tiles on frames 0, 3, 6, ...
+  StreamMemory memory(config);
+  EXPECT_FALSE(memory.FarPeopleToCarry(1000).has_value()) << "a new stream runs the tiles";
+  memory.RememberFarPeople({{At(600, 200, 30, 80)}, /*found_ms=*/1000, /*frames_since=*/0}, 1000);
+  auto carried = memory.FarPeopleToCarry(1033);
+  ASSERT_TRUE(carried.has_value());
+  ASSERT_EQ(carried->people.size(), 1u);
+  EXPECT_FLOAT_EQ(carried->people[0].bbox.x, 600.0f);
+  EXPECT_EQ(carried->found_ms, 1000);
+  memory.RememberFarPeople({carried->people, carried->found_ms, 1}, 1033);
+  ASSERT_TRUE(memory.FarPeopleToCarry(1066).has_value()) << "frame 2 of 3";
+  memory.RememberFarPeople({carried->people, carried->found_ms, 2}, 1066);
+  EXPECT_FALSE(memory.FarPeopleToCarry(1100).has_value()) << "frame 3: the tiles are due";
+  // Only the newest frame counts; a pause or time going back carries nothing.
+  memory.RememberFarPeople({{At(100, 200, 30, 80)}, 1100, 0}, 1100);
+  memory.RememberFarPeople({{At(600, 200, 30, 80)}, 900, 0}, 900);
+  EXPECT_FLOAT_EQ(memory.FarPeopleToCarry(1133)->people[0].bbox.x, 100.0f);
+  EXPECT_FALSE(memory.FarPeopleToCarry(2101).has_value());
+  EXPECT_FALSE(memory.FarPeopleToCarry(1099).has_value());
+  // 0 or 1: the tiles run on every frame.
+  for (const int every : {0, 1}) {
+    config.far_people_every_frames = every;
+    StreamMemory each_frame(config);
+    each_frame.RememberFarPeople({{At(600, 200, 30, 80)}, 1000, 0}, 1000);
+    EXPECT_FALSE(each_frame.FarPeopleToCarry(1033).has_value()) << every;
+  }
 }
 
 // Past its re-check a carried identity is not carried, but a fresh look may

@@ -1,5 +1,6 @@
 // The fast mode (a stream carries settled face identities, "unknown" for faces
-// too small to learn, and a small person's second look between frames)
+// too small to learn, a small person's second look between frames, and the
+// far-people tiles' walkers on every other frame)
 // against the full-recompute mode (AnalyzeRequest.recompute_all) on the same
 // replayed videos, through the real server with the real models.
 //
@@ -161,6 +162,13 @@ struct Agreement {
   double face_ms_fast = 0, face_ms_full = 0;
   double second_look_ms_fast = 0, second_look_ms_full = 0;
   int frames_look_skipped = 0;  // fast-mode frames whose small people all carried their look
+  // Frames where the modes saw a different number of people (left out of the
+  // per-person comparison), and the people the fast mode had fewer / more
+  // there: the far-people tiles run on every other frame of a stream
+  // (reuse.far_people_every_frames), so a far walker the tiles would have
+  // found first on a frame between is found one frame later.
+  int frames_people_differ = 0;
+  int people_fewer = 0, people_more = 0;
   double wall_ms_fast = 0, wall_ms_full = 0;
 };
 
@@ -247,8 +255,12 @@ Agreement Compare(const std::vector<pmf::v1::AnalyzeResponse>& fast,
         break;
       }
     }
-    EXPECT_EQ(fast[f].people_size(), full[f].people_size()) << "frame " << f;
-    if (fast[f].people_size() != full[f].people_size()) continue;
+    if (fast[f].people_size() != full[f].people_size()) {
+      ++a.frames_people_differ;
+      a.people_fewer += std::max(0, full[f].people_size() - fast[f].people_size());
+      a.people_more += std::max(0, fast[f].people_size() - full[f].people_size());
+      continue;
+    }
     for (int p = 0; p < fast[f].people_size(); ++p) {
       const pmf::v1::Person& quick = fast[f].people(p);
       const pmf::v1::Person& slow = full[f].people(p);
@@ -303,14 +315,16 @@ void Report(const char* video, const Agreement& a) {
       "%d on %d frames (posture agrees %d, gestures %d, shirt family %d, face found %d); tracks "
       "fast %zu, full %zu, consistent %d/%d (from the full side %d, %zu full tracks standing for "
       "%zu fast); face stage %.0f ms fast vs %.0f ms full; second look %.0f ms fast vs %.0f ms "
-      "full (frames over 100 ms left out); replay %.0f ms fast vs %.0f ms full\n",
+      "full (frames over 100 ms left out); replay %.0f ms fast vs %.0f ms full; people counts "
+      "differ on %d frames (fast %d fewer, %d more)\n",
       video, a.people, a.faces_both, a.fast_identities, a.mapped_identities, a.identity_consistent,
       a.faces_carried, a.faces_fast, a.unknown_faces_carried, a.looks_carried,
       a.frames_look_skipped, a.carried_posture_agrees, a.gestures_agree_when_carried,
       a.shirt_agrees_when_carried, a.face_found_agrees_when_carried, a.fast_tracks, a.full_tracks,
       a.track_consistent, a.people, a.track_consistent_from_full, a.full_tracks,
       a.mapped_tracks_from_full, a.face_ms_fast, a.face_ms_full, a.second_look_ms_fast,
-      a.second_look_ms_full, a.wall_ms_fast, a.wall_ms_full);
+      a.second_look_ms_full, a.wall_ms_fast, a.wall_ms_full, a.frames_people_differ, a.people_fewer,
+      a.people_more);
 }
 
 class SpeedModesTest : public ::testing::Test {
@@ -338,6 +352,7 @@ TEST_F(SpeedModesTest, FastAndFullAgreeOnAPanAcrossThreeFaces) {
   a.wall_ms_full = full_ms;
   Report("pan across sample2", a);
   EXPECT_GE(a.people, 120) << "three women on most frames";
+  EXPECT_EQ(a.frames_people_differ, 0) << "no far people on a sofa";
   EXPECT_EQ(a.carried_by_full, 0);
   ASSERT_GE(a.faces_both, 100);
   EXPECT_EQ(a.fast_identities, a.mapped_identities) << "no two fast identities for one full one";
@@ -369,6 +384,13 @@ TEST_F(SpeedModesTest, FastAndFullAgreeOnWalkers) {
   a.wall_ms_full = full_ms;
   Report("vtest walkers", a);
   EXPECT_GE(a.people, 150);
+  // The tiles run on every other frame: measured 11 of 60 frames with
+  // another count (fast 6 people fewer, 5 more: a far walker the tiles find
+  // on one frame and miss on the next is carried one frame, or found a
+  // frame late). Stated: at most a quarter of the frames, and at most one
+  // person off on each of them on average.
+  EXPECT_LE(a.frames_people_differ, 15);
+  EXPECT_LE(a.people_fewer + a.people_more, a.frames_people_differ + 2);
   EXPECT_EQ(a.carried_by_full, 0);
   // Faces too small to learn (eyes under 18 px) are carried as "unknown":
   // measured 15 of 28, the face stage 0.02 ms a frame against 6.2 ms

@@ -7,6 +7,7 @@
 #include "absl/strings/str_join.h"
 #include "pmf/core/clock.h"
 #include "pmf/nn/concurrent_work.h"
+#include "pmf/pipeline/far_people_reuse.h"
 #include "pmf/pipeline/second_look.h"
 
 namespace pmf::pipeline {
@@ -270,13 +271,19 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
   PMF_ASSIGN_OR_RETURN(std::vector<core::Person> bodies, pose_->Detect(bgr));
   analysis.timings.push_back({"pose", MillisecondsSince(pose_start)});
   analysis.model_versions.emplace_back("pose", pose_->ModelVersion());
+  // Per person, the stream time of the earlier tile pass they were carried from.
+  std::vector<std::optional<std::int64_t>> far_carried_from(bodies.size());
   if (config_.far_people.tiles > 0) {
     const auto far_pass = Clock::now();
-    PMF_RETURN_IF_ERROR(pose::FindFarPeople(*pose_, bgr, config_.far_people, bodies));
+    PMF_ASSIGN_OR_RETURN(FarPeopleResult far,
+                         AddFarPeople(*pose_, bgr, config_.far_people, options.memory,
+                                      options.recompute_all, options.now_ms, bodies));
+    far_carried_from = std::move(far.carried_from_ms);
     analysis.timings.push_back({"pose_far_people", MillisecondsSince(far_pass)});
   }
   // Per person, the second look carried from an earlier frame instead.
   std::vector<std::optional<SecondLook>> carried_looks(bodies.size());
+  std::vector<bool> looked_afresh(bodies.size(), false);
   if (config_.small_people.max_people > 0 && !bodies.empty()) {
     const auto second_look = Clock::now();
     PMF_ASSIGN_OR_RETURN(
@@ -284,6 +291,7 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
         RunSecondLook(*pose_, bgr, config_.small_people, config_.posture, options.memory,
                       options.recompute_all, options.now_ms, bodies));
     carried_looks = std::move(looked.carried);
+    if (!looked.found.empty()) looked_afresh = std::move(looked.found);
     analysis.timings.push_back({"pose_small_people", MillisecondsSince(second_look)});
   }
   PMF_RETURN_IF_ERROR(CheckPeopleCount(bodies.size(), config_.max_people_per_frame));
@@ -294,6 +302,10 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
     person.body = std::move(bodies[i]);
     if (carried_looks[i]) {
       person.second_look_age_ms = static_cast<double>(options.now_ms - carried_looks[i]->looked_ms);
+    }
+    // A carried far person whose box this frame's second look found again is this frame's.
+    if (far_carried_from[i] && !looked_afresh[i]) {
+      person.far_people_age_ms = static_cast<double>(options.now_ms - *far_carried_from[i]);
     }
     analysis.people.push_back(std::move(person));
   }

@@ -114,8 +114,11 @@ core::StatusOr<SecondLookResult> RunSecondLook(pose::MoveNetDetector& detector, 
     return result;
   }
   const std::vector<core::Person> whole_frame = people;
+  result.found.resize(people.size(), false);
   if (!small.empty()) {
-    PMF_RETURN_IF_ERROR(pose::LookAgainAt(detector, bgr, config, small, people).status());
+    PMF_ASSIGN_OR_RETURN(const std::vector<bool> found,
+                         pose::LookAgainAt(detector, bgr, config, small, people));
+    for (std::size_t j = 0; j < small.size(); ++j) result.found[small[j]] = found[j];
     result.ran = true;
   }
   for (const std::size_t i : small) {

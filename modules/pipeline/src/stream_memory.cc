@@ -31,6 +31,10 @@ core::Status ReuseConfig::Validate() const {
   if (!(second_look_max_keypoint_change >= 0.0 && second_look_max_keypoint_change <= 10.0)) {
     return absl::InvalidArgumentError("reuse.second_look_max_keypoint_change must be in [0, 10]");
   }
+  if (far_people_every_frames < 0 || far_people_every_frames > 300) {
+    return absl::InvalidArgumentError(
+        "reuse.far_people_every_frames must be in [0, 300] (0 or 1 = tiles on every frame)");
+  }
   return absl::OkStatus();
 }
 
@@ -171,6 +175,23 @@ void StreamMemory::RememberSecondLooks(std::vector<LookSeen> people, std::int64_
   if (previous_looks_ms_ && now_ms < *previous_looks_ms_) return;  // out of order
   previous_looks_ = std::move(people);
   previous_looks_ms_ = now_ms;
+}
+
+std::optional<FarPeopleSeen> StreamMemory::FarPeopleToCarry(std::int64_t now_ms) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!previous_far_ || !previous_far_ms_) return std::nullopt;
+  if (now_ms < *previous_far_ms_ || now_ms - *previous_far_ms_ > config_.max_frame_gap_ms) {
+    return std::nullopt;
+  }
+  if (previous_far_->frames_since + 1 >= config_.far_people_every_frames) return std::nullopt;
+  return previous_far_;
+}
+
+void StreamMemory::RememberFarPeople(FarPeopleSeen seen, std::int64_t now_ms) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (previous_far_ms_ && now_ms < *previous_far_ms_) return;  // out of order
+  previous_far_ = std::move(seen);
+  previous_far_ms_ = now_ms;
 }
 
 void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {

@@ -118,6 +118,12 @@ core::Status FindFarPeople(MoveNetDetector& detector, const cv::Mat& bgr,
       found.push_back(std::move(person));
     }
   }
+  MergeFarPeople(std::move(found), config, people);
+  return absl::OkStatus();
+}
+
+void MergeFarPeople(std::vector<core::Person> found, const FarPeopleConfig& config,
+                    std::vector<core::Person>& people) {
   // The overlap of two tiles shows some people twice: the most confident first.
   std::stable_sort(found.begin(), found.end(),
                    [](const core::Person& a, const core::Person& b) { return a.score > b.score; });
@@ -128,7 +134,6 @@ core::Status FindFarPeople(MoveNetDetector& detector, const cv::Mat& bgr,
     });
     if (!known) people.push_back(std::move(candidate));
   }
-  return absl::OkStatus();
 }
 
 }  // namespace pmf::pose

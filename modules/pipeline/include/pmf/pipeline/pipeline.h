@@ -163,6 +163,10 @@ struct PersonAnalysis {
   // skipped on this frame (pipeline/second_look.h): the keypoints and box are
   // the whole-frame pass's and `posture` is the last look's, [ms] old.
   std::optional<double> second_look_age_ms;
+  // Set when this far person was carried from an earlier frame's far-people
+  // tiles (pipeline/far_people_reuse.h) and not found again on this one: the
+  // keypoints and box are that frame's, [ms] old.
+  std::optional<double> far_people_age_ms;
 };
 
 struct FrameAnalysis {

@@ -50,6 +50,9 @@ struct SecondLookResult {
   // Set for a small person whose look was skipped: the look carried (their
   // person is MovedLook of it).
   std::vector<std::optional<SecondLook>> carried;
+  // Per person, whether this frame's pass found them afresh (their keypoints
+  // and box are this frame's look); empty when no pass ran.
+  std::vector<bool> found;
   bool ran = false;  // a pass ran on this frame
 };
 

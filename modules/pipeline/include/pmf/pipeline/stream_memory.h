@@ -55,6 +55,15 @@ struct ReuseConfig {
   // frames) since the last second look, in box heights and with the box's
   // own shift taken out, above which the person is looked at again.
   double second_look_max_keypoint_change = 0.1;
+  // The far-people tiles (pose/far_people.h, two network passes, ~12 of a
+  // vtest frame's ~35 ms) run on every this many frames of a stream; on the
+  // frames between, the people the last tile pass found beyond the whole
+  // frame are carried where they were (a walker 6-9 m away moves ~2 px a
+  // frame at 30 fps) unless the whole-frame pass now finds them, and the
+  // second look, when it runs, finds them afresh around that box. So a
+  // person this far away appears at most this many frames - 1 late. 2 = half
+  // the frames (at 30 fps 33 ms late at most). 0 or 1 = tiles on every frame.
+  int far_people_every_frames = 2;
   // Only a clear match is carried: at most this L2 distance to its identity
   // (learned on the spot: 0), the gallery's max_learn_distance. A borderline
   // one (here 0.45-0.5, the match threshold 0.5) is looked at again every
@@ -87,6 +96,7 @@ struct ReuseConfig {
     f("unknown_face_recheck_ms", unknown_face_recheck_ms);
     f("second_look_every_frames", second_look_every_frames);
     f("second_look_max_keypoint_change", second_look_max_keypoint_change);
+    f("far_people_every_frames", far_people_every_frames);
   }
   core::Status Validate() const;
 };
@@ -105,6 +115,13 @@ struct SecondLook {
   geometry::PostureResult posture;  // from the look's keypoints
   std::int64_t looked_ms = 0;       // [ms] stream time of that frame
   int frames_since = 0;             // frames since it, 0 on its own frame
+};
+
+// What the last far-people tile pass of a stream added to its frame.
+struct FarPeopleSeen {
+  std::vector<core::Person> people;  // as the tiles found them, frame coordinates
+  std::int64_t found_ms = 0;         // [ms] stream time of the tiles' frame
+  int frames_since = 0;              // frames since it, 0 on its own frame
 };
 
 class StreamMemory {
@@ -153,6 +170,16 @@ class StreamMemory {
   };
   void RememberSecondLooks(std::vector<LookSeen> people, std::int64_t now_ms);
 
+  // The people the last far-people tile pass found beyond its frame's
+  // whole-frame pass, when they are to be carried onto this frame (`now_ms`)
+  // instead of running the tiles: fewer than far_people_every_frames frames
+  // since that pass and at most max_frame_gap_ms since the last frame.
+  // nullopt: run the tiles. Thread-safe.
+  std::optional<FarPeopleSeen> FarPeopleToCarry(std::int64_t now_ms) const;
+  // This frame's: `seen.frames_since` 0 for a frame whose tiles ran, one
+  // more than the carried one's otherwise. Thread-safe.
+  void RememberFarPeople(FarPeopleSeen seen, std::int64_t now_ms);
+
   const ReuseConfig& config() const { return config_; }
 
  private:
@@ -164,6 +191,8 @@ class StreamMemory {
   std::optional<std::int64_t> previous_mesh_ms_;
   std::vector<LookSeen> previous_looks_;
   std::optional<std::int64_t> previous_looks_ms_;
+  std::optional<FarPeopleSeen> previous_far_;
+  std::optional<std::int64_t> previous_far_ms_;
 };
 
 }  // namespace pmf::pipeline

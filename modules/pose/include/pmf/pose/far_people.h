@@ -86,6 +86,13 @@ std::vector<cv::Rect> FarPeopleTiles(cv::Size frame, cv::Size input, const FarPe
 core::Status FindFarPeople(MoveNetDetector& detector, const cv::Mat& bgr,
                            const FarPeopleConfig& config, std::vector<core::Person>& people);
 
+// Adds to `people` those of `found` (tile people in frame coordinates) that
+// are nobody in `people` already, the most confident first where two of
+// `found` are the same person: FindFarPeople's merge, also for tile people a
+// stream carries from an earlier frame (pipeline/far_people_reuse.h).
+void MergeFarPeople(std::vector<core::Person> found, const FarPeopleConfig& config,
+                    std::vector<core::Person>& people);
+
 // Whether two boxes are the same person by the rule above.
 bool SamePerson(const core::Box& a, const core::Box& b, double min_overlap);
 
