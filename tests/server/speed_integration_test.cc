@@ -143,6 +143,7 @@ struct Agreement {
   int faces_carried = 0;          // of the fast mode's faces
   int unknown_faces_carried = 0;  // of those, carried as "matched nobody"
   int faces_fast = 0;
+  int faces_full = 0;       // the full mode embeds every one of its faces
   int carried_by_full = 0;  // must stay 0
   // People whose second look the fast mode skipped (FEATURE_KEYPOINTS and
   // FEATURE_POSTURE carried), and on how many of them the carried posture and
@@ -278,6 +279,7 @@ Agreement Compare(const std::vector<pmf::v1::AnalyzeResponse>& fast,
       }
       a.carried_by_full += slow.carried_size();
       if (quick.has_face()) ++a.faces_fast;
+      if (slow.has_face()) ++a.faces_full;
       CountCarried(quick, slow, a);
       if (quick.has_face() && slow.has_face()) {
         ++a.faces_both;
@@ -394,9 +396,11 @@ TEST_F(SpeedModesTest, FastAndFullAgreeOnWalkers) {
   EXPECT_EQ(a.carried_by_full, 0);
   // Faces too small to learn (eyes under 18 px) are carried as "unknown":
   // measured 15 of 28, the face stage 0.02 ms a frame against 6.2 ms
-  // (pmf-bench --serving, median).
+  // (pmf-bench --serving, median). The fast mode embeds fewer faces: counted,
+  // not timed (a walker's face stage is a few ms a frame, so a neighbour's
+  // load flipped the sums in a fresh-clone CI run: 291 ms fast against 165).
   EXPECT_GE(a.unknown_faces_carried, 0.3 * a.faces_fast);
-  EXPECT_LT(a.face_ms_fast, a.face_ms_full);
+  EXPECT_LT(a.faces_fast - a.faces_carried, a.faces_full);
   // The second look is skipped on some frames (measured 19 of 60: vtest's
   // walkers cross each other, and a person whose box continues none clearly
   // is new and needs a look), and its carried posture is the full mode's
@@ -407,7 +411,9 @@ TEST_F(SpeedModesTest, FastAndFullAgreeOnWalkers) {
   EXPECT_GE(a.gestures_agree_when_carried, 0.9 * a.looks_carried);
   EXPECT_GE(a.shirt_agrees_when_carried, 0.9 * a.looks_carried);
   EXPECT_GE(a.face_found_agrees_when_carried, 0.9 * a.looks_carried);
-  EXPECT_LT(a.second_look_ms_fast, a.second_look_ms_full);
+  // The look's time is printed, not asserted (303 against 468 ms on a quiet
+  // machine, 630 against 796 in a CI run: too close for a shared machine);
+  // the skipped frames above are the work it saves.
   // Tracks: with any look carried, the tracker of the two modes parts where
   // walkers cross (its input differs by a few px there), and the full mode's
   // own tracks flip between crossing walkers. Without carried looks both
