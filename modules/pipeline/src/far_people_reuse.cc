@@ -24,7 +24,6 @@ core::StatusOr<FarPeopleResult> AddFarPeople(pose::MoveNetDetector& detector, co
     return result;
   }
   PMF_RETURN_IF_ERROR(pose::FindFarPeople(detector, bgr, config, people));
-  result.ran = true;
   result.carried_from_ms.resize(people.size());
   if (memory != nullptr) {
     FarPeopleSeen seen;

@@ -291,7 +291,7 @@ core::StatusOr<FrameAnalysis> Pipeline::AnalyzeFrame(const cv::Mat& bgr,
         RunSecondLook(*pose_, bgr, config_.small_people, config_.posture, options.memory,
                       options.recompute_all, options.now_ms, bodies));
     carried_looks = std::move(looked.carried);
-    if (!looked.found.empty()) looked_afresh = std::move(looked.found);
+    looked_afresh = std::move(looked.found);
     analysis.timings.push_back({"pose_small_people", MillisecondsSince(second_look)});
   }
   PMF_RETURN_IF_ERROR(CheckPeopleCount(bodies.size(), config_.max_people_per_frame));

@@ -99,6 +99,7 @@ core::StatusOr<SecondLookResult> RunSecondLook(pose::MoveNetDetector& detector, 
   if (memory != nullptr) last = memory->SecondLooks(people, now_ms);
   SecondLookResult result;
   result.carried.resize(people.size());
+  result.found.resize(people.size(), false);
   std::vector<std::optional<SecondLook>> remembered(people.size());
   if (memory != nullptr && !recompute_all &&
       !AnyNeedsLook(small, last, people, memory->config(), posture.min_keypoint_score)) {
@@ -114,12 +115,10 @@ core::StatusOr<SecondLookResult> RunSecondLook(pose::MoveNetDetector& detector, 
     return result;
   }
   const std::vector<core::Person> whole_frame = people;
-  result.found.resize(people.size(), false);
   if (!small.empty()) {
     PMF_ASSIGN_OR_RETURN(const std::vector<bool> found,
                          pose::LookAgainAt(detector, bgr, config, small, people));
     for (std::size_t j = 0; j < small.size(); ++j) result.found[small[j]] = found[j];
-    result.ran = true;
   }
   for (const std::size_t i : small) {
     remembered[i] = SecondLook{whole_frame[i], people[i],

@@ -80,8 +80,15 @@ std::optional<std::size_t> Continues(const std::vector<core::Person>& people, st
   return match;
 }
 
-// Per person, Continues(); all nullopt when the stream paused (no previous
-// frame, one out of order, or more than max_frame_gap_ms ago).
+// Whether a frame at `previous_ms` may hand results to one at `now_ms`: not
+// when the stream paused (no previous frame, one out of order, or more than
+// max_frame_gap_ms ago).
+bool Recent(std::optional<std::int64_t> previous_ms, std::int64_t now_ms,
+            const ReuseConfig& config) {
+  return previous_ms && now_ms >= *previous_ms && now_ms - *previous_ms <= config.max_frame_gap_ms;
+}
+
+// Per person, Continues(); all nullopt unless the previous frame is Recent.
 template <typename Entry>
 std::vector<std::optional<std::size_t>> Continued(const std::vector<core::Person>& people,
                                                   std::int64_t now_ms,
@@ -89,9 +96,7 @@ std::vector<std::optional<std::size_t>> Continued(const std::vector<core::Person
                                                   std::optional<std::int64_t> previous_ms,
                                                   const ReuseConfig& config) {
   std::vector<std::optional<std::size_t>> continued(people.size());
-  if (!previous_ms || now_ms < *previous_ms || now_ms - *previous_ms > config.max_frame_gap_ms) {
-    return continued;
-  }
+  if (!Recent(previous_ms, now_ms, config)) return continued;
   for (std::size_t i = 0; i < people.size(); ++i) {
     continued[i] = Continues(people, i, previous, config);
   }
@@ -114,10 +119,10 @@ std::vector<std::optional<Carried<FaceResult>>> StreamMemory::FacesToCarry(
   std::vector<std::optional<Carried<FaceResult>>> carried(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
   const std::vector<std::optional<std::size_t>> continued =
-      Continued(people, now_ms, previous_, previous_ms_, config_);
+      Continued(people, now_ms, faces_.value, faces_.ms, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
     if (!continued[i]) continue;
-    const std::optional<Carried<FaceResult>>& face = previous_[*continued[i]].face;
+    const std::optional<Carried<FaceResult>>& face = faces_.value[*continued[i]].face;
     if (!face || !Settled(face->value, now_ms - face->computed_ms, config_)) continue;
     carried[i] = face;
     carried[i]->value.learned_now = false;  // it was learned when it was computed
@@ -130,10 +135,10 @@ std::vector<std::string> StreamMemory::PreviousIdentities(const std::vector<core
   std::vector<std::string> identities(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
   const std::vector<std::optional<std::size_t>> continued =
-      Continued(people, now_ms, previous_, previous_ms_, config_);
+      Continued(people, now_ms, faces_.value, faces_.ms, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
-    if (continued[i] && previous_[*continued[i]].face) {
-      identities[i] = previous_[*continued[i]].face->value.identity_id;
+    if (continued[i] && faces_.value[*continued[i]].face) {
+      identities[i] = faces_.value[*continued[i]].face->value.identity_id;
     }
   }
   return identities;
@@ -144,18 +149,16 @@ std::vector<std::optional<face::FaceCrop>> StreamMemory::MeshCropsToCarry(
   std::vector<std::optional<face::FaceCrop>> carried(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
   const std::vector<std::optional<std::size_t>> continued =
-      Continued(people, now_ms, previous_mesh_, previous_mesh_ms_, config_);
+      Continued(people, now_ms, mesh_crops_.value, mesh_crops_.ms, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
-    if (continued[i]) carried[i] = previous_mesh_[*continued[i]].next_crop;
+    if (continued[i]) carried[i] = mesh_crops_.value[*continued[i]].next_crop;
   }
   return carried;
 }
 
 void StreamMemory::RememberMeshCrops(std::vector<MeshSeen> people, std::int64_t now_ms) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (previous_mesh_ms_ && now_ms < *previous_mesh_ms_) return;  // out of order: keep the newer
-  previous_mesh_ = std::move(people);
-  previous_mesh_ms_ = now_ms;
+  mesh_crops_.Offer(std::move(people), now_ms);
 }
 
 std::vector<std::optional<SecondLook>> StreamMemory::SecondLooks(
@@ -163,43 +166,33 @@ std::vector<std::optional<SecondLook>> StreamMemory::SecondLooks(
   std::vector<std::optional<SecondLook>> looks(people.size());
   const std::lock_guard<std::mutex> lock(mutex_);
   const std::vector<std::optional<std::size_t>> continued =
-      Continued(people, now_ms, previous_looks_, previous_looks_ms_, config_);
+      Continued(people, now_ms, looks_.value, looks_.ms, config_);
   for (std::size_t i = 0; i < people.size(); ++i) {
-    if (continued[i]) looks[i] = previous_looks_[*continued[i]].look;
+    if (continued[i]) looks[i] = looks_.value[*continued[i]].look;
   }
   return looks;
 }
 
 void StreamMemory::RememberSecondLooks(std::vector<LookSeen> people, std::int64_t now_ms) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (previous_looks_ms_ && now_ms < *previous_looks_ms_) return;  // out of order
-  previous_looks_ = std::move(people);
-  previous_looks_ms_ = now_ms;
+  looks_.Offer(std::move(people), now_ms);
 }
 
 std::optional<FarPeopleSeen> StreamMemory::FarPeopleToCarry(std::int64_t now_ms) const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (!previous_far_ || !previous_far_ms_) return std::nullopt;
-  if (now_ms < *previous_far_ms_ || now_ms - *previous_far_ms_ > config_.max_frame_gap_ms) {
-    return std::nullopt;
-  }
-  if (previous_far_->frames_since + 1 >= config_.far_people_every_frames) return std::nullopt;
-  return previous_far_;
+  if (!Recent(far_people_.ms, now_ms, config_)) return std::nullopt;
+  if (far_people_.value.frames_since + 1 >= config_.far_people_every_frames) return std::nullopt;
+  return far_people_.value;
 }
 
 void StreamMemory::RememberFarPeople(FarPeopleSeen seen, std::int64_t now_ms) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (previous_far_ms_ && now_ms < *previous_far_ms_) return;  // out of order
-  previous_far_ = std::move(seen);
-  previous_far_ms_ = now_ms;
+  far_people_.Offer(std::move(seen), now_ms);
 }
 
 void StreamMemory::Remember(std::vector<Seen> people, std::int64_t now_ms) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  // Frames out of order (two unary calls racing on one stream): keep the newer.
-  if (previous_ms_ && now_ms < *previous_ms_) return;
-  previous_ = std::move(people);
-  previous_ms_ = now_ms;
+  faces_.Offer(std::move(people), now_ms);
 }
 
 }  // namespace pmf::pipeline

@@ -263,8 +263,9 @@ core::StatusOr<std::vector<std::vector<core::Person>>> MoveNetDetector::DetectEa
                                      std::max(1u, std::thread::hardware_concurrency())})
             : 1;
   // One pass alone (a second look's single mosaic) is faster on the
-  // whole-frame copies' two threads than on one int8 thread (7.3 against
-  // ~9.7 ms, docs/speed.md).
+  // whole-frame copies' two threads than on one int8 thread: fp32 7.3 ms on
+  // two threads against 11.1 ms on one (pmf-bench --peers, docs/speed.md),
+  // and int8 takes ~0.9x of fp32's time (docs/pose-precision.md).
   Copies& copies =
       small_people_ != nullptr && (lanes > 1 || !alone) ? *small_people_ : *whole_frame_;
   std::atomic<std::size_t> next{0};

@@ -26,7 +26,6 @@ struct FarPeopleResult {
   // Per person of the frame after the call: set for a tile person carried
   // from an earlier frame, [ms] stream time of the tile pass that found them.
   std::vector<std::optional<std::int64_t>> carried_from_ms;
-  bool ran = false;  // the tiles ran on this frame
 };
 
 // Adds to `people` (the whole-frame pass's on `bgr`) the far people: found

@@ -51,9 +51,8 @@ struct SecondLookResult {
   // person is MovedLook of it).
   std::vector<std::optional<SecondLook>> carried;
   // Per person, whether this frame's pass found them afresh (their keypoints
-  // and box are this frame's look); empty when no pass ran.
+  // and box are this frame's look); all false when no pass ran.
   std::vector<bool> found;
-  bool ran = false;  // a pass ran on this frame
 };
 
 // The second look on `people` (the whole-frame pass's on `bgr`, replaced in

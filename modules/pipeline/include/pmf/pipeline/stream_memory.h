@@ -22,6 +22,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pmf/core/person.h"
@@ -185,14 +186,25 @@ class StreamMemory {
  private:
   const ReuseConfig config_;
   mutable std::mutex mutex_;
-  std::vector<Seen> previous_;
-  std::optional<std::int64_t> previous_ms_;
-  std::vector<MeshSeen> previous_mesh_;
-  std::optional<std::int64_t> previous_mesh_ms_;
-  std::vector<LookSeen> previous_looks_;
-  std::optional<std::int64_t> previous_looks_ms_;
-  std::optional<FarPeopleSeen> previous_far_;
-  std::optional<std::int64_t> previous_far_ms_;
+  // What the newest frame that said it left, and that frame's stream time
+  // (unset: nothing yet). A frame older than it, arriving late (two unary
+  // calls racing on one stream), does not replace it.
+  template <typename T>
+  struct Newest {
+    T value{};
+    std::optional<std::int64_t> ms;
+    void Offer(T offered, std::int64_t now_ms) {
+      if (ms && now_ms < *ms) return;
+      value = std::move(offered);
+      ms = now_ms;
+    }
+  };
+  // Each kind apart: a frame without the face stage does not forget the
+  // faces, nor one without the social stage the mesh crops.
+  Newest<std::vector<Seen>> faces_;
+  Newest<std::vector<MeshSeen>> mesh_crops_;
+  Newest<std::vector<LookSeen>> looks_;
+  Newest<FarPeopleSeen> far_people_;
 };
 
 }  // namespace pmf::pipeline
