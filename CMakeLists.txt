@@ -27,6 +27,8 @@ find_package(Protobuf REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian 12 ships gRPC's pkg-config files; its CMake config is incomplete.
 pkg_check_modules(GRPC REQUIRED IMPORTED_TARGET grpc++)
+# HTTP for pmf-server's /metrics and pmf-console (issue 24): Debian's cpp-httplib.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 find_library(GRPC_REFLECTION_LIB grpc++_reflection REQUIRED)
 

@@ -30,6 +30,7 @@ RUN apt-get update \
     python3-onnx python3-numpy python3-grpcio python3-protobuf python3-opencv opencv-doc \
     opencv-data openssl ccache clang libclang-rt-14-dev \
     postgresql-15 libpq-dev libpqxx-dev \
+    libcpp-httplib-dev \
     npm ca-certificates \
   && rm -rf /var/lib/apt/lists/*
 
