@@ -58,7 +58,7 @@ endif()
 # In dependency order: pipeline composes the stage modules; stream runs a
 # camera stream's frames through the tracker after it, following composes
 # pose, depth, SIFT identification and the controller; all need core.
-foreach(module core config nn pose geometry social color face postgres face_gallery tracking target_id
+foreach(module core config metrics nn pose geometry social color face postgres face_gallery tracking target_id
     follow pipeline stream following)
   add_subdirectory(modules/${module})
 endforeach()
