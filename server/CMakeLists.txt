@@ -12,10 +12,12 @@ add_library(pmf_server_lib STATIC
   following_service.cc
   keep_warm.cc
   listen_port.cc
+  metrics_endpoint.cc
   people_service.cc
   proto_convert.cc
   server.cc
   server_config.cc
+  server_metrics.cc
   status_mapping.cc
   store_config.cc
   stream_route.cc
@@ -27,8 +29,11 @@ target_include_directories(pmf_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(pmf_server_lib PUBLIC cxx_std_20)
 target_link_libraries(pmf_server_lib
   PUBLIC pmf::proto pmf::config pmf::stream pmf::pipeline pmf::tracking pmf::target_id pmf::follow pmf::following pmf::core PkgConfig::GRPC protobuf::libprotobuf
-         spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB}
-  PRIVATE pmf_warnings)
+         spdlog::spdlog absl::strings ${GRPC_REFLECTION_LIB} pmf::metrics
+  PRIVATE pmf_warnings PkgConfig::HTTPLIB)
+# pmf_build_info's version label.
+set_source_files_properties(server_metrics.cc PROPERTIES
+  COMPILE_DEFINITIONS PMF_VERSION="${PROJECT_VERSION}")
 
 add_executable(pmf-server main.cc)
 target_link_libraries(pmf-server PRIVATE pmf_server_lib Threads::Threads pmf_warnings)

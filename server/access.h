@@ -4,6 +4,7 @@
 // its own machine only: it listens on loopback by default (ServerOptions).
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -12,6 +13,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "pmf/core/status.h"
+#include "server/server_metrics.h"
 #include "server/status_mapping.h"
 
 namespace pmf::server {
@@ -56,12 +58,16 @@ class TokenCheck {
 };
 
 // GuardRpc (status_mapping.h) after the token check: a call without the
-// right token does not reach `body`.
+// right token does not reach `body`. Every call of both services passes
+// here, so its answer is counted and timed here (server_metrics.h).
 template <typename Body>
 grpc::Status GuardRpc(const grpc::ServerContext& context, const TokenCheck& access,
                       std::string_view rpc, Body&& body) {
-  if (grpc::Status allowed = access.Check(context); !allowed.ok()) return allowed;
-  return GuardRpc(rpc, std::forward<Body>(body));
+  const auto start = std::chrono::steady_clock::now();
+  grpc::Status status = access.Check(context);
+  if (status.ok()) status = GuardRpc(rpc, std::forward<Body>(body));
+  RecordRpc(rpc, status.error_code(), std::chrono::steady_clock::now() - start);
+  return status;
 }
 
 // The token in `config.token_file` (empty when none is configured);

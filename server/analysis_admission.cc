@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "server/server_metrics.h"
 
 namespace pmf::server {
 namespace {
@@ -19,7 +20,7 @@ InflightLimit::Clock::time_point SteadyDeadline(const grpc::ServerContext& conte
 
 AnalysisAdmission::AnalysisAdmission(const ServerConfig& config)
     : slots_(config.max_concurrent_analyses, config.max_queued_analyses,
-             std::chrono::milliseconds(config.max_queue_wait_ms)),
+             std::chrono::milliseconds(config.max_queue_wait_ms), &QueueWaitHistogram()),
       max_request_ms_(config.max_request_ms) {}
 
 AnalysisAdmission::Deadline AnalysisAdmission::DeadlineFor(

@@ -11,6 +11,7 @@
 #include "pmf/core/uuid.h"
 #include "server/analyze_request.h"
 #include "server/proto_convert.h"
+#include "server/server_metrics.h"
 #include "server/stream_route.h"
 #include "server/track_convert.h"
 
@@ -78,6 +79,7 @@ core::Status AnalysisRpcs::AnalyzeFrame(const grpc::ServerContext& context,
   response->set_stream_id(request.stream_id());
   *response->mutable_timestamp() =
       request.has_timestamp() ? request.timestamp() : TimeUtil::GetCurrentTime();
+  RecordStageTimings(*response);
   spdlog::debug("Analyze: {}x{} px, {} people", analysis->image_width, analysis->image_height,
                 people);
   return absl::OkStatus();

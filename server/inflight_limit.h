@@ -12,14 +12,22 @@
 #include <condition_variable>
 #include <mutex>
 
+#include "pmf/metrics/metric.h"
+
 namespace pmf::server {
 
 class InflightLimit {
  public:
   using Clock = std::chrono::steady_clock;
 
-  InflightLimit(int max_inflight, int max_waiting, std::chrono::milliseconds max_wait)
-      : max_inflight_(max_inflight), max_waiting_(max_waiting), max_wait_(max_wait) {}
+  // `waits` (may be null) observes, in seconds, how long each request that
+  // got past a full queue's check waited (0 when a slot was free).
+  InflightLimit(int max_inflight, int max_waiting, std::chrono::milliseconds max_wait,
+                metrics::Histogram* waits = nullptr)
+      : max_inflight_(max_inflight),
+        max_waiting_(max_waiting),
+        max_wait_(max_wait),
+        waits_(waits) {}
 
   // Held while a request is in flight; `acquired()` is false when the
   // request should be refused.
@@ -27,19 +35,10 @@ class InflightLimit {
    public:
     // Waits until `deadline` at the latest (and never longer than max_wait).
     Slot(InflightLimit& limit, Clock::time_point deadline) : limit_(limit) {
-      const auto start = Clock::now();
-      std::unique_lock<std::mutex> lock(limit_.mutex_);
-      if (limit_.inflight_ >= limit_.max_inflight_) {
-        if (limit_.waiting_ >= limit_.max_waiting_) return;  // the queue is full
-        ++limit_.waiting_;
-        limit_.freed_.wait_until(lock, std::min(deadline, start + limit_.max_wait_),
-                                 [&] { return limit_.inflight_ < limit_.max_inflight_; });
-        --limit_.waiting_;
-        waited_ = Clock::now() - start;
-        if (limit_.inflight_ >= limit_.max_inflight_) return;  // waited in vain
+      const bool queued = Acquire(deadline);
+      if (queued && limit_.waits_ != nullptr) {
+        limit_.waits_->Observe(std::chrono::duration<double>(waited_).count());
       }
-      ++limit_.inflight_;
-      acquired_ = true;
     }
     ~Slot() {
       if (!acquired_) return;
@@ -57,6 +56,24 @@ class InflightLimit {
     double waited_ms() const { return std::chrono::duration<double, std::milli>(waited_).count(); }
 
    private:
+    // Sets acquired_ and waited_; false when the queue was full (no wait).
+    bool Acquire(Clock::time_point deadline) {
+      const auto start = Clock::now();
+      std::unique_lock<std::mutex> lock(limit_.mutex_);
+      if (limit_.inflight_ >= limit_.max_inflight_) {
+        if (limit_.waiting_ >= limit_.max_waiting_) return false;  // the queue is full
+        ++limit_.waiting_;
+        limit_.freed_.wait_until(lock, std::min(deadline, start + limit_.max_wait_),
+                                 [&] { return limit_.inflight_ < limit_.max_inflight_; });
+        --limit_.waiting_;
+        waited_ = Clock::now() - start;
+        if (limit_.inflight_ >= limit_.max_inflight_) return true;  // waited in vain
+      }
+      ++limit_.inflight_;
+      acquired_ = true;
+      return true;
+    }
+
     InflightLimit& limit_;
     bool acquired_ = false;
     Clock::duration waited_{};
@@ -65,12 +82,22 @@ class InflightLimit {
   int max_inflight() const { return max_inflight_; }
   int max_waiting() const { return max_waiting_; }
   std::chrono::milliseconds max_wait() const { return max_wait_; }
+  // Requests holding a slot, and waiting for one, now.
+  int inflight() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return inflight_;
+  }
+  int waiting() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return waiting_;
+  }
 
  private:
   const int max_inflight_;
   const int max_waiting_;
   const std::chrono::milliseconds max_wait_;
-  std::mutex mutex_;
+  metrics::Histogram* const waits_;
+  mutable std::mutex mutex_;
   std::condition_variable freed_;
   int inflight_ = 0;
   int waiting_ = 0;

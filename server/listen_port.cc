@@ -14,12 +14,24 @@
 namespace pmf::server {
 namespace {
 
-struct HostPort {
-  std::string host;  // empty: every interface
-  std::string port;
-};
+// errno of binding one address as gRPC would, less SO_REUSEPORT; 0 if free.
+int TryBind(const addrinfo& candidate) {
+  const int fd =
+      ::socket(candidate.ai_family, candidate.ai_socktype | SOCK_CLOEXEC, candidate.ai_protocol);
+  if (fd < 0) return errno;
+  // As gRPC's listener: a port whose last connection is in TIME_WAIT is free.
+  const int on = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on));
+  if (candidate.ai_family == AF_INET6) ::setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &on, sizeof(on));
+  const int result = ::bind(fd, candidate.ai_addr, candidate.ai_addrlen) == 0 ? 0 : errno;
+  ::close(fd);
+  return result;
+}
 
-core::StatusOr<HostPort> SplitHostPort(const std::string& address) {
+}  // namespace
+
+core::StatusOr<HostPort> SplitListenAddress(std::string_view address_view) {
+  const std::string address(address_view);
   HostPort parts;
   std::string rest;
   if (address.starts_with('[')) {
@@ -45,39 +57,24 @@ core::StatusOr<HostPort> SplitHostPort(const std::string& address) {
     return absl::InvalidArgumentError(
         absl::StrCat("listen address ", address, ": the port must be a number in [0, 65535]"));
   }
-  parts.port = std::to_string(port);
+  parts.port = port;
   return parts;
 }
 
-// errno of binding one address as gRPC would, less SO_REUSEPORT; 0 if free.
-int TryBind(const addrinfo& candidate) {
-  const int fd = ::socket(candidate.ai_family, candidate.ai_socktype | SOCK_CLOEXEC,
-                          candidate.ai_protocol);
-  if (fd < 0) return errno;
-  // As gRPC's listener: a port whose last connection is in TIME_WAIT is free.
-  const int on = 1;
-  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on));
-  if (candidate.ai_family == AF_INET6) ::setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &on, sizeof(on));
-  const int result = ::bind(fd, candidate.ai_addr, candidate.ai_addrlen) == 0 ? 0 : errno;
-  ::close(fd);
-  return result;
-}
-
-}  // namespace
-
-core::Status CheckListenPortFree(std::string_view address_view) {
+core::Status CheckListenPortFree(std::string_view address_view, std::string_view setting) {
   // Debian's Abseil has its own string_view, which StrCat wants.
   const std::string address(address_view);
   if (address.starts_with("unix:")) return absl::OkStatus();
-  PMF_ASSIGN_OR_RETURN(const HostPort parts, SplitHostPort(address));
-  if (parts.port == "0") return absl::OkStatus();
+  PMF_ASSIGN_OR_RETURN(const HostPort parts, SplitListenAddress(address));
+  if (parts.port == 0) return absl::OkStatus();
+  const std::string port = std::to_string(parts.port);
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
   hints.ai_flags = AI_PASSIVE;
   addrinfo* found = nullptr;
   const int resolved = ::getaddrinfo(parts.host.empty() ? nullptr : parts.host.c_str(),
-                                     parts.port.c_str(), &hints, &found);
+                                     port.c_str(), &hints, &found);
   if (resolved != 0) {
     return absl::UnavailableError(
         absl::StrCat("cannot listen on ", address, ": ", ::gai_strerror(resolved)));
@@ -87,10 +84,11 @@ core::Status CheckListenPortFree(std::string_view address_view) {
        candidate = candidate->ai_next) {
     const int error = TryBind(*candidate);
     if (error == EADDRINUSE) {
-      status = absl::UnavailableError(absl::StrCat(
-          address, " is already in use by another process (another pmf-server? `ss -ltnp "
-                   "'sport = :",
-          parts.port, "'` shows which); stop it or pass another --listen"));
+      status = absl::UnavailableError(
+          absl::StrCat(address,
+                       " is already in use by another process (another pmf-server? `ss -ltnp "
+                       "'sport = :",
+                       port, "'` shows which); stop it or pass another ", std::string(setting)));
     } else if (error == EAFNOSUPPORT) {
       continue;  // e.g. no IPv6 on this machine: gRPC skips it too
     } else if (error != 0) {

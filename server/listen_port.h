@@ -9,18 +9,29 @@
 // networks, so a port in use stops start-up at once with a message saying so.
 #pragma once
 
+#include <string>
 #include <string_view>
 
 #include "pmf/core/status.h"
 
 namespace pmf::server {
 
+struct HostPort {
+  std::string host;  // empty: every interface; an IPv6 address without its []
+  int port = 0;
+};
+
+// "host:port", "[v6]:port" or ":port" split; INVALID_ARGUMENT for an address
+// that is not host:port or a port outside [0, 65535].
+core::StatusOr<HostPort> SplitListenAddress(std::string_view address);
+
 // `address` as pmf-server's --listen takes it: "host:port", "[v6]:port" or
 // ":port" (every interface). OK when every address `host` resolves to can be
 // bound at `port` without SO_REUSEPORT, and for port 0 (the kernel picks a
 // free one) or a "unix:" address; UNAVAILABLE naming the address when one is
 // in use or when `host` does not resolve to an address of this machine;
-// INVALID_ARGUMENT for an address that is not host:port.
-core::Status CheckListenPortFree(std::string_view address);
+// INVALID_ARGUMENT for an address that is not host:port. `setting` is what
+// the message tells the user to change.
+core::Status CheckListenPortFree(std::string_view address, std::string_view setting = "--listen");
 
 }  // namespace pmf::server

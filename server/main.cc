@@ -297,6 +297,11 @@ int main(int argc, char** argv) {
     spdlog::critical("cannot write the port file {}", flags->port_file->string());
     return 1;
   }
+  const std::filesystem::path& metrics_port_file = options.config.metrics.port_file;
+  if (!metrics_port_file.empty() && !WritePortFile(metrics_port_file, (*server)->metrics_port())) {
+    spdlog::critical("cannot write the metrics port file {}", metrics_port_file.string());
+    return 1;
+  }
 
   const int signal_number = WaitForStopSignal();
   spdlog::info("{} received, shutting down (grace {} ms)", strsignal(signal_number),

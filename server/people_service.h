@@ -82,6 +82,9 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
                             const pmf::v1::SetAutoLearnRequest* request,
                             pmf::v1::SetAutoLearnResponse* response) override;
 
+  // The streams' trackers (read by the server's metrics).
+  const stream::Streams& streams() const { return streams_; }
+
  private:
   // Runs `body` (returning core::Status) after the token check, inside the
   // exception guard, as pmf.v1.PeopleManagement/`method`.

@@ -105,11 +105,15 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   const TokenCheck token(token_text);
   // Before the networks load: a port in use is said at once, not seconds later.
   PMF_RETURN_IF_ERROR(CheckListenPortFree(options.listen_address));
+  if (options.config.metrics.enabled()) {
+    PMF_RETURN_IF_ERROR(CheckListenPortFree(options.config.metrics.listen, "metrics.listen"));
+  }
   PMF_RETURN_IF_ERROR(EnsurePrivateDir(options.data_dir));
   PMF_ASSIGN_OR_RETURN(DataDirLock data_dir_lock, DataDirLock::Acquire(options.data_dir));
 
   PMF_RETURN_IF_ERROR(ExportStorePassword(options.config.store));
   auto gallery = OpenGallery(options);
+  const face_gallery::Gallery* const measured_gallery = gallery.ok() ? gallery->get() : nullptr;
   face_gallery::Gallery* const followed =
       gallery.ok() && (*gallery)->store().shared() ? gallery->get() : nullptr;
   std::unique_ptr<face::FaceEmbedder> face_embedder;
@@ -176,6 +180,8 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   }
   server->keep_warm_ = std::make_unique<KeepWarm>(
       shared_pipeline, std::chrono::milliseconds(options.config.keep_warm_idle_ms));
+  PMF_RETURN_IF_ERROR(
+      server->ServeMetrics(options.config.metrics, measured_gallery, shared_pipeline));
   PublishHealth(*server->grpc_server_, pipeline_status.ok(), following_ok);
   if (followed != nullptr) server->FollowStore(*followed);
   return server;
@@ -209,11 +215,30 @@ void Server::FollowStore(face_gallery::Gallery& gallery) {
       });
 }
 
+core::Status Server::ServeMetrics(const MetricsConfig& config, const face_gallery::Gallery* gallery,
+                                  const pipeline::Pipeline* pipeline) {
+  state_metrics_ = std::make_unique<ServerStateMetrics>(ServerStateMetrics::Sources{
+      .streams = &people_->streams(),
+      .gallery = gallery,
+      .slots = &admission_->slots(),
+      .pipeline = pipeline,
+  });
+  if (!config.enabled()) return absl::OkStatus();
+  PMF_ASSIGN_OR_RETURN(metrics_endpoint_, MetricsEndpoint::Start(config.listen, [] {
+                         return MetricsRegistry().Render();
+                       }));
+  spdlog::info("serving Prometheus metrics on port {} (metrics.listen {}), GET /metrics",
+               metrics_endpoint_->port(), config.listen);
+  return absl::OkStatus();
+}
+
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 
 void Server::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_ || grpc_server_ == nullptr) return;
   shut_down_ = true;
+  // Scrapes end with the server; a scrape running now finishes first.
+  metrics_endpoint_.reset();
   keep_warm_.reset();
   // Before the health service goes: the follower reports to it.
   follower_.reset();

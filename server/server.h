@@ -17,8 +17,10 @@
 #include "server/data_dir.h"
 #include "server/following_service.h"
 #include "server/keep_warm.h"
+#include "server/metrics_endpoint.h"
 #include "server/people_service.h"
 #include "server/server_config.h"
+#include "server/server_metrics.h"
 
 namespace pmf::server {
 
@@ -46,6 +48,8 @@ class Server {
   ~Server();
 
   int port() const { return port_; }
+  // The metrics endpoint's port (metrics.listen); 0 when it is off.
+  int metrics_port() const { return metrics_endpoint_ ? metrics_endpoint_->port() : 0; }
   // OK when the pose pipeline loaded; otherwise why Analyze is refused.
   const core::Status& pipeline_status() const { return pipeline_status_; }
 
@@ -58,6 +62,9 @@ class Server {
  private:
   // Starts follower_ and the pmf.store health status.
   void FollowStore(face_gallery::Gallery& gallery);
+  // The state metrics and, with metrics.listen, their endpoint.
+  core::Status ServeMetrics(const MetricsConfig& config, const face_gallery::Gallery* gallery,
+                            const pipeline::Pipeline* pipeline);
   Server(std::unique_ptr<AnalysisAdmission> admission, std::unique_ptr<PeopleService> people,
          std::unique_ptr<FollowingService> following, core::Status pipeline_status,
          DataDirLock data_dir_lock);
@@ -77,6 +84,9 @@ class Server {
   // A shared store's change follower (null for SQLite); it updates the
   // gallery the people service owns, so it is declared after the services.
   std::unique_ptr<face_gallery::GalleryFollower> follower_;
+  // Read the services' state at each scrape: declared after them (gone first).
+  std::unique_ptr<ServerStateMetrics> state_metrics_;
+  std::unique_ptr<MetricsEndpoint> metrics_endpoint_;
   int port_ = 0;
   bool shut_down_ = false;
 };

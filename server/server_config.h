@@ -15,6 +15,7 @@
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/stream/streams.h"
 #include "server/access.h"
+#include "server/metrics_endpoint.h"
 #include "server/store_config.h"
 
 namespace pmf::server {
@@ -62,6 +63,9 @@ struct ServerConfig {
   // TLS and the bearer token (access.h); relative paths are relative to the
   // config file.
   AccessConfig access;
+  // The Prometheus endpoint (metrics_endpoint.h, docs/metrics.md); off by
+  // default.
+  MetricsConfig metrics;
   // camera.calibration_profiles: name -> absolute file, as the file names
   // them; LoadServerConfig loads them into pipeline.profiles.
   std::map<std::string, std::filesystem::path> calibration_profile_files;
@@ -84,6 +88,7 @@ struct ServerConfig {
     tracking.VisitFields(f);
     f.Section("following", following);
     f.Section("access", access);
+    f.Section("metrics", metrics);
   }
   core::Status Validate() const;
 };

@@ -10,6 +10,20 @@ pmf_add_test(NAME server_test
 target_compile_definitions(server_test
   PRIVATE PMF_CONFIGURATION_DOC="${PROJECT_SOURCE_DIR}/docs/configuration.md")
 
+# The metrics endpoint over real HTTP (httplib's client) and metrics.* in the
+# config file; no model needed.
+pmf_add_test(NAME server_metrics_test
+  SRCS metrics_endpoint_test.cc
+  DEPS pmf::server_lib PkgConfig::HTTPLIB
+  LABELS unit)
+
+# /metrics of the real server with the real models, scraped before and after
+# real calls (docs/metrics.md).
+pmf_add_test(NAME server_metrics_integration_test
+  SRCS metrics_integration_test.cc
+  DEPS pmf::server_lib PkgConfig::HTTPLIB opencv_imgcodecs opencv_videoio
+  LABELS integration)
+
 pmf_add_test(NAME server_integration_test
   SRCS people_service_integration_test.cc
   DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <thread>
+#include <vector>
 
 namespace pmf::server {
 namespace {
@@ -52,6 +54,28 @@ TEST(InflightLimitTest, AWaitEndsAtTheDeadlineOrTheLimitsWait) {
   const InflightLimit::Slot by_deadline(limit, In(5ms));
   EXPECT_FALSE(by_deadline.acquired());
   EXPECT_LT(by_deadline.waited_ms(), 25.0);
+}
+
+TEST(InflightLimitTest, WaitsAreObservedAndTheQueueIsCounted) {
+  // Buckets: none waited (le 0), under 1 s, longer.
+  metrics::Histogram waits({/*le=*/0.0, 1.0});
+  InflightLimit limit(/*max_inflight=*/1, /*max_waiting=*/1, 20ms, &waits);
+  auto running = std::make_unique<InflightLimit::Slot>(limit, In(1000ms));  // free: waits 0
+  EXPECT_EQ(limit.inflight(), 1);
+  std::thread queued([&] { const InflightLimit::Slot timed_out(limit, In(1000ms)); });
+  while (limit.waiting() == 0) std::this_thread::yield();
+  EXPECT_EQ(limit.waiting(), 1);
+  // The queue is full: refused at once, never waited, not observed.
+  const InflightLimit::Slot refused(limit, In(1000ms));
+  EXPECT_FALSE(refused.acquired());
+  queued.join();  // gave up after max_wait (20 ms)
+  EXPECT_EQ(limit.waiting(), 0);
+  running.reset();
+  EXPECT_EQ(limit.inflight(), 0);
+  const metrics::Histogram::Snapshot seen = waits.Read();
+  EXPECT_EQ(seen.bucket_counts, (std::vector<std::uint64_t>{1, 1, 0}))
+      << "one slot free at once, one 20 ms wait";
+  EXPECT_GE(seen.sum, 0.015);
 }
 
 }  // namespace

@@ -200,6 +200,7 @@ core::StatusOr<std::vector<Gallery::Sighted>> Gallery::ObserveFrame(
     // Unavailable: the stranger stays unknown until the database is back.
     if (!created_or.ok() && absl::IsUnavailable(created_or.status())) break;
     PMF_ASSIGN_OR_RETURN(Identity created, std::move(created_or));
+    auto_learned_.fetch_add(1, std::memory_order_relaxed);
     sighted[f].match = Match{std::move(created), /*distance=*/0.0f, /*confidence=*/1.0f};
     sighted[f].learned_now = true;
   }
@@ -212,6 +213,14 @@ core::StatusOr<Identity> Gallery::Learn(const Embedding& e, std::string_view nam
   PMF_RETURN_IF_ERROR(CheckFace(e, thumbnail_jpeg));
   std::unique_lock lock(mutex_);
   PMF_RETURN_IF_ERROR(CheckLoadedLocked());
+  core::StatusOr<Identity> learned = LearnLocked(e, name, thumbnail_jpeg, now_ms);
+  if (learned.ok()) learned_.fetch_add(1, std::memory_order_relaxed);
+  return learned;
+}
+
+core::StatusOr<Identity> Gallery::LearnLocked(const Embedding& e, std::string_view name,
+                                              std::string_view thumbnail_jpeg,
+                                              std::int64_t now_ms) {
   const std::optional<Nearest> nearest = NearestLocked(e);
   if (nearest && nearest->distance <= config_.match_threshold) {
     return UpdateLocked(nearest->identity, nearest->distance, e, thumbnail_jpeg, now_ms, &name);
@@ -263,6 +272,7 @@ core::Status Gallery::Forget(std::string_view id) {
   if (!index) return UnknownId(id);
   PMF_RETURN_IF_ERROR(store_->Delete(id));
   EraseLocked(*index);
+  forgotten_.fetch_add(1, std::memory_order_relaxed);
   // The rows are gone either way; an error here says copies may remain in
   // the WAL until the next checkpoint.
   return store_->EraseDeletedTraces();
@@ -454,6 +464,18 @@ std::size_t Gallery::size() const {
   return identities_.size();
 }
 
+std::size_t Gallery::embedding_count() const {
+  std::shared_lock lock(mutex_);
+  return matrix_.rows();
+}
+
+Gallery::Activity Gallery::activity() const {
+  return Activity{.learned = learned_.load(std::memory_order_relaxed),
+                  .auto_learned = auto_learned_.load(std::memory_order_relaxed),
+                  .forgotten = forgotten_.load(std::memory_order_relaxed),
+                  .evicted = evicted_.load(std::memory_order_relaxed)};
+}
+
 std::optional<Gallery::Nearest> Gallery::NearestLocked(const Embedding& e) const {
   // Every caller compares the distance with match_threshold: passing it lets
   // the matrix skip more rows; the answer within it is the float scan's.
@@ -543,7 +565,10 @@ core::StatusOr<bool> Gallery::MakeRoomLocked() {
   core::Status deleted = absl::OkStatus();
   for (std::size_t k = 0; k < excess && deleted.ok(); ++k) {
     deleted = store_->Delete(identities_[strangers[k]].id);
-    if (deleted.ok()) forgotten[strangers[k]] = true;
+    if (deleted.ok()) {
+      forgotten[strangers[k]] = true;
+      evicted_.fetch_add(1, std::memory_order_relaxed);
+    }
   }
   // What the file no longer has, memory must not keep, failure or not.
   EraseLocked(forgotten);

@@ -1,7 +1,9 @@
 #include "pmf/stream/streams.h"
 
 #include <cmath>
+#include <memory>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 
@@ -84,6 +86,23 @@ void Streams::Drop(std::string_view stream_id) {
 int Streams::size() const {
   std::lock_guard lock(mutex_);
   return static_cast<int>(streams_.size());
+}
+
+int Streams::TrackCount() const {
+  std::vector<std::shared_ptr<Entry>> entries;
+  {
+    std::lock_guard lock(mutex_);
+    entries.reserve(streams_.size());
+    for (const auto& [id, entry] : streams_) entries.push_back(entry);
+  }
+  // One stream's lock at a time, the map's released: a frame of another
+  // stream (or a new stream) never waits for this count.
+  int tracks = 0;
+  for (const std::shared_ptr<Entry>& entry : entries) {
+    std::lock_guard lock(entry->mutex);
+    tracks += static_cast<int>(entry->stream.Tracks().size());
+  }
+  return tracks;
 }
 
 }  // namespace pmf::stream

@@ -249,6 +249,18 @@ class Gallery {
 
   // Number of identities.
   std::size_t size() const;
+  // Number of stored embeddings, over every identity.
+  std::size_t embedding_count() const;
+
+  // What this gallery itself changed since it opened (not what CatchUp
+  // applied from other servers of a shared store); pmf-server's metrics.
+  struct Activity {
+    std::uint64_t learned = 0;       // faces Learn named (new or matching identity)
+    std::uint64_t auto_learned = 0;  // strangers that became new identities
+    std::uint64_t forgotten = 0;     // identities Forget removed
+    std::uint64_t evicted = 0;       // strangers forgotten to make room (max_identities)
+  };
+  Activity activity() const;
 
  private:
   struct Nearest {
@@ -257,6 +269,9 @@ class Gallery {
   };
 
   Gallery(const GalleryConfig& config, std::unique_ptr<GalleryStore> store);
+  // Learn after its checks, with mutex_ held exclusively.
+  core::StatusOr<Identity> LearnLocked(const Embedding& e, std::string_view name,
+                                       std::string_view thumbnail_jpeg, std::int64_t now_ms);
   // Unavailable naming the store while a shared store has not loaded.
   core::Status CheckLoadedLocked() const;
   // Replaces everything in memory with the store's snapshot.
@@ -308,6 +323,11 @@ class Gallery {
   const GalleryConfig config_;
   const std::unique_ptr<GalleryStore> store_;
   std::atomic<bool> auto_learn_;
+  // Activity's fields; atomics, so activity() takes no lock.
+  std::atomic<std::uint64_t> learned_{0};
+  std::atomic<std::uint64_t> auto_learned_{0};
+  std::atomic<std::uint64_t> forgotten_{0};
+  std::atomic<std::uint64_t> evicted_{0};
 
   // Guarded by mutex_ (as the rest below).
   bool loaded_ = false;

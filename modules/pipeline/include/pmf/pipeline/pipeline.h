@@ -212,6 +212,14 @@ class Pipeline {
                                                    std::int64_t now_ms);
   // OK when the face stage runs; else why not (no gallery, a missing model).
   core::Status FaceStatus() const;
+
+  // How long each model that loaded took in Create (pmf-server's metrics).
+  struct ModelLoad {
+    std::string model;    // "pose", "face" (detector and embedder), "face_mesh"
+    std::string version;  // as FrameAnalysis::model_versions names it
+    double seconds = 0;   // [s]
+  };
+  const std::vector<ModelLoad>& model_loads() const { return model_loads_; }
   // OK when attention has head angles from the face mesh; else why not (the
   // model is missing: the keypoint cues answer for every face).
   core::Status FaceMeshStatus() const { return face_mesh_status_; }
@@ -236,6 +244,7 @@ class Pipeline {
   std::atomic<std::chrono::steady_clock::rep> last_analysis_end_;
   // Analyses running now (requests of several threads and warm-ups).
   std::atomic<int> analyses_running_{0};
+  std::vector<ModelLoad> model_loads_;
 };
 
 }  // namespace pmf::pipeline

@@ -70,6 +70,8 @@ class Streams {
   void Drop(std::string_view stream_id);
 
   int size() const;
+  // Live tracks over every stream (pmf-server's metrics).
+  int TrackCount() const;
   const StreamsConfig& config() const { return config_; }
 
  private:
