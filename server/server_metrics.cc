@@ -84,7 +84,8 @@ struct EventMetrics {
         .Set(1);
     registry
         .AddGauge("pmf_start_time_seconds",
-                  "When this process made its metrics (the first server's start), Unix time.")
+                  "Unix time when this process' first server had loaded its models and "
+                  "made its metrics.")
         .With({})
         .Set(std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
                  .count());

@@ -11,7 +11,11 @@ TEST(TextFormatTest, ValuesAreShortestRoundTripText) {
   EXPECT_EQ(FormatValue(3), "3");
   EXPECT_EQ(FormatValue(0.005), "0.005");
   EXPECT_EQ(FormatValue(-2.5), "-2.5");
+  EXPECT_EQ(FormatValue(1e-4), "0.0001");  // decimals from 1e-4 on, as Go's client
+  EXPECT_EQ(FormatValue(300), "300");
+  EXPECT_EQ(FormatValue(1798198295.1676738), "1798198295.1676738");  // a Unix time
   EXPECT_EQ(FormatValue(1e-5), "1e-05");
+  EXPECT_EQ(FormatValue(1e20), "1e+20");
   EXPECT_EQ(FormatValue(std::numeric_limits<double>::infinity()), "+Inf");
   EXPECT_EQ(FormatValue(-std::numeric_limits<double>::infinity()), "-Inf");
   EXPECT_EQ(FormatValue(std::numeric_limits<double>::quiet_NaN()), "NaN");

@@ -25,6 +25,19 @@ TEST(MetricsConfigTest, OffByDefaultAndParsedFromTheConfigFile) {
   EXPECT_EQ(config->metrics.port_file, "/etc/pmf/m.port") << "relative to the config file";
 }
 
+TEST(MetricsConfigTest, PrintConfigRoundTripsBothKeys) {
+  ServerConfig config;
+  config.metrics.listen = "[::1]:0";
+  config.metrics.port_file = "/run/pmf/metrics.port";
+  const auto printed = PrintServerConfig(config);
+  ASSERT_TRUE(printed.ok()) << printed.status();
+  EXPECT_NE(printed->find("\"listen\": \"[::1]:0\""), std::string::npos) << *printed;
+  const auto parsed = ParseServerConfig(*printed);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(parsed->metrics.listen, "[::1]:0");
+  EXPECT_EQ(parsed->metrics.port_file, "/run/pmf/metrics.port");
+}
+
 TEST(MetricsConfigTest, BadAddressesAndAPortFileWithoutListenAreRefused) {
   const auto no_port = ParseServerConfig(R"({"metrics": {"listen": "localhost"}})");
   EXPECT_EQ(no_port.status().code(), absl::StatusCode::kInvalidArgument);

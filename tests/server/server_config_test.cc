@@ -112,9 +112,11 @@ TEST(PrintServerConfigTest, TheDefaultsRoundTrip) {
 // shows the change and parses back to a config that prints the same.
 TEST(PrintServerConfigTest, EveryKeyChangedAloneRoundTrips) {
   const std::string defaults = PrintServerConfig(ServerConfig{}).value();
-  // Values that are valid only with another key set too.
-  const std::set<std::string> need_company = {"camera.default_profile", "access.tls_cert_file",
-                                              "access.tls_key_file", "camera.calibration_profiles"};
+  // Values that are valid only with another key set too (or, metrics.listen,
+  // only as host:port: MetricsConfigTest round-trips both metrics keys).
+  const std::set<std::string> need_company = {
+      "camera.default_profile",      "access.tls_cert_file", "access.tls_key_file",
+      "camera.calibration_profiles", "metrics.listen",       "metrics.port_file"};
   int checked = 0;
   for (const std::string& key : BoundConfigKeys()) {
     if (need_company.contains(key)) continue;

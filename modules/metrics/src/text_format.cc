@@ -25,9 +25,15 @@ bool IsValidName(std::string_view name, bool colon_allowed) {
 std::string FormatValue(double value) {
   if (std::isnan(value)) return "NaN";
   if (std::isinf(value)) return value > 0 ? "+Inf" : "-Inf";
-  // Shortest round-trip form; 32 bytes hold any double's.
+  // Shortest round-trip digits; 32 bytes hold any double's. Plain decimals
+  // from 1e-4 on, as Prometheus' Go client writes them (le="0.0001", not
+  // "1e-04"), exponents only for the very small and very large.
   char text[32];
-  const auto result = std::to_chars(text, text + sizeof(text), value);
+  const double magnitude = std::fabs(value);
+  const bool decimal = magnitude == 0 || (magnitude >= 1e-4 && magnitude < 1e15);
+  const auto result =
+      decimal ? std::to_chars(text, text + sizeof(text), value, std::chars_format::fixed)
+              : std::to_chars(text, text + sizeof(text), value);
   return std::string(text, result.ptr);
 }
 
