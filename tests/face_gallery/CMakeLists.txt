@@ -15,7 +15,7 @@ target_compile_features(face_gallery_test_support PUBLIC cxx_std_20)
 
 add_library(face_gallery_tests OBJECT
   gallery_test.cc gallery_durability_test.cc gallery_forget_test.cc gallery_concurrency_test.cc
-  gallery_frame_test.cc)
+  gallery_frame_test.cc gallery_activity_test.cc)
 target_link_libraries(face_gallery_tests PUBLIC face_gallery_test_support PRIVATE pmf_warnings)
 
 pmf_add_test(NAME identity_test

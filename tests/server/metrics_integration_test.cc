@@ -145,13 +145,18 @@ TEST_F(MetricsServerTest, CountersMoveByExactlyTheCallsMade) {
   // 3 one-off Analyze calls and 2 on a named stream, all of sample1.
   constexpr int kPhotoCalls = 3;
   constexpr int kStreamCalls = 2;
+  std::string pose_version;  // as the responses name it
   for (int i = 0; i < kPhotoCalls + kStreamCalls; ++i) {
     pmf::v1::AnalyzeResponse response;
     const grpc::Status status =
         Analyze(running_, PhotoRequest(photo_, i < kPhotoCalls ? "" : "metrics-cam"), &response);
     ASSERT_TRUE(status.ok()) << status.error_message();
     ASSERT_EQ(response.people_size(), 3) << "sample1: three women";
+    for (const pmf::v1::ModelVersion& model : response.model_versions()) {
+      if (model.name() == "pose") pose_version = model.version();
+    }
   }
+  ASSERT_FALSE(pose_version.empty());
   // One bad call: tracking asked without a stream to track on.
   {
     pmf::v1::AnalyzeRequest bad = PhotoRequest(photo_);
@@ -195,6 +200,8 @@ TEST_F(MetricsServerTest, CountersMoveByExactlyTheCallsMade) {
   EXPECT_EQ(Get(analysed, "pmf_analyses_in_flight"), 0);
   EXPECT_EQ(Get(analysed, "pmf_analysis_queue_depth"), 0);
   EXPECT_GT(Get(analysed, "pmf_model_load_seconds{model=\"pose\"}"), 0);
+  EXPECT_EQ(Get(analysed, "pmf_model_info{model=\"pose\",version=\"" + pose_version + "\"}"), 1)
+      << "the version the responses name";
 
   // The face stage auto-learned the strangers it met; the gauge agrees.
   const std::string auto_learned = "pmf_faces_learned_total{source=\"auto\"}";

@@ -115,6 +115,23 @@ TEST(StreamsTest, CreatesOnFirstUseRefusesUnknownAndCapsTheCount) {
   EXPECT_EQ(streams.size(), 0);
 }
 
+TEST(StreamsTest, TrackCountAddsEveryStreamsLiveTracks) {
+  Streams streams(StreamsConfig{});
+  EXPECT_EQ(streams.TrackCount(), 0);
+  const auto track = [&](std::string_view id, std::vector<pipeline::PersonAnalysis> people) {
+    return streams.With(id, /*create=*/true, 0, [&](Stream& stream) {
+      stream.Track(std::move(people), /*t_ms=*/0, /*social=*/false);
+      return absl::OkStatus();
+    });
+  };
+  // Two people 2 m apart in front of one robot, one person in front of another.
+  ASSERT_TRUE(track("robot-1", {Someone(2.0, 1.7, true), Someone(4.0, 1.8, false)}).ok());
+  ASSERT_TRUE(track("robot-2", {Someone(1.5, 1.6, true)}).ok());
+  EXPECT_EQ(streams.TrackCount(), 3);
+  streams.Drop("robot-1");
+  EXPECT_EQ(streams.TrackCount(), 1) << "a dropped stream's tracks go with it";
+}
+
 TEST(StreamsTest, DropsStreamsIdleLongerThanTheExpiry) {
   StreamsConfig config;
   config.idle_expiry_s = 1.0;
