@@ -1,7 +1,16 @@
 #include "server/server_metrics.h"
 
 #include <array>
+#include <cstdint>
+#include <initializer_list>
 #include <string>
+#include <utility>
+
+#include "pmf/face_gallery/gallery.h"
+#include "pmf/pipeline/pipeline.h"
+#include "pmf/stream/streams.h"
+#include "pmf/v1/people_service.pb.h"
+#include "server/inflight_limit.h"
 
 namespace pmf::server {
 namespace {
@@ -104,6 +113,25 @@ EventMetrics& Events() {
 
 std::vector<Sample> One(double value) { return {Sample{{}, value}}; }
 
+// Counts of a family with one label: (label value, count) each.
+std::vector<Sample> ByLabel(std::initializer_list<std::pair<const char*, std::uint64_t>> counts) {
+  std::vector<Sample> samples;
+  for (const auto& [label, count] : counts) {
+    samples.push_back({{label}, static_cast<double>(count)});
+  }
+  return samples;
+}
+
+// One sample per model the pipeline loaded, made by `sample(load)`.
+template <class MakeSample>
+std::vector<Sample> PerModel(const pipeline::Pipeline& pipeline, MakeSample sample) {
+  std::vector<Sample> samples;
+  for (const pipeline::Pipeline::ModelLoad& load : pipeline.model_loads()) {
+    samples.push_back(sample(load));
+  }
+  return samples;
+}
+
 }  // namespace
 
 metrics::Registry& MetricsRegistry() {
@@ -163,34 +191,28 @@ ServerStateMetrics::ServerStateMetrics(const Sources& sources) {
         "identity), source=auto (a stranger auto-learned as a new identity).",
         MetricType::kCounter, {"source"}, [gallery] {
           const face_gallery::Gallery::Activity activity = gallery->activity();
-          return std::vector<Sample>{{{"auto"}, static_cast<double>(activity.auto_learned)},
-                                     {{"learn_face"}, static_cast<double>(activity.learned)}};
+          return ByLabel({{"auto", activity.auto_learned}, {"learn_face", activity.learned}});
         });
     add("pmf_faces_forgotten_total",
         "Identities this server removed: reason=forget_face (ForgetFace), reason=evicted (the "
         "stranger seen longest ago, to make room at faces.max_identities).",
         MetricType::kCounter, {"reason"}, [gallery] {
           const face_gallery::Gallery::Activity activity = gallery->activity();
-          return std::vector<Sample>{{{"evicted"}, static_cast<double>(activity.evicted)},
-                                     {{"forget_face"}, static_cast<double>(activity.forgotten)}};
+          return ByLabel({{"evicted", activity.evicted}, {"forget_face", activity.forgotten}});
         });
   }
   if (const pipeline::Pipeline* pipeline = sources.pipeline) {
     add("pmf_model_load_seconds", "Time each model took to load at start, by model.",
         MetricType::kGauge, {"model"}, [pipeline] {
-          std::vector<Sample> samples;
-          for (const auto& load : pipeline->model_loads()) {
-            samples.push_back({{load.model}, load.seconds});
-          }
-          return samples;
+          return PerModel(*pipeline, [](const auto& load) {
+            return Sample{{load.model}, load.seconds};
+          });
         });
     add("pmf_model_info", "Always 1; the labels name each loaded model and its version.",
         MetricType::kGauge, {"model", "version"}, [pipeline] {
-          std::vector<Sample> samples;
-          for (const auto& load : pipeline->model_loads()) {
-            samples.push_back({{load.model, load.version}, 1});
-          }
-          return samples;
+          return PerModel(*pipeline, [](const auto& load) {
+            return Sample{{load.model, load.version}, 1};
+          });
         });
   }
 }

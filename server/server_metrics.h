@@ -14,14 +14,25 @@
 
 #include <grpcpp/support/status.h>
 
-#include "pmf/face_gallery/gallery.h"
 #include "pmf/metrics/registry.h"
-#include "pmf/pipeline/pipeline.h"
-#include "pmf/stream/streams.h"
-#include "pmf/v1/people_service.pb.h"
-#include "server/inflight_limit.h"
+
+// Declared only: access.h, which every service includes, includes this.
+namespace pmf::v1 {
+class AnalyzeResponse;
+}
+namespace pmf::face_gallery {
+class Gallery;
+}
+namespace pmf::pipeline {
+class Pipeline;
+}
+namespace pmf::stream {
+class Streams;
+}
 
 namespace pmf::server {
+
+class InflightLimit;
 
 // Every pmf-server metric is registered here (made on first use).
 metrics::Registry& MetricsRegistry();

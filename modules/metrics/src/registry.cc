@@ -129,49 +129,40 @@ void Registry::CheckNewName(const std::string& name, const std::vector<std::stri
   }
 }
 
-Family<Counter>& Registry::AddCounter(std::string name, std::string help,
-                                      std::vector<std::string> label_names) {
+template <class Metric>
+Family<Metric>& Registry::AddStatic(std::string name, std::string help, MetricType type,
+                                    std::vector<std::string> label_names,
+                                    std::function<std::unique_ptr<Metric>()> make) {
   const std::lock_guard lock(mutex_);
   CheckNewName(name, label_names, /*callback=*/false);
   const bool unlabelled = label_names.empty();
-  auto family = std::make_unique<Family<Counter>>(std::move(label_names),
-                                                  [] { return std::make_unique<Counter>(); });
-  Family<Counter>& made = *family;
+  auto family = std::make_unique<Family<Metric>>(std::move(label_names), std::move(make));
+  Family<Metric>& made = *family;
   // A family without labels has its one series from the start (it shows 0).
   if (unlabelled) made.With({});
   families_[std::move(name)] =
-      std::make_unique<Static>(Static{std::move(help), MetricType::kCounter, std::move(family)});
+      std::make_unique<Static>(Static{std::move(help), type, std::move(family)});
   return made;
+}
+
+Family<Counter>& Registry::AddCounter(std::string name, std::string help,
+                                      std::vector<std::string> label_names) {
+  return AddStatic<Counter>(std::move(name), std::move(help), MetricType::kCounter,
+                            std::move(label_names), [] { return std::make_unique<Counter>(); });
 }
 
 Family<Gauge>& Registry::AddGauge(std::string name, std::string help,
                                   std::vector<std::string> label_names) {
-  const std::lock_guard lock(mutex_);
-  CheckNewName(name, label_names, /*callback=*/false);
-  const bool unlabelled = label_names.empty();
-  auto family = std::make_unique<Family<Gauge>>(std::move(label_names),
-                                                [] { return std::make_unique<Gauge>(); });
-  Family<Gauge>& made = *family;
-  if (unlabelled) made.With({});
-  families_[std::move(name)] =
-      std::make_unique<Static>(Static{std::move(help), MetricType::kGauge, std::move(family)});
-  return made;
+  return AddStatic<Gauge>(std::move(name), std::move(help), MetricType::kGauge,
+                          std::move(label_names), [] { return std::make_unique<Gauge>(); });
 }
 
 Family<Histogram>& Registry::AddHistogram(std::string name, std::string help,
                                           std::vector<std::string> label_names,
                                           std::vector<double> upper_bounds) {
-  const std::lock_guard lock(mutex_);
-  CheckNewName(name, label_names, /*callback=*/false);
-  const bool unlabelled = label_names.empty();
-  auto family = std::make_unique<Family<Histogram>>(
-      std::move(label_names),
+  return AddStatic<Histogram>(
+      std::move(name), std::move(help), MetricType::kHistogram, std::move(label_names),
       [bounds = std::move(upper_bounds)] { return std::make_unique<Histogram>(bounds); });
-  Family<Histogram>& made = *family;
-  if (unlabelled) made.With({});
-  families_[std::move(name)] =
-      std::make_unique<Static>(Static{std::move(help), MetricType::kHistogram, std::move(family)});
-  return made;
 }
 
 CallbackRegistration Registry::AddCallback(std::string name, std::string help, MetricType type,

@@ -150,6 +150,11 @@ class Registry {
     std::vector<std::string> label_names;
     Collect collect;
   };
+  // The three Add* above: a family whose children `make` makes.
+  template <class Metric>
+  Family<Metric>& AddStatic(std::string name, std::string help, MetricType type,
+                            std::vector<std::string> label_names,
+                            std::function<std::unique_ptr<Metric>()> make);
   // Aborts on an invalid name or label name, or a name already taken.
   void CheckNewName(const std::string& name, const std::vector<std::string>& label_names,
                     bool callback) const;
