@@ -41,6 +41,9 @@ class InMemoryStore final : public face_gallery::GalleryStore {
   core::Status Update(const Identity&, const Embedding*, std::string_view, std::int64_t) override {
     return absl::OkStatus();
   }
+  core::StatusOr<face_gallery::StoredThumbnail> NewestThumbnail(std::string_view) override {
+    return absl::NotFoundError("pmf-bench memory store keeps no face crops");
+  }
   core::Status Delete(std::string_view) override { return absl::OkStatus(); }
   core::Status Merge(std::string_view, std::string_view) override { return absl::OkStatus(); }
   core::Status Wipe() override { return absl::OkStatus(); }

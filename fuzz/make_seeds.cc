@@ -116,6 +116,8 @@ void WritePeopleSeeds(const fs::path& dir, const cv::Mat& messi, const cv::Mat& 
     kRename,
     kForget,
     kAutoLearn,
+    kThumbnail,
+    kListStreams,
     kStream
   };
   pmf::v1::AnalyzeRequest analyze;
@@ -190,6 +192,11 @@ void WritePeopleSeeds(const fs::path& dir, const cv::Mat& messi, const cv::Mat& 
   pmf::v1::SetAutoLearnRequest auto_learn;
   auto_learn.set_enabled(true);
   Write(dir, "auto_learn", SerializeFuzzCall(Call(kAutoLearn, {Bytes(auto_learn)})));
+  pmf::v1::GetFaceThumbnailRequest thumbnail;
+  thumbnail.set_identity_id("00000000-0000-4000-8000-000000000000");
+  Write(dir, "thumbnail", SerializeFuzzCall(Call(kThumbnail, {Bytes(thumbnail)})));
+  Write(dir, "list_streams",
+        SerializeFuzzCall(Call(kListStreams, {Bytes(pmf::v1::ListStreamsRequest())})));
 }
 
 void SetDepth(cv::Size size, float metres, pmf::v1::DepthSource* out) {

@@ -28,6 +28,9 @@ const pmf::fuzz::UnaryMethod kUnaryMethods[] = {
     {"/pmf.v1.PeopleManagement/RenameFace", &pmf::fuzz::Parses<pmf::v1::RenameFaceRequest>},
     {"/pmf.v1.PeopleManagement/ForgetFace", &pmf::fuzz::Parses<pmf::v1::ForgetFaceRequest>},
     {"/pmf.v1.PeopleManagement/SetAutoLearn", &pmf::fuzz::Parses<pmf::v1::SetAutoLearnRequest>},
+    {"/pmf.v1.PeopleManagement/GetFaceThumbnail",
+     &pmf::fuzz::Parses<pmf::v1::GetFaceThumbnailRequest>},
+    {"/pmf.v1.PeopleManagement/ListStreams", &pmf::fuzz::Parses<pmf::v1::ListStreamsRequest>},
 };
 constexpr std::size_t kRpcCount = std::size(kUnaryMethods) + 1;
 

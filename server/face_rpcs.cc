@@ -5,6 +5,7 @@
 #include <optional>
 #include <utility>
 
+#include <google/protobuf/util/time_util.h>
 #include <spdlog/spdlog.h>
 
 #include "server/proto_convert.h"
@@ -85,6 +86,21 @@ core::Status FaceRpcs::Forget(const pmf::v1::ForgetFaceRequest& request,
   response->set_removed_embeddings(known.embeddings);
   response->set_removed_crops(known.embeddings);
   spdlog::info("ForgetFace: identity {} and its {} embeddings removed", known.id, known.embeddings);
+  return absl::OkStatus();
+}
+
+core::Status FaceRpcs::Thumbnail(const pmf::v1::GetFaceThumbnailRequest& request,
+                                 pmf::v1::FaceThumbnail* response) {
+  if (request.identity_id().empty()) {
+    return absl::InvalidArgumentError("GetFaceThumbnail needs an identity_id");
+  }
+  PMF_ASSIGN_OR_RETURN(face_gallery::Gallery * gallery, gallery_);
+  PMF_ASSIGN_OR_RETURN(face_gallery::StoredThumbnail crop,
+                       gallery->Thumbnail(request.identity_id()));
+  response->set_identity_id(request.identity_id());
+  response->set_jpeg(std::move(crop.jpeg));
+  *response->mutable_seen() =
+      google::protobuf::util::TimeUtil::MillisecondsToTimestamp(crop.seen_ms);
   return absl::OkStatus();
 }
 

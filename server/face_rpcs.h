@@ -29,6 +29,8 @@ class FaceRpcs {
   core::Status Rename(const pmf::v1::RenameFaceRequest& request, pmf::v1::FaceIdentity* response);
   core::Status Forget(const pmf::v1::ForgetFaceRequest& request,
                       pmf::v1::ForgetFaceResponse* response);
+  core::Status Thumbnail(const pmf::v1::GetFaceThumbnailRequest& request,
+                         pmf::v1::FaceThumbnail* response);
   core::Status SetAutoLearn(const pmf::v1::SetAutoLearnRequest& request,
                             pmf::v1::SetAutoLearnResponse* response);
 

@@ -148,4 +148,10 @@ grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext* context,
   return Serve(*context, "SetAutoLearn", [&] { return faces_.SetAutoLearn(*request, response); });
 }
 
+grpc::Status PeopleService::GetFaceThumbnail(grpc::ServerContext* context,
+                                             const pmf::v1::GetFaceThumbnailRequest* request,
+                                             pmf::v1::FaceThumbnail* response) {
+  return Serve(*context, "GetFaceThumbnail", [&] { return faces_.Thumbnail(*request, response); });
+}
+
 }  // namespace pmf::server

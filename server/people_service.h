@@ -81,6 +81,9 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   grpc::Status SetAutoLearn(grpc::ServerContext* context,
                             const pmf::v1::SetAutoLearnRequest* request,
                             pmf::v1::SetAutoLearnResponse* response) override;
+  grpc::Status GetFaceThumbnail(grpc::ServerContext* context,
+                                const pmf::v1::GetFaceThumbnailRequest* request,
+                                pmf::v1::FaceThumbnail* response) override;
 
  private:
   // Runs `body` (returning core::Status) after the token check, inside the

@@ -138,6 +138,27 @@ TEST_P(StoreTest, UnknownIdsAreNotFoundAndChangeNothing) {
   EXPECT_EQ(snapshot.embeddings.size(), 1u);
 }
 
+// The console's gallery page shows this crop (GetFaceThumbnail).
+TEST_P(StoreTest, NewestThumbnailIsTheCropOfTheLatestSeenRowWithOne) {
+  auto store = OpenOrDie();
+  ASSERT_NE(store, nullptr);
+  const Embedding e1 = RandomEmbedding(21), e2 = RandomEmbedding(22), e3 = RandomEmbedding(23);
+  ASSERT_TRUE(store->Insert(MakeIdentity("ada", "Ada", 1000, 1000), &e1, "old-crop", 1000).ok());
+  ASSERT_TRUE(store->Update(MakeIdentity("ada", "Ada", 1000, 3000), &e2, "new-crop", 3000).ok());
+  // A later row without a crop (a face stored without one) does not hide the crop.
+  ASSERT_TRUE(store->Update(MakeIdentity("ada", "Ada", 1000, 4000), &e3, "", 4000).ok());
+  ASSERT_TRUE(store->Insert(MakeIdentity("bare", "", 1000, 1000), &e1, "", 1000).ok());
+
+  const core::StatusOr<StoredThumbnail> ada = store->NewestThumbnail("ada");
+  ASSERT_TRUE(ada.ok()) << ada.status();
+  EXPECT_EQ(ada->jpeg, "new-crop");
+  EXPECT_EQ(ada->seen_ms, 3000);
+  EXPECT_EQ(store->NewestThumbnail("bare").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(store->NewestThumbnail("nobody").status().code(), absl::StatusCode::kNotFound);
+  ASSERT_TRUE(store->Delete("ada").ok());
+  EXPECT_EQ(store->NewestThumbnail("ada").status().code(), absl::StatusCode::kNotFound);
+}
+
 TEST_P(StoreTest, DeleteRemovesTheIdentityAndItsEmbeddings) {
   auto store = OpenOrDie();
   ASSERT_NE(store, nullptr);

@@ -15,12 +15,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -202,6 +204,47 @@ TEST_F(FacesServerTest, RenameAndForget) {
   // And she is a stranger again.
   const pmf::v1::AnalyzeResponse response = AnalyzeImage(photo_);
   EXPECT_NE(Nearest(response, kLeftNose)->face().name(), "Ada Lovelace");
+}
+
+// The console's gallery page shows this thumbnail next to the name.
+TEST_F(FacesServerTest, GetFaceThumbnailIsTheLearnedFaceCropUntilForgotten) {
+  pmf::v1::FaceIdentity ada;
+  ASSERT_TRUE(Learn(LeftWomanAlone(photo_), "Ada", &ada).ok());
+  pmf::v1::GetFaceThumbnailRequest request;
+  request.set_identity_id(ada.identity_id());
+  pmf::v1::FaceThumbnail thumbnail;
+  {
+    grpc::ClientContext context;
+    const grpc::Status status = running_.People()->GetFaceThumbnail(&context, request, &thumbnail);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+  }
+  EXPECT_EQ(thumbnail.identity_id(), ada.identity_id());
+  const std::vector<std::uint8_t> bytes(thumbnail.jpeg().begin(), thumbnail.jpeg().end());
+  const cv::Mat crop = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  ASSERT_FALSE(crop.empty()) << "the thumbnail is a JPEG";
+  // dlib's face chip: 150x150 px (face_gallery/gallery.h, kMaxThumbnailBytes).
+  EXPECT_EQ(crop.cols, 150);
+  EXPECT_EQ(crop.rows, 150);
+  EXPECT_GT(thumbnail.seen().seconds(), 0);
+
+  pmf::v1::GetFaceThumbnailRequest nobody;
+  nobody.set_identity_id("no-such-identity");
+  pmf::v1::GetFaceThumbnailRequest empty;
+  for (const auto& [bad, code] : {std::pair{&nobody, grpc::StatusCode::NOT_FOUND},
+                                  std::pair{&empty, grpc::StatusCode::INVALID_ARGUMENT}}) {
+    grpc::ClientContext context;
+    EXPECT_EQ(running_.People()->GetFaceThumbnail(&context, *bad, &thumbnail).error_code(), code);
+  }
+  pmf::v1::ForgetFaceRequest forget;
+  forget.set_identity_id(ada.identity_id());
+  pmf::v1::ForgetFaceResponse forgot;
+  {
+    grpc::ClientContext context;
+    ASSERT_TRUE(running_.People()->ForgetFace(&context, forget, &forgot).ok());
+  }
+  grpc::ClientContext context;
+  EXPECT_EQ(running_.People()->GetFaceThumbnail(&context, request, &thumbnail).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 }
 
 TEST_F(FacesServerTest, SetAutoLearnOffLeavesStrangersUnknown) {

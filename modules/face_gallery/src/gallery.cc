@@ -242,6 +242,15 @@ core::StatusOr<Identity> Gallery::Get(std::string_view id) const {
   return identities_[*index];
 }
 
+core::StatusOr<StoredThumbnail> Gallery::Thumbnail(std::string_view id) const {
+  // Exclusive: store calls come one at a time (gallery_store.h). A crop is
+  // one indexed row, read in well under a millisecond from SQLite.
+  std::unique_lock lock(mutex_);
+  PMF_RETURN_IF_ERROR(CheckLoadedLocked());
+  if (!IndexLocked(id)) return UnknownId(id);
+  return store_->NewestThumbnail(id);
+}
+
 core::StatusOr<Identity> Gallery::Rename(std::string_view id, std::string_view name) {
   PMF_RETURN_IF_ERROR(ValidateName(name));
   std::unique_lock lock(mutex_);

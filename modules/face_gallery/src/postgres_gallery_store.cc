@@ -491,6 +491,21 @@ core::Status PostgresGalleryStore::Update(const Identity& identity, const Embedd
   });
 }
 
+core::StatusOr<StoredThumbnail> PostgresGalleryStore::NewestThumbnail(std::string_view id) {
+  PMF_ASSIGN_OR_RETURN(pg::Session * session, Session());
+  const core::StatusOr<Result> found = session->Query(
+      "SELECT thumbnail, seen_ms FROM embeddings WHERE identity_id = $1"
+      " AND length(thumbnail) > 0 ORDER BY seen_ms DESC, id DESC LIMIT 1",
+      {Param::Text(id)});
+  PMF_RETURN_IF_ERROR(Note(found.status()));
+  if (found->rows() == 0) {
+    return absl::NotFoundError(absl::StrCat("face gallery database ", session->describe(),
+                                            ": face identity \"", std::string(id),
+                                            "\" has no stored face crop"));
+  }
+  return StoredThumbnail{std::string(found->Bytes(0, 0)), found->Int64(0, 1)};
+}
+
 core::Status PostgresGalleryStore::Delete(std::string_view id) {
   std::vector<std::string> touched;
   const core::Status status =

@@ -353,6 +353,25 @@ core::Status SqliteGalleryStore::Update(const Identity& identity, const Embeddin
   });
 }
 
+core::StatusOr<StoredThumbnail> SqliteGalleryStore::NewestThumbnail(std::string_view id) {
+  const Connection db(db_, path_);
+  Statement select;
+  PMF_RETURN_IF_ERROR(
+      db.Prepare("SELECT thumbnail, seen_ms FROM embeddings"
+                 " WHERE identity_id = ? AND length(thumbnail) > 0"
+                 " ORDER BY seen_ms DESC, id DESC LIMIT 1",
+                 select));
+  const int bound = select.BindText(1, id);
+  if (bound != SQLITE_OK) return db.Error(bound, "cannot read face thumbnail");
+  const int rc = select.Step();
+  if (rc == SQLITE_DONE) {
+    return absl::NotFoundError(absl::StrCat(path_.string(), ": face identity \"", std::string(id),
+                                            "\" has no stored face crop"));
+  }
+  if (rc != SQLITE_ROW) return db.Error(rc, "cannot read face thumbnail");
+  return StoredThumbnail{std::string(select.ColumnBytes(0)), select.ColumnInt64(1)};
+}
+
 core::Status SqliteGalleryStore::Delete(std::string_view id) {
   const Connection db(db_, path_);
   return db.Transaction([&]() -> core::Status {

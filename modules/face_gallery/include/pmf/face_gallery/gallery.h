@@ -220,6 +220,9 @@ class Gallery {
   core::StatusOr<std::vector<Identity>> List() const;
   // NotFound for an unknown id.
   core::StatusOr<Identity> Get(std::string_view id) const;
+  // The face crop stored with the identity's newest embedding (the store's
+  // NewestThumbnail). NotFound for an unknown id or one without a crop.
+  core::StatusOr<StoredThumbnail> Thumbnail(std::string_view id) const;
   // NotFound; InvalidArgument for a name ValidateName rejects.
   core::StatusOr<Identity> Rename(std::string_view id, std::string_view name);
   // Deletes the identity with every embedding and thumbnail row, leaving no

@@ -37,6 +37,12 @@ struct StoredEmbedding {
 };
 
 // Everything the store holds, as of one moment (one read transaction).
+// A face crop as stored with one embedding row.
+struct StoredThumbnail {
+  std::string jpeg;
+  std::int64_t seen_ms = 0;  // [ms] server clock: when the crop was taken
+};
+
 struct GallerySnapshot {
   std::vector<Identity> identities;         // creation order, `embeddings` counted
   std::vector<StoredEmbedding> embeddings;  // insertion order
@@ -102,6 +108,10 @@ class GalleryStore {
   // has identity.id.
   virtual core::Status Update(const Identity& identity, const Embedding* embedding,
                               std::string_view thumbnail_jpeg, std::int64_t seen_ms) = 0;
+  // The non-empty thumbnail of `id`'s newest embedding row (latest seen_ms,
+  // then the row inserted last). NotFound when the identity has none.
+  virtual core::StatusOr<StoredThumbnail> NewestThumbnail(std::string_view id) = 0;
+
   // One transaction: the identity and all its embedding and thumbnail rows.
   // NotFound when no row has `id`.
   virtual core::Status Delete(std::string_view id) = 0;

@@ -101,6 +101,7 @@ class PostgresGalleryStore final : public GalleryStore {
                       std::string_view thumbnail_jpeg, std::int64_t seen_ms) override;
   core::Status Update(const Identity& identity, const Embedding* embedding,
                       std::string_view thumbnail_jpeg, std::int64_t seen_ms) override;
+  core::StatusOr<StoredThumbnail> NewestThumbnail(std::string_view id) override;
   core::Status Delete(std::string_view id) override;
   core::Status Merge(std::string_view keep, std::string_view drop) override;
   // TRUNCATE (new files: no dead tuples) and one kWipe change; the log before
