@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace pmf::nn {
@@ -66,6 +67,12 @@ std::optional<Chain> ChainAt(const FlatModel& model, const std::vector<int>& rea
   return std::nullopt;
 }
 
+// Each piece's weights are built in a vector of their own size and moved in:
+// a copy of the layer whose filter is then assign()ed a slice keeps the whole
+// filter's capacity, and every piece held the whole layer's memory (+44 MB
+// resident a graph at 512 KiB pieces: /proc/self/status VmRSS after
+// XnnpackGraph::Create, 2026-12-25).
+
 // Channels [begin, begin + count) of an OHWI filter's output (its rows).
 FlatLayer OutputSlice(const FlatLayer& layer, std::uint32_t begin, std::uint32_t count,
                       std::uint32_t input) {
@@ -73,10 +80,10 @@ FlatLayer OutputSlice(const FlatLayer& layer, std::uint32_t begin, std::uint32_t
   piece.inputs = {input, kFlatUnusedValue};
   piece.output_channels = count;
   const std::size_t row = layer.filter.size() / layer.output_channels;
-  piece.filter.assign(layer.filter.begin() + begin * row,
-                      layer.filter.begin() + (begin + count) * row);
+  piece.filter = std::vector<float>(layer.filter.begin() + begin * row,
+                                    layer.filter.begin() + (begin + count) * row);
   if (!layer.bias.empty()) {
-    piece.bias.assign(layer.bias.begin() + begin, layer.bias.begin() + begin + count);
+    piece.bias = std::vector<float>(layer.bias.begin() + begin, layer.bias.begin() + begin + count);
   }
   return piece;
 }
@@ -87,14 +94,16 @@ FlatLayer DepthwiseSlice(const FlatLayer& layer, std::uint32_t begin, std::uint3
   FlatLayer piece = layer;
   piece.inputs = {input, kFlatUnusedValue};
   piece.input_channels = piece.output_channels = count;
-  piece.filter.clear();
   const std::size_t taps = layer.filter.size() / layer.output_channels;
+  std::vector<float> filter;
+  filter.reserve(taps * count);
   for (std::size_t t = 0; t < taps; ++t) {
     const auto tap = layer.filter.begin() + t * layer.output_channels + begin;
-    piece.filter.insert(piece.filter.end(), tap, tap + count);
+    filter.insert(filter.end(), tap, tap + count);
   }
+  piece.filter = std::move(filter);
   if (!layer.bias.empty()) {
-    piece.bias.assign(layer.bias.begin() + begin, layer.bias.begin() + begin + count);
+    piece.bias = std::vector<float>(layer.bias.begin() + begin, layer.bias.begin() + begin + count);
   }
   return piece;
 }
@@ -106,12 +115,14 @@ FlatLayer InputSlice(const FlatLayer& layer, std::uint32_t begin, std::uint32_t 
   FlatLayer piece = layer;
   piece.inputs = {input, kFlatUnusedValue};
   piece.input_channels = count;
-  piece.filter.clear();
+  std::vector<float> filter;
+  filter.reserve(static_cast<std::size_t>(layer.output_channels) * count);
   for (std::size_t o = 0; o < layer.output_channels; ++o) {
     const auto row = layer.filter.begin() + o * layer.input_channels + begin;
-    piece.filter.insert(piece.filter.end(), row, row + count);
+    filter.insert(filter.end(), row, row + count);
   }
-  if (begin != 0) piece.bias.clear();
+  piece.filter = std::move(filter);
+  if (begin != 0) piece.bias = {};
   return piece;
 }
 

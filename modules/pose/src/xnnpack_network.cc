@@ -4,17 +4,17 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "pmf/nn/split_wide_blocks.h"
 
 namespace pmf::pose {
 namespace {
 
-// Off (0): splitting MoveNet's wide 6x8 blocks to fit half this EPYC's 1 MB
-// L2 (512 KiB: 3-6 pieces each, nn::SplitWideBlocks) ran the network 1-3.5 %
-// faster, but each graph keeps its split copy of the weights and the extra
-// buffers of the pieces: pmf-server's resident size at start grew from 366
-// to 491 MB with two fp32 copies (docs/pose-network.md), against a 600 MB
-// budget for the whole server. pmf-pose-layers --split measures it.
-constexpr std::size_t kSplitWeightsAboveBytes = 0;
+// MoveNet's wide 6x8 blocks are split to fit half this EPYC's 1 MB L2
+// (512 KiB: 3-6 pieces each, nn::SplitWideBlocks): the GEMM streams a
+// layer's packed weights once per 7-row tile, from L3 when they do not fit;
+// split, the float32 network ran 1-3.5 % faster (docs/pose-network.md).
+// The split model replaces the loaded one, so it costs no memory.
+constexpr std::size_t kSplitWeightsAboveBytes = std::size_t{512} << 10;
 
 core::StatusOr<std::array<std::size_t, kNumHeads>> FindHeads(const nn::FlatModel& model,
                                                              const std::string& path) {
@@ -83,6 +83,12 @@ core::StatusOr<std::unique_ptr<XnnpackNetwork>> XnnpackNetwork::Create(
                                                                  : precision.value_ranges_path;
     PMF_ASSIGN_OR_RETURN(ranges, nn::LoadValueRanges(path, model));
   }
+  // Split once here rather than in every graph (XnnpackGraphOptions), so a
+  // network holds one copy of its weights whatever input sizes it compiles
+  // for. int8 graphs quantise the unsplit layers.
+  if (!precision.int8 && kSplitWeightsAboveBytes > 0) {
+    model = nn::SplitWideBlocks(model, kSplitWeightsAboveBytes);
+  }
   PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(num_threads));
   auto network = std::unique_ptr<XnnpackNetwork>(
       new XnnpackNetwork(std::make_shared<const nn::FlatModel>(std::move(model)),
@@ -103,7 +109,6 @@ core::Status XnnpackNetwork::Compile(cv::Size input_size) {
   graph_size_ = {};
   nn::XnnpackGraphOptions options;
   if (int8_ranges_.has_value()) options.int8_ranges = &*int8_ranges_;
-  options.split_weights_above_bytes = kSplitWeightsAboveBytes;
   PMF_ASSIGN_OR_RETURN(
       graph_,
       nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),
