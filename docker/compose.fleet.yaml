@@ -16,7 +16,9 @@ x-pmf-server: &pmf-server
   # Appended to the image's ENTRYPOINT (pmf-server --listen 0.0.0.0:50051
   # --data-dir /data): store.url, store.password_file (the secret below; the
   # password is in neither the config, the URL nor the compose file, and the
-  # server never logs it) and the fleet's routing rule.
+  # server never logs it), the fleet's routing rule and metrics.listen
+  # 0.0.0.0:9464: Prometheus on this network scrapes each server's /metrics
+  # (docker/prometheus/prometheus.yml); the port is not published.
   command: ["--config", "/etc/pmf/config.json"]
   secrets:
     - pmf_db_password
