@@ -19,8 +19,11 @@ add_library(pmf_server_lib STATIC
   status_mapping.cc
   store_config.cc
   stream_route.cc
+  stream_watchers.cc
   track_convert.cc
-  track_rpcs.cc)
+  track_rpcs.cc
+  watch_config.cc
+  watch_rpcs.cc)
 add_library(pmf::server_lib ALIAS pmf_server_lib)
 # Headers are included as "server/<file>.h" from the project root.
 target_include_directories(pmf_server_lib PUBLIC ${PROJECT_SOURCE_DIR})

@@ -30,8 +30,13 @@ void AddTiming(std::string stage, double milliseconds, pmf::v1::AnalyzeResponse*
 }  // namespace
 
 AnalysisRpcs::AnalysisRpcs(core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
-                           AnalysisAdmission& admission, stream::Streams& streams)
-    : pipeline_(std::move(pipeline)), limits_(limits), admission_(admission), streams_(streams) {}
+                           AnalysisAdmission& admission, stream::Streams& streams,
+                           StreamWatchers& watchers)
+    : pipeline_(std::move(pipeline)),
+      limits_(limits),
+      admission_(admission),
+      streams_(streams),
+      watchers_(watchers) {}
 
 core::Status AnalysisRpcs::Analyze(const grpc::ServerContext& context,
                                    const pmf::v1::AnalyzeRequest& request,
@@ -80,6 +85,24 @@ core::Status AnalysisRpcs::AnalyzeFrame(const grpc::ServerContext& context,
       request.has_timestamp() ? request.timestamp() : TimeUtil::GetCurrentTime();
   spdlog::debug("Analyze: {}x{} px, {} people", analysis->image_width, analysis->image_height,
                 people);
+  return CountAndPublish(request, image, *response);
+}
+
+core::Status AnalysisRpcs::CountAndPublish(const pmf::v1::AnalyzeRequest& request,
+                                           const cv::Mat& image,
+                                           const pmf::v1::AnalyzeResponse& response) {
+  if (request.stream_id().empty()) return absl::OkStatus();
+  std::int64_t frame_number = 0;
+  const std::int64_t now_ms = NowMs();
+  PMF_RETURN_IF_ERROR(streams_.With(request.stream_id(), /*create=*/true, now_ms,
+                                    [&](stream::Stream& stream) -> core::Status {
+                                      frame_number = stream.CountFrame(now_ms);
+                                      return absl::OkStatus();
+                                    }));
+  watchers_.Publish(request.stream_id(), [&] {
+    return std::make_shared<const WatchedStreamFrame>(request.stream_id(), frame_number, image,
+                                                      response);
+  });
   return absl::OkStatus();
 }
 

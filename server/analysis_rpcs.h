@@ -15,15 +15,18 @@
 #include "pmf/stream/streams.h"
 #include "pmf/v1/people_service.grpc.pb.h"
 #include "server/analysis_admission.h"
+#include "server/stream_watchers.h"
 
 namespace pmf::server {
 
 class AnalysisRpcs {
  public:
   // `pipeline` holds why there is none when it did not load (Analyze then
-  // answers FAILED_PRECONDITION with that). All three must outlive this.
+  // answers FAILED_PRECONDITION with that). The references must outlive
+  // this. Each analysed frame of a stream is published to `watchers` once
+  // its response is complete.
   AnalysisRpcs(core::StatusOr<pipeline::Pipeline*> pipeline, core::ImageLimits limits,
-               AnalysisAdmission& admission, stream::Streams& streams);
+               AnalysisAdmission& admission, stream::Streams& streams, StreamWatchers& watchers);
 
   // In a fleet (tracking.fleet_routing) a request naming a stream_id must
   // carry it as the call's pmf-stream-id metadata (stream_route.h).
@@ -51,10 +54,16 @@ class AnalysisRpcs {
                          std::vector<pipeline::PersonAnalysis> people,
                          pmf::v1::AnalyzeResponse* response);
 
+  // The frame counted on its stream and handed to the stream's watchers,
+  // if any (a no-op without): `image` is shared with them, not copied.
+  core::Status CountAndPublish(const pmf::v1::AnalyzeRequest& request, const cv::Mat& image,
+                               const pmf::v1::AnalyzeResponse& response);
+
   core::StatusOr<pipeline::Pipeline*> pipeline_;
   core::ImageLimits limits_;
   AnalysisAdmission& admission_;
   stream::Streams& streams_;
+  StreamWatchers& watchers_;
 };
 
 }  // namespace pmf::server

@@ -35,15 +35,17 @@ core::StatusOr<pipeline::Pipeline*> PipelineOrWhyNot(
 PeopleService::PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                              core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                              core::ImageLimits limits, AnalysisAdmission& admission,
-                             stream::StreamsConfig tracking, TokenCheck access)
+                             stream::StreamsConfig tracking, TokenCheck access, WatchConfig watch)
     : gallery_(std::move(gallery)),
       pipeline_(std::move(pipeline)),
       admission_(admission),
       streams_(std::move(tracking)),
+      watchers_(watch.max_watchers),
       access_(std::move(access)),
-      analysis_(PipelineOrWhyNot(pipeline_), limits, admission_, streams_),
+      analysis_(PipelineOrWhyNot(pipeline_), limits, admission_, streams_, watchers_),
       tracks_(streams_),
-      faces_(GalleryOrWhyNot(gallery_), PipelineOrWhyNot(pipeline_), limits, admission_) {}
+      faces_(GalleryOrWhyNot(gallery_), PipelineOrWhyNot(pipeline_), limits, admission_),
+      watch_(std::move(watch), streams_, watchers_) {}
 
 template <typename Body>
 grpc::Status PeopleService::Serve(const grpc::ServerContext& context, std::string_view method,
@@ -146,6 +148,19 @@ grpc::Status PeopleService::SetAutoLearn(grpc::ServerContext* context,
                                          const pmf::v1::SetAutoLearnRequest* request,
                                          pmf::v1::SetAutoLearnResponse* response) {
   return Serve(*context, "SetAutoLearn", [&] { return faces_.SetAutoLearn(*request, response); });
+}
+
+grpc::Status PeopleService::ListStreams(grpc::ServerContext* context,
+                                        const pmf::v1::ListStreamsRequest*,
+                                        pmf::v1::ListStreamsResponse* response) {
+  return Serve(*context, "ListStreams", [&] { return watch_.ListStreams(response); });
+}
+
+grpc::Status PeopleService::WatchStreams(grpc::ServerContext* context,
+                                         const pmf::v1::WatchStreamsRequest* request,
+                                         grpc::ServerWriter<pmf::v1::WatchedFrame>* writer) {
+  return Serve(*context, "WatchStreams",
+               [&] { return watch_.WatchStreams(*context, *request, writer); });
 }
 
 }  // namespace pmf::server

@@ -25,7 +25,10 @@
 #include "server/analysis_rpcs.h"
 #include "server/face_rpcs.h"
 #include "server/server_config.h"
+#include "server/stream_watchers.h"
 #include "server/track_rpcs.h"
+#include "server/watch_config.h"
+#include "server/watch_rpcs.h"
 
 namespace pmf::server {
 
@@ -40,11 +43,17 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   // `access` (access.h).
   // `gallery` is the face gallery the pipeline's face stage uses (it must
   // outlive the pipeline, so the service owns both); when it did not open,
-  // the face RPCs answer FAILED_PRECONDITION with its error.
+  // the face RPCs answer FAILED_PRECONDITION with its error. `watch`: the
+  // operators' RPCs (watch_config.h).
   PeopleService(core::StatusOr<std::unique_ptr<face_gallery::Gallery>> gallery,
                 core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline,
                 core::ImageLimits limits, AnalysisAdmission& admission,
-                stream::StreamsConfig tracking = {}, TokenCheck access = {});
+                stream::StreamsConfig tracking = {}, TokenCheck access = {},
+                WatchConfig watch = {});
+
+  // Ends every WatchStreams call at once and refuses new ones; before the
+  // gRPC server's shutdown, which would otherwise wait out its grace for them.
+  void StopWatchers() { watchers_.Close(); }
 
   grpc::Status Analyze(grpc::ServerContext* context, const pmf::v1::AnalyzeRequest* request,
                        pmf::v1::AnalyzeResponse* response) override;
@@ -82,6 +91,12 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
                             const pmf::v1::SetAutoLearnRequest* request,
                             pmf::v1::SetAutoLearnResponse* response) override;
 
+  grpc::Status ListStreams(grpc::ServerContext* context, const pmf::v1::ListStreamsRequest* request,
+                           pmf::v1::ListStreamsResponse* response) override;
+  grpc::Status WatchStreams(grpc::ServerContext* context,
+                            const pmf::v1::WatchStreamsRequest* request,
+                            grpc::ServerWriter<pmf::v1::WatchedFrame>* writer) override;
+
  private:
   // Runs `body` (returning core::Status) after the token check, inside the
   // exception guard, as pmf.v1.PeopleManagement/`method`.
@@ -98,11 +113,13 @@ class PeopleService final : public pmf::v1::PeopleManagement::Service {
   core::StatusOr<std::unique_ptr<pipeline::Pipeline>> pipeline_;
   AnalysisAdmission& admission_;
   stream::Streams streams_;
+  StreamWatchers watchers_;
   TokenCheck access_;
   // Point into the members above, hence declared after them.
   AnalysisRpcs analysis_;
   TrackRpcs tracks_;
   FaceRpcs faces_;
+  WatchRpcs watch_;
 };
 
 }  // namespace pmf::server

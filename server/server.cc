@@ -144,9 +144,9 @@ core::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& optio
   // One set of slots for every call that holds a decoded image, whichever
   // service it is on: they share the cores and the memory.
   auto admission = std::make_unique<AnalysisAdmission>(options.config);
-  auto people = std::make_unique<PeopleService>(std::move(gallery), std::move(pipeline),
-                                                options.config.image_limits, *admission,
-                                                options.config.tracking, token);
+  auto people = std::make_unique<PeopleService>(
+      std::move(gallery), std::move(pipeline), options.config.image_limits, *admission,
+      options.config.tracking, token, options.config.watch);
   auto following = std::make_unique<FollowingService>(
       std::move(targets), shared_pipeline, options.config.following, options.config.image_limits,
       *admission, token);
@@ -218,6 +218,8 @@ void Server::Shutdown(std::chrono::milliseconds grace) {
   // Before the health service goes: the follower reports to it.
   follower_.reset();
   if (auto* health = grpc_server_->GetHealthCheckService()) health->Shutdown();
+  // WatchStreams calls run until stopped: ended now, not after the grace.
+  people_->StopWatchers();
   grpc_server_->Shutdown(std::chrono::system_clock::now() + grace);
   grpc_server_->Wait();
 }

@@ -109,6 +109,7 @@ core::Status ServerConfig::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("limits: ", status.message()));
   }
   PMF_RETURN_IF_ERROR(access.Validate());
+  PMF_RETURN_IF_ERROR(watch.Validate());
   PMF_RETURN_IF_ERROR(store.Validate());
   if (const core::Status status = following.Validate(); !status.ok()) {
     return absl::InvalidArgumentError(absl::StrCat("following: ", status.message()));

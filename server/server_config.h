@@ -16,6 +16,7 @@
 #include "pmf/stream/streams.h"
 #include "server/access.h"
 #include "server/store_config.h"
+#include "server/watch_config.h"
 
 namespace pmf::server {
 
@@ -62,6 +63,8 @@ struct ServerConfig {
   // TLS and the bearer token (access.h); relative paths are relative to the
   // config file.
   AccessConfig access;
+  // ListStreams and WatchStreams for operators (watch_config.h); off by default.
+  WatchConfig watch;
   // camera.calibration_profiles: name -> absolute file, as the file names
   // them; LoadServerConfig loads them into pipeline.profiles.
   std::map<std::string, std::filesystem::path> calibration_profile_files;
@@ -84,6 +87,7 @@ struct ServerConfig {
     tracking.VisitFields(f);
     f.Section("following", following);
     f.Section("access", access);
+    f.Section("watch", watch);
   }
   core::Status Validate() const;
 };

@@ -4,6 +4,7 @@
 pmf_add_test(NAME server_test
   SRCS status_mapping_test.cc proto_convert_test.cc server_config_test.cc people_service_test.cc
        inflight_limit_test.cc data_dir_test.cc listen_port_test.cc exif_orientation_test.cc
+       stream_watchers_test.cc
   DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc
   LABELS unit)
 # ConfigKeysTest reads the key reference from the source tree.
@@ -89,6 +90,14 @@ add_dependencies(server_target_cli_test pmf-server pmf)
 pmf_add_test(NAME server_speed_test
   SRCS speed_integration_test.cc
   DEPS pmf::server_lib opencv_imgcodecs opencv_imgproc opencv_videoio
+  LABELS integration)
+
+# ListStreams and WatchStreams: a watcher of a real vtest.avi stream (real
+# pose model) gets the stream client's people and a JPEG; the refusals; a
+# server stopping with watchers attached.
+pmf_add_test(NAME server_watch_test
+  SRCS watch_integration_test.cc
+  DEPS pmf::server_lib opencv_imgcodecs opencv_videoio
   LABELS integration)
 
 # Bearer token and TLS with real clients (the certificate is made by openssl).

@@ -126,6 +126,39 @@ TEST(StreamsTest, DropsStreamsIdleLongerThanTheExpiry) {
             absl::StatusCode::kNotFound);
 }
 
+// ListStreams' lines: frames counted on the server's clock, tracks alive,
+// the most recently analysed stream first, one without a frame last.
+TEST(StreamsTest, SummariesCountFramesAndTracksNewestFirst) {
+  Streams streams(StreamsConfig{});
+  const auto track_one = [](Stream& stream) {
+    stream.Track({Someone(/*distance_m=*/2.0, /*stature_m=*/1.7, /*attending=*/true)},
+                 /*t_ms=*/0, /*social=*/false);
+    EXPECT_EQ(stream.CountFrame(/*server_now_ms=*/5000), 1);
+    return absl::OkStatus();
+  };
+  const auto count = [](std::int64_t server_now_ms) {
+    return [server_now_ms](Stream& stream) {
+      stream.CountFrame(server_now_ms);
+      return absl::OkStatus();
+    };
+  };
+  ASSERT_TRUE(streams.With("lobby", true, 0, track_one).ok());
+  ASSERT_TRUE(streams.With("door", true, 0, count(/*server_now_ms=*/6000)).ok());
+  ASSERT_TRUE(streams.With("door", true, 0, count(/*server_now_ms=*/7000)).ok());
+  ASSERT_TRUE(streams.With("empty", true, 0, [](Stream&) { return absl::OkStatus(); }).ok());
+  const std::vector<StreamSummary> summaries = streams.Summaries();
+  ASSERT_EQ(summaries.size(), 3u);
+  EXPECT_EQ(summaries[0].id, "door");
+  EXPECT_EQ(summaries[0].frames, 2);
+  EXPECT_EQ(summaries[0].last_frame_ms, 7000);
+  EXPECT_EQ(summaries[0].tracks, 0);
+  EXPECT_EQ(summaries[1].id, "lobby");
+  EXPECT_EQ(summaries[1].frames, 1);
+  EXPECT_EQ(summaries[1].tracks, 1);
+  EXPECT_EQ(summaries[2].id, "empty");
+  EXPECT_EQ(summaries[2].frames, 0);
+}
+
 TEST(StreamsConfigTest, ValidateNamesTheField) {
   StreamsConfig config;
   EXPECT_TRUE(config.Validate().ok());

@@ -117,4 +117,9 @@ int Stream::Reset() {
   return removed;
 }
 
+std::int64_t Stream::CountFrame(std::int64_t server_now_ms) {
+  last_frame_ms_ = server_now_ms;
+  return ++frames_;
+}
+
 }  // namespace pmf::stream

@@ -1,5 +1,6 @@
 #include "pmf/stream/streams.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -84,6 +85,30 @@ void Streams::Drop(std::string_view stream_id) {
 int Streams::size() const {
   std::lock_guard lock(mutex_);
   return static_cast<int>(streams_.size());
+}
+
+std::vector<StreamSummary> Streams::Summaries() const {
+  std::vector<std::shared_ptr<Entry>> entries;
+  {
+    std::lock_guard lock(mutex_);
+    entries.reserve(streams_.size());
+    for (const auto& [id, entry] : streams_) entries.push_back(entry);
+  }
+  std::vector<StreamSummary> summaries;
+  summaries.reserve(entries.size());
+  for (const std::shared_ptr<Entry>& entry : entries) {
+    std::lock_guard lock(entry->mutex);
+    const Stream& stream = entry->stream;
+    summaries.push_back({.id = stream.id(),
+                         .tracks = static_cast<int>(stream.Tracks().size()),
+                         .frames = stream.frames(),
+                         .last_frame_ms = stream.last_frame_ms()});
+  }
+  std::stable_sort(summaries.begin(), summaries.end(),
+                   [](const StreamSummary& a, const StreamSummary& b) {
+                     return a.last_frame_ms > b.last_frame_ms;
+                   });
+  return summaries;
 }
 
 }  // namespace pmf::stream

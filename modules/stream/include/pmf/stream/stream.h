@@ -53,6 +53,12 @@ class Stream {
   bool SetRole(std::string_view track_id, tracking::Role role);  // false for an unknown id
   // Forgets every track, its description and social state; returns how many.
   int Reset();
+  // One more frame analysed on this stream at `server_now_ms` (the server's
+  // clock, what ListStreams shows); returns its 1-based number. Reset keeps
+  // the count: it empties the tracker, the stream goes on.
+  std::int64_t CountFrame(std::int64_t server_now_ms);
+  std::int64_t frames() const { return frames_; }
+  std::int64_t last_frame_ms() const { return last_frame_ms_; }  // [ms] server clock; 0 = none
 
   const std::string& id() const { return id_; }
   // The pipeline reads and writes it outside the stream's lock (it has its
@@ -69,6 +75,8 @@ class Stream {
   SocialEvents social_;
   std::map<std::string, TrackedPerson, std::less<>> last_seen_as_;  // by track id
   std::shared_ptr<pipeline::StreamMemory> memory_;
+  std::int64_t frames_ = 0;
+  std::int64_t last_frame_ms_ = 0;  // [ms] server clock
 };
 
 // The people of a frame nobody tracks (no stream, or tracking not asked):

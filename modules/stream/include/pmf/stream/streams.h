@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "pmf/core/status.h"
 #include "pmf/pipeline/stream_memory.h"
@@ -53,6 +54,14 @@ struct StreamsConfig {
   core::Status Validate() const;
 };
 
+// What ListStreams shows of one stream.
+struct StreamSummary {
+  std::string id;
+  int tracks = 0;                  // [tracks] alive in its tracker
+  std::int64_t frames = 0;         // [frames] analysed since it started
+  std::int64_t last_frame_ms = 0;  // [ms] server clock; 0 = no frame yet
+};
+
 class Streams {
  public:
   explicit Streams(StreamsConfig config);
@@ -70,6 +79,11 @@ class Streams {
   void Drop(std::string_view stream_id);
 
   int size() const;
+  // Every stream, most recently analysed first (streams without a frame
+  // yet last). Takes each stream's lock in turn, never two at once, and not
+  // the registry's while waiting for one: a frame being tracked delays only
+  // its own stream's line.
+  std::vector<StreamSummary> Summaries() const;
   const StreamsConfig& config() const { return config_; }
 
  private:
