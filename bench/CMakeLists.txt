@@ -2,7 +2,7 @@
 # loopback gRPC, on real photos. Speed targets live here, not in timed tests.
 add_executable(pmf-bench pmf_bench.cc bench_stats.cc person_stages.cc far_people_stage.cc face_stages.cc tracker_stage.cc social_stage.cc serving.cc
   stream_client.cc stream_threading.cc first_frames.cc turn_memory.cc peers.cc peers_onnxruntime.cc
-  quiet_processes.cc)
+  quiet_processes.cc watched_stream.cc)
 target_link_libraries(pmf-bench PRIVATE
   pmf_server_lib pmf::stream pmf::pose pmf::geometry pmf::color pmf::face pmf::face_gallery pmf::tracking pmf::target_id opencv_imgcodecs opencv_videoio pmf_warnings)
 target_compile_features(pmf-bench PRIVATE cxx_std_20)

@@ -7,6 +7,7 @@
 //             [--serving [--stream-frames N] [--server-binary PATH] [--server-config FILE]
 //              [--no-first-frames]]
 //             [--threading-only [--stream-frames N]]
+//             [--watched-only [--stream-frames N] [--server-config FILE]]
 //             [--turn-memory [--turn-calls N] [--turn-frames N] [--server-binary PATH]
 //              [--server-config FILE]]
 //             [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] [--fleet-no-postgres]]
@@ -28,7 +29,8 @@
 // pipeline, proto conversion and gRPC included). --serving runs the serving scenarios instead
 // (serving.h: a pmf-server process, cold and warm Analyze, a 300-frame stream, 2 and 4 concurrent
 // streams, start-up and memory, fast against full-recompute; --no-first-frames leaves out the
-// first-frame rows and their minutes of idle waits). --turn-memory runs the
+// first-frame rows and their minutes of idle waits; --watched-only runs its watched-stream rows
+// alone, watched_stream.h). --turn-memory runs the
 // CreateTargetModel memory scenario instead (turn_memory.h: three concurrent 200-frame 1080p turns
 // against the stated bound, then the idle resident size). --fleet-gallery runs issue 22's fleet
 // gallery rows instead (fleet_gallery.h: match time per face at 100,000 identities x 5
@@ -139,6 +141,9 @@ bool ParseOptions(int argc, char** argv, Options* options) {
     } else if (arg == "--threading-only") {
       options->serving = true;
       options->serving_options.threading_only = true;
+    } else if (arg == "--watched-only") {
+      options->serving = true;
+      options->serving_options.watched_only = true;
     } else if (arg == "--no-first-frames") {
       options->serving_options.first_frames = false;
     } else if (arg == "--stream-frames" && has_value) {
@@ -574,6 +579,8 @@ int main(int argc, char** argv) {
                  "                 [--serving [--stream-frames N] [--server-binary PATH] "
                  "[--server-config FILE] [--no-first-frames]]\n"
                  "                 [--threading-only [--stream-frames N] [--server-binary PATH]]\n"
+                 "                 [--watched-only [--stream-frames N] [--server-binary PATH] "
+                 "[--server-config FILE]]\n"
                  "                 [--turn-memory [--turn-calls N] [--turn-frames N] "
                  "[--server-binary PATH] [--server-config FILE]]\n"
                  "                 [--fleet-gallery [--fleet-identities N] [--fleet-postgres URL] "

@@ -29,6 +29,7 @@
 #include "server_process.h"
 #include "stream_client.h"
 #include "stream_threading.h"
+#include "watched_stream.h"
 
 namespace pmf::bench {
 namespace {
@@ -168,6 +169,15 @@ int RunServingScenarios(const ServingOptions& options) {
     fs::create_directories(threading_scratch);
     return CompareThreading(options, binary, threading_scratch, video) ? 0 : 1;
   }
+  if (options.watched_only) {
+    const std::vector<std::string> video = VideoJpegs(options.stream_frames);
+    if (video.empty()) {
+      std::fprintf(stderr, "pmf-bench: missing vtest.avi; run scripts/setup\n");
+      return 2;
+    }
+    const fs::path scratch = fs::temp_directory_path() / "pmf-bench-watched";
+    return PrintWatchedStreamRows(binary, options.server_config, scratch, video) ? 0 : 1;
+  }
   const std::vector<std::string> photos = GroupPhotoJpegs();
   const std::vector<std::string> video = VideoJpegs(options.stream_frames);
   const std::vector<std::string> faces_video = PanAcrossSofaJpegs(options.stream_frames);
@@ -275,6 +285,7 @@ int RunServingScenarios(const ServingOptions& options) {
   std::printf("ratio peak memory / 600 MB target: %.2f\n", server->ResidentMb("VmHWM") / 600.0);
   std::printf("ratio start-up / 3 s target (median): %.2f\n", Summarise(startups).median / 3000.0);
   server.reset();  // the rows below want the machine to themselves
+  if (!PrintWatchedStreamRows(binary, options.server_config, scratch / "watched", video)) return 1;
   if (!CompareThreading(options, binary, scratch, video)) return 1;
   if (options.first_frames && !PrintFirstFrameRows(binary, options.server_config, photos.front())) {
     std::fprintf(stderr, "pmf-bench: a first-frame scenario failed\n");

@@ -8,6 +8,8 @@
 //   stream          300 frames of vtest.avi at 640x480, one client, lock-step
 //   faces stream    300 frames panning across face-api sample2 (three faces)
 //   streams x2, x4  the same video on 2 and 4 concurrent streams
+//   watched stream  the video with no watcher and with 3 WatchStreams calls
+//                   attached, on a server with watch.enabled (watched_stream.h)
 //   threading       2 and 4 streams on servers in other threading
 //                   configurations, against the default (stream_threading.h)
 //   memory          the server's resident set, peak and now
@@ -24,6 +26,7 @@ struct ServingOptions {
   int runs = 10;                // passes over the photos (cold and warm Analyze)
   int threading_rounds = 2;     // rounds of the threading comparison (stream_threading.h)
   bool threading_only = false;  // --threading-only: that comparison alone
+  bool watched_only = false;    // --watched-only: the watched-stream rows alone
   // The first-frame rows at the end (first_frames.h); their idle waits take
   // minutes, which the bench smoke test (tests/bench) cannot spend.
   bool first_frames = true;
