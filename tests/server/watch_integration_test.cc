@@ -180,6 +180,20 @@ std::vector<std::string> EventKeys(
   return keys;
 }
 
+// Each watched frame after the first carries the events of every one of the
+// stream client's frames since the previous watched one, up to its own, in
+// order (the first's start when the watcher attached, unknown here).
+void ExpectEveryEventOnce(const std::vector<pmf::v1::WatchedFrame>& watched,
+                          const std::vector<pmf::v1::AnalyzeResponse>& answers) {
+  for (std::size_t i = 1; i < watched.size(); ++i) {
+    std::vector<std::string> expected;
+    for (std::int64_t n = watched[i - 1].frame_number() + 1; n <= watched[i].frame_number(); ++n) {
+      for (const std::string& key : EventKeys(answers[n - 1].events())) expected.push_back(key);
+    }
+    EXPECT_EQ(EventKeys(watched[i].events()), expected) << "frame " << watched[i].frame_number();
+  }
+}
+
 class WatchServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -199,6 +213,12 @@ class WatchServerTest : public ::testing::Test {
 // its previous watched frame, and a JPEG of the width asked for.
 TEST_F(WatchServerTest, AWatcherGetsTheStreamClientsPeopleTrackIdsAndAJpeg) {
   Watcher watcher(running_, WatchOf({"hall"}, /*image_width=*/320));
+  // A second one at 2 fps without images: most frames fall to its rate
+  // limit, their events must not.
+  pmf::v1::WatchStreamsRequest slow_request = WatchOf({"hall"});
+  slow_request.set_max_fps(2.0);
+  slow_request.set_skip_images(true);
+  Watcher slow(running_, slow_request);
   // Time to attach; a frame sent before it did is simply not watched, and
   // the checks below hold for whichever frames it got.
   std::this_thread::sleep_for(milliseconds(300));
@@ -225,7 +245,30 @@ TEST_F(WatchServerTest, AWatcherGetsTheStreamClientsPeopleTrackIdsAndAJpeg) {
     std::this_thread::sleep_for(milliseconds(20));
   }
   EXPECT_EQ(watcher.Stop().error_code(), grpc::StatusCode::CANCELLED);
+  while (Clock::now() < give_up + std::chrono::seconds(1) &&
+         (slow.frames().empty() || slow.frames().back().frame_number() < kVideoFrames)) {
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  EXPECT_EQ(slow.Stop().error_code(), grpc::StatusCode::CANCELLED);
+  ExpectEveryEventOnce(slow.frames(), answers);
+  const std::vector<pmf::v1::WatchedFrame> slowly = slow.frames();
+  ASSERT_FALSE(slowly.empty());
+  std::size_t carried_events = 0;
+  for (std::size_t i = 1; i < slowly.size(); ++i) carried_events += slowly[i].events_size();
+  std::printf("watched %zu of %d frames at 2 fps, with %zu events after the first\n", slowly.size(),
+              kVideoFrames, carried_events);
+  EXPECT_GT(carried_events, 0u) << "walkers entering the zones: the event check above is not empty";
+  EXPECT_LT(slowly.size(), static_cast<std::size_t>(kVideoFrames) / 2)
+      << "2 fps of a ~10+ fps stream";
+  EXPECT_EQ(slowly.back().frame_number(), kVideoFrames) << "the newest frame, held until due";
+  for (const pmf::v1::WatchedFrame& frame : slowly) {
+    EXPECT_TRUE(frame.jpeg().empty()) << "skip_images";
+    EXPECT_EQ(frame.jpeg_width(), 0);
+    EXPECT_EQ(frame.dropped_frames(), 0) << "rate-limited, never too busy to send";
+  }
+
   const std::vector<pmf::v1::WatchedFrame> watched = watcher.frames();
+  ExpectEveryEventOnce(watched, answers);
   std::printf("watched %zu of %d frames\n", watched.size(), kVideoFrames);
   ASSERT_GE(watched.size(), 5u) << "a 30 fps watcher of a lock-step stream";
   EXPECT_EQ(watched.back().frame_number(), kVideoFrames) << "the newest frame is not lost";
@@ -241,16 +284,6 @@ TEST_F(WatchServerTest, AWatcherGetsTheStreamClientsPeopleTrackIdsAndAJpeg) {
     EXPECT_TRUE(MessageDifferencer::Equals(frame.analysis(), answer))
         << "frame " << frame.frame_number();
     people += answer.people_size();
-    // Events: every one of the client's frames after the previous watched
-    // one, up to this one, in order (the first watched frame's start with
-    // the watcher's attachment, unknown here, so from the second on).
-    if (previous > 0) {
-      std::vector<std::string> expected;
-      for (std::int64_t n = previous + 1; n <= frame.frame_number(); ++n) {
-        for (const std::string& key : EventKeys(answers[n - 1].events())) expected.push_back(key);
-      }
-      EXPECT_EQ(EventKeys(frame.events()), expected) << "frame " << frame.frame_number();
-    }
     // vtest is 768x576: 320 px wide keeps 4:3.
     EXPECT_EQ(frame.jpeg_width(), 320);
     EXPECT_EQ(frame.jpeg_height(), 240);
