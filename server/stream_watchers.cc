@@ -115,6 +115,17 @@ void StreamWatcher::PruneLocked(Clock::time_point now) {
   });
 }
 
+StreamWatcher::Clock::time_point StreamWatcher::NextSlot(Clock::time_point now) const {
+  // Slots on the steady clock's grid, the same for every watcher at this
+  // rate: watchers of a stream come due together, take the same newest
+  // frame and share its JPEG (three watchers encode once, not three times).
+  // The first slot at least half a period away: a watcher that took its
+  // frame late in a slot still keeps the grid's pace, not skip a slot.
+  const Clock::duration earliest = (now + period_ / 2).time_since_epoch();
+  const auto slots = (earliest + period_ - Clock::duration(1)) / period_;
+  return Clock::time_point(slots * period_);
+}
+
 std::optional<StreamWatcher::Clock::time_point> StreamWatcher::NextDueLocked() const {
   std::optional<Clock::time_point> next;
   for (const auto& [id, stream] : streams_) {
@@ -141,7 +152,7 @@ core::StatusOr<std::optional<WatchedItem>> StreamWatcher::Next(std::chrono::mill
                        .events = std::exchange(stream.events, {}),
                        .dropped_frames = std::exchange(stream.dropped, 0)};
       stream.newest = nullptr;
-      stream.next_due = now + period_;
+      stream.next_due = NextSlot(now);
       PruneLocked(now);
       return std::optional<WatchedItem>(std::move(item));
     }

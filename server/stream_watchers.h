@@ -92,8 +92,9 @@ class StreamWatcher {
  public:
   explicit StreamWatcher(WatchRequest request);
 
-  // The next frame due (rate limit: one per stream per 1/max_fps, the one
-  // waiting longest first), waiting at most `timeout`: nullopt when none
+  // The next frame due (rate limit: one per stream per 1/max_fps on a time
+  // grid all watchers share, the one waiting longest first), waiting at
+  // most `timeout`: nullopt when none
   // came due by then. UNAVAILABLE once the hub closed (server shutdown),
   // RESOURCE_EXHAUSTED once this watcher fell kMaxPendingEventsPerStream
   // events behind.
@@ -118,6 +119,8 @@ class StreamWatcher {
   std::map<std::string, PerStream, std::less<>>::iterator DueLocked(Clock::time_point now);
   // Forgets streams with nothing pending and no rate limit left to apply.
   void PruneLocked(Clock::time_point now);
+  // The rate limit's next send of a stream whose frame was sent at `now`.
+  Clock::time_point NextSlot(Clock::time_point now) const;
   // When the next pending frame comes due; nullopt when none is pending.
   std::optional<Clock::time_point> NextDueLocked() const;
 

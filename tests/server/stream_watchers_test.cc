@@ -8,6 +8,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -113,7 +115,41 @@ TEST(StreamWatchersTest, RateLimitSkipsFramesUncountedAndKeepsTheirEvents) {
   EXPECT_EQ(second.frame->frame_number(), 3);
   EXPECT_EQ(second.dropped_frames, 0) << "the rate limit's skips are not drops";
   EXPECT_EQ(EventTracks(second), (std::vector<std::string>{"b", "c", "d"}));
-  EXPECT_GE(gap_ms, 190.0) << "5 fps: 200 ms apart (less the clock's grain)";
+  // The shared grid's next slot at least half a period on (then a whole one).
+  EXPECT_GE(gap_ms, 95.0) << "5 fps: the next 200 ms slot, >= 100 ms away";
+  EXPECT_LE(gap_ms, 1000.0);
+}
+
+// Watchers attached at different times come due on the same slots, so they
+// send the same frames and one JPEG serves them all.
+TEST(StreamWatchersTest, WatchersAtOneRateShareTheirFrames) {
+  StreamWatchers hub(2);
+  auto early = hub.Attach(AllStreams(/*max_fps=*/10.0));
+  ASSERT_TRUE(early.ok());
+  std::atomic<bool> publishing{true};
+  std::thread camera([&] {  // a 100 fps stream
+    for (int i = 1; publishing.load(); ++i) {
+      hub.Publish("robot", [&] { return Frame("robot", i); });
+      std::this_thread::sleep_for(milliseconds(10));
+    }
+  });
+  std::vector<std::int64_t> sent_early, sent_late;  // frame numbers
+  std::thread early_call([&] {
+    for (int n = 0; n < 10; ++n) sent_early.push_back(NextItem(**early).frame->frame_number());
+  });
+  std::this_thread::sleep_for(milliseconds(150));  // half way between two slots
+  auto late = hub.Attach(AllStreams(10.0));
+  ASSERT_TRUE(late.ok());
+  for (int n = 0; n < 7; ++n) sent_late.push_back(NextItem(**late).frame->frame_number());
+  early_call.join();
+  publishing.store(false);
+  camera.join();
+  int shared = 0;
+  for (const std::int64_t number : sent_late) {
+    shared += std::count(sent_early.begin(), sent_early.end(), number) > 0 ? 1 : 0;
+  }
+  std::printf("the late watcher's 7 frames: %d also the early one's\n", shared);
+  EXPECT_GE(shared, 4) << "after its first, both take each slot's newest frame";
 }
 
 TEST(StreamWatchersTest, StreamsAreLimitedApartAndFilteredByTheirIds) {
