@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -21,8 +22,10 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kWatchers = 3;  // the "3 watchers attached"
-// Passes of each kind, alternated (none, watched, watched, none, ...).
-constexpr int kRounds = 2;
+// Frames of each kind: this many times the video.
+constexpr std::size_t kRounds = 2;
+// A block's frames at the least (a short --stream-frames run).
+constexpr std::size_t kMinBlockFrames = 5;
 // Frames before the measured passes: the first of a server are slow
 // (first_frames.h) and would fall on the first pass alone.
 constexpr std::size_t kWarmUpFrames = 30;
@@ -99,28 +102,68 @@ struct Watched {
   int dropped = 0;
 };
 
-// One pass of the video on a fresh stream, with `watchers` calls attached.
-bool Pass(const ServerProcess& server, pmf::v1::PeopleManagement::Stub& stub,
-          const std::vector<std::string>& video, const std::string& stream_id, int watchers,
-          Watched* into) {
-  std::vector<std::unique_ptr<Watcher>> attached;
-  for (int w = 0; w < watchers; ++w) attached.push_back(std::make_unique<Watcher>(server));
-  if (watchers > 0) std::this_thread::sleep_for(kAttachWait);
-  const StreamRun run = RunStream(stub, video, stream_id, /*recompute_all=*/false);
-  bool ok = run.ok;
-  for (const auto& watcher : attached) {
-    ok = watcher->Stop() && ok;
-    into->frames += watcher->frames();
-    into->bytes += watcher->bytes();
-    into->dropped += watcher->dropped();
+// One StreamAnalyze call sent frame by frame, each when the previous answer
+// has come (as RunStream does, stream_client.h), kept open between blocks.
+class LockStepStream {
+ public:
+  LockStepStream(pmf::v1::PeopleManagement::Stub& stub, const std::string& stream_id)
+      : stream_id_(stream_id), stream_(stub.StreamAnalyze(&context_)) {}
+  // The frame's latency [ms]; nullopt when the call broke.
+  std::optional<double> Send(const std::string& jpeg) {
+    pmf::v1::AnalyzeRequest request;
+    request.set_image(jpeg);
+    request.set_stream_id(stream_id_);
+    pmf::v1::AnalyzeResponse response;
+    const auto sent = Clock::now();
+    if (!stream_->Write(request) || !stream_->Read(&response)) return std::nullopt;
+    return MillisecondsSince(sent);
   }
-  into->latency_ms.insert(into->latency_ms.end(), run.latency_ms.begin(), run.latency_ms.end());
-  // The server sees a cancelled watcher at its next look (every 100 ms,
-  // server/watch_rpcs.cc) and frees its slot then: the next pass's watchers
-  // would otherwise find watch.max_watchers taken.
-  if (watchers > 0) std::this_thread::sleep_for(kAttachWait);
-  return ok;
-}
+  bool Finish() {
+    stream_->WritesDone();
+    const grpc::Status status = stream_->Finish();
+    if (!status.ok())
+      std::fprintf(stderr, "pmf-bench: stream: %s\n", status.error_message().c_str());
+    return status.ok();
+  }
+
+ private:
+  const std::string stream_id_;
+  grpc::ClientContext context_;
+  std::unique_ptr<grpc::ClientReaderWriter<pmf::v1::AnalyzeRequest, pmf::v1::AnalyzeResponse>>
+      stream_;
+};
+
+// The watchers of the blocks with watchers, attached across consecutive ones.
+class WatcherSet {
+ public:
+  explicit WatcherSet(const ServerProcess& server) : server_(server) {}
+  void Attach() {
+    if (!attached_.empty()) return;
+    for (int w = 0; w < kWatchers; ++w) attached_.push_back(std::make_unique<Watcher>(server_));
+    std::this_thread::sleep_for(kAttachWait);
+  }
+  // Stops them and adds what they received; false when one failed.
+  bool Detach(Watched* into) {
+    if (attached_.empty()) return true;
+    bool ok = true;
+    for (const auto& watcher : attached_) {
+      ok = watcher->Stop() && ok;
+      into->frames += watcher->frames();
+      into->bytes += watcher->bytes();
+      into->dropped += watcher->dropped();
+    }
+    attached_.clear();
+    // The server sees a cancelled watcher at its next look (every 100 ms,
+    // server/watch_rpcs.cc) and frees its slot then: the next block's
+    // watchers would otherwise find watch.max_watchers taken.
+    std::this_thread::sleep_for(kAttachWait);
+    return ok;
+  }
+
+ private:
+  const ServerProcess& server_;
+  std::vector<std::unique_ptr<Watcher>> attached_;
+};
 
 }  // namespace
 
@@ -138,32 +181,45 @@ bool PrintWatchedStreamRows(const std::string& server_binary, const std::string&
   const std::vector<std::string> warm_up(video.begin(),
                                          video.begin() + std::min(video.size(), kWarmUpFrames));
   if (!RunStream(*stub, warm_up, "bench-watched-warm-up", false).ok) return false;
+  // Blocks of a sixth of the video, with and without watchers in the order
+  // none, watched, watched, none, ...: over 12 blocks each sixth of the
+  // video is sent once each way, and a load that drifts over seconds falls
+  // on both alike.
+  const std::size_t block = std::max<std::size_t>(kMinBlockFrames, video.size() / 6);
+  const std::size_t blocks = kRounds * 2 * video.size() / block;
+  LockStepStream stream(*stub, "bench-watched");
+  WatcherSet watchers(*server);
   Watched none, watched;
-  for (int round = 0; round < kRounds; ++round) {
-    // ABBA: none first in even rounds, watched first in odd ones.
-    for (const bool with_watchers : {round % 2 == 1, round % 2 == 0}) {
-      const std::string id =
-          "bench-watched-" + std::to_string(round) + (with_watchers ? "-watched" : "-alone");
-      if (!Pass(*server, *stub, video, id, with_watchers ? kWatchers : 0,
-                with_watchers ? &watched : &none)) {
+  std::size_t frame = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const bool with_watchers = b % 4 == 1 || b % 4 == 2;
+    if (with_watchers) {
+      watchers.Attach();
+    } else if (!watchers.Detach(&watched)) {
+      return false;
+    }
+    for (std::size_t i = 0; i < block; ++i, ++frame) {
+      const std::optional<double> latency_ms = stream.Send(video[frame % video.size()]);
+      if (!latency_ms) {
         std::fprintf(stderr, "pmf-bench: the watched stream failed\n");
         return false;
       }
+      (with_watchers ? watched : none).latency_ms.push_back(*latency_ms);
     }
   }
+  if (!watchers.Detach(&watched) || !stream.Finish()) return false;
   const Summary alone = Summarise(none.latency_ms);
   const Summary seen = Summarise(watched.latency_ms);
   std::printf(
-      "watched stream: vtest 640x480 (fast), %d passes each, alternated; %d WatchStreams calls "
-      "with the defaults (every stream, watch.max_fps, watch.image_width)\n",
-      kRounds, kWatchers);
+      "watched stream: vtest 640x480 (fast), one stream, %zu blocks of %zu frames with and "
+      "without watchers, alternated; %d WatchStreams calls with the defaults (every stream, "
+      "watch.max_fps, watch.image_width)\n",
+      blocks, block, kWatchers);
   std::printf("%s\n", FormatHeader().c_str());
   std::printf("%s\n", FormatRow("vtest stream, per frame, no watcher", alone).c_str());
   std::printf("%s\n", FormatRow("vtest stream, per frame, 3 watchers", seen).c_str());
-  std::printf(
-      "watchers received %d frames (%.1f per watcher and pass), %.0f KB a frame, %d dropped\n",
-      watched.frames, static_cast<double>(watched.frames) / (kWatchers * kRounds),
-      watched.frames > 0 ? watched.bytes / 1024.0 / watched.frames : 0.0, watched.dropped);
+  std::printf("watchers received %d frames, %.0f KB a frame, %d dropped\n", watched.frames,
+              watched.frames > 0 ? watched.bytes / 1024.0 / watched.frames : 0.0, watched.dropped);
   std::printf("ratio stream latency 3 watchers / no watcher (median, target <= 1.05): %.3f\n",
               alone.median > 0 ? seen.median / alone.median : 0.0);
   return true;

@@ -1,7 +1,7 @@
 // A robot's stream with operators watching it (issue 24, acceptance point 4):
 // the same vtest stream's per-frame latency with no watcher and with three
-// WatchStreams calls attached, on one server, the passes interleaved so the
-// machine's drift falls on both alike.
+// WatchStreams calls attached, on one server and one stream, in short
+// interleaved blocks so the machine's drift falls on both alike.
 #pragma once
 
 #include <filesystem>
