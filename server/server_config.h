@@ -17,6 +17,7 @@
 #include "server/access.h"
 #include "server/metrics_endpoint.h"
 #include "server/store_config.h"
+#include "server/watch_config.h"
 
 namespace pmf::server {
 
@@ -66,6 +67,8 @@ struct ServerConfig {
   // The Prometheus endpoint (metrics_endpoint.h, docs/metrics.md); off by
   // default.
   MetricsConfig metrics;
+  // ListStreams and WatchStreams for operators (watch_config.h); off by default.
+  WatchConfig watch;
   // camera.calibration_profiles: name -> absolute file, as the file names
   // them; LoadServerConfig loads them into pipeline.profiles.
   std::map<std::string, std::filesystem::path> calibration_profile_files;
@@ -89,6 +92,7 @@ struct ServerConfig {
     f.Section("following", following);
     f.Section("access", access);
     f.Section("metrics", metrics);
+    f.Section("watch", watch);
   }
   core::Status Validate() const;
 };

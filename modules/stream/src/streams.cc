@@ -1,5 +1,6 @@
 #include "pmf/stream/streams.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <utility>
@@ -88,20 +89,35 @@ int Streams::size() const {
   return static_cast<int>(streams_.size());
 }
 
-int Streams::TrackCount() const {
+std::vector<StreamSummary> Streams::Summaries() const {
   std::vector<std::shared_ptr<Entry>> entries;
   {
     std::lock_guard lock(mutex_);
     entries.reserve(streams_.size());
     for (const auto& [id, entry] : streams_) entries.push_back(entry);
   }
-  // One stream's lock at a time, the map's released: a frame of another
-  // stream (or a new stream) never waits for this count.
-  int tracks = 0;
+  std::vector<StreamSummary> summaries;
+  summaries.reserve(entries.size());
   for (const std::shared_ptr<Entry>& entry : entries) {
     std::lock_guard lock(entry->mutex);
-    tracks += static_cast<int>(entry->stream.Tracks().size());
+    const Stream& stream = entry->stream;
+    summaries.push_back({.id = stream.id(),
+                         .tracks = static_cast<int>(stream.Tracks().size()),
+                         .frames = stream.frames(),
+                         .last_frame_ms = stream.last_frame_ms()});
   }
+  std::stable_sort(summaries.begin(), summaries.end(),
+                   [](const StreamSummary& a, const StreamSummary& b) {
+                     return a.last_frame_ms > b.last_frame_ms;
+                   });
+  return summaries;
+}
+
+int Streams::TrackCount() const {
+  // Summaries takes one stream's lock at a time with the map's released: a
+  // frame of another stream (or a new stream) never waits for this count.
+  int tracks = 0;
+  for (const StreamSummary& summary : Summaries()) tracks += summary.tracks;
   return tracks;
 }
 
