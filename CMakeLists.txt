@@ -65,6 +65,7 @@ endforeach()
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(console)
 
 if(PMF_BUILD_TESTS)
   find_package(GTest REQUIRED)

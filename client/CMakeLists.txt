@@ -27,7 +27,17 @@ target_link_libraries(pmf_client_wire
   PUBLIC pmf::client_annotate pmf::proto pmf::core
   PRIVATE pmf_warnings)
 
-add_executable(pmf main.cc client_rpc.cc faces_command.cc target_command.cc video_command.cc)
+# The channel, token, TLS and error wording every client of pmf-server shares:
+# `pmf` and pmf-console (console/).
+add_library(pmf_client_rpc STATIC client_rpc.cc)
+add_library(pmf::client_rpc ALIAS pmf_client_rpc)
+target_include_directories(pmf_client_rpc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(pmf_client_rpc PUBLIC cxx_std_20)
+target_link_libraries(pmf_client_rpc
+  PUBLIC PkgConfig::GRPC
+  PRIVATE absl::strings pmf_warnings)
+
+add_executable(pmf main.cc faces_command.cc target_command.cc video_command.cc)
 target_link_libraries(pmf PRIVATE
-  pmf::client_annotate pmf::client_calibrate pmf::client_wire pmf::proto pmf::core opencv_core
+  pmf::client_rpc pmf::client_annotate pmf::client_calibrate pmf::client_wire pmf::proto pmf::core opencv_core
   opencv_imgcodecs opencv_videoio pmf_warnings)
