@@ -31,7 +31,8 @@ bool AccessGuard::Matches(const std::string& candidate) const {
 
 bool AccessGuard::HasToken(const httplib::Request& request) const {
   if (token_.empty()) return true;
-  absl::string_view bearer = request.get_header_value("Authorization");
+  const std::string authorization = request.get_header_value("Authorization");  // owned: a copy
+  absl::string_view bearer = authorization;
   if (absl::ConsumePrefix(&bearer, "Bearer ") && Matches(std::string(bearer))) return true;
   return Matches(CookieValue(request.get_header_value("Cookie"), kTokenCookie));
 }

@@ -6,3 +6,16 @@ pmf_add_test(NAME console_test
        console_api_test.cc
   DEPS pmf::console absl::strings
   LABELS unit)
+
+# Label browser too: it needs Chromium and puppeteer-core (scripts/setup).
+pmf_add_test(NAME console_browser_test
+  SRCS console_browser_test.cc
+  DEPS pmf::console pmf::core opencv_imgcodecs
+  LABELS "integration;browser")
+target_include_directories(console_browser_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(console_browser_test PRIVATE
+  PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>"
+  PMF_CONSOLE_BINARY="$<TARGET_FILE:pmf-console>"
+  PMF_CONSOLE_PAGES_JS="${CMAKE_CURRENT_SOURCE_DIR}/browser/console_pages.js"
+  PMF_ARTEFACT_DIR="${CMAKE_BINARY_DIR}/test-artefacts")
+add_dependencies(console_browser_test pmf-server pmf pmf-console)
