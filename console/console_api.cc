@@ -49,6 +49,12 @@ std::unique_ptr<grpc::ClientContext> ConsoleApi::Context(const std::string& stre
   return context;
 }
 
+void ConsoleApi::Answer(httplib::Response& response, const grpc::Status& status,
+                        const google::protobuf::Message& message) const {
+  if (!status.ok()) return ReplyFailure(response, options_.server, status);
+  ReplyMessage(response, message);
+}
+
 void ConsoleApi::Register(httplib::Server& http) {
   http.set_payload_max_length(options_.max_body_bytes);
   http.set_pre_routing_handler(
@@ -189,10 +195,7 @@ void ConsoleApi::Events(const std::string& stream_id, httplib::Response& respons
 
 void ConsoleApi::Faces(httplib::Response& response) const {
   pmf::v1::ListFacesResponse faces;
-  const grpc::Status status =
-      people_->ListFaces(Context().get(), pmf::v1::ListFacesRequest(), &faces);
-  if (!status.ok()) return ReplyFailure(response, options_.server, status);
-  ReplyMessage(response, faces);
+  Answer(response, people_->ListFaces(Context().get(), pmf::v1::ListFacesRequest(), &faces), faces);
 }
 
 void ConsoleApi::Thumbnail(const std::string& identity_id, httplib::Response& response) const {
@@ -214,9 +217,9 @@ void ConsoleApi::Rename(const std::string& identity_id, const httplib::Request& 
   rename.set_identity_id(identity_id);
   pmf::v1::FaceIdentity renamed;
   const grpc::Status status = people_->RenameFace(Context().get(), rename, &renamed);
-  if (!status.ok()) return ReplyFailure(response, options_.server, status);
-  spdlog::info("pmf-console: renamed face {} to '{}'", identity_id, renamed.name());
-  ReplyMessage(response, renamed);
+  if (status.ok())
+    spdlog::info("pmf-console: renamed face {} to '{}'", identity_id, renamed.name());
+  Answer(response, status, renamed);
 }
 
 void ConsoleApi::Forget(const std::string& identity_id, httplib::Response& response) const {
@@ -224,17 +227,15 @@ void ConsoleApi::Forget(const std::string& identity_id, httplib::Response& respo
   forget.set_identity_id(identity_id);
   pmf::v1::ForgetFaceResponse forgotten;
   const grpc::Status status = people_->ForgetFace(Context().get(), forget, &forgotten);
-  if (!status.ok()) return ReplyFailure(response, options_.server, status);
-  spdlog::info("pmf-console: forgot face {}", identity_id);
-  ReplyMessage(response, forgotten);
+  if (status.ok()) spdlog::info("pmf-console: forgot face {}", identity_id);
+  Answer(response, status, forgotten);
 }
 
 void ConsoleApi::Targets(httplib::Response& response) const {
   pmf::v1::ListTargetModelsResponse models;
-  const grpc::Status status =
-      following_->ListTargetModels(Context().get(), pmf::v1::ListTargetModelsRequest(), &models);
-  if (!status.ok()) return ReplyFailure(response, options_.server, status);
-  ReplyMessage(response, models);
+  Answer(response,
+         following_->ListTargetModels(Context().get(), pmf::v1::ListTargetModelsRequest(), &models),
+         models);
 }
 
 void ConsoleApi::Page(const httplib::Request& request, httplib::Response& response) const {

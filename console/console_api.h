@@ -37,6 +37,9 @@ class ConsoleApi {
 
  private:
   std::unique_ptr<grpc::ClientContext> Context(const std::string& stream_id = "") const;
+  // `message` as JSON when the call succeeded, else the server's error.
+  void Answer(httplib::Response& response, const grpc::Status& status,
+              const google::protobuf::Message& message) const;
   void ConsoleStatus(httplib::Response& response) const;
   void Login(const httplib::Request& request, httplib::Response& response) const;
   void Streams(httplib::Response& response) const;

@@ -7,11 +7,11 @@ pmf_add_test(NAME console_test
   DEPS pmf::console absl::strings
   LABELS unit)
 
-# Label browser too: it needs Chromium and puppeteer-core (scripts/setup).
+# Needs Chromium and puppeteer-core (scripts/setup installs both).
 pmf_add_test(NAME console_browser_test
   SRCS console_browser_test.cc
   DEPS pmf::console pmf::core opencv_imgcodecs
-  LABELS "integration;browser")
+  LABELS integration)
 target_include_directories(console_browser_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(console_browser_test PRIVATE
   PMF_SERVER_BINARY="$<TARGET_FILE:pmf-server>" PMF_CLIENT_BINARY="$<TARGET_FILE:pmf>"

@@ -35,12 +35,8 @@ namespace {
 
 using google::protobuf::Struct;
 using google::protobuf::Value;
-using server::testing::CliRun;
-using server::testing::ReadPort;
-using server::testing::RunProgram;
-using server::testing::Spawn;
-using server::testing::WaitForExit;
-using namespace std::chrono_literals;
+// The child-process helpers of the server tests (Spawn, ReadPort, RunProgram, ...).
+using namespace server::testing;
 
 constexpr char kStream[] = "console-vtest";
 // [frames] of vtest.avi replayed: 3 s, enough for tracks to settle.
