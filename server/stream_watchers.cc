@@ -66,10 +66,18 @@ bool StreamWatcher::Watches(std::string_view stream_id) const {
 
 void StreamWatcher::Offer(const std::shared_ptr<const WatchedStreamFrame>& frame,
                           Clock::time_point now) {
+  // Woken only when the thread has something to do now or a new deadline:
+  // a frame that is due, a stream's first frame since its last send (the
+  // thread's wait did not know its slot), or the overflow. A rate-limited
+  // frame replacing another leaves it asleep until the slot it already
+  // waits for; waking it on every frame cost the stream's own thread up to
+  // 5 % on the 2 cores (pmf-bench --watched-only, 2026-12-25).
+  bool wake = false;
   {
     std::lock_guard lock(mutex_);
     if (closed_) return;
     PerStream& stream = streams_[frame->stream_id()];
+    wake = stream.newest == nullptr || now >= stream.next_due;
     // Due and still unsent: this watcher was busy sending when it could
     // have sent it. Not yet due: the rate limit skips it, uncounted.
     if (stream.newest != nullptr && now >= stream.next_due) ++stream.dropped;
@@ -79,12 +87,13 @@ void StreamWatcher::Offer(const std::shared_ptr<const WatchedStreamFrame>& frame
       overflowed_ = frame->stream_id();
       closed_ = true;
       streams_.clear();
+      wake = true;
     } else {
       stream.newest = frame;
       stream.newest_at = now;
     }
   }
-  wake_.notify_one();
+  if (wake) wake_.notify_one();
 }
 
 void StreamWatcher::Close() {

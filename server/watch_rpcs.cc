@@ -1,5 +1,8 @@
 #include "server/watch_rpcs.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +26,32 @@ constexpr std::chrono::milliseconds kCancelPoll{100};
 // shows a stream is there, and the rate limit's period stays far inside the
 // steady clock's range (1e-300 fps would overflow it).
 constexpr double kMinWatchFps = 0.01;
+
+// The calling thread runs under Linux's SCHED_IDLE while this lives, then
+// under its old policy again (it is one of gRPC's server threads, reused for
+// other calls). A watcher's work (downscale, JPEG, writes) then runs only on
+// a core no other thread wants: the analysis threads never wait for it,
+// their thread pool's joins are not held up behind it. A starved watcher
+// only falls behind, which its newest-frame-only queue is made for.
+class IdleSchedulingScope {
+ public:
+  IdleSchedulingScope() {
+    changed_ = pthread_getschedparam(pthread_self(), &policy_, &param_) == 0;
+    if (!changed_) return;
+    const sched_param idle{};  // SCHED_IDLE takes priority 0
+    changed_ = pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle) == 0;
+  }
+  ~IdleSchedulingScope() {
+    if (changed_) pthread_setschedparam(pthread_self(), policy_, &param_);
+  }
+  IdleSchedulingScope(const IdleSchedulingScope&) = delete;
+  IdleSchedulingScope& operator=(const IdleSchedulingScope&) = delete;
+
+ private:
+  bool changed_ = false;
+  int policy_ = SCHED_OTHER;
+  sched_param param_{};
+};
 
 }  // namespace
 
@@ -97,6 +126,7 @@ core::Status WatchRpcs::WatchStreams(const grpc::ServerContext& context,
   }
   PMF_ASSIGN_OR_RETURN(const std::shared_ptr<StreamWatcher> watcher,
                        watchers_.Attach(std::move(resolved)));
+  const IdleSchedulingScope yield_to_the_streams;
   while (!context.IsCancelled()) {
     PMF_ASSIGN_OR_RETURN(std::optional<WatchedItem> item, watcher->Next(kCancelPoll));
     if (item) PMF_RETURN_IF_ERROR(Send(*item, image_width, writer));
