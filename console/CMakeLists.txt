@@ -21,7 +21,7 @@ add_library(pmf::console ALIAS pmf_console)
 target_include_directories(pmf_console PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(pmf_console PUBLIC cxx_std_20)
 target_link_libraries(pmf_console
-  PUBLIC pmf::client_rpc pmf::proto PkgConfig::HTTPLIB
+  PUBLIC pmf::client_rpc pmf::core pmf::proto PkgConfig::HTTPLIB
   PRIVATE spdlog::spdlog absl::strings pmf_warnings)
 
 add_executable(pmf-console main.cc)

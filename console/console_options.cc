@@ -1,6 +1,7 @@
 #include "console_options.h"
 
 #include <cstdlib>
+#include <utility>
 
 #include "cli_args.h"
 
@@ -16,16 +17,10 @@ std::optional<double> PositiveNumber(const std::string& text) {
 
 }  // namespace
 
-std::optional<ListenAddress> SplitListen(const std::string& listen) {
-  const auto colon = listen.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 == listen.size()) return std::nullopt;
-  std::string host = listen.substr(0, colon);
-  if (host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  const std::string port_text = listen.substr(colon + 1);
-  char* end = nullptr;
-  const long port = std::strtol(port_text.c_str(), &end, 10);
-  if (*end != '\0' || port < 0 || port > 65535 || host.empty()) return std::nullopt;
-  return ListenAddress{host, static_cast<int>(port)};
+std::optional<core::HostPort> SplitListen(const std::string& listen) {
+  core::StatusOr<core::HostPort> parts = core::SplitListenAddress(listen);
+  if (!parts.ok() || parts->host.empty()) return std::nullopt;
+  return *std::move(parts);
 }
 
 bool IsLoopback(const std::string& host) {
@@ -68,7 +63,7 @@ std::optional<std::string> ParseConsoleOptions(const std::vector<std::string>& a
       return "unknown argument: " + args[i];
     }
   }
-  const std::optional<ListenAddress> listen = SplitListen(options.listen);
+  const std::optional<core::HostPort> listen = SplitListen(options.listen);
   if (!IsLoopback(listen->host) && options.token_file.empty()) {
     return "--listen " + options.listen +
            " is not a loopback address: give --token-file so browsers need the token";

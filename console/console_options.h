@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "pmf/core/host_port.h"
+
 namespace pmf::console {
 
 struct ConsoleOptions {
@@ -24,13 +26,10 @@ struct ConsoleOptions {
   bool help = false;
 };
 
-struct ListenAddress {
-  std::string host;
-  int port = 0;
-};
-
-// "HOST:PORT" or "[V6]:PORT" -> its parts; nullopt unless PORT is 0-65535.
-std::optional<ListenAddress> SplitListen(const std::string& listen);
+// "HOST:PORT" or "[V6]:PORT" -> its parts (core::SplitListenAddress);
+// nullopt unless PORT is 0-65535, and for ":PORT": the console names the
+// interface it listens on.
+std::optional<core::HostPort> SplitListen(const std::string& listen);
 // True for 127.0.0.0/8, ::1 and "localhost".
 bool IsLoopback(const std::string& host);
 

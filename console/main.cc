@@ -59,7 +59,7 @@ int Serve(const pmf::console::ConsoleOptions& options) {
   httplib::Server http;
   api.Register(http);
 
-  const pmf::console::ListenAddress listen = *pmf::console::SplitListen(options.listen);
+  const pmf::core::HostPort listen = *pmf::console::SplitListen(options.listen);
   const int port = listen.port == 0
                        ? http.bind_to_any_port(listen.host)
                        : (http.bind_to_port(listen.host, listen.port) ? listen.port : -1);

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cstring>
 #include <string>
 
@@ -29,37 +28,6 @@ int TryBind(const addrinfo& candidate) {
 }
 
 }  // namespace
-
-core::StatusOr<HostPort> SplitListenAddress(std::string_view address_view) {
-  const std::string address(address_view);
-  HostPort parts;
-  std::string rest;
-  if (address.starts_with('[')) {
-    const std::size_t close = address.find(']');
-    if (close == std::string::npos) {
-      return absl::InvalidArgumentError(absl::StrCat("listen address ", address, ": no ']'"));
-    }
-    parts.host = address.substr(1, close - 1);
-    rest = address.substr(close + 1);
-  } else {
-    const std::size_t colon = address.rfind(':');
-    if (colon == std::string::npos) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("listen address ", address, " is not host:port"));
-    }
-    parts.host = address.substr(0, colon);
-    rest = address.substr(colon);
-  }
-  int port = -1;
-  const char* end = rest.data() + rest.size();
-  if (!rest.starts_with(':') || std::from_chars(rest.data() + 1, end, port).ptr != end ||
-      port < 0 || port > 65535) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("listen address ", address, ": the port must be a number in [0, 65535]"));
-  }
-  parts.port = port;
-  return parts;
-}
 
 core::Status CheckListenPortFree(std::string_view address_view, std::string_view setting) {
   // Debian's Abseil has its own string_view, which StrCat wants.

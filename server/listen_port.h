@@ -12,18 +12,14 @@
 #include <string>
 #include <string_view>
 
+#include "pmf/core/host_port.h"
 #include "pmf/core/status.h"
 
 namespace pmf::server {
 
-struct HostPort {
-  std::string host;  // empty: every interface; an IPv6 address without its []
-  int port = 0;
-};
-
-// "host:port", "[v6]:port" or ":port" split; INVALID_ARGUMENT for an address
-// that is not host:port or a port outside [0, 65535].
-core::StatusOr<HostPort> SplitListenAddress(std::string_view address);
+// The address parser every listen setting shares (pmf/core/host_port.h).
+using core::HostPort;
+using core::SplitListenAddress;
 
 // `address` as pmf-server's --listen takes it: "host:port", "[v6]:port" or
 // ":port" (every interface). OK when every address `host` resolves to can be
