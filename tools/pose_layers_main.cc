@@ -1,6 +1,6 @@
 // pmf-pose-layers: the float32 pose network layer by layer (docs/pose-network.md).
 //
-//   pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES]
+//   pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES] [--pointwise]
 //
 // Each of MoveNet's layers is compiled alone, as a one-layer XNNPACK graph
 // whose input and output are external buffers, and timed on its own: min and
@@ -10,8 +10,11 @@
 // --prefix K the first K layers as one graph (where, in the network, the
 // layers cost more together than alone: activations and weights no longer
 // warm in the caches); --split BYTES: then the whole graph unsplit and with
-// XnnpackGraphOptions::split_weights_above_bytes, run by run in turn. The
-// input is random in [-1, 1]: a layer's time does not depend on its values.
+// XnnpackGraphOptions::split_weights_above_bytes, run by run in turn;
+// --pointwise: every layer and graph with XnnpackGraphOptions::
+// pointwise_kernels (1x1 layers on pmf's kernel), and then the whole graph
+// on XNNPACK's runtime and on pmf's kernels, run by run in turn. The input
+// is random in [-1, 1]: a layer's time does not depend on its values.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -102,30 +105,28 @@ double Gflop(const FlatLayer& layer, const FlatShape& out) {
   return 1e-9 * pixels * out.channels;
 }
 
-// The whole graph unsplit and split, run by run in turn (one machine moment
+// The whole graph built two ways, run by run in turn (one machine moment
 // for both): min and median of each and the median of the run pairs' ratios.
-int CompareSplit(const std::shared_ptr<const FlatModel>& model,
-                 const pmf::nn::XnnpackThreadpool& pool, int runs, bool caller_only,
-                 std::size_t split, bool csv) {
-  pmf::nn::XnnpackGraphOptions options;
-  options.split_weights_above_bytes = split;
-  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool);
-  auto pieces = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool, options);
-  if (!whole.ok() || !pieces.ok()) {
+int CompareGraphs(const std::shared_ptr<const FlatModel>& model,
+                  const pmf::nn::XnnpackThreadpool& pool, int runs, bool caller_only,
+                  const pmf::nn::XnnpackGraphOptions& options, const char* what, bool csv) {
+  auto before = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool);
+  auto after = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, pool, options);
+  if (!before.ok() || !after.ok()) {
     std::fprintf(stderr, "pmf-pose-layers: %s\n",
-                 (whole.ok() ? pieces.status() : whole.status()).ToString().c_str());
+                 (before.ok() ? after.status() : before.status()).ToString().c_str());
     return 1;
   }
   const std::size_t count = std::size_t{kHeight} * kWidth * model->input_channels;
-  FillRandom((*whole)->input(), count);
-  FillRandom((*pieces)->input(), count);
-  std::vector<double> whole_ms, pieces_ms, ratios;
+  FillRandom((*before)->input(), count);
+  FillRandom((*after)->input(), count);
+  std::vector<double> before_ms, after_ms, ratios;
   for (int i = 0; i < runs + kWarmUpRuns; ++i) {
-    const Timing a = TimeGraph(**whole, 1, caller_only);
-    const Timing b = TimeGraph(**pieces, 1, caller_only);
+    const Timing a = TimeGraph(**before, 1, caller_only);
+    const Timing b = TimeGraph(**after, 1, caller_only);
     if (i < kWarmUpRuns) continue;
-    whole_ms.push_back(a.min_ms);
-    pieces_ms.push_back(b.min_ms);
+    before_ms.push_back(a.min_ms);
+    after_ms.push_back(b.min_ms);
     ratios.push_back(b.min_ms / a.min_ms);
   }
   auto median = [](std::vector<double> v) {
@@ -133,10 +134,12 @@ int CompareSplit(const std::shared_ptr<const FlatModel>& model,
     return v[v.size() / 2];
   };
   std::printf(
-      "%ssplit above %zu bytes, interleaved: unsplit min %.3f median "
-      "%.3f ms, split min %.3f median %.3f ms, split/unsplit median of pairs %.3f\n",
-      csv ? "# " : "", split, *std::min_element(whole_ms.begin(), whole_ms.end()), median(whole_ms),
-      *std::min_element(pieces_ms.begin(), pieces_ms.end()), median(pieces_ms), median(ratios));
+      "%s%s (%zu layers on pmf's pointwise kernel), interleaved with XNNPACK's runtime: "
+      "XNNPACK min %.3f median %.3f ms, %s min %.3f median %.3f ms, %s/XNNPACK median of pairs "
+      "%.3f\n",
+      csv ? "# " : "", what, (*after)->pointwise_layers(),
+      *std::min_element(before_ms.begin(), before_ms.end()), median(before_ms), what,
+      *std::min_element(after_ms.begin(), after_ms.end()), median(after_ms), what, median(ratios));
   return 0;
 }
 
@@ -150,7 +153,9 @@ FlatModel PrefixModel(const FlatModel& model, std::size_t count) {
   return prefix;
 }
 
-int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) {
+int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split, bool pointwise) {
+  pmf::nn::XnnpackGraphOptions layer_options;
+  layer_options.pointwise_kernels = pointwise;
   const std::string path = (pmf::core::ModelsDir() / "movenet_multipose_lightning.xnn").string();
   auto loaded = pmf::nn::LoadFlatModel(path);
   if (!loaded.ok()) {
@@ -174,7 +179,7 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
     const FlatShape& in = (*shapes)[layer.inputs[0]];
     const FlatShape& out = (*shapes)[i + 1];
     auto alone = std::make_shared<const FlatModel>(OneLayerModel(layer, in.channels));
-    auto graph = pmf::nn::XnnpackGraph::Create(alone, in.height, in.width, *pool);
+    auto graph = pmf::nn::XnnpackGraph::Create(alone, in.height, in.width, *pool, layer_options);
     if (!graph.ok()) {
       std::fprintf(stderr, "pmf-pose-layers: layer %zu: %s\n", i,
                    graph.status().ToString().c_str());
@@ -192,7 +197,8 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
   }
   if (prefix > 0 && prefix <= model->layers.size()) {
     auto head = pmf::nn::XnnpackGraph::Create(
-        std::make_shared<const FlatModel>(PrefixModel(*model, prefix)), kHeight, kWidth, *pool);
+        std::make_shared<const FlatModel>(PrefixModel(*model, prefix)), kHeight, kWidth, *pool,
+        layer_options);
     if (!head.ok()) {
       std::fprintf(stderr, "pmf-pose-layers: %s\n", head.status().ToString().c_str());
       return 1;
@@ -202,7 +208,7 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
     std::printf("%slayers 0-%zu as one graph: min %.3f ms, median %.3f ms\n", csv ? "# " : "",
                 prefix - 1, t.min_ms, t.median_ms);
   }
-  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool);
+  auto whole = pmf::nn::XnnpackGraph::Create(model, kHeight, kWidth, *pool, layer_options);
   if (!whole.ok()) {
     std::fprintf(stderr, "pmf-pose-layers: %s\n", whole.status().ToString().c_str());
     return 1;
@@ -213,7 +219,21 @@ int Run(int runs, int threads, bool csv, std::size_t prefix, std::size_t split) 
       "%s%d thread(s), %d runs: sum of layers alone min %.3f ms, median %.3f ms; whole graph "
       "min %.3f ms, median %.3f ms\n",
       csv ? "# " : "", threads, runs, sum_min, sum_median, t.min_ms, t.median_ms);
-  return split > 0 ? CompareSplit(model, *pool, runs, caller_only, split, csv) : 0;
+  if (split > 0) {
+    pmf::nn::XnnpackGraphOptions options;
+    options.split_weights_above_bytes = split;
+    if (CompareGraphs(model, *pool, runs, caller_only, options, "split", csv) != 0) return 1;
+  }
+  if (pointwise) {
+    pmf::nn::XnnpackGraphOptions options;
+    options.pointwise_kernels = true;
+    if (CompareGraphs(model, *pool, runs, caller_only, options, "pointwise", csv) != 0) return 1;
+    options.split_weights_above_bytes = split > 0 ? split : std::size_t{512} << 10;
+    if (CompareGraphs(model, *pool, runs, caller_only, options, "pointwise+split", csv) != 0) {
+      return 1;
+    }
+  }
+  return 0;
 }
 
 }  // namespace
@@ -222,6 +242,7 @@ int main(int argc, char** argv) {
   int runs = 200, threads = 1;
   bool csv = false;
   std::size_t prefix = 0, split = 0;
+  bool pointwise = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool has_value = i + 1 < argc;
@@ -233,14 +254,17 @@ int main(int argc, char** argv) {
       prefix = static_cast<std::size_t>(std::max(0, std::atoi(argv[++i])));
     } else if (arg == "--split" && has_value) {
       split = static_cast<std::size_t>(std::max(0, std::atoi(argv[++i])));
+    } else if (arg == "--pointwise") {
+      pointwise = true;
     } else if (arg == "--csv") {
       csv = true;
     } else {
       std::fprintf(
           stderr,
-          "usage: pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES]\n");
+          "usage: pmf-pose-layers [--runs N] [--threads N] [--csv] [--prefix K] [--split BYTES] "
+          "[--pointwise]\n");
       return 2;
     }
   }
-  return Run(runs, threads, csv, prefix, split);
+  return Run(runs, threads, csv, prefix, split, pointwise);
 }

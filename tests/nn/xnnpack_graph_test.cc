@@ -202,11 +202,12 @@ Tensor ReferenceZeroPad(const Tensor& input, FlatShape in, const FlatLayer& laye
 }
 
 // Runs a one-input model and returns output k.
-Tensor RunModel(const FlatModel& model, FlatShape in, const Tensor& input, std::size_t k = 0) {
+Tensor RunModel(const FlatModel& model, FlatShape in, const Tensor& input, std::size_t k = 0,
+                const XnnpackGraphOptions& options = {}) {
   auto pool = MakeXnnpackThreadpool(2);
   EXPECT_TRUE(pool.ok()) << pool.status();
-  auto graph =
-      XnnpackGraph::Create(std::make_shared<const FlatModel>(model), in.height, in.width, *pool);
+  auto graph = XnnpackGraph::Create(std::make_shared<const FlatModel>(model), in.height, in.width,
+                                    *pool, options);
   EXPECT_TRUE(graph.ok()) << graph.status();
   if (!graph.ok()) return {};
   std::copy(input.begin(), input.end(), (*graph)->input());
@@ -470,6 +471,91 @@ TEST(XnnpackGraphTest, SplitWideBlocksGiveTheSameOutputsFromCacheSizedPieces) {
     ASSERT_NEAR(pieces[i], whole[i], 1e-4f * std::max(1.0f, std::fabs(whole[i])))
         << "element " << i;
   }
+}
+
+// pmf's pointwise kernels (XnnpackGraphOptions::pointwise_kernels).
+XnnpackGraphOptions PointwiseKernels() {
+  XnnpackGraphOptions options;
+  options.pointwise_kernels = true;
+  return options;
+}
+
+void ExpectClose(const Tensor& got, const Tensor& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    // Sums of up to 384 products: a little more than 27's rounding.
+    ASSERT_NEAR(got[i], want[i], 1e-4f * std::max(1.0f, std::fabs(want[i]))) << "element " << i;
+  }
+}
+
+// Every tile shape the kernel picks by output channels (8x16, 12x32, 8x48,
+// partial panels), input channels from 3 to 96, and 5x7 = 35 pixels: not a
+// multiple of any tile's rows, so every tile shape has a partial last tile.
+TEST(XnnpackGraphTest, PointwiseKernelsMatchTheReferenceForEveryTileShape) {
+  if (!XnnpackGraph::PointwiseKernelsRun(
+          SingleLayer(3, Convolution(FlatOp::kConv2d, 3, 4, 1, 1, {0, 0, 0, 0})))) {
+    GTEST_SKIP() << "this CPU lacks AVX-512F";
+  }
+  const FlatShape in_shape{5, 7, 0};
+  for (const std::uint32_t in : {3u, 24u, 96u}) {
+    for (const std::uint32_t out : {1u, 2u, 17u, 24u, 40u, 64u, 96u, 144u}) {
+      SCOPED_TRACE(::testing::Message() << in << " -> " << out << " channels");
+      FlatLayer conv = Convolution(FlatOp::kConv2d, in, out, 1, 1, {0, 0, 0, 0});
+      conv.bias = Random(out, 8);
+      conv.output_min = 0.0f;  // Relu6, as MoveNet's expansions
+      conv.output_max = 6.0f;
+      const FlatShape shape{in_shape.height, in_shape.width, in};
+      const Tensor input = Random(std::size_t{shape.height} * shape.width * in, in + out);
+      const Tensor got = RunModel(SingleLayer(in, conv), shape, input, 0, PointwiseKernels());
+      ExpectClose(got, ReferenceConvolution(input, shape, conv, {shape.height, shape.width, out}));
+    }
+  }
+}
+
+// MoveNet's inverted-residual block at its 6x8 stage and at a 24x32 one
+// (panels outermost, then pixels outermost): the residual add folded into
+// the projection, the depthwise layer on XNNPACK's operator between.
+TEST(XnnpackGraphTest, PointwiseKernelsRunAnInvertedResidualBlockAsXnnpacksRuntime) {
+  const FlatModel model = InvertedResidualBlock(64, /*wide=*/384);
+  if (!XnnpackGraph::PointwiseKernelsRun(model)) GTEST_SKIP() << "this CPU lacks AVX-512F";
+  for (const FlatShape in : {FlatShape{6, 8, 64}, FlatShape{24, 32, 64}}) {
+    const Tensor input = Random(std::size_t{in.height} * in.width * in.channels, 9);
+    auto graph = XnnpackGraph::Create(std::make_shared<const FlatModel>(model), in.height, in.width,
+                                      /*threadpool=*/nullptr, PointwiseKernels());
+    ASSERT_TRUE(graph.ok()) << graph.status();
+    EXPECT_EQ((*graph)->pointwise_layers(), 2u);
+    ExpectClose(RunModel(model, in, input, 0, PointwiseKernels()), RunModel(model, in, input));
+  }
+}
+
+// A convolution whose output is a model output and read twice by an add is
+// not folded: both outputs as the reference has them.
+TEST(XnnpackGraphTest, PointwiseKernelsKeepAConvolutionOutputReadElsewhere) {
+  FlatModel model;
+  model.input_channels = 2;
+  FlatLayer conv = Convolution(FlatOp::kConv2d, 2, 2, 1, 1, {0, 0, 0, 0});
+  conv.bias = {0.1f, -0.1f};
+  model.layers = {conv, testing::ElementwiseLayer(FlatOp::kAdd, 2, 1, 1)};
+  model.outputs = {{"add", 2, 2}, {"conv", 1, 2}};
+  const FlatShape in{2, 3, 2};
+  const Tensor input = Random(2 * 3 * 2, 6);
+  const Tensor conv_out = ReferenceConvolution(input, in, conv, {2, 3, 2});
+  Tensor twice(conv_out.size());
+  for (std::size_t i = 0; i < twice.size(); ++i) twice[i] = 2 * conv_out[i];
+  ExpectNear(RunModel(model, in, input, 0, PointwiseKernels()), twice);
+  ExpectNear(RunModel(model, in, input, 1, PointwiseKernels()), conv_out);
+}
+
+// Ops the sequence has no operator for leave the graph on XNNPACK's runtime.
+TEST(XnnpackGraphTest, PointwiseKernelsLeaveOtherModelsOnXnnpacksRuntime) {
+  FlatModel model = SingleLayer(3, testing::PoolLayer(FlatOp::kMaxPool, 3, kFlatInputValue, 2, 2));
+  EXPECT_FALSE(XnnpackGraph::PointwiseKernelsRun(model));
+  const FlatShape in{4, 4, 3};
+  auto graph = XnnpackGraph::Create(std::make_shared<const FlatModel>(model), in.height, in.width,
+                                    /*threadpool=*/nullptr, PointwiseKernels());
+  ASSERT_TRUE(graph.ok()) << graph.status();
+  EXPECT_EQ((*graph)->pointwise_layers(), 0u);
+  ASSERT_TRUE((*graph)->Invoke().ok());
 }
 
 TEST(XnnpackGraphTest, TooSmallInputIsAnError) {

@@ -201,6 +201,46 @@ TEST(MoveNetSplitBlocksTest, HeadsOfARealPhotoMatchTheUnsplitGraph) {
   EXPECT_LE(worst, 1e-4);
 }
 
+// pmf's pointwise kernels (the default for float32 where the CPU has
+// AVX-512) against XNNPACK's runtime on the same photo: the same sums in the
+// same order of input channels, so rounding only; on the pool and on the
+// caller (their tasks split the pixels and channels differently).
+TEST(MoveNetPointwiseKernelsTest, HeadsOfARealPhotoMatchXnnpacksRuntime) {
+  auto model = nn::LoadFlatModel(FlatPath());
+  ASSERT_TRUE(model.ok()) << model.status();
+  if (!nn::XnnpackGraph::PointwiseKernelsRun(*model)) GTEST_SKIP() << "this CPU lacks AVX-512F";
+  const auto shared = std::make_shared<const nn::FlatModel>(std::move(*model));
+  auto pool = nn::MakeXnnpackThreadpool(2);
+  ASSERT_TRUE(pool.ok()) << pool.status();
+  nn::XnnpackGraphOptions pointwise;
+  pointwise.pointwise_kernels = true;
+  auto xnnpack = nn::XnnpackGraph::Create(shared, 192, 256, *pool);
+  auto ours = nn::XnnpackGraph::Create(shared, 192, 256, *pool, pointwise);
+  ASSERT_TRUE(xnnpack.ok()) << xnnpack.status();
+  ASSERT_TRUE(ours.ok()) << ours.status();
+  EXPECT_EQ((*ours)->pointwise_layers(), 53u) << "every 1x1 convolution of MoveNet";
+  const cv::Mat input = Letterboxed({256, 192});
+  ASSERT_FALSE(input.empty());
+  FillNetworkInput(input, (*xnnpack)->input());
+  ASSERT_TRUE((*xnnpack)->InvokeOnCaller().ok());
+  FillNetworkInput(input, (*ours)->input());
+  for (const bool on_pool : {true, false}) {
+    // Invoke() may pick either; InvokeOnCaller() is the caller for sure.
+    ASSERT_TRUE((on_pool ? (*ours)->Invoke() : (*ours)->InvokeOnCaller()).ok());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < shared->outputs.size(); ++k) {
+      const nn::FlatShape& shape = (*xnnpack)->output_shape(k);
+      const std::size_t count = std::size_t{shape.height} * shape.width * shape.channels;
+      for (std::size_t i = 0; i < count; ++i) {
+        worst = std::max<double>(worst, std::abs((*xnnpack)->output(k)[i] - (*ours)->output(k)[i]));
+      }
+    }
+    std::printf("pointwise kernels (%s) vs XNNPACK's runtime, all heads: max abs diff %.2g\n",
+                on_pool ? "Invoke" : "caller", worst);
+    EXPECT_LE(worst, 1e-4);
+  }
+}
+
 TEST(MoveNetPrecisionTest, Int8WithoutValueRangesNamesSetup) {
   MoveNetConfig config;
   config.precision = MoveNetConfig::Precision::kInt8;  // fp32, the default, reads no ranges

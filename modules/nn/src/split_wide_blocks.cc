@@ -6,33 +6,12 @@
 #include <utility>
 #include <vector>
 
+#include "layer_kinds.h"
+
 namespace pmf::nn {
 namespace {
 
 constexpr std::uint32_t kChannelTile = 16;
-
-bool IsPointwise(const FlatLayer& layer) {
-  return layer.op == FlatOp::kConv2d && layer.kernel_height == 1 && layer.kernel_width == 1 &&
-         layer.stride_height == 1 && layer.stride_width == 1 && layer.pad_top == 0 &&
-         layer.pad_right == 0 && layer.pad_bottom == 0 && layer.pad_left == 0;
-}
-
-bool IsLinear(const FlatLayer& layer) {
-  return std::isinf(layer.output_min) && layer.output_min < 0 && std::isinf(layer.output_max) &&
-         layer.output_max > 0;
-}
-
-// How many layers and outputs read each value.
-std::vector<int> Readers(const FlatModel& model) {
-  std::vector<int> readers(model.layers.size() + 1, 0);
-  for (const FlatLayer& layer : model.layers) {
-    for (const std::uint32_t input : layer.inputs) {
-      if (input != kFlatUnusedValue) ++readers[input];
-    }
-  }
-  for (const FlatOutput& output : model.outputs) ++readers[output.value];
-  return readers;
-}
 
 // A chain starting at layer `first`: expand, optional depthwise, project.
 struct Chain {

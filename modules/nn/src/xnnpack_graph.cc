@@ -13,6 +13,7 @@
 #include <xnnpack.h>
 
 #include "absl/strings/str_cat.h"
+#include "operator_sequence.h"
 #include "pmf/nn/concurrent_work.h"
 #include "pmf/nn/split_wide_blocks.h"
 #include "subgraph_builder.h"
@@ -96,6 +97,10 @@ void XnnpackGraph::RuntimeDeleter::operator()(xnn_runtime* runtime) const {
 
 XnnpackGraph::~XnnpackGraph() = default;
 
+bool XnnpackGraph::PointwiseKernelsRun(const FlatModel& model) {
+  return OperatorSequence::Supports(model);
+}
+
 core::StatusOr<std::unique_ptr<XnnpackGraph>> XnnpackGraph::Create(
     std::shared_ptr<const FlatModel> model, std::uint32_t height, std::uint32_t width,
     XnnpackThreadpool threadpool) {
@@ -132,6 +137,10 @@ core::StatusOr<std::unique_ptr<XnnpackGraph>> XnnpackGraph::Create(
 
 core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes,
                                  const XnnpackGraphOptions& options) {
+  if (options.pointwise_kernels && options.int8_ranges == nullptr && !options.expose_all_values &&
+      OperatorSequence::Supports(*model_)) {
+    return BuildSequence(shapes);
+  }
   const SubgraphPlan plan = {
       .ranges = options.int8_ranges,
       .int8_layers = Int8Layers(*model_, shapes, options.int8_ranges, options.int8_min_stride,
@@ -172,6 +181,24 @@ core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes,
   return absl::OkStatus();
 }
 
+core::Status XnnpackGraph::BuildSequence(const std::vector<FlatShape>& shapes) {
+  input_shape_ = shapes[kFlatInputValue];
+  input_.assign(Elements(input_shape_) + kExtraFloats, 0.0f);
+  std::vector<float*> outputs;
+  for (const FlatOutput& output : model_->outputs) {
+    output_shapes_.push_back(shapes[output.value]);
+    outputs_.emplace_back(Elements(output_shapes_.back()) + kExtraFloats, 0.0f);
+  }
+  for (std::vector<float>& output : outputs_) outputs.push_back(output.data());
+  PMF_ASSIGN_OR_RETURN(sequence_, OperatorSequence::Create(*model_, shapes, input_.data(), outputs,
+                                                           threadpool_.get()));
+  return absl::OkStatus();
+}
+
+std::size_t XnnpackGraph::pointwise_layers() const {
+  return sequence_ != nullptr ? sequence_->pointwise_layers() : 0;
+}
+
 // Buffers for every value that is neither the input nor an output, at the
 // external ids SubgraphPlan gives them.
 void XnnpackGraph::ExposeAllValues(const std::vector<FlatShape>& shapes,
@@ -204,11 +231,25 @@ core::StatusOr<XnnpackGraph::Runtime> XnnpackGraph::CreateRuntime(
   return runtime;
 }
 
+bool XnnpackGraph::HasCallerMode() const {
+  return sequence_ != nullptr ? pthreadpool_get_threads_count(threadpool_.get()) > 1
+                              : caller_runtime_ != nullptr;
+}
+
+core::Status XnnpackGraph::RunOn(PoolOrCaller::Mode mode) {
+  const bool pool = mode == PoolOrCaller::Mode::kPool && HasCallerMode();
+  if (sequence_ != nullptr) return sequence_->Run(pool ? threadpool_.get() : nullptr);
+  // Without a caller-only runtime the pool has one thread: the caller's.
+  xnn_runtime* runtime =
+      pool || caller_runtime_ == nullptr ? pooled_runtime_.get() : caller_runtime_.get();
+  return FromXnn(xnn_invoke_runtime(runtime), "inference");
+}
+
 core::Status XnnpackGraph::Invoke() {
   // Another frame in flight holds the other core: see concurrent_work.h.
   // Not recorded: a caller run beside another frame is no measure of the
   // caller alone.
-  if (caller_runtime_ == nullptr || ConcurrentWork::Now() > 1) return InvokeOnCaller();
+  if (!HasCallerMode() || ConcurrentWork::Now() > 1) return InvokeOnCaller();
   PoolOrCaller::Mode mode = threading_.Next();
   if (mode == PoolOrCaller::Mode::kPool && threading_.IsProbe(mode) &&
       PoolJoinMs(threadpool_.get()) > kPoolAnswerBudgetMs) {
@@ -216,18 +257,13 @@ core::Status XnnpackGraph::Invoke() {
     mode = PoolOrCaller::Mode::kCaller;
   }
   const auto start = std::chrono::steady_clock::now();
-  const xnn_status status = xnn_invoke_runtime(
-      (mode == PoolOrCaller::Mode::kPool ? pooled_runtime_ : caller_runtime_).get());
+  core::Status status = RunOn(mode);
   threading_.Record(
       mode,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  return FromXnn(status, "inference");
+  return status;
 }
 
-core::Status XnnpackGraph::InvokeOnCaller() {
-  // Without a caller-only runtime the pool has one thread: the caller's.
-  xnn_runtime* runtime = caller_runtime_ != nullptr ? caller_runtime_.get() : pooled_runtime_.get();
-  return FromXnn(xnn_invoke_runtime(runtime), "inference");
-}
+core::Status XnnpackGraph::InvokeOnCaller() { return RunOn(PoolOrCaller::Mode::kCaller); }
 
 }  // namespace pmf::nn

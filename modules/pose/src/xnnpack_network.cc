@@ -85,8 +85,11 @@ core::StatusOr<std::unique_ptr<XnnpackNetwork>> XnnpackNetwork::Create(
   }
   // Split once here rather than in every graph (XnnpackGraphOptions), so a
   // network holds one copy of its weights whatever input sizes it compiles
-  // for. int8 graphs quantise the unsplit layers.
-  if (!precision.int8 && kSplitWeightsAboveBytes > 0) {
+  // for. int8 graphs quantise the unsplit layers; pmf's pointwise kernels
+  // read each panel of weights once per core and ran slower split (6.41
+  // against 6.11 ms median, pmf-pose-layers --pointwise --threads 2).
+  if (!precision.int8 && !nn::XnnpackGraph::PointwiseKernelsRun(model) &&
+      kSplitWeightsAboveBytes > 0) {
     model = nn::SplitWideBlocks(model, kSplitWeightsAboveBytes);
   }
   PMF_ASSIGN_OR_RETURN(nn::XnnpackThreadpool threadpool, nn::MakeXnnpackThreadpool(num_threads));
@@ -109,6 +112,7 @@ core::Status XnnpackNetwork::Compile(cv::Size input_size) {
   graph_size_ = {};
   nn::XnnpackGraphOptions options;
   if (int8_ranges_.has_value()) options.int8_ranges = &*int8_ranges_;
+  options.pointwise_kernels = true;  // float32 only; see nn::XnnpackGraphOptions
   PMF_ASSIGN_OR_RETURN(
       graph_,
       nn::XnnpackGraph::Create(model_, static_cast<std::uint32_t>(input_size.height),

@@ -22,6 +22,8 @@ struct xnn_subgraph;
 
 namespace pmf::nn {
 
+class OperatorSequence;
+
 // XNNPACK's worker threads, shared by the graphs of one network.
 using XnnpackThreadpool = std::shared_ptr<pthreadpool>;
 
@@ -56,6 +58,12 @@ struct XnnpackGraphOptions {
   // (split_wide_blocks.h): XNNPACK's GEMM reads a layer's weights once per 7
   // output pixels, so weights that fit the core's L2 are read from there.
   std::size_t split_weights_above_bytes = 0;
+  // Float32 only (ignored with int8_ranges or expose_all_values): run the
+  // 1x1 convolutions on pmf's own AVX-512 kernel and the other layers as
+  // separate XNNPACK operators, when the CPU has AVX-512F and every layer is
+  // a convolution, depthwise convolution, add, resize or sigmoid; otherwise
+  // XNNPACK's subgraph runtime as without it. Why: pointwise_convolution.h.
+  bool pointwise_kernels = false;
 };
 
 class XnnpackGraph {
@@ -71,6 +79,9 @@ class XnnpackGraph {
       std::shared_ptr<const FlatModel> model, std::uint32_t height, std::uint32_t width,
       XnnpackThreadpool threadpool, const XnnpackGraphOptions& options);
   ~XnnpackGraph();
+  // Whether XnnpackGraphOptions::pointwise_kernels would take effect for
+  // `model` on this CPU.
+  static bool PointwiseKernelsRun(const FlatModel& model);
   XnnpackGraph(const XnnpackGraph&) = delete;
   XnnpackGraph& operator=(const XnnpackGraph&) = delete;
 
@@ -96,6 +107,9 @@ class XnnpackGraph {
   const std::vector<std::span<const float>>& values() const { return value_views_; }
   // Layers running on 8-bit integers.
   std::size_t int8_layers() const { return int8_layers_; }
+  // Layers running on pmf's pointwise kernel (0 unless pointwise_kernels
+  // took effect).
+  std::size_t pointwise_layers() const;
 
  private:
   struct RuntimeDeleter {
@@ -109,6 +123,9 @@ class XnnpackGraph {
   using Runtime = std::unique_ptr<xnn_runtime, RuntimeDeleter>;
   core::StatusOr<Runtime> CreateRuntime(xnn_subgraph* subgraph, pthreadpool* threadpool,
                                         const std::vector<xnn_external_value>& externals);
+  core::Status BuildSequence(const std::vector<FlatShape>& shapes);
+  bool HasCallerMode() const;
+  core::Status RunOn(PoolOrCaller::Mode mode);
 
   std::shared_ptr<const FlatModel> model_;  // XNNPACK may keep pointers to its weights
   XnnpackThreadpool threadpool_;
@@ -122,6 +139,9 @@ class XnnpackGraph {
   // Both runtimes hold their own packed weights (+19 MB for MoveNet); the
   // caller-only one is null when the pool has a single thread.
   Runtime pooled_runtime_, caller_runtime_;  // destroyed first
+  // Instead of the runtimes, with pointwise_kernels: one set of operators
+  // for the pool and the caller.
+  std::unique_ptr<OperatorSequence> sequence_;
   PoolOrCaller threading_;
   FlatShape input_shape_;
   std::vector<float> input_;
