@@ -512,6 +512,38 @@ TEST(XnnpackGraphTest, PointwiseKernelsMatchTheReferenceForEveryTileShape) {
   }
 }
 
+// pmf's depthwise kernel: strides 1 and 2 with TF's SAME pads (1 all round;
+// 0 before and 1 after), rows narrower than its 4 pixels at a time and wider,
+// a partial 16-channel block, and no bias.
+TEST(XnnpackGraphTest, PointwiseKernelsRunDepthwiseLayersAsTheReference) {
+  struct Case {
+    std::uint32_t stride;
+    std::array<std::uint32_t, 4> pads_trbl;
+    FlatShape in;
+    bool bias;
+  };
+  const Case cases[] = {{1, {1, 1, 1, 1}, {5, 11, 24}, true}, {1, {1, 1, 1, 1}, {3, 2, 40}, true},
+                        {1, {1, 1, 1, 1}, {1, 1, 16}, false}, {2, {0, 1, 1, 0}, {8, 13, 24}, true},
+                        {2, {0, 1, 1, 0}, {6, 4, 48}, false}, {2, {1, 1, 1, 1}, {7, 9, 17}, true}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(::testing::Message() << "stride " << c.stride << ", " << c.in.height << "x"
+                                      << c.in.width << "x" << c.in.channels);
+    FlatLayer depthwise = Convolution(FlatOp::kDepthwiseConv2d, c.in.channels, c.in.channels, 3,
+                                      c.stride, c.pads_trbl);
+    if (c.bias) depthwise.bias = Random(c.in.channels, 10);
+    depthwise.output_min = 0.0f;  // Relu6, as MoveNet's
+    depthwise.output_max = 6.0f;
+    const FlatModel model = SingleLayer(c.in.channels, depthwise);
+    if (!XnnpackGraph::PointwiseKernelsRun(model)) GTEST_SKIP() << "this CPU lacks AVX-512F";
+    const Tensor input = Random(std::size_t{c.in.height} * c.in.width * c.in.channels, 11);
+    const FlatShape out{(c.in.height + c.pads_trbl[0] + c.pads_trbl[2] - 3) / c.stride + 1,
+                        (c.in.width + c.pads_trbl[1] + c.pads_trbl[3] - 3) / c.stride + 1,
+                        c.in.channels};
+    ExpectNear(RunModel(model, c.in, input, 0, PointwiseKernels()),
+               ReferenceConvolution(input, c.in, depthwise, out));
+  }
+}
+
 // MoveNet's inverted-residual block at its 6x8 stage and at a 24x32 one
 // (panels outermost, then pixels outermost): the residual add folded into
 // the projection, the depthwise layer on XNNPACK's operator between.

@@ -181,6 +181,12 @@ core::Status OperatorSequence::Build(const FlatModel& model, const std::vector<F
       if (folded[i] != 0) i = folded[i];
       continue;
     }
+    if (DepthwiseConvolution::Handles(layer)) {
+      step.depthwise = std::make_unique<DepthwiseConvolution>(layer, in);
+      ++depthwise_layers_;
+      steps_.push_back(std::move(step));
+      continue;
+    }
     switch (layer.op) {
       case FlatOp::kConv2d:
       case FlatOp::kDepthwiseConv2d: {
@@ -244,6 +250,10 @@ core::Status OperatorSequence::Run(pthreadpool* pool) {
   for (const Step& step : steps_) {
     if (step.pointwise != nullptr) {
       step.pointwise->Run(step.input, step.residual, step.output, step.pixels, pool, kRunFlags);
+      continue;
+    }
+    if (step.depthwise != nullptr) {
+      step.depthwise->Run(step.input, step.output, pool, kRunFlags);
       continue;
     }
     const xnn_status status = xnn_run_operator(step.op.get(), pool);

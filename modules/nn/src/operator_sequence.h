@@ -1,7 +1,8 @@
-// Runs a float32 flat model layer by layer with pmf's own kernel for the 1x1
+// Runs a float32 flat model layer by layer with pmf's own kernels for the 1x1
 // convolutions (pointwise_convolution.h; an add that sums one into another
-// value is folded into it) and every other layer as its own XNNPACK
-// operator, in buffers planned once. Private to xnnpack_graph.cc, which uses
+// value is folded into it) and the 3x3 depthwise ones
+// (depthwise_convolution.h), every other layer as its own XNNPACK operator,
+// in buffers planned once. Private to xnnpack_graph.cc, which uses
 // it in place of XNNPACK's subgraph runtime when XnnpackGraphOptions asks
 // for pointwise_kernels and the CPU has them.
 //
@@ -15,6 +16,7 @@
 #include <memory>
 #include <vector>
 
+#include "depthwise_convolution.h"
 #include "pmf/core/status.h"
 #include "pmf/nn/flat_model.h"
 #include "pointwise_convolution.h"
@@ -48,15 +50,18 @@ class OperatorSequence {
   // Layers run on pmf's kernel, and adds folded into them.
   std::size_t pointwise_layers() const { return pointwise_layers_; }
   std::size_t folded_adds() const { return folded_adds_; }
+  // Depthwise layers run on pmf's kernel.
+  std::size_t depthwise_layers() const { return depthwise_layers_; }
 
  private:
   struct OperatorDeleter {
     void operator()(xnn_operator* op) const;
   };
-  // An XNNPACK operator (set up with its buffers) or a pointwise convolution.
+  // An XNNPACK operator (set up with its buffers), or one of pmf's kernels.
   struct Step {
     std::unique_ptr<xnn_operator, OperatorDeleter> op;
     std::unique_ptr<PointwiseConvolution> pointwise;
+    std::unique_ptr<DepthwiseConvolution> depthwise;
     const float* input = nullptr;
     const float* residual = nullptr;
     float* output = nullptr;
@@ -72,6 +77,7 @@ class OperatorSequence {
   std::vector<Step> steps_;
   std::size_t pointwise_layers_ = 0;
   std::size_t folded_adds_ = 0;
+  std::size_t depthwise_layers_ = 0;
 };
 
 }  // namespace pmf::nn

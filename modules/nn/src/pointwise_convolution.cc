@@ -1,8 +1,5 @@
 #include "pointwise_convolution.h"
 
-// GCC 12 warns of the undefined pass-through operand inside _mm512_min_ps
-// and _mm512_max_ps (-Wmaybe-uninitialized): a false positive of its headers.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 
 #include <algorithm>
@@ -20,6 +17,12 @@ constexpr int kVectorFloats = 16;  // one AVX-512 register
 // tile it reads each panel from L2 once per tile, from L3 once per core).
 constexpr std::size_t kMaxPixelsPerTask = 96;
 constexpr std::size_t kMinTasks = 16;
+
+// min(max(v, lo), hi). The zero-masked forms: GCC 12's _mm512_min_ps and
+// _mm512_max_ps pass an undefined vector through and warn of it.
+__attribute__((target("avx512f"))) inline __m512 Clamp(__m512 v, __m512 lo, __m512 hi) {
+  return _mm512_maskz_min_ps(0xFFFF, _mm512_maskz_max_ps(0xFFFF, v, lo), hi);
+}
 
 struct TileArgs {
   const float* input;     // the tile's first pixel
@@ -71,7 +74,7 @@ __attribute__((target("avx512f,fma"))) void Tile(const TileArgs& args) {
         v = _mm512_add_ps(v,
                           _mm512_maskz_loadu_ps(mask, args.residual + offset + kVectorFloats * j));
       }
-      v = _mm512_min_ps(_mm512_max_ps(v, lo), hi);
+      v = Clamp(v, lo, hi);
       _mm512_mask_storeu_ps(args.output + offset + kVectorFloats * j, mask, v);
     }
   }

@@ -199,6 +199,10 @@ std::size_t XnnpackGraph::pointwise_layers() const {
   return sequence_ != nullptr ? sequence_->pointwise_layers() : 0;
 }
 
+std::size_t XnnpackGraph::depthwise_layers() const {
+  return sequence_ != nullptr ? sequence_->depthwise_layers() : 0;
+}
+
 // Buffers for every value that is neither the input nor an output, at the
 // external ids SubgraphPlan gives them.
 void XnnpackGraph::ExposeAllValues(const std::vector<FlatShape>& shapes,

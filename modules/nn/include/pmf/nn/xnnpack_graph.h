@@ -59,10 +59,11 @@ struct XnnpackGraphOptions {
   // output pixels, so weights that fit the core's L2 are read from there.
   std::size_t split_weights_above_bytes = 0;
   // Float32 only (ignored with int8_ranges or expose_all_values): run the
-  // 1x1 convolutions on pmf's own AVX-512 kernel and the other layers as
-  // separate XNNPACK operators, when the CPU has AVX-512F and every layer is
-  // a convolution, depthwise convolution, add, resize or sigmoid; otherwise
-  // XNNPACK's subgraph runtime as without it. Why: pointwise_convolution.h.
+  // 1x1 and 3x3 depthwise convolutions on pmf's own AVX-512 kernels and the
+  // other layers as separate XNNPACK operators, when the CPU has AVX-512F and
+  // every layer is a convolution, depthwise convolution, add, resize or
+  // sigmoid; otherwise XNNPACK's subgraph runtime as without it. Why:
+  // src/pointwise_convolution.h and src/depthwise_convolution.h.
   bool pointwise_kernels = false;
 };
 
@@ -107,9 +108,10 @@ class XnnpackGraph {
   const std::vector<std::span<const float>>& values() const { return value_views_; }
   // Layers running on 8-bit integers.
   std::size_t int8_layers() const { return int8_layers_; }
-  // Layers running on pmf's pointwise kernel (0 unless pointwise_kernels
-  // took effect).
+  // Layers running on pmf's 1x1 and depthwise kernels (0 unless
+  // pointwise_kernels took effect).
   std::size_t pointwise_layers() const;
+  std::size_t depthwise_layers() const;
 
  private:
   struct RuntimeDeleter {
