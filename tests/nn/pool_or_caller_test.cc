@@ -55,8 +55,8 @@ TEST(PoolOrCallerTest, ABusyMachineMovesToTheCallerAndProbesThePoolRarely) {
   RunInferences(choice, 100, Idle);
   // Contention starts: the pool's average crosses 1.1 x 13.6 ms at once.
   const int on_pool = RunInferences(choice, 1000, Busy);
-  EXPECT_LE(on_pool, 1 + 6 * PoolOrCaller::kProbeRuns)
-      << "one slow run to notice, then doubling probes";
+  EXPECT_LE(on_pool, 2 + 6 * PoolOrCaller::kProbeRuns)
+      << "two slow runs of three to notice, then doubling probes";
 }
 
 TEST(PoolOrCallerTest, OneProbeBringsThePoolBackWhenContentionEnds) {
@@ -70,20 +70,32 @@ TEST(PoolOrCallerTest, OneProbeBringsThePoolBackWhenContentionEnds) {
   EXPECT_EQ(RunInferences(choice, 20, Idle), 20);
 }
 
-TEST(PoolOrCallerTest, ANoisySlowPoolRunIsCorrectedByTheNextProbe) {
+TEST(PoolOrCallerTest, ANoisySlowPoolRunKeepsThePool) {
   PoolOrCaller choice;
   RunInferences(choice, 100, Idle);
-  choice.Record(choice.Next(), 40.0);  // one pool run slowed by something else
+  ASSERT_EQ(choice.Next(), Mode::kPool);
+  choice.Record(Mode::kPool, 40.0);  // one pool run slowed by something else
+  EXPECT_EQ(choice.Next(), Mode::kPool) << "one slow run is no contention";
+  choice.Record(Mode::kPool, 11.5);
+  EXPECT_GE(RunInferences(choice, 10, Idle), 10 - PoolOrCaller::kProbeRuns)
+      << "the pool, but for a probe of the caller";
+  EXPECT_EQ(choice.Next(), Mode::kPool);
+}
+
+TEST(PoolOrCallerTest, TwoSlowPoolRunsInARowMoveToTheCaller) {
+  PoolOrCaller choice;
+  RunInferences(choice, 100, Idle);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(choice.Next(), Mode::kPool);
+    choice.Record(Mode::kPool, 40.0);
+  }
   EXPECT_EQ(choice.Next(), Mode::kCaller);
-  choice.Record(Mode::kCaller, 13.6);
-  RunInferences(choice, PoolOrCaller::kFirstProbeInterval + 2, Idle);
-  EXPECT_EQ(RunInferences(choice, 10, Idle), 10);
 }
 
 TEST(PoolOrCallerTest, AProbeRunDisturbedOnceStillBringsThePoolBack) {
   PoolOrCaller choice;
   RunInferences(choice, 100, Idle);
-  RunInferences(choice, 20, Busy);
+  RunInferences(choice, 30, Busy);  // two slow runs, 16 on the caller, a lost probe, 10 more
   ASSERT_EQ(choice.Next(), Mode::kCaller);
   choice.Record(Mode::kCaller, 13.6);
   // Contention is over; the first run of the next pool probe still meets
@@ -109,7 +121,7 @@ TEST(PoolOrCallerTest, AProbeRunDisturbedOnceStillBringsThePoolBack) {
 TEST(PoolOrCallerTest, ASkippedProbeStaysOnTheCallerAndWaitsTwiceAsLong) {
   PoolOrCaller choice;
   RunInferences(choice, 100, Idle);
-  RunInferences(choice, 20, Busy);
+  RunInferences(choice, 30, Busy);  // two slow runs, 16 on the caller, a lost probe, 10 more
   ASSERT_EQ(choice.Next(), Mode::kCaller);
   choice.Record(Mode::kCaller, 20.0);
   // Skips the next probe; the inferences up to and including it.

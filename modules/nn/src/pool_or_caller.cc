@@ -4,6 +4,23 @@
 
 namespace pmf::nn {
 
+void PoolOrCaller::Timing::Push(double elapsed_ms) {
+  if (recent == kRecentRuns) {
+    std::copy(recent_ms + 1, recent_ms + kRecentRuns, recent_ms);
+    --recent;
+  }
+  recent_ms[recent++] = elapsed_ms;
+  // The median of three, or the lower of two (one slow run is not enough).
+  if (recent == 1) {
+    estimate_ms = recent_ms[0];
+  } else if (recent == 2) {
+    estimate_ms = std::min(recent_ms[0], recent_ms[1]);
+  } else {
+    estimate_ms = std::max(std::min(recent_ms[0], recent_ms[1]),
+                           std::min(std::max(recent_ms[0], recent_ms[1]), recent_ms[2]));
+  }
+}
+
 PoolOrCaller::Mode PoolOrCaller::Next() {
   // Both modes are measured before any comparison: the pool first.
   if (!Measured(pool_)) return Mode::kPool;
@@ -11,6 +28,7 @@ PoolOrCaller::Mode PoolOrCaller::Next() {
   const Mode other = Other(current_);
   if (Of(current_).estimate_ms > kSwitchRatio * Of(other).estimate_ms) {
     current_ = other;
+    Of(current_).recent = 0;  // its runs from before are no measure now
     runs_since_probe_ = 0;
     probe_interval_ = kFirstProbeInterval;
     return current_;
@@ -52,11 +70,8 @@ void PoolOrCaller::Record(Mode mode, double elapsed_ms) {
     }
     return;
   }
-  if (timing.runs == kWarmUpRuns + 1 || mode != current_) {
-    timing.estimate_ms = elapsed_ms;  // the first measure: taken as it is
-  } else {
-    timing.estimate_ms += kNewestWeight * (elapsed_ms - timing.estimate_ms);
-  }
+  if (mode != current_) timing.recent = 0;  // measuring the other: its first measure alone
+  timing.Push(elapsed_ms);
 }
 
 }  // namespace pmf::nn

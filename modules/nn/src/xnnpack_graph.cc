@@ -67,13 +67,25 @@ std::size_t WidestUnbiasedConvolution(const FlatModel& model) {
   return widest;
 }
 
-double PoolJoinMs(pthreadpool* pool) {
+double PoolPingMs(pthreadpool* pool) {
   const auto start = std::chrono::steady_clock::now();
   pthreadpool_parallelize_1d(
       pool, [](void* /*context*/, std::size_t /*task*/) {}, /*context=*/nullptr,
       pthreadpool_get_threads_count(pool), /*flags=*/0);
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
       .count();
+}
+
+// How long the pool's workers take to answer: a second ping when the first
+// was slow. Why: a worker parked for a while sits on a halted virtual core,
+// and the first ping pays for waking it: 2.7-4.4 ms on the 2-core EPYC after
+// ~20 runs on the caller with nothing else running, each such ping skipping
+// a probe the pool would have won (5.7 against 9.1 ms); a worker then awake
+// answered in 0.05-0.08 ms. A core held by another process is slow to
+// answer twice.
+double PoolJoinMs(pthreadpool* pool) {
+  const double first = PoolPingMs(pool);
+  return first > kPoolAnswerBudgetMs ? std::min(first, PoolPingMs(pool)) : first;
 }
 
 }  // namespace

@@ -37,10 +37,15 @@ class PoolOrCaller {
   // The first run of a runtime pays for page faults and cold caches: not a
   // measure of either mode.
   static constexpr int kWarmUpRuns = 1;
-  // The mode in use is followed by a moving average (weight of the newest
-  // run); the other keeps its last probe, so one probe is enough to notice
-  // that contention has gone.
-  static constexpr double kNewestWeight = 0.3;
+  // The mode in use is followed by the median of its last runs (the lower
+  // of two, until there are three); the other keeps its last probe, so one
+  // probe is enough to notice that contention has gone. A median, not a
+  // moving average: on the 2-core EPYC about one pool run in 30 took 17-34
+  // ms among runs of 5.7 ms (the host away with the other core), and each
+  // such run alone lifted the average past the caller's 9.1 ms and moved
+  // the pose network there for 16 runs or more (pmf-bench --peers, run by
+  // run, 2026-12-25). Two slow runs of three still move it at once.
+  static constexpr int kRecentRuns = 3;  // Timing::Push takes the median of exactly these
   // Switch when the mode in use is this much slower than the other's
   // estimate: hysteresis against the pool's 15 % idle-machine edge flickering.
   static constexpr double kSwitchRatio = 1.1;
@@ -59,6 +64,9 @@ class PoolOrCaller {
   struct Timing {
     int runs = 0;
     double estimate_ms = 0.0;
+    double recent_ms[kRecentRuns] = {};  // the mode in use's last runs, oldest first
+    int recent = 0;                      // how many of them there are
+    void Push(double elapsed_ms);
   };
   Timing& Of(Mode mode) { return mode == Mode::kPool ? pool_ : caller_; }
   const Timing& Of(Mode mode) const { return mode == Mode::kPool ? pool_ : caller_; }
