@@ -48,6 +48,20 @@ double MaxAbsDiff(const cv::Mat& a, const cv::Mat& b) {
   return cv::norm(a, b, cv::NORM_INF);
 }
 
+// The largest |a - b| over every element of every output of two graphs of
+// one model.
+double MaxAbsOutputDiff(const nn::XnnpackGraph& a, const nn::XnnpackGraph& b, std::size_t outputs) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < outputs; ++k) {
+    const nn::FlatShape& shape = a.output_shape(k);
+    const std::size_t count = std::size_t{shape.height} * shape.width * shape.channels;
+    for (std::size_t i = 0; i < count; ++i) {
+      worst = std::max<double>(worst, std::abs(a.output(k)[i] - b.output(k)[i]));
+    }
+  }
+  return worst;
+}
+
 class XnnpackVersusOpenCvTest : public ::testing::TestWithParam<cv::Size> {
  protected:
   static void SetUpTestSuite() {
@@ -189,25 +203,18 @@ TEST(MoveNetSplitBlocksTest, HeadsOfARealPhotoMatchTheUnsplitGraph) {
     FillNetworkInput(input, graph->input());
     ASSERT_TRUE(graph->InvokeOnCaller().ok());
   }
-  double worst = 0.0;
-  for (std::size_t k = 0; k < shared->outputs.size(); ++k) {
-    const nn::FlatShape& shape = (*whole)->output_shape(k);
-    const std::size_t count = std::size_t{shape.height} * shape.width * shape.channels;
-    for (std::size_t i = 0; i < count; ++i) {
-      worst = std::max<double>(worst, std::abs((*whole)->output(k)[i] - (*pieces)->output(k)[i]));
-    }
-  }
+  const double worst = MaxAbsOutputDiff(**whole, **pieces, shared->outputs.size());
   std::printf("split blocks vs whole graph, all heads: max abs diff %.2g\n", worst);
   EXPECT_LE(worst, 1e-4);
 }
 
 // pmf's kernels (the default for float32 where the CPU has AVX-512) against
 // XNNPACK's runtime on the same photo: the 1x1 layers sum in XNNPACK's order,
-// the depthwise ones their 9 taps in another, so rounding only, relative to
-// the heads' values above 1 (the regression heads' are in the tens): 1.1e-4
-// measured, where onnxruntime and XNNPACK differ by 8.8e-5 on the same input
-// (pmf-bench --peers, absolute); on the pool
-// and on the caller (their tasks split the pixels and channels differently).
+// the depthwise ones their 9 taps in another, so rounding only: 1.1e-4
+// measured (on the regression heads, whose values are in the tens), where
+// onnxruntime and XNNPACK differ by 8.8e-5 on the same input (pmf-bench
+// --peers); on the pool and on the caller (their tasks split the pixels and
+// channels differently).
 TEST(MoveNetPointwiseKernelsTest, HeadsOfARealPhotoMatchXnnpacksRuntime) {
   auto model = nn::LoadFlatModel(FlatPath());
   ASSERT_TRUE(model.ok()) << model.status();
@@ -231,17 +238,9 @@ TEST(MoveNetPointwiseKernelsTest, HeadsOfARealPhotoMatchXnnpacksRuntime) {
   for (const bool on_pool : {true, false}) {
     // Invoke() may pick either; InvokeOnCaller() is the caller for sure.
     ASSERT_TRUE((on_pool ? (*ours)->Invoke() : (*ours)->InvokeOnCaller()).ok());
-    double worst = 0.0;
-    for (std::size_t k = 0; k < shared->outputs.size(); ++k) {
-      const nn::FlatShape& shape = (*xnnpack)->output_shape(k);
-      const std::size_t count = std::size_t{shape.height} * shape.width * shape.channels;
-      for (std::size_t i = 0; i < count; ++i) {
-        worst = std::max<double>(worst, std::abs((*xnnpack)->output(k)[i] - (*ours)->output(k)[i]));
-      }
-    }
-    std::printf(
-        "pmf's kernels (%s) vs XNNPACK's runtime, all heads: max diff %.2g (relative above 1)\n",
-        on_pool ? "Invoke" : "caller", worst);
+    const double worst = MaxAbsOutputDiff(**xnnpack, **ours, shared->outputs.size());
+    std::printf("pmf's kernels (%s) vs XNNPACK's runtime, all heads: max abs diff %.2g\n",
+                on_pool ? "Invoke" : "caller", worst);
     EXPECT_LE(worst, 3e-4);
   }
 }
