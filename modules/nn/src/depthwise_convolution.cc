@@ -127,8 +127,10 @@ bool DepthwiseConvolution::Handles(const FlatLayer& layer) {
          layer.pad_left < 3 && layer.pad_bottom < 3 && layer.pad_right < 3;
 }
 
-DepthwiseConvolution::DepthwiseConvolution(const FlatLayer& layer, const FlatShape& input)
+DepthwiseConvolution::DepthwiseConvolution(const FlatLayer& layer, const FlatShape& input,
+                                           const FlatShape& output)
     : in_(input),
+      out_(output),
       stride_(static_cast<int>(layer.stride_height)),
       pad_top_(static_cast<int>(layer.pad_top)),
       pad_left_(static_cast<int>(layer.pad_left)),
@@ -136,9 +138,6 @@ DepthwiseConvolution::DepthwiseConvolution(const FlatLayer& layer, const FlatSha
       bias_(layer.bias),
       output_min_(layer.output_min),
       output_max_(layer.output_max) {
-  out_ = {(in_.height + layer.pad_top + layer.pad_bottom - 3) / layer.stride_height + 1,
-          (in_.width + layer.pad_left + layer.pad_right - 3) / layer.stride_width + 1,
-          in_.channels};
   if (bias_.empty()) bias_.assign(in_.channels, 0.0f);
   zero_row_.assign(std::size_t{in_.width} * in_.channels, 0.0f);
   blocks_ = (in_.channels + kVectorFloats - 1) / kVectorFloats;

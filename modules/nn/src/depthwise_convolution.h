@@ -28,8 +28,8 @@ class DepthwiseConvolution {
   // 1 or 2 both ways, pads below 3.
   static bool Handles(const FlatLayer& layer);
 
-  // `input` is the layer's input shape.
-  DepthwiseConvolution(const FlatLayer& layer, const FlatShape& input);
+  // `input` and `output`: the layer's shapes (InferFlatShapes).
+  DepthwiseConvolution(const FlatLayer& layer, const FlatShape& input, const FlatShape& output);
 
   // input: in.height x in.width x channels; output: the layer's output. A
   // null pool runs on the caller. flags: pthreadpool's.

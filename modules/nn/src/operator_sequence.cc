@@ -15,8 +15,6 @@
 namespace pmf::nn {
 namespace {
 
-// XNNPACK may read (never write) this far past the end of a tensor.
-constexpr std::size_t kExtraFloats = (XNN_EXTRA_BYTES + sizeof(float) - 1) / sizeof(float);
 // Buffers start on a cache line.
 constexpr std::size_t kAlignFloats = 64 / sizeof(float);
 // Every operator runs with denormals flushed, as XNNPACK's runtime runs them.
@@ -25,10 +23,6 @@ constexpr std::uint32_t kRunFlags = PTHREADPOOL_FLAG_DISABLE_DENORMALS;
 bool SequenceOp(FlatOp op) {
   return op == FlatOp::kConv2d || op == FlatOp::kDepthwiseConv2d || op == FlatOp::kAdd ||
          op == FlatOp::kResizeBilinear || op == FlatOp::kSigmoid;
-}
-
-std::size_t Elements(const FlatShape& shape) {
-  return std::size_t{shape.height} * shape.width * shape.channels;
 }
 
 // The add after pointwise layer i that can be folded into it: it reads layer
@@ -81,6 +75,55 @@ std::vector<std::size_t> PlanArena(const std::vector<Lifetime>& values, std::siz
     placed.push_back(v);
   }
   return offsets;
+}
+
+// An XNNPACK operator for `layer`, set up on its buffers (`second`: an add's
+// other input); *op is set whenever creation succeeded, also when the setup
+// then failed. `pool` sizes its tiles.
+xnn_status CreateOperator(const FlatLayer& layer, const FlatShape& in, const FlatShape& out,
+                          const float* input, const float* second, float* output, pthreadpool* pool,
+                          xnn_operator_t* op) {
+  xnn_status status = xnn_status_invalid_parameter;
+  switch (layer.op) {
+    case FlatOp::kConv2d:
+    case FlatOp::kDepthwiseConv2d: {
+      const bool depthwise = layer.op == FlatOp::kDepthwiseConv2d;
+      status = xnn_create_convolution2d_nhwc_f32(
+          layer.pad_top, layer.pad_right, layer.pad_bottom, layer.pad_left, layer.kernel_height,
+          layer.kernel_width, layer.stride_height, layer.stride_width,
+          /*dilation_height=*/1, /*dilation_width=*/1,
+          /*groups=*/depthwise ? layer.input_channels : 1,
+          /*group_input_channels=*/depthwise ? 1 : layer.input_channels,
+          /*group_output_channels=*/depthwise ? layer.depth_multiplier : layer.output_channels,
+          /*input_channel_stride=*/layer.input_channels,
+          /*output_channel_stride=*/layer.output_channels, layer.filter.data(),
+          layer.bias.empty() ? nullptr : layer.bias.data(), layer.output_min, layer.output_max,
+          depthwise ? XNN_FLAG_DEPTHWISE_CONVOLUTION : 0, op);
+      if (status != xnn_status_success) return status;
+      return xnn_setup_convolution2d_nhwc_f32(*op, 1, in.height, in.width, input, output, pool);
+    }
+    case FlatOp::kAdd: {
+      status = xnn_create_add_nd_f32(layer.output_min, layer.output_max, 0, op);
+      if (status != xnn_status_success) return status;
+      const std::array<std::size_t, 4> dims = {1, out.height, out.width, out.channels};
+      return xnn_setup_add_nd_f32(*op, dims.size(), dims.data(), dims.size(), dims.data(), input,
+                                  second, output, pool);
+    }
+    case FlatOp::kResizeBilinear:
+      // No flag = half-pixel centres, as SubgraphBuilder defines the node.
+      status =
+          xnn_create_resize_bilinear2d_nhwc_f32(out.channels, out.channels, out.channels, 0, op);
+      if (status != xnn_status_success) return status;
+      return xnn_setup_resize_bilinear2d_nhwc_f32(*op, 1, in.height, in.width, out.height,
+                                                  out.width, input, output, pool);
+    case FlatOp::kSigmoid:
+      status = xnn_create_sigmoid_nc_f32(out.channels, out.channels, out.channels, 0, op);
+      if (status != xnn_status_success) return status;
+      return xnn_setup_sigmoid_nc_f32(*op, std::size_t{out.height} * out.width, input, output,
+                                      pool);
+    default:
+      return status;
+  }
 }
 
 void NoTask(void* /*context*/, std::size_t /*task*/) {}
@@ -161,9 +204,6 @@ core::Status OperatorSequence::Build(const FlatModel& model, const std::vector<F
     step.layer = i;
     step.input = buffer(layer.inputs[0]);
     step.output = buffer(static_cast<std::uint32_t>(i + 1));
-    const std::string what = absl::StrCat("layer ", i);
-    xnn_operator_t op = nullptr;
-    xnn_status status = xnn_status_success;
     if (IsPointwise(layer)) {
       float lo = layer.output_min, hi = layer.output_max;
       if (folded[i] != 0) {
@@ -182,65 +222,18 @@ core::Status OperatorSequence::Build(const FlatModel& model, const std::vector<F
       continue;
     }
     if (DepthwiseConvolution::Handles(layer)) {
-      step.depthwise = std::make_unique<DepthwiseConvolution>(layer, in);
+      step.depthwise = std::make_unique<DepthwiseConvolution>(layer, in, out);
       ++depthwise_layers_;
       steps_.push_back(std::move(step));
       continue;
     }
-    switch (layer.op) {
-      case FlatOp::kConv2d:
-      case FlatOp::kDepthwiseConv2d: {
-        const bool depthwise = layer.op == FlatOp::kDepthwiseConv2d;
-        status = xnn_create_convolution2d_nhwc_f32(
-            layer.pad_top, layer.pad_right, layer.pad_bottom, layer.pad_left, layer.kernel_height,
-            layer.kernel_width, layer.stride_height, layer.stride_width,
-            /*dilation_height=*/1, /*dilation_width=*/1,
-            /*groups=*/depthwise ? layer.input_channels : 1,
-            /*group_input_channels=*/depthwise ? 1 : layer.input_channels,
-            /*group_output_channels=*/depthwise ? layer.depth_multiplier : layer.output_channels,
-            /*input_channel_stride=*/layer.input_channels,
-            /*output_channel_stride=*/layer.output_channels, layer.filter.data(),
-            layer.bias.empty() ? nullptr : layer.bias.data(), layer.output_min, layer.output_max,
-            depthwise ? XNN_FLAG_DEPTHWISE_CONVOLUTION : 0, &op);
-        step.op.reset(op);
-        if (status == xnn_status_success) {
-          status = xnn_setup_convolution2d_nhwc_f32(op, 1, in.height, in.width, step.input,
-                                                    step.output, pool);
-        }
-        break;
-      }
-      case FlatOp::kAdd: {
-        status = xnn_create_add_nd_f32(layer.output_min, layer.output_max, 0, &op);
-        step.op.reset(op);
-        const std::array<std::size_t, 4> dims = {1, out.height, out.width, out.channels};
-        if (status == xnn_status_success) {
-          status = xnn_setup_add_nd_f32(op, dims.size(), dims.data(), dims.size(), dims.data(),
-                                        step.input, buffer(layer.inputs[1]), step.output, pool);
-        }
-        break;
-      }
-      case FlatOp::kResizeBilinear:
-        // No flag = half-pixel centres, as SubgraphBuilder defines the node.
-        status =
-            xnn_create_resize_bilinear2d_nhwc_f32(out.channels, out.channels, out.channels, 0, &op);
-        step.op.reset(op);
-        if (status == xnn_status_success) {
-          status = xnn_setup_resize_bilinear2d_nhwc_f32(op, 1, in.height, in.width, out.height,
-                                                        out.width, step.input, step.output, pool);
-        }
-        break;
-      case FlatOp::kSigmoid:
-        status = xnn_create_sigmoid_nc_f32(out.channels, out.channels, out.channels, 0, &op);
-        step.op.reset(op);
-        if (status == xnn_status_success) {
-          status = xnn_setup_sigmoid_nc_f32(op, std::size_t{out.height} * out.width, step.input,
-                                            step.output, pool);
-        }
-        break;
-      default:
-        return absl::InvalidArgumentError(what + ": op not in the operator sequence");
-    }
-    PMF_RETURN_IF_ERROR(FromXnn(status, what));
+    xnn_operator_t op = nullptr;  // Create checked that every op is one it has
+    const xnn_status status =
+        CreateOperator(layer, in, out, step.input,
+                       layer.inputs[1] == kFlatUnusedValue ? nullptr : buffer(layer.inputs[1]),
+                       step.output, pool, &op);
+    step.op.reset(op);  // also when the setup failed
+    PMF_RETURN_IF_ERROR(FromXnn(status, absl::StrCat("layer ", i)));
     steps_.push_back(std::move(step));
   }
   return absl::OkStatus();

@@ -7,6 +7,18 @@
 #include <pthreadpool.h>
 
 namespace pmf::nn {
+
+struct PointwiseTileArgs {
+  const float* input;     // the tile's first pixel
+  const float* residual;  // the tile's first pixel, the panel's first channel; or null
+  float* output;          // the same
+  const float* panel;     // biases, then weights
+  std::size_t input_channels, output_channels;
+  int rows;     // valid pixels, <= MR
+  int columns;  // valid output channels in the panel
+  float output_min, output_max;
+};
+
 namespace {
 
 constexpr int kVectorFloats = 16;  // one AVX-512 register
@@ -24,23 +36,12 @@ __attribute__((target("avx512f"))) inline __m512 Clamp(__m512 v, __m512 lo, __m5
   return _mm512_maskz_min_ps(0xFFFF, _mm512_maskz_max_ps(0xFFFF, v, lo), hi);
 }
 
-struct TileArgs {
-  const float* input;     // the tile's first pixel
-  const float* residual;  // the tile's first pixel, the panel's first channel; or null
-  float* output;          // the same
-  const float* panel;     // biases, then weights
-  std::size_t input_channels, output_channels;
-  int rows;     // valid pixels, <= MR
-  int columns;  // valid output channels in the panel
-  float output_min, output_max;
-};
-
 // MR pixels x NB vectors of 16 output channels, accumulated in MR * NB
 // registers over every input channel: per input channel NB weight loads and
 // MR broadcasts feed MR * NB FMAs. Rows past `rows` repeat the last pixel
 // (computed, never stored).
 template <int MR, int NB>
-__attribute__((target("avx512f,fma"))) void Tile(const TileArgs& args) {
+__attribute__((target("avx512f,fma"))) void Tile(const PointwiseTileArgs& args) {
   __m512 acc[MR][NB];
   for (int j = 0; j < NB; ++j) {
     const __m512 bias = _mm512_loadu_ps(args.panel + kVectorFloats * j);
@@ -80,27 +81,19 @@ __attribute__((target("avx512f,fma"))) void Tile(const TileArgs& args) {
   }
 }
 
-using TileFunction = void (*)(const TileArgs&);
-
-TileFunction TileFor(int rows, int vectors) {
-  if (vectors == 1) return Tile<8, 1>;
-  if (vectors == 2) return Tile<12, 2>;
-  (void)rows;
-  return Tile<8, 3>;
-}
-
-// Tile shape by output channels: 24 accumulators where the channels fill
+// The tile by output channels: 24 accumulators where the channels fill
 // three vectors; fewer channels take narrower tiles, which waste less of
 // each vector (measured on MoveNet's shapes: 24 channels ran at 152
 // GFLOP/s as 12x32 tiles, 104 as 8x48).
-void ChooseTile(std::size_t output_channels, int* rows, int* vectors) {
-  if (output_channels <= 16) {
-    *rows = 8, *vectors = 1;
-  } else if (output_channels <= 32 || output_channels == 64) {
-    *rows = 12, *vectors = 2;
-  } else {
-    *rows = 8, *vectors = 3;
-  }
+struct TileShape {
+  int rows, vectors;
+  void (*run)(const PointwiseTileArgs&);
+};
+
+TileShape TileFor(std::size_t output_channels) {
+  if (output_channels <= 16) return {8, 1, Tile<8, 1>};
+  if (output_channels <= 32 || output_channels == 64) return {12, 2, Tile<12, 2>};
+  return {8, 3, Tile<8, 3>};
 }
 
 }  // namespace
@@ -126,8 +119,10 @@ PointwiseConvolution::PointwiseConvolution(const FlatLayer& layer, float output_
       output_channels_(layer.output_channels),
       output_min_(output_min),
       output_max_(output_max) {
-  ChooseTile(output_channels_, &tile_rows_, &tile_vectors_);
-  panel_width_ = static_cast<std::size_t>(kVectorFloats) * tile_vectors_;
+  const TileShape tile = TileFor(output_channels_);
+  tile_ = tile.run;
+  tile_rows_ = tile.rows;
+  panel_width_ = static_cast<std::size_t>(kVectorFloats) * tile.vectors;
   panels_ = (output_channels_ + panel_width_ - 1) / panel_width_;
   const std::size_t panel_floats = (input_channels_ + 1) * panel_width_;
   packed_.assign(panels_ * panel_floats, 0.0f);
@@ -172,9 +167,8 @@ void PointwiseConvolution::Run(const float* input, const float* residual, float*
 void PointwiseConvolution::RunTask(void* context, std::size_t panel, std::size_t block) {
   const Task& task = *static_cast<const Task*>(context);
   const PointwiseConvolution& conv = *task.convolution;
-  const TileFunction tile = TileFor(conv.tile_rows_, conv.tile_vectors_);
   const std::size_t first_channel = panel * conv.panel_width_;
-  TileArgs args{};
+  PointwiseTileArgs args{};
   args.panel = conv.packed_.data() + panel * (conv.input_channels_ + 1) * conv.panel_width_;
   args.input_channels = conv.input_channels_;
   args.output_channels = conv.output_channels_;
@@ -189,7 +183,7 @@ void PointwiseConvolution::RunTask(void* context, std::size_t panel, std::size_t
     const std::size_t offset = m * conv.output_channels_ + first_channel;
     args.residual = task.residual != nullptr ? task.residual + offset : nullptr;
     args.output = task.output + offset;
-    tile(args);
+    conv.tile_(args);
   }
 }
 

@@ -26,6 +26,8 @@ struct pthreadpool;
 
 namespace pmf::nn {
 
+struct PointwiseTileArgs;  // one tile's pointers and sizes (the .cc)
+
 class PointwiseConvolution {
  public:
   // Whether this CPU (and its OS) runs the AVX-512F kernels.
@@ -51,9 +53,9 @@ class PointwiseConvolution {
 
   std::size_t input_channels_ = 0;
   std::size_t output_channels_ = 0;
-  int tile_rows_ = 8;            // pixels a tile computes
-  int tile_vectors_ = 3;         // 16-channel vectors a tile computes per pixel
-  std::size_t panel_width_ = 0;  // output channels of a panel: 16 x tile_vectors_
+  void (*tile_)(const PointwiseTileArgs&) = nullptr;  // the kernel of this layer's tile shape
+  int tile_rows_ = 0;                                 // pixels a tile computes
+  std::size_t panel_width_ = 0;  // output channels of a panel: 16 x the tile's vectors
   std::size_t panels_ = 0;
   // Per panel: panel_width_ biases, then for each input channel the panel's
   // panel_width_ weights (zero past the last output channel).

@@ -1,6 +1,7 @@
 // Defines a flat model's values and nodes in an XNNPACK subgraph, each layer
 // in float32 or (with value ranges) on 8-bit integers, with conversion nodes
-// where a value crosses between the two. Private to xnnpack_graph.cc.
+// where a value crosses between the two. Private to xnnpack_graph.cc;
+// operator_sequence.cc shares FromXnn and kExtraFloats.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +23,10 @@ struct Int8Weights {
   std::vector<std::vector<std::int32_t>> biases;
   std::vector<std::vector<float>> scales;
 };
+
+// XNNPACK may read (never write) this far past the end of a tensor: every
+// buffer handed to it has these floats more.
+inline constexpr std::size_t kExtraFloats = (XNN_EXTRA_BYTES + sizeof(float) - 1) / sizeof(float);
 
 // OK, or the XNNPACK status as an absl::Status naming `what`.
 core::Status FromXnn(xnn_status status, const std::string& what);

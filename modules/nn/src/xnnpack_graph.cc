@@ -21,8 +21,6 @@
 namespace pmf::nn {
 namespace {
 
-// XNNPACK may read (never write) this far past the end of a tensor.
-constexpr std::size_t kExtraFloats = (XNN_EXTRA_BYTES + sizeof(float) - 1) / sizeof(float);
 // Workers go back to the scheduler after each inference instead of spinning:
 // on a 2-core robot a spinning worker would take the core that decoding, gRPC
 // and the other stages need. Measured with pmf-bench: same pose median (8.6
@@ -52,10 +50,6 @@ struct SubgraphDeleter {
   void operator()(xnn_subgraph* subgraph) const { xnn_delete_subgraph(subgraph); }
 };
 using Subgraph = std::unique_ptr<xnn_subgraph, SubgraphDeleter>;
-
-std::size_t Elements(const FlatShape& shape) {
-  return std::size_t{shape.height} * shape.width * shape.channels;
-}
 
 std::size_t WidestUnbiasedConvolution(const FlatModel& model) {
   std::size_t widest = 0;
@@ -149,6 +143,7 @@ core::StatusOr<std::unique_ptr<XnnpackGraph>> XnnpackGraph::Create(
 
 core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes,
                                  const XnnpackGraphOptions& options) {
+  AllocateInputAndOutputs(shapes);
   if (options.pointwise_kernels && options.int8_ranges == nullptr && !options.expose_all_values &&
       OperatorSequence::Supports(*model_)) {
     return BuildSequence(shapes);
@@ -174,13 +169,7 @@ core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes,
   int8_filters_ = std::move(weights.filters);  // moved vectors keep their buffers
   int32_biases_ = std::move(weights.biases);
   channel_scales_ = std::move(weights.scales);
-  input_shape_ = shapes[kFlatInputValue];
-  input_.assign(Elements(input_shape_) + kExtraFloats, 0.0f);
   std::vector<xnn_external_value> externals = {{0, input_.data()}};
-  for (std::size_t k = 0; k < outputs; ++k) {
-    output_shapes_.push_back(shapes[model_->outputs[k].value]);
-    outputs_.emplace_back(Elements(output_shapes_.back()) + kExtraFloats, 0.0f);
-  }
   for (std::size_t k = 0; k < outputs_.size(); ++k) {
     externals.push_back({static_cast<std::uint32_t>(1 + k), outputs_[k].data()});
   }
@@ -193,14 +182,19 @@ core::Status XnnpackGraph::Build(const std::vector<FlatShape>& shapes,
   return absl::OkStatus();
 }
 
-core::Status XnnpackGraph::BuildSequence(const std::vector<FlatShape>& shapes) {
+// The input and output buffers both ways of running hand out, with
+// XNNPACK's extra floats.
+void XnnpackGraph::AllocateInputAndOutputs(const std::vector<FlatShape>& shapes) {
   input_shape_ = shapes[kFlatInputValue];
   input_.assign(Elements(input_shape_) + kExtraFloats, 0.0f);
-  std::vector<float*> outputs;
   for (const FlatOutput& output : model_->outputs) {
     output_shapes_.push_back(shapes[output.value]);
     outputs_.emplace_back(Elements(output_shapes_.back()) + kExtraFloats, 0.0f);
   }
+}
+
+core::Status XnnpackGraph::BuildSequence(const std::vector<FlatShape>& shapes) {
+  std::vector<float*> outputs;
   for (std::vector<float>& output : outputs_) outputs.push_back(output.data());
   PMF_ASSIGN_OR_RETURN(sequence_, OperatorSequence::Create(*model_, shapes, input_.data(), outputs,
                                                            threadpool_.get()));

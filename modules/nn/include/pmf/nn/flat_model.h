@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -87,6 +88,11 @@ struct FlatShape {
   std::uint32_t width = 0;
   std::uint32_t channels = 0;
 };
+
+// Its elements: height x width x channels.
+inline std::size_t Elements(const FlatShape& shape) {
+  return std::size_t{shape.height} * shape.width * shape.channels;
+}
 
 // Parses and checks a whole file's bytes: magic, version, CRC-32, bounds,
 // topological order, channel counts and weight sizes. INVALID_ARGUMENT with

@@ -125,6 +125,7 @@ class XnnpackGraph {
   using Runtime = std::unique_ptr<xnn_runtime, RuntimeDeleter>;
   core::StatusOr<Runtime> CreateRuntime(xnn_subgraph* subgraph, pthreadpool* threadpool,
                                         const std::vector<xnn_external_value>& externals);
+  void AllocateInputAndOutputs(const std::vector<FlatShape>& shapes);
   core::Status BuildSequence(const std::vector<FlatShape>& shapes);
   bool HasCallerMode() const;
   core::Status RunOn(PoolOrCaller::Mode mode);
