@@ -35,7 +35,7 @@ target_include_directories(pmf_client_rpc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_features(pmf_client_rpc PUBLIC cxx_std_20)
 target_link_libraries(pmf_client_rpc
   PUBLIC PkgConfig::GRPC
-  PRIVATE absl::strings pmf_warnings)
+  PRIVATE absl::status absl::strings pmf_warnings)
 
 add_executable(pmf main.cc faces_command.cc target_command.cc video_command.cc)
 target_link_libraries(pmf PRIVATE

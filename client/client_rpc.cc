@@ -16,6 +16,7 @@
 
 #include <grpcpp/support/client_interceptor.h>
 
+#include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 
 namespace pmf::client {
@@ -116,15 +117,9 @@ std::string Unreachable(const std::string& server, const grpc::Status& status) {
 
 // gRPC's canonical code names, as in the grpc.Status docs.
 std::string CodeName(grpc::StatusCode code) {
-  // clang-format off
-  static constexpr std::string_view kNames[] = {
-      "OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED", "NOT_FOUND",
-      "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-      "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL", "UNAVAILABLE", "DATA_LOSS",
-      "UNAUTHENTICATED"};
-  // clang-format on
-  const auto index = static_cast<std::size_t>(code);
-  return index < std::size(kNames) ? std::string(kNames[index]) : "code " + std::to_string(index);
+  // gRPC's codes are the canonical ones absl::StatusCode numbers alike.
+  const std::string name = absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
+  return name.empty() ? "code " + std::to_string(static_cast<int>(code)) : name;
 }
 
 SilencedStderr::SilencedStderr() {

@@ -1,11 +1,11 @@
 #include "server/server_metrics.h"
 
-#include <array>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <utility>
 
+#include "absl/status/status.h"
 #include "pmf/face_gallery/gallery.h"
 #include "pmf/pipeline/pipeline.h"
 #include "pmf/stream/streams.h"
@@ -38,27 +38,11 @@ const std::vector<double> kStageBounds = {0.0001, 0.00025, 0.0005, 0.001, 0.0025
 const std::vector<double> kQueueBounds = {0,   0.001, 0.005, 0.01, 0.025, 0.05,
                                           0.1, 0.25,  0.5,   1,    2,     5};
 
-// grpc::StatusCode's canonical names, as grpc_status_code documents them.
-std::string_view CodeName(grpc::StatusCode code) {
-  static constexpr std::array<std::string_view, 17> kNames = {"OK",
-                                                              "CANCELLED",
-                                                              "UNKNOWN",
-                                                              "INVALID_ARGUMENT",
-                                                              "DEADLINE_EXCEEDED",
-                                                              "NOT_FOUND",
-                                                              "ALREADY_EXISTS",
-                                                              "PERMISSION_DENIED",
-                                                              "RESOURCE_EXHAUSTED",
-                                                              "FAILED_PRECONDITION",
-                                                              "ABORTED",
-                                                              "OUT_OF_RANGE",
-                                                              "UNIMPLEMENTED",
-                                                              "INTERNAL",
-                                                              "UNAVAILABLE",
-                                                              "DATA_LOSS",
-                                                              "UNAUTHENTICATED"};
-  const auto index = static_cast<std::size_t>(code);
-  return index < kNames.size() ? kNames[index] : "UNKNOWN";
+// grpc::StatusCode's canonical names: the codes absl::StatusCode numbers
+// alike; a code outside them is counted as UNKNOWN.
+std::string CodeName(grpc::StatusCode code) {
+  const std::string name = absl::StatusCodeToString(static_cast<absl::StatusCode>(code));
+  return name.empty() ? "UNKNOWN" : name;
 }
 
 double Seconds(std::chrono::steady_clock::duration took) {
